@@ -1,0 +1,28 @@
+cmake_minimum_required(VERSION 3.10)
+project(cemsac_msgs)
+
+## Dependencies
+find_package(catkin REQUIRED COMPONENTS message_generation std_msgs)
+
+## Messages and services
+add_message_files(FILES
+  EnvState.msg
+  EpisodeSummary.msg
+  Fitness.msg
+  LearningCurve.msg
+  RunConfig.msg
+  RunEnd.msg
+  TrainerStatus.msg
+)
+add_service_files(FILES
+  GetSpec.srv
+  GetState.srv
+  Reset.srv
+  SetState.srv
+  Step.srv
+  StepBatch.srv
+)
+generate_messages(DEPENDENCIES std_msgs)
+
+## Package
+catkin_package(CATKIN_DEPENDS message_runtime std_msgs)

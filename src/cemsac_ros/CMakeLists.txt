@@ -1,0 +1,33 @@
+cmake_minimum_required(VERSION 3.10)
+project(cemsac_ros)
+
+## Compile options: C++17, Release by default, warnings on, never -ffast-math
+## (it defeats the NaN checks the trainer relies on).
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+add_compile_options(-Wall -Wextra)
+
+## Dependencies
+find_package(catkin REQUIRED COMPONENTS roscpp rosbag std_msgs cemsac_msgs mujoco_env_server)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES cemsac_core
+  CATKIN_DEPENDS roscpp rosbag std_msgs cemsac_msgs mujoco_env_server
+)
+
+include_directories(include ${catkin_INCLUDE_DIRS})
+
+## The sections of this package, one file each:
+##   core:    the ROS-free learning library (nn, rl, es) with its tests and bench_update
+##   trainer: the ROS-free algorithms (CEM-SAC, SAC, CEM, CEM-TD3), the cemsac_trainer node,
+##            launch/config, rostests and the training benchmark
+##   tools:   the rospy analysis tools (plot_runs, summarize_runs, live plot) and their tests
+include(cmake/core.cmake)
+include(cmake/trainer.cmake OPTIONAL)
+include(cmake/tools.cmake OPTIONAL)

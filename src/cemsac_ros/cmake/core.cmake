@@ -1,0 +1,1 @@
+## Core: the ROS-free learning library (filled in by the learning-core work).

@@ -1,0 +1,28 @@
+<?xml version="1.0"?>
+<package format="3">
+  <name>cemsac_ros</name>
+  <version>0.1.0</version>
+  <description>CEM-SAC (cross-entropy method + soft actor-critic) and its baselines SAC, CEM and
+    CEM-TD3: a ROS-free learning core on Eigen/OpenBLAS, the cemsac_trainer node that trains
+    through the MuJoCo env server, launch files, configuration, and rospy analysis tools.</description>
+  <maintainer email="dev@cemsac.example.org">cemsac developers</maintainer>
+  <license>MIT</license>
+
+  <buildtool_depend>catkin</buildtool_depend>
+  <depend>roscpp</depend>
+  <depend>rosbag</depend>
+  <depend>std_msgs</depend>
+  <depend>cemsac_msgs</depend>
+  <depend>mujoco_env_server</depend>
+  <build_depend>eigen</build_depend>
+  <build_depend>libopenblas-dev</build_depend>
+  <exec_depend>python3-rospy</exec_depend>
+  <exec_depend>python3-rosbag</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>roslaunch</exec_depend>
+  <test_depend>rostest</test_depend>
+  <test_depend>gtest</test_depend>
+</package>

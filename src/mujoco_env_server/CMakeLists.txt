@@ -1,0 +1,94 @@
+cmake_minimum_required(VERSION 3.10)
+project(mujoco_env_server)
+
+## Compile options: C++17, Release by default, warnings on, never -ffast-math
+## (the divergence checks depend on NaN semantics).
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+add_compile_options(-Wall -Wextra)
+
+## Dependencies
+find_package(catkin REQUIRED COMPONENTS roscpp std_msgs cemsac_msgs)
+find_package(Threads REQUIRED)
+# Debian's mujoco CMake config is broken (it names a missing qhull include dir and needs
+# OpenGL), so find the header and the library directly.
+find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
+find_library(MUJOCO_LIBRARY mujoco REQUIRED)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES mujoco_env_core
+  CATKIN_DEPENDS roscpp std_msgs cemsac_msgs
+  DEPENDS MUJOCO
+)
+
+include_directories(include ${catkin_INCLUDE_DIRS} ${MUJOCO_INCLUDE_DIR})
+
+# Models are found through this directory at run time (overridable with the environment
+# variable CEMSAC_MODEL_DIR, for an installed or relocated package).
+set(MODEL_DIR_SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/models)
+
+## Core library: tasks, env, env slots (no ROS)
+add_library(mujoco_env_core
+  src/core/mujoco_runtime.cpp
+  src/core/task.cpp
+  src/core/tasks.cpp
+  src/core/env.cpp
+  src/core/env_pool.cpp
+)
+target_compile_definitions(mujoco_env_core PRIVATE MUJOCO_ENV_MODEL_DIR="${MODEL_DIR_SOURCE}")
+target_link_libraries(mujoco_env_core ${MUJOCO_LIBRARY} Threads::Threads)
+
+## Node
+add_executable(env_server src/node/env_server_node.cpp src/node/env_server_main.cpp)
+add_dependencies(env_server ${catkin_EXPORTED_TARGETS})
+target_link_libraries(env_server mujoco_env_core ${catkin_LIBRARIES})
+
+## Benchmark (a command, not a test): rosrun mujoco_env_server bench_env
+add_executable(bench_env src/bench/bench_env.cpp)
+add_dependencies(bench_env ${catkin_EXPORTED_TARGETS})
+target_link_libraries(bench_env mujoco_env_core ${catkin_LIBRARIES})
+
+## Install
+install(TARGETS mujoco_env_core env_server bench_env
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY models DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+catkin_install_python(PROGRAMS scripts/random_episodes
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+## Tests
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  # The conformance test reads the reference models from ../shared beside the workspace
+  # (CI has it; a user's clone may not, and then the test skips with a message).
+  get_filename_component(CEMSAC_SHARED_DIR ${CMAKE_SOURCE_DIR}/../../shared ABSOLUTE)
+
+  catkin_add_gtest(test_rng test/test_rng.cpp)
+  target_link_libraries(test_rng mujoco_env_core)
+
+  catkin_add_gtest(test_model_conformance test/test_model_conformance.cpp)
+  target_compile_definitions(test_model_conformance PRIVATE
+    MUJOCO_ENV_MODEL_DIR="${MODEL_DIR_SOURCE}" CEMSAC_SHARED_DIR="${CEMSAC_SHARED_DIR}")
+  target_link_libraries(test_model_conformance mujoco_env_core)
+
+  catkin_add_gtest(test_tasks test/test_tasks.cpp)
+  target_link_libraries(test_tasks mujoco_env_core)
+
+  catkin_add_gtest(test_env test/test_env.cpp)
+  target_link_libraries(test_env mujoco_env_core)
+
+  catkin_add_gtest(test_env_pool test/test_env_pool.cpp)
+  target_link_libraries(test_env_pool mujoco_env_core)
+
+  add_rostest_gtest(test_env_server_node test/env_server.test test/test_env_server_node.cpp)
+  add_dependencies(test_env_server_node env_server ${catkin_EXPORTED_TARGETS})
+  target_link_libraries(test_env_server_node ${catkin_LIBRARIES})
+  add_rostest(test/env_server_batch.test DEPENDENCIES test_env_server_node)
+  add_rostest(test/env_server_bad_env.test)
+endif()
