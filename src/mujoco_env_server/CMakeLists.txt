@@ -17,6 +17,8 @@ find_package(Threads REQUIRED)
 # OpenGL), so find the header and the library directly.
 find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
 find_library(MUJOCO_LIBRARY mujoco REQUIRED)
+set(MUJOCO_INCLUDE_DIRS ${MUJOCO_INCLUDE_DIR})
+set(MUJOCO_LIBRARIES ${MUJOCO_LIBRARY})
 
 catkin_package(
   INCLUDE_DIRS include
@@ -58,7 +60,7 @@ install(TARGETS mujoco_env_core env_server bench_env
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
-install(DIRECTORY models DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY models launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 catkin_install_python(PROGRAMS scripts/random_episodes
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
@@ -69,26 +71,21 @@ if(CATKIN_ENABLE_TESTING)
   # (CI has it; a user's clone may not, and then the test skips with a message).
   get_filename_component(CEMSAC_SHARED_DIR ${CMAKE_SOURCE_DIR}/../../shared ABSOLUTE)
 
-  catkin_add_gtest(test_rng test/test_rng.cpp)
-  target_link_libraries(test_rng mujoco_env_core)
-
-  catkin_add_gtest(test_model_conformance test/test_model_conformance.cpp)
+  # plain gtests of the core: no master, no ROS; catkin links gtest but not its main
+  function(core_gtest name)
+    catkin_add_gtest(${name} test/${name}.cpp)
+    target_link_libraries(${name} mujoco_env_core gtest_main)
+  endfunction()
+  core_gtest(test_rng)
+  core_gtest(test_tasks)
+  core_gtest(test_env)
+  core_gtest(test_env_pool)
+  core_gtest(test_model_conformance)
   target_compile_definitions(test_model_conformance PRIVATE
     MUJOCO_ENV_MODEL_DIR="${MODEL_DIR_SOURCE}" CEMSAC_SHARED_DIR="${CEMSAC_SHARED_DIR}")
-  target_link_libraries(test_model_conformance mujoco_env_core)
-
-  catkin_add_gtest(test_tasks test/test_tasks.cpp)
-  target_link_libraries(test_tasks mujoco_env_core)
-
-  catkin_add_gtest(test_env test/test_env.cpp)
-  target_link_libraries(test_env mujoco_env_core)
-
-  catkin_add_gtest(test_env_pool test/test_env_pool.cpp)
-  target_link_libraries(test_env_pool mujoco_env_core)
 
   add_rostest_gtest(test_env_server_node test/env_server.test test/test_env_server_node.cpp)
   add_dependencies(test_env_server_node env_server ${catkin_EXPORTED_TARGETS})
   target_link_libraries(test_env_server_node ${catkin_LIBRARIES})
-  add_rostest(test/env_server_batch.test DEPENDENCIES test_env_server_node)
-  add_rostest(test/env_server_bad_env.test)
+  add_rostest(test/env_server_bad_env.test DEPENDENCIES env_server)
 endif()

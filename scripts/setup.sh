@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages the workspace needs (only those missing). Safe to rerun.
+# Everything comes from Debian's own archive: ROS 1 (ros_comm 1.15, catkin), MuJoCo 2.2.2,
+# Eigen 3.4, OpenBLAS, GoogleTest, and Debian's matplotlib/numpy/scipy for the analysis tools.
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config libgtest-dev
+  catkin ros-message-generation ros-message-runtime
+  ros-std-msgs libstd-msgs-dev python3-std-msgs
+  libroscpp-dev python3-rospy rosout python3-rosmaster python3-roslaunch rosbash
+  python3-rostopic python3-rosservice python3-rosnode python3-rosparam
+  librosbag-dev python3-rosbag librostest-dev python3-rostest rosbag
+  libmujoco-dev libeigen3-dev libopenblas-dev
+  python3-numpy python3-matplotlib python3-scipy python3-yaml
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed'; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all ${#packages[@]} Debian packages present"
+  exit 0
+fi
+
+sudo=""
+if [ "$(id -u)" -ne 0 ]; then
+  command -v sudo >/dev/null || { echo "setup: need root (or sudo) to install: ${missing[*]}" >&2; exit 1; }
+  sudo="sudo"
+fi
+echo "setup: installing ${#missing[@]} Debian packages: ${missing[*]}"
+$sudo apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,245 @@
+#include "env_server_node.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <cemsac_msgs/EnvState.h>
+#include <cemsac_msgs/EpisodeSummary.h>
+
+namespace cemsac::env {
+namespace {
+
+std::string validIds() {
+  std::string s;
+  for (const auto& id : taskIds()) s += (s.empty() ? "" : ", ") + id;
+  return s;
+}
+
+std::string firstNonFinite(const std::vector<double>& v, const char* name) {
+  for (size_t i = 0; i < v.size(); ++i) {
+    if (!std::isfinite(v[i])) {
+      return std::string(name) + "[" + std::to_string(i) + "] is " + (std::isnan(v[i]) ? "NaN" : "infinite") +
+             ": every value must be finite";
+    }
+  }
+  return "";
+}
+
+}  // namespace
+
+void EnvServerConfig::validate() const {
+  if (env_id.empty()) throw std::invalid_argument("parameter ~env is required: one of " + validIds());
+  findTaskSpec(env_id);  // throws with the list of valid ids
+  if (num_envs < 1 || num_envs > 1024) {
+    throw std::invalid_argument("parameter ~num_envs must be in [1, 1024], got " + std::to_string(num_envs));
+  }
+  if (seed < 0) throw std::invalid_argument("parameter ~seed must be >= 0, got " + std::to_string(seed));
+  if (threads < 0 || threads > 256) {
+    throw std::invalid_argument("parameter ~threads must be in [0, 256] (0 = one per core, at most num_envs), got " +
+                                std::to_string(threads));
+  }
+}
+
+EnvServerConfig EnvServerConfig::fromParameters(const ros::NodeHandle& pnh) {
+  EnvServerConfig c;
+  if (!pnh.getParam("env", c.env_id)) {
+    throw std::invalid_argument("parameter ~env is required (for example _env:=Hopper-v3): one of " + validIds());
+  }
+  c.num_envs = pnh.param("num_envs", c.num_envs);
+  int seed = 0;
+  if (pnh.getParam("seed", seed)) c.seed = seed;
+  std::string contact = toString(c.contact_forces);
+  pnh.getParam("contact_forces", contact);
+  try {
+    c.contact_forces = parseContactForces(contact);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("parameter ~") + e.what());
+  }
+  c.publish_state = pnh.param("publish_state", c.publish_state);
+  c.threads = pnh.param("threads", c.threads);
+  c.validate();
+  return c;
+}
+
+EnvServerNode::EnvServerNode(const ros::NodeHandle& pnh, const EnvServerConfig& config)
+    : pnh_(pnh), config_(config) {
+  config_.validate();
+  const LoadedTask task = loadTask(config_.env_id);
+  pool_ = std::make_unique<EnvPool>(task, config_.num_envs, EnvOptions{config_.contact_forces},
+                                    static_cast<uint64_t>(config_.seed), config_.threads);
+  info_.resize(pool_->env(0).infoDim());
+
+  state_pub_ = pnh_.advertise<cemsac_msgs::EnvState>("state", 100);
+  episode_pub_ = pnh_.advertise<cemsac_msgs::EpisodeSummary>("episode", 100);
+  get_spec_srv_ = pnh_.advertiseService("get_spec", &EnvServerNode::onGetSpec, this);
+  reset_srv_ = pnh_.advertiseService("reset", &EnvServerNode::onReset, this);
+  step_srv_ = pnh_.advertiseService("step", &EnvServerNode::onStep, this);
+  step_batch_srv_ = pnh_.advertiseService("step_batch", &EnvServerNode::onStepBatch, this);
+  get_state_srv_ = pnh_.advertiseService("get_state", &EnvServerNode::onGetState, this);
+  set_state_srv_ = pnh_.advertiseService("set_state", &EnvServerNode::onSetState, this);
+
+  const Env& e = pool_->env(0);
+  ROS_INFO("env_server: serving %s (MuJoCo %s) with %d slot(s) on %d thread(s), seed %ld, contact_forces=%s, "
+           "observation %d, action %d, dt %g",
+           config_.env_id.c_str(), mujocoVersionString().c_str(), pool_->size(), pool_->threads(),
+           static_cast<long>(config_.seed), toString(config_.contact_forces).c_str(), e.observationDim(),
+           e.actionDim(), e.dt());
+}
+
+std::string EnvServerNode::checkIndex(int env_index) const {
+  if (env_index < 0 || env_index >= pool_->size()) {
+    return "env_index " + std::to_string(env_index) + " does not exist: this server has " +
+           std::to_string(pool_->size()) + " slot(s), valid indices are 0.." + std::to_string(pool_->size() - 1);
+  }
+  return "";
+}
+
+bool EnvServerNode::onGetSpec(cemsac_msgs::GetSpec::Request&, cemsac_msgs::GetSpec::Response& res) {
+  const Env& e = pool_->env(0);
+  res.env_id = config_.env_id;
+  res.observation_dim = e.observationDim();
+  res.action_dim = e.actionDim();
+  res.action_low = e.actionLow();
+  res.action_high = e.actionHigh();
+  res.max_episode_steps = e.spec().max_episode_steps;
+  res.dt = e.dt();
+  res.num_envs = pool_->size();
+  res.nq = e.nq();
+  res.nv = e.nv();
+  res.contact_forces = toString(config_.contact_forces);
+  res.frame_skip = e.spec().frame_skip;
+  res.timestep = e.model()->opt.timestep;
+  return true;
+}
+
+bool EnvServerNode::onReset(cemsac_msgs::Reset::Request& req, cemsac_msgs::Reset::Response& res) {
+  res.message = checkIndex(req.env_index);
+  if (!res.message.empty()) return true;
+  Env& e = pool_->env(req.env_index);
+  if (req.seed >= 0) e.reseed(static_cast<uint64_t>(req.seed));
+  res.observation.resize(e.observationDim());
+  e.reset(res.observation.data());
+  res.success = true;
+  return true;
+}
+
+bool EnvServerNode::onStep(cemsac_msgs::Step::Request& req, cemsac_msgs::Step::Response& res) {
+  res.message = checkIndex(req.env_index);
+  if (!res.message.empty()) return true;
+  Env& e = pool_->env(req.env_index);
+  res.message = e.checkCanStep();
+  if (res.message.empty()) res.message = e.checkAction(req.action.data(), req.action.size());
+  if (!res.message.empty()) return true;
+
+  res.observation.resize(e.observationDim());
+  const StepResult r = e.step(req.action.data(), res.observation.data(), info_.data());
+  res.success = true;
+  res.reward = r.reward;
+  res.terminated = r.terminated;
+  res.truncated = r.truncated;
+  res.episode_step = r.episode_step;
+  res.info_keys = e.task().infoKeys();
+  res.info_values = info_;
+  if (r.end == EpisodeEnd::kDiverged) res.message = e.endReason();
+  publishStep(req.env_index, req.action.data(), res.observation.data(), r.reward, r.terminated, r.truncated,
+              r.episode_step);
+  if (r.end != EpisodeEnd::kNone) publishEpisodeEnd(req.env_index);
+  return true;
+}
+
+bool EnvServerNode::onStepBatch(cemsac_msgs::StepBatch::Request& req, cemsac_msgs::StepBatch::Response& res) {
+  const int n = pool_->size();
+  if (!req.active.empty() && req.active.size() != static_cast<size_t>(n)) {
+    res.message = "active has " + std::to_string(req.active.size()) + " flags but this server has " +
+                  std::to_string(n) + " slots: send one flag per slot, or none to step every slot";
+    return true;
+  }
+  const uint8_t* active = req.active.empty() ? nullptr : req.active.data();
+  res.message = pool_->checkBatch(req.actions.data(), req.actions.size(), active);
+  if (!res.message.empty()) return true;
+  pool_->stepBatch(req.actions.data(), batch_, active);
+  const int na = pool_->env(0).actionDim();
+  const int no = pool_->env(0).observationDim();
+  res.success = true;
+  res.observations = batch_.observations;
+  res.rewards = batch_.rewards;
+  res.terminated.assign(batch_.terminated.begin(), batch_.terminated.end());
+  res.truncated.assign(batch_.truncated.begin(), batch_.truncated.end());
+  res.episode_steps.assign(batch_.episode_steps.begin(), batch_.episode_steps.end());
+  for (int i = 0; i < n; ++i) {
+    if (active && !active[i]) continue;
+    publishStep(i, req.actions.data() + static_cast<size_t>(i) * na, batch_.observations.data() + static_cast<size_t>(i) * no,
+                batch_.rewards[i], batch_.terminated[i], batch_.truncated[i], batch_.episode_steps[i]);
+    const Env& e = pool_->env(i);
+    if (e.episodeEnd() != EpisodeEnd::kNone) {
+      publishEpisodeEnd(i);
+      if (e.episodeEnd() == EpisodeEnd::kDiverged) {
+        res.message += (res.message.empty() ? "" : "; ") + ("env slot " + std::to_string(i) + ": " + e.endReason());
+      }
+    }
+  }
+  return true;
+}
+
+bool EnvServerNode::onGetState(cemsac_msgs::GetState::Request& req, cemsac_msgs::GetState::Response& res) {
+  res.message = checkIndex(req.env_index);
+  if (!res.message.empty()) return true;
+  const PhysicsState s = pool_->env(req.env_index).getState();
+  res.success = true;
+  res.qpos = s.qpos;
+  res.qvel = s.qvel;
+  res.time = s.time;
+  return true;
+}
+
+bool EnvServerNode::onSetState(cemsac_msgs::SetState::Request& req, cemsac_msgs::SetState::Response& res) {
+  res.message = checkIndex(req.env_index);
+  if (!res.message.empty()) return true;
+  Env& e = pool_->env(req.env_index);
+  if (req.qpos.size() != static_cast<size_t>(e.nq()) || req.qvel.size() != static_cast<size_t>(e.nv())) {
+    res.message = "state has qpos of " + std::to_string(req.qpos.size()) + " and qvel of " +
+                  std::to_string(req.qvel.size()) + " values but " + config_.env_id + " has nq=" +
+                  std::to_string(e.nq()) + ", nv=" + std::to_string(e.nv()) + " (see ~get_spec)";
+    return true;
+  }
+  res.message = firstNonFinite(req.qpos, "qpos");
+  if (res.message.empty()) res.message = firstNonFinite(req.qvel, "qvel");
+  if (!res.message.empty()) return true;
+  res.observation.resize(e.observationDim());
+  e.setQposQvel(req.qpos.data(), req.qvel.data(), res.observation.data());
+  res.success = true;
+  return true;
+}
+
+void EnvServerNode::publishStep(int slot, const double* action, const double* observation, double reward,
+                                bool terminated, bool truncated, int episode_step) {
+  if (!config_.publish_state || state_pub_.getNumSubscribers() == 0) return;
+  const Env& e = pool_->env(slot);
+  cemsac_msgs::EnvState msg;
+  msg.header.stamp = ros::Time::now();
+  msg.env_index = slot;
+  msg.episode = e.episodeIndex();
+  msg.episode_step = episode_step;
+  msg.observation.assign(observation, observation + e.observationDim());
+  msg.action.assign(action, action + e.actionDim());
+  msg.reward = reward;
+  msg.terminated = terminated;
+  msg.truncated = truncated;
+  state_pub_.publish(msg);
+}
+
+void EnvServerNode::publishEpisodeEnd(int slot) {
+  const Env& e = pool_->env(slot);
+  cemsac_msgs::EpisodeSummary msg;
+  msg.header.stamp = ros::Time::now();
+  msg.env_index = slot;
+  msg.episode = e.episodeIndex();
+  msg.return_ = e.episodeReturn();
+  msg.length = e.episodeStep();
+  msg.terminated = e.episodeEnd() == EpisodeEnd::kTerminated;
+  msg.truncated = !msg.terminated;
+  msg.reason = e.endReason();
+  episode_pub_.publish(msg);
+}
+
+}  // namespace cemsac::env

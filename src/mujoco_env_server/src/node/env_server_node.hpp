@@ -1,0 +1,69 @@
+// The env server node: the ROS services and topics over an EnvPool (see cemsac_msgs/srv/*.srv
+// for the contract). Service callbacks never throw on a client's mistake: they answer
+// success=false with a message saying what was wrong, and the slot is left unchanged.
+#pragma once
+
+#include <ros/ros.h>
+
+#include <memory>
+#include <string>
+
+#include <cemsac_msgs/GetSpec.h>
+#include <cemsac_msgs/GetState.h>
+#include <cemsac_msgs/Reset.h>
+#include <cemsac_msgs/SetState.h>
+#include <cemsac_msgs/Step.h>
+#include <cemsac_msgs/StepBatch.h>
+
+#include "mujoco_env_server/env_pool.hpp"
+
+namespace cemsac::env {
+
+// The node's parameters, read from its private namespace, kept apart from the ROS loading.
+struct EnvServerConfig {
+  std::string env_id;                                 // ~env, required
+  int num_envs = 1;                                   // ~num_envs, 1..1024
+  int64_t seed = 0;                                   // ~seed, >= 0
+  ContactForces contact_forces = ContactForces::kBenchmark;  // ~contact_forces
+  bool publish_state = true;                          // ~publish_state
+  int threads = 0;                                    // ~threads, 0 = min(num_envs, cores)
+
+  // Throws std::invalid_argument naming the parameter and the allowed values.
+  void validate() const;
+  // Reads the private parameters; throws std::invalid_argument on a missing or bad value.
+  static EnvServerConfig fromParameters(const ros::NodeHandle& pnh);
+};
+
+class EnvServerNode {
+ public:
+  // Loads the task and advertises everything. Throws (with a message for the user) on a bad
+  // configuration or a model that does not load.
+  EnvServerNode(const ros::NodeHandle& pnh, const EnvServerConfig& config);
+
+  const EnvPool& pool() const { return *pool_; }
+
+ private:
+  bool onGetSpec(cemsac_msgs::GetSpec::Request& req, cemsac_msgs::GetSpec::Response& res);
+  bool onReset(cemsac_msgs::Reset::Request& req, cemsac_msgs::Reset::Response& res);
+  bool onStep(cemsac_msgs::Step::Request& req, cemsac_msgs::Step::Response& res);
+  bool onStepBatch(cemsac_msgs::StepBatch::Request& req, cemsac_msgs::StepBatch::Response& res);
+  bool onGetState(cemsac_msgs::GetState::Request& req, cemsac_msgs::GetState::Response& res);
+  bool onSetState(cemsac_msgs::SetState::Request& req, cemsac_msgs::SetState::Response& res);
+
+  // "" when env_index names a slot, else the message to answer with.
+  std::string checkIndex(int env_index) const;
+  void publishStep(int slot, const double* action, const double* observation, double reward, bool terminated,
+                   bool truncated, int episode_step);
+  void publishEpisodeEnd(int slot);
+
+  ros::NodeHandle pnh_;
+  EnvServerConfig config_;
+  std::unique_ptr<EnvPool> pool_;
+  BatchResult batch_;
+  std::vector<double> info_;
+
+  ros::Publisher state_pub_, episode_pub_;
+  ros::ServiceServer get_spec_srv_, reset_srv_, step_srv_, step_batch_srv_, get_state_srv_, set_state_srv_;
+};
+
+}  // namespace cemsac::env
