@@ -15,6 +15,9 @@ find_package(catkin REQUIRED COMPONENTS roscpp rosbag std_msgs cemsac_msgs mujoc
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
 
+# The rospy analysis library (src/cemsac_analysis), used by the scripts in scripts/.
+catkin_python_setup()
+
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES cemsac_core

@@ -8,6 +8,9 @@
 # reason: why the episode ended: "terminated" (the task's health check failed),
 #   "time_limit" (1000 steps), or "diverged: ..." (MuJoCo warned of a bad or non-finite
 #   state; the text names the warning).
+# kind: empty when the env server publishes it; in a run bag, what the trainer ran the episode
+#   for: "warmup", "cem" (a CEM sample's fitness), "rl_train" (SAC training), "rl_score" (the
+#   fitness of a trained actor), "train" (the SAC baseline), "eval" (learning-curve evaluation).
 Header header
 uint32 env_index
 uint32 episode
@@ -16,3 +19,4 @@ uint32 length
 bool terminated
 bool truncated
 string reason
+string kind

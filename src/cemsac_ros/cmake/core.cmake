@@ -1,1 +1,86 @@
-## Core: the ROS-free learning library (filled in by the learning-core work).
+## Core: the ROS-free learning library (nn, rl, es, util), its gtests and bench_update.
+##
+## Plain CMake plus catkin_add_gtest, with every path relative to the package directory, so the
+## same file builds inside catkin (included from ../CMakeLists.txt) and in a standalone developer
+## build that provides a catkin_add_gtest shim and CATKIN_* destinations. Expects the including
+## scope to have set C++17/Release/-Wall -Wextra, found Eigen3 and Threads, and made
+## mujoco_env_server's include directory visible (rng.hpp, header-only).
+
+get_filename_component(CEMSAC_PKG_DIR "${CMAKE_CURRENT_LIST_DIR}/.." ABSOLUTE)
+
+# OpenBLAS (Debian libopenblas-dev, pthread variant): the networks call cblas_sgemm/dgemm on
+# their flat buffers. Only src/core/blas.cpp includes <cblas.h>.
+find_path(CEMSAC_CBLAS_INCLUDE_DIR cblas.h
+  HINTS /usr/include/x86_64-linux-gnu/openblas-pthread /usr/include/openblas)
+find_library(CEMSAC_OPENBLAS_LIBRARY NAMES openblas)
+if(NOT CEMSAC_CBLAS_INCLUDE_DIR OR NOT CEMSAC_OPENBLAS_LIBRARY)
+  message(FATAL_ERROR "cemsac_core needs OpenBLAS: apt-get install libopenblas-dev")
+endif()
+
+## Library (the trainer adds its sources with target_sources(cemsac_core PRIVATE ...))
+add_library(cemsac_core
+  ${CEMSAC_PKG_DIR}/src/core/blas.cpp
+  ${CEMSAC_PKG_DIR}/src/core/binary_io.cpp
+  ${CEMSAC_PKG_DIR}/src/core/thread_team.cpp
+  ${CEMSAC_PKG_DIR}/src/core/mlp.cpp
+  ${CEMSAC_PKG_DIR}/src/core/adam.cpp
+  ${CEMSAC_PKG_DIR}/src/core/action_box.cpp
+  ${CEMSAC_PKG_DIR}/src/core/gaussian_actor.cpp
+  ${CEMSAC_PKG_DIR}/src/core/deterministic_actor.cpp
+  ${CEMSAC_PKG_DIR}/src/core/critic.cpp
+  ${CEMSAC_PKG_DIR}/src/core/temperature.cpp
+  ${CEMSAC_PKG_DIR}/src/core/sac.cpp
+  ${CEMSAC_PKG_DIR}/src/core/td3.cpp
+  ${CEMSAC_PKG_DIR}/src/core/replay_buffer.cpp
+  ${CEMSAC_PKG_DIR}/src/core/sep_cem.cpp
+)
+set_target_properties(cemsac_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# -fno-math-errno (the core never reads errno) and -fno-trapping-math (it never enables FP
+# traps) let sqrt inline and masked loops such as the ReLU backward vectorise. Neither is
+# -ffast-math: results stay IEEE, NaNs and infinities propagate as before.
+target_compile_options(cemsac_core PRIVATE -fno-math-errno -fno-trapping-math)
+target_include_directories(cemsac_core PUBLIC ${CEMSAC_PKG_DIR}/include)
+target_include_directories(cemsac_core PRIVATE ${CEMSAC_CBLAS_INCLUDE_DIR})
+target_link_libraries(cemsac_core PUBLIC Eigen3::Eigen Threads::Threads ${CEMSAC_OPENBLAS_LIBRARY})
+
+## Benchmark (a command, not a test): rosrun cemsac_ros bench_update [--torch]
+add_executable(bench_update ${CEMSAC_PKG_DIR}/bench/bench_update.cpp)
+target_link_libraries(bench_update cemsac_core)
+# the PyTorch peer that --torch runs (override at run time with --torch-script or CEMSAC_TORCH_SCRIPT)
+get_filename_component(CEMSAC_TORCH_SCRIPT "${CEMSAC_PKG_DIR}/../../../shared/bench/sac_torch/run.sh" ABSOLUTE)
+target_compile_definitions(bench_update PRIVATE CEMSAC_DEFAULT_TORCH_SCRIPT="${CEMSAC_TORCH_SCRIPT}")
+
+install(TARGETS cemsac_core
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+install(TARGETS bench_update RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(PROGRAMS ${CEMSAC_PKG_DIR}/bench/bench_update_vs_torch.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+## Tests: plain gtest, no ROS master; one file per header, one executable (links once).
+## The allocation test replaces malloc for its whole process, so it gets its own executable.
+if(CATKIN_ENABLE_TESTING)
+  catkin_add_gtest(test_cemsac_core
+    ${CEMSAC_PKG_DIR}/test/core/test_blas.cpp
+    ${CEMSAC_PKG_DIR}/test/core/test_binary_io.cpp
+    ${CEMSAC_PKG_DIR}/test/core/test_thread_team.cpp
+    ${CEMSAC_PKG_DIR}/test/core/test_mlp.cpp
+    ${CEMSAC_PKG_DIR}/test/core/test_adam.cpp
+    ${CEMSAC_PKG_DIR}/test/core/test_action_box.cpp
+    ${CEMSAC_PKG_DIR}/test/core/test_gaussian_actor.cpp
+    ${CEMSAC_PKG_DIR}/test/core/test_deterministic_actor.cpp
+    ${CEMSAC_PKG_DIR}/test/core/test_critic.cpp
+    ${CEMSAC_PKG_DIR}/test/core/test_temperature.cpp
+    ${CEMSAC_PKG_DIR}/test/core/test_sac.cpp
+    ${CEMSAC_PKG_DIR}/test/core/test_td3.cpp
+    ${CEMSAC_PKG_DIR}/test/core/test_replay_buffer.cpp
+    ${CEMSAC_PKG_DIR}/test/core/test_sep_cem.cpp
+  )
+  if(TARGET test_cemsac_core)
+    target_link_libraries(test_cemsac_core cemsac_core gtest_main)
+  endif()
+  catkin_add_gtest(test_cemsac_core_no_alloc ${CEMSAC_PKG_DIR}/test/core/test_no_alloc.cpp)
+  if(TARGET test_cemsac_core_no_alloc)
+    target_link_libraries(test_cemsac_core_no_alloc cemsac_core gtest_main)
+  endif()
+endif()

@@ -18,17 +18,11 @@
 
 #include <algorithm>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <netdb.h>
-#include <spawn.h>
-#include <sys/socket.h>
 #include <string>
-#include <sys/wait.h>
 #include <thread>
-#include <unistd.h>
 #include <vector>
 
 #include <cemsac_msgs/GetSpec.h>
@@ -36,14 +30,15 @@
 #include <cemsac_msgs/Step.h>
 #include <cemsac_msgs/StepBatch.h>
 
+#include "mujoco_env_server/bench_support.hpp"
 #include "mujoco_env_server/env.hpp"
 
-extern char** environ;
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
 using cemsac::Rng;
+using cemsac::bench::Child;
 namespace env = cemsac::env;
 
 double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
@@ -94,43 +89,6 @@ Options parse(int argc, char** argv) {
     }
   }
   return o;
-}
-
-// A child process (rosmaster, env_server) stopped with SIGINT, then SIGKILL, on destruction.
-class Child {
- public:
-  explicit Child(const std::vector<std::string>& argv) {
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    if (posix_spawnp(&pid_, args[0], nullptr, nullptr, args.data(), environ) != 0) {
-      throw std::runtime_error("cannot start " + argv[0]);
-    }
-  }
-  ~Child() {
-    if (pid_ <= 0) return;
-    kill(pid_, SIGINT);
-    for (int i = 0; i < 50; ++i) {
-      if (waitpid(pid_, nullptr, WNOHANG) == pid_) return;
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-    kill(pid_, SIGKILL);
-    waitpid(pid_, nullptr, 0);
-  }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-
- private:
-  pid_t pid_ = -1;
-};
-
-std::string selfDir() {
-  char buf[4096];
-  const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
-  if (n <= 0) return ".";
-  buf[n] = 0;
-  std::string p(buf);
-  return p.substr(0, p.rfind('/'));
 }
 
 // Uniform random actions in the box, cycled through by every mode.
@@ -263,30 +221,14 @@ double runBatch(const std::string& server, const std::vector<double>& actions, i
   return steps / elapsed;
 }
 
-// Whether something listens at the host:port of a master URI (before ros::init, which can
-// only run once).
-bool masterReachable(const std::string& uri) {
-  std::string rest = uri.substr(uri.find("://") == std::string::npos ? 0 : uri.find("://") + 3);
-  const size_t colon = rest.find(':');
-  if (colon == std::string::npos) return false;
-  const std::string host = rest.substr(0, colon);
-  const std::string port = rest.substr(colon + 1, rest.find('/', colon) - colon - 1);
-  addrinfo hints{}, *res = nullptr;
-  hints.ai_socktype = SOCK_STREAM;
-  if (getaddrinfo(host.c_str(), port.c_str(), &hints, &res) != 0) return false;
-  bool ok = false;
-  for (addrinfo* p = res; p && !ok; p = p->ai_next) {
-    const int fd = socket(p->ai_family, p->ai_socktype, p->ai_protocol);
-    if (fd < 0) continue;
-    ok = connect(fd, p->ai_addr, p->ai_addrlen) == 0;
-    close(fd);
-  }
-  freeaddrinfo(res);
-  return ok;
-}
-
+// Polls (waitForService logs every wait at INFO level, which would bury the figures).
 bool waitForService(const std::string& name, double timeout) {
-  return ros::service::waitForService(name, ros::Duration(timeout));
+  const auto end = Clock::now() + std::chrono::duration<double>(timeout);
+  while (Clock::now() < end) {
+    if (ros::service::exists(name, false)) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return false;
 }
 
 double median(std::vector<double> v) {
@@ -298,17 +240,8 @@ double median(std::vector<double> v) {
 
 int main(int argc, char** argv) {
   const Options opt = parse(argc, argv);
-  std::unique_ptr<Child> master;
-  // a master of our own when none is reachable, on a port derived from our pid
-  const char* uri = std::getenv("ROS_MASTER_URI");
-  if (!uri || !masterReachable(uri)) {
-    const int port = 20000 + getpid() % 20000;
-    const std::string master_uri = "http://localhost:" + std::to_string(port);
-    setenv("ROS_MASTER_URI", master_uri.c_str(), 1);
-    if (!std::getenv("ROS_HOSTNAME") && !std::getenv("ROS_IP")) setenv("ROS_HOSTNAME", "localhost", 1);
-    master = std::make_unique<Child>(std::vector<std::string>{"rosmaster", "--core", "-p", std::to_string(port)});
-    std::fprintf(stderr, "bench_env: no ROS master running; started one at %s\n", master_uri.c_str());
-  }
+  // a master of our own when none is reachable
+  const auto master = cemsac::bench::ensureMaster("bench_env");
   ros::init(argc, argv, "bench_env", ros::init_options::AnonymousName | ros::init_options::NoRosout);
   for (int i = 0; i < 100 && !ros::master::check(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   if (!ros::master::check()) {
@@ -316,7 +249,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   ros::NodeHandle nh;
-  const std::string server_bin = selfDir() + "/env_server";
+  const std::string server_bin = cemsac::bench::selfDir() + "/env_server";
   std::printf("# bench_env: %d reps x %.1f s per mode, median; MuJoCo %s; %u hardware threads\n", opt.reps, opt.seconds,
               env::mujocoVersionString().c_str(), std::thread::hardware_concurrency());
   std::fflush(stdout);

@@ -1,0 +1,196 @@
+// bench_train: training throughput of each algorithm through the real env server, and where the
+// wall time goes; projects the wall time of a 1e6-step CEM-SAC run.
+//
+//   rosrun cemsac_ros bench_train [--env Hopper-v3] [--budget 20000] [--algos cem_sac,sac,cem,cem_td3]
+//                                 [--humanoid-budget 3000] [--num-envs 5] [--threads 1]
+//
+// Each algorithm runs its paper configuration for `budget` counted steps (SAC: after its 10k
+// uncounted random warm-up) against an env_server child over ROS, exactly as cemsac_trainer does
+// (same RosEnv client, same trainer), without recording. One line per run:
+//   train_bench task=... algo=... counted_steps=... env_steps=... wall_s=... env_steps_per_s=...
+//     updates=... updates_per_s=... ms_per_update=... share_env_server=... share_transport=...
+//     share_updates=... share_policy=... share_other=...
+// env_steps counts every interaction (counted, warm-up and evaluation). The env server's share
+// is env_steps x the in-process cost of one env step of the same task (measured in this run with
+// random actions); transport is the rest of the time spent inside env calls (service round
+// trips, serialisation); updates include minibatch sampling; policy is the actor's forward pass.
+//
+// The projection (one line per task run with cem_sac) assumes the measured costs per interaction
+// step and per update, and the paper's update schedule: 2 updates per training step until the
+// buffer holds 100k transitions, then 3, i.e. updates(1e6) = u * (1e5 + 9e5 * 3 / 2) with u the
+// measured updates per counted step (which is still in the 2-per-step phase at these budgets):
+//   train_projection task=... algo=cem_sac steps=1000000 hours=... (updates=... ms_per_update=...)
+#include <ros/ros.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include <mujoco_env_server/bench_support.hpp>
+
+#include "../src/node/ros_env.hpp"
+#include "cemsac/algo/mujoco_env.hpp"
+#include "cemsac/algo/trainer.hpp"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using namespace cemsac;
+
+struct Options {
+  std::string env = "Hopper-v3";
+  int64_t budget = 20000;
+  std::vector<std::string> algos = {"cem_sac", "sac", "cem", "cem_td3"};
+  int64_t humanoid_budget = 3000;
+  int num_envs = 5;
+  int threads = 1;
+};
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  size_t p = 0;
+  while (p <= s.size()) {
+    size_t q = s.find(',', p);
+    if (q == std::string::npos) q = s.size();
+    if (q > p) out.push_back(s.substr(p, q - p));
+    p = q + 1;
+  }
+  return out;
+}
+
+Options parse(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "bench_train: %s needs a value\n", a.c_str());
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--env") o.env = next();
+    else if (a == "--budget") o.budget = std::atoll(next().c_str());
+    else if (a == "--algos") o.algos = split(next());
+    else if (a == "--humanoid-budget") o.humanoid_budget = std::atoll(next().c_str());
+    else if (a == "--num-envs") o.num_envs = std::atoi(next().c_str());
+    else if (a == "--threads") o.threads = std::atoi(next().c_str());
+    else if (a == "--help" || a == "-h") {
+      std::printf("usage: bench_train [--env ID] [--budget N] [--algos a,b] [--humanoid-budget N] [--num-envs N] "
+                  "[--threads N]\n");
+      std::exit(0);
+    } else if (a.rfind("__", 0) != 0) {
+      std::fprintf(stderr, "bench_train: unknown argument %s (see --help)\n", a.c_str());
+      std::exit(2);
+    }
+  }
+  return o;
+}
+
+// Seconds per env step of the task in-process, random actions, resets at episode ends.
+double inprocessStepSeconds(const std::string& env_id) {
+  algo::MujocoEnv env(env_id, 1);
+  const auto& s = env.spec();
+  std::vector<double> obs(s.obs_dim), a(s.act_dim);
+  Rng rng(1);
+  uint64_t seed = 0;
+  env.reset(0, seed++, obs.data());
+  long steps = 0;
+  const auto t0 = Clock::now();
+  double elapsed = 0;
+  while (elapsed < 1.5) {
+    for (int i = 0; i < 200; ++i) {
+      for (int j = 0; j < s.act_dim; ++j) a[j] = rng.uniform(s.action_low[j], s.action_high[j]);
+      const algo::StepOutcome o = env.step(0, a.data(), obs.data());
+      ++steps;
+      if (o.terminated || o.truncated) env.reset(0, seed++, obs.data());
+    }
+    elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+  return elapsed / steps;
+}
+
+struct Result {
+  double wall = 0, updates_per_counted = 0, ms_per_update = 0, nonupdate_per_step = 0, eval_per_counted = 0;
+};
+
+Result runOne(const std::string& env_id, const std::string& server, const std::string& algo_name, int64_t budget,
+              int threads, double step_seconds) {
+  algo::TrainerConfig c = algo::TrainerConfig::defaults(algo_name, "paper");
+  c.budget = budget;
+  c.threads = threads;
+  node::RosEnv env(server, 30);
+  auto trainer = algo::makeTrainer(c, env);
+  const auto t0 = Clock::now();
+  while (!trainer->done()) trainer->step();
+  Result r;
+  r.wall = std::chrono::duration<double>(Clock::now() - t0).count();
+  const algo::TimeBreakdown& t = trainer->timing();
+  // every interaction: counted, warm-up and evaluation
+  const int64_t all_steps = trainer->totalSteps() + trainer->uncountedSteps();
+  const double env_server = all_steps * step_seconds;
+  const double transport = std::max(0.0, t.env - env_server);
+  const double other = std::max(0.0, r.wall - t.env - t.updates - t.policy);
+  const int64_t updates = trainer->updates();
+  std::printf("train_bench task=%s algo=%s counted_steps=%ld env_steps=%ld wall_s=%.1f env_steps_per_s=%.0f "
+              "updates=%ld updates_per_s=%.1f ms_per_update=%.3f share_env_server=%.3f share_transport=%.3f "
+              "share_updates=%.3f share_policy=%.3f share_other=%.3f\n",
+              env_id.c_str(), algo_name.c_str(), static_cast<long>(trainer->totalSteps()), static_cast<long>(all_steps),
+              r.wall, all_steps / r.wall, static_cast<long>(updates), updates / r.wall,
+              updates ? 1e3 * t.updates / updates : 0.0, env_server / r.wall, transport / r.wall, t.updates / r.wall,
+              t.policy / r.wall, other / r.wall);
+  std::fflush(stdout);
+  r.updates_per_counted = static_cast<double>(updates) / trainer->totalSteps();
+  r.ms_per_update = updates ? 1e3 * t.updates / updates : 0.0;
+  r.nonupdate_per_step = (r.wall - t.updates) / all_steps;
+  r.eval_per_counted = static_cast<double>(trainer->uncountedSteps()) / trainer->totalSteps();
+  return r;
+}
+
+void project(const std::string& env_id, const Result& r) {
+  const double steps = 1e6;
+  const double updates = r.updates_per_counted * (1e5 + 9e5 * 3.0 / 2.0);
+  const double seconds = steps * (1 + r.eval_per_counted) * r.nonupdate_per_step + updates * r.ms_per_update * 1e-3;
+  std::printf("train_projection task=%s algo=cem_sac steps=1000000 hours=%.1f updates=%.0f ms_per_update=%.3f "
+              "seconds_per_interaction_without_updates=%.6f\n",
+              env_id.c_str(), seconds / 3600.0, updates, r.ms_per_update, r.nonupdate_per_step);
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Options opt = parse(argc, argv);
+  const auto master = bench::ensureMaster("bench_train");
+  ros::init(argc, argv, "bench_train", ros::init_options::AnonymousName | ros::init_options::NoRosout);
+  for (int i = 0; i < 100 && !ros::master::check(); ++i) ros::WallDuration(0.1).sleep();
+  if (!ros::master::check()) {
+    std::fprintf(stderr, "bench_train: no ROS master\n");
+    return 1;
+  }
+  const std::string server_bin = bench::selfDir() + "/../mujoco_env_server/env_server";
+  std::printf("# bench_train: paper configurations, %d env slots, %d update thread(s)\n", opt.num_envs, opt.threads);
+  auto runTask = [&](const std::string& env_id, int64_t budget, const std::vector<std::string>& algos) {
+    const double step_seconds = inprocessStepSeconds(env_id);
+    std::printf("# %s: in-process env step %.1f us\n", env_id.c_str(), 1e6 * step_seconds);
+    const std::string server = "/bench_train_env_" + std::to_string(getpid());
+    bench::Child child({server_bin, "__name:=" + server.substr(1), "_env:=" + env_id,
+                        "_num_envs:=" + std::to_string(opt.num_envs)});
+    for (const auto& a : algos) {
+      const Result r = runOne(env_id, server, a, budget, opt.threads, step_seconds);
+      if (a == "cem_sac") project(env_id, r);
+    }
+  };
+  try {
+    runTask(opt.env, opt.budget, opt.algos);
+    if (opt.humanoid_budget > 0 && opt.env != "Humanoid-v3") runTask("Humanoid-v3", opt.humanoid_budget, {"cem_sac"});
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_train: %s\n", e.what());
+    return 1;
+  }
+  ros::shutdown();
+  return 0;
+}

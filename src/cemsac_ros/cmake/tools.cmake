@@ -1,0 +1,34 @@
+## Tools: the rospy analysis tools (plot_runs, summarize_runs, live_plot, make_test_bag), the
+## replay launch file, and their tests. Included by CMakeLists.txt after catkin_package();
+## the Python library src/cemsac_analysis is installed by catkin_python_setup() (setup.py).
+
+## Executables: wrappers with Debian's interpreter in devel and install space
+catkin_install_python(PROGRAMS
+  scripts/plot_runs
+  scripts/summarize_runs
+  scripts/live_plot
+  scripts/make_test_bag
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
+)
+
+install(FILES launch/replay.launch
+  DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/launch
+)
+
+## Tests (need the devel space: cemsac_msgs' Python messages write the test bags)
+##   pyunit-tools_<name>: the tools on generated bags (unittest; results as JUnit XML)
+##   rostest replay.test: rosbag play of a generated bag through replay.launch and live_plot
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+
+  set(_tools_test_dir ${PROJECT_SOURCE_DIR}/test/tools)
+  foreach(_tools_test summarize plot bad_input curves live_render)
+    set(_tools_xml "pyunit-tools_${_tools_test}.xml")
+    catkin_run_tests_target("pyunit" "tools_${_tools_test}" "${_tools_xml}"
+      COMMAND "${PYTHON_EXECUTABLE} ${_tools_test_dir}/run_unittest.py --xml ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/${_tools_xml} ${_tools_test_dir}/test_${_tools_test}.py"
+      WORKING_DIRECTORY ${_tools_test_dir}
+    )
+  endforeach()
+
+  add_rostest(test/tools/replay.test)
+endif()

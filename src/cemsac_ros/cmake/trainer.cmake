@@ -1,0 +1,59 @@
+## Trainer: the ROS-free algorithms (added to cemsac_core), the cemsac_trainer node, its tests
+## and the training benchmark.
+
+## Core: the algorithms, the Env interface and its fake and in-process implementations
+target_sources(cemsac_core PRIVATE
+  ${CEMSAC_PKG_DIR}/src/core/algo/env.cpp
+  ${CEMSAC_PKG_DIR}/src/core/algo/fake_env.cpp
+  ${CEMSAC_PKG_DIR}/src/core/algo/mujoco_env.cpp
+  ${CEMSAC_PKG_DIR}/src/core/algo/config.cpp
+  ${CEMSAC_PKG_DIR}/src/core/algo/trainer.cpp
+  ${CEMSAC_PKG_DIR}/src/core/algo/cem_sac.cpp
+  ${CEMSAC_PKG_DIR}/src/core/algo/sac_trainer.cpp
+  ${CEMSAC_PKG_DIR}/src/core/algo/cem_trainer.cpp
+  ${CEMSAC_PKG_DIR}/src/core/algo/cem_td3.cpp
+  ${CEMSAC_PKG_DIR}/src/core/algo/make_trainer.cpp
+)
+# the in-process env uses the env server's core library (no ROS in either)
+target_include_directories(cemsac_core PUBLIC ${mujoco_env_server_INCLUDE_DIRS})
+target_link_libraries(cemsac_core PUBLIC ${mujoco_env_server_LIBRARIES})
+
+## Node
+add_executable(cemsac_trainer
+  src/node/ros_env.cpp
+  src/node/param_loader.cpp
+  src/node/bag_recorder.cpp
+  src/node/trainer_node.cpp
+  src/node/trainer_main.cpp
+)
+add_dependencies(cemsac_trainer ${catkin_EXPORTED_TARGETS})
+target_link_libraries(cemsac_trainer cemsac_core ${catkin_LIBRARIES})
+
+## Training benchmark (a command, not a test): rosrun cemsac_ros bench_train
+add_executable(bench_train bench/bench_train.cpp src/node/ros_env.cpp)
+add_dependencies(bench_train ${catkin_EXPORTED_TARGETS})
+target_link_libraries(bench_train cemsac_core ${catkin_LIBRARIES})
+
+install(TARGETS cemsac_trainer bench_train RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  # fast trainer logic on the fake env, and the config
+  catkin_add_gtest(test_cemsac_algo
+    test/algo/test_config.cpp
+    test/algo/test_fake_env.cpp
+    test/algo/test_trainers.cpp
+  )
+  target_link_libraries(test_cemsac_algo cemsac_core gtest_main)
+  # it really learns: SAC and CEM-SAC on InvertedPendulum-v2, in-process (a minute or two each)
+  catkin_add_gtest(test_cemsac_learning test/algo/test_learning.cpp TIMEOUT 1200)
+  target_link_libraries(test_cemsac_learning cemsac_core gtest_main)
+  set_tests_properties(_ctest_cemsac_ros_gtest_test_cemsac_learning PROPERTIES LABELS "learning")
+
+  # the node through train.launch: topics, bag, exit status; kill and resume; env server death
+  add_rostest(test/node/train_launch.test DEPENDENCIES cemsac_trainer env_server)
+  add_rostest(test/node/resume.test DEPENDENCIES cemsac_trainer env_server)
+  add_rostest(test/node/env_death.test DEPENDENCIES cemsac_trainer env_server)
+  add_rostest(test/node/bad_config.test DEPENDENCIES cemsac_trainer env_server)
+endif()

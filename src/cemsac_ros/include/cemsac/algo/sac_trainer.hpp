@@ -1,0 +1,36 @@
+// The SAC baseline (Algorithm 1): warm-up with uniform random actions (warmup_steps, counted or
+// not: warmup_counted), then training episodes with updates_per_step updates per env step; a
+// learning-curve point (eval_episodes deterministic episodes) every eval_every counted steps.
+// One step() trains until the next evaluation point, finishing the episode in progress (so that
+// a checkpoint never holds half an episode), then evaluates. Each training episode's return is
+// reported as a fitness with origin "rl".
+#pragma once
+
+#include <memory>
+
+#include <cemsac/rl/gaussian_actor.hpp>
+#include <cemsac/rl/sac.hpp>
+
+#include "cemsac/algo/trainer.hpp"
+
+namespace cemsac::algo {
+
+class SacTrainer : public Trainer {
+ public:
+  SacTrainer(const TrainerConfig& config, Env& env);
+  StepStats step() override;
+  const rl::Sac& sac() const { return *sac_; }
+
+ protected:
+  void saveState(std::ostream& os) const override;
+  void loadState(std::istream& is) override;
+
+ private:
+  void runUpdates();
+
+  std::unique_ptr<rl::Sac> sac_;
+  rl::GaussianPolicy policy_;
+  rl::Batch batch_;
+};
+
+}  // namespace cemsac::algo

@@ -1,0 +1,104 @@
+// Separable cross-entropy method (Algorithm 2, the CEM-RL variant) as ask/tell over flat float
+// genomes (an actor's whole parameter buffer). Fitness is maximised (episode returns).
+//
+// State: mean mu and diagonal variance var (double), extra variance eps, generation g, the elite.
+// Init: var = sigma_init (a VARIANCE; std = sqrt(1e-3) ~ 0.0316 by default), eps = eps_init.
+//
+// ask(rng, n): n genomes z = mu + sqrt(var) * e, e ~ N(0, I), computed in double and rounded
+//   to float. Antithetic (default): the first p = floor(n/2) draws e_1..e_p give genomes
+//   0..p-1 = mu + sqrt(var) e_k and genomes p..2p-1 = mu - sqrt(var) e_k (the CEM-RL layout:
+//   genome k mirrors genome k+p); for odd n the last genome is a plain draw (CEM-RL samples all
+//   plainly when n is odd; CEM-SAC asks for N/2 = 5, i.e. two pairs and one plain). RNG use:
+//   dim() normals per draw, draws in genome order, independent of elitism. Elitism (default):
+//   once a tell() has happened, the last genome is replaced by the previous generation's best
+//   (the random draw for it is still consumed); with an even antithetic n this leaves its
+//   mirror unpaired, with an odd n it replaces the plain sample.
+// tell(genomes, fitness): m >= Ne genomes, sorted best first (stable; NaN counts as worst); with
+//   weights w_i = log((Ne+1)/i) / sum_k log((Ne+1)/k), i = 1..Ne (Ne = parents, default
+//   population/2, independent of m so CEM-SAC can tell 10 merged individuals with Ne = 5):
+//     mu'  = sum_i w_i z_i
+//     var' = c * sum_i w_i (z_i - mu)^2 + eps,  c = 1 (paper) or 1/Ne (VarianceRule::kCemRlCode)
+//   (mu is the old mean), then eps <- eps_decay * eps + (1 - eps_decay) * eps_final, g += 1, and
+//   the best z becomes the elite. (The CEM-RL code decays eps before adding it; here the paper's
+//   order: eps_0 = 1e-3 is used in the first update.)
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <istream>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include <mujoco_env_server/rng.hpp>
+
+namespace cemsac::es {
+
+enum class VarianceRule { kPaper, kCemRlCode };
+const char* toString(VarianceRule r);
+// "paper" | "cemrl_code"; throws std::invalid_argument.
+VarianceRule varianceRuleFromString(const std::string& name);
+
+// Defaults: paper Table II and the spec.
+struct CemConfig {
+  int population = 10;         // genomes per ask() by default, >= 1
+  int parents = 0;             // Ne, the elites used by tell(); 0 = population / 2
+  double sigma_init = 1e-3;    // initial variance (not std), > 0
+  double eps_init = 1e-3;      // initial extra variance, >= 0
+  double eps_final = 1e-5;     // extra variance limit, >= 0
+  double eps_decay = 0.95;     // eps <- decay eps + (1 - decay) eps_final, in [0, 1]
+  bool antithetic = true;      // mirrored pairs
+  bool elitism = true;         // previous best replaces the last sample (paper: on)
+  VarianceRule variance_rule = VarianceRule::kPaper;
+
+  // Throws std::invalid_argument naming the field, the value and the allowed range.
+  void validate() const;
+  int resolvedParents() const { return parents > 0 ? parents : population / 2; }
+};
+
+class SepCem {
+ public:
+  SepCem(const CemConfig& config, const std::vector<float>& mean0);
+  SepCem(const CemConfig& config, const float* mean0, size_t dim);
+
+  size_t dim() const { return mean_.size(); }
+  const CemConfig& config() const { return config_; }
+  int parents() const { return config_.resolvedParents(); }
+
+  // The genomes of one generation (see the header comment). n >= 1.
+  void ask(Rng& rng, int n, std::vector<std::vector<float>>& out) const;
+  std::vector<std::vector<float>> ask(Rng& rng, int n) const;
+  std::vector<std::vector<float>> ask(Rng& rng) const { return ask(rng, config_.population); }
+
+  // Update from evaluated genomes (pointers to dim() floats each); throws std::invalid_argument
+  // when sizes differ or fewer than parents() genomes are given.
+  void tell(const std::vector<const float*>& genomes, const std::vector<double>& fitness);
+  void tell(const std::vector<std::vector<float>>& genomes, const std::vector<double>& fitness);
+
+  const std::vector<double>& mean() const { return mean_; }
+  const std::vector<double>& variance() const { return var_; }
+  std::vector<float> meanGenome() const;
+  double eps() const { return eps_; }
+  int64_t generation() const { return generation_; }
+  bool hasElite() const { return has_elite_; }
+  const std::vector<float>& elite() const { return elite_; }
+  double eliteFitness() const { return elite_fitness_; }
+
+  // w_i = log((ne+1)/i), normalised to sum 1 (ne = 5: 0.4295, 0.2634, 0.1662, 0.0972, 0.0437).
+  static std::vector<double> weights(int ne);
+
+  // Checkpoint of mean, variance, eps, generation and elite; load() requires the same dim().
+  void save(std::ostream& os) const;
+  void load(std::istream& is);
+
+ private:
+  CemConfig config_;
+  std::vector<double> mean_, var_;
+  double eps_;
+  int64_t generation_ = 0;
+  bool has_elite_ = false;
+  std::vector<float> elite_;
+  double elite_fitness_ = 0;
+};
+
+}  // namespace cemsac::es

@@ -1,0 +1,110 @@
+// Dense multi-layer perceptron: ReLU hidden layers, linear output, one flat parameter buffer.
+//
+// Split as MuJoCo splits mjModel/mjData: MlpT is the const architecture (sizes and where each
+// layer's parameters lie in the flat buffer); parameters are a caller-owned S array of
+// paramCount(); MlpWorkspace holds the activations for up to max_rows samples, allocated once,
+// so forward/backward never allocate. A network is read and written as one flat vector (the
+// CEM genome) without copying layer by layer.
+//
+// Flat layout, PyTorch's nn.Sequential state_dict order: for each layer l,
+//   W_l (out_l x in_l, row-major, i.e. torch's Linear.weight) then b_l (out_l).
+// Shapes: batches are row-major, one sample per row (rows x features, leading dimension given).
+//
+// Row ranges: forward/backward work on rows [r0, r1) of a batch and touch only those rows of
+// the workspace, so that threads can split a batch over one shared workspace. Parameter
+// gradients are written (not accumulated) for the rows given: threads write to separate
+// gradient buffers and the optimiser sums them.
+#pragma once
+
+#include <cstddef>
+#include <istream>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include <mujoco_env_server/rng.hpp>
+
+namespace cemsac::nn {
+
+// Initialisation schemes (the RNG draws W_l row-major then b_l, layer by layer):
+//   kTorchDefault  PyTorch's nn.Linear default (kaiming_uniform(a=sqrt(5))): W and b ~
+//                  U(-1/sqrt(in), 1/sqrt(in)). The reference code (Tianshou, CEM-RL) uses it.
+//   kXavierUniform Glorot: W ~ U(-sqrt(6/(in+out)), +), b = 0.
+//   kHeUniform     He/Kaiming for ReLU: W ~ U(-sqrt(6/in), +), b = 0.
+enum class Init { kTorchDefault, kXavierUniform, kHeUniform };
+const char* toString(Init init);
+// Parses "torch_default" | "xavier_uniform" | "he_uniform"; throws std::invalid_argument.
+Init initFromString(const std::string& name);
+
+template <class S>
+class MlpWorkspace;
+
+template <class S>
+class MlpT {
+ public:
+  // in > 0, out > 0, every hidden size > 0 (throws std::invalid_argument naming the bad size).
+  MlpT(int in, const std::vector<int>& hidden, int out);
+
+  int inputSize() const { return sizes_.front(); }
+  int outputSize() const { return sizes_.back(); }
+  const std::vector<int>& hiddenSizes() const { return hidden_; }
+  int numLayers() const { return static_cast<int>(sizes_.size()) - 1; }  // linear layers
+  int layerIn(int l) const { return sizes_[l]; }
+  int layerOut(int l) const { return sizes_[l + 1]; }
+  size_t weightOffset(int l) const { return w_offset_[l]; }
+  size_t biasOffset(int l) const { return w_offset_[l] + static_cast<size_t>(sizes_[l]) * sizes_[l + 1]; }
+  size_t paramCount() const { return param_count_; }
+  int maxHiddenWidth() const { return max_hidden_; }
+  // Multiply-adds of one forward pass of one sample (sum of in*out).
+  double forwardMacs() const;
+
+  void initialize(S* params, Init init, Rng& rng) const;
+
+  // Checkpoint of a parameter buffer of this architecture (a genome, an elite, a mean actor):
+  // header, layer sizes, scalar size, then the paramCount() values. loadParameters() requires
+  // the same layer sizes and scalar type (std::runtime_error otherwise).
+  void saveParameters(std::ostream& os, const S* params) const;
+  void loadParameters(std::istream& is, S* params) const;
+
+  // Forward rows [r0, r1) of x (leading dimension ldx >= inputSize()). The output lands in
+  // ws.output() rows [r0, r1) (leading dimension outputSize()).
+  void forward(const S* params, const S* x, int ldx, int r0, int r1, MlpWorkspace<S>& ws) const;
+
+  // Backward for rows [r0, r1) after forward() of the same rows; ws.outputGrad() rows [r0, r1)
+  // must hold dL/dy. Writes dL/dparams into grad (paramCount(), overwritten; nullptr: skip)
+  // and dL/dx[:, xc0 .. xc0+nxc) into dx (rows at dx + r*lddx; nullptr: skip), so that a
+  // critic can return the gradient for its action columns only.
+  void backward(const S* params, const S* x, int ldx, int r0, int r1, MlpWorkspace<S>& ws, S* grad,
+                S* dx, int lddx, int xc0, int nxc) const;
+
+ private:
+  std::vector<int> sizes_;
+  std::vector<int> hidden_;
+  std::vector<size_t> w_offset_;
+  size_t param_count_ = 0;
+  int max_hidden_ = 0;
+};
+
+template <class S>
+class MlpWorkspace {
+ public:
+  MlpWorkspace(const MlpT<S>& net, int max_rows);
+  int maxRows() const { return max_rows_; }
+  S* output() { return act_.back().data(); }
+  const S* output() const { return act_.back().data(); }
+  S* outputGrad() { return out_grad_.data(); }
+  // Post-activation output of layer l (rows x layerOut(l)); the last layer is the output.
+  const S* activation(int l) const { return act_[l].data(); }
+
+ private:
+  template <class>
+  friend class MlpT;
+  int max_rows_;
+  std::vector<std::vector<S>> act_;
+  std::vector<S> out_grad_;
+  std::vector<S> delta_a_, delta_b_;
+};
+
+using Mlp = MlpT<float>;
+
+}  // namespace cemsac::nn

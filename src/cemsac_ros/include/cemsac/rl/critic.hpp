@@ -1,0 +1,104 @@
+// Twin Q critics with Polyak-averaged targets, shared by SAC and TD3.
+//
+// Q_i(s, a) = net_i([s, a]), (obs + act) -> hidden (ReLU) -> 1, i = 1, 2, actions in env units.
+// Both critics live in one flat buffer [Q1 | Q2] (likewise the targets and each thread's
+// gradient), with one Adam over both: Adam is elementwise, so this equals one optimiser per
+// critic (and PyTorch's single optimiser over both).
+//
+// Inputs are row-major (rows x (obs + act)) concatenated [s | a] buffers. Row ranges [r0, r1)
+// let threads split a batch (see nn/mlp.hpp); slot s writes its parameter gradient to
+// slotGrad(s) and stepRange() sums the slots in slot order (deterministic).
+//
+// Polyak (tau): target <- (1 - tau) * target + tau * online, elementwise in S as
+// target * S(1 - tau) + S(tau) * online.
+#pragma once
+
+#include <istream>
+#include <ostream>
+#include <vector>
+
+#include <mujoco_env_server/rng.hpp>
+
+#include "cemsac/nn/adam.hpp"
+#include "cemsac/nn/mlp.hpp"
+
+namespace cemsac::rl {
+
+template <class S>
+class TwinCriticT {
+ public:
+  static constexpr int kMaxSlots = 8;
+  // max_rows: the largest batch; slots: threads that may hold separate gradients (1..kMaxSlots).
+  TwinCriticT(int obs_dim, int act_dim, const std::vector<int>& hidden, int max_rows, int slots,
+              const nn::AdamConfig& adam);
+
+  int obsDim() const { return obs_dim_; }
+  int actDim() const { return act_dim_; }
+  int inputSize() const { return obs_dim_ + act_dim_; }
+  int maxRows() const { return ws1_.maxRows(); }
+  int slots() const { return static_cast<int>(grads_.size()); }
+  const nn::MlpT<S>& net() const { return net_; }
+  // One critic's parameter count; the buffers below hold 2 * paramCount().
+  size_t paramCount() const { return net_.paramCount(); }
+  size_t totalParamCount() const { return 2 * net_.paramCount(); }
+
+  S* params() { return params_.data(); }
+  const S* params() const { return params_.data(); }
+  S* targetParams() { return target_.data(); }
+  const S* targetParams() const { return target_.data(); }
+  S* slotGrad(int slot) { return grads_[slot].data(); }
+  const S* slotGrad(int slot) const { return grads_[slot].data(); }
+  nn::AdamT<S>& optimizer() { return adam_; }
+  const nn::AdamT<S>& optimizer() const { return adam_; }
+
+  // Q1 then Q2 from rng with the given scheme, then targets = online copies.
+  void initialize(nn::Init init, Rng& rng);
+  void copyOnlineToTarget();
+
+  // Q values of rows [r0, r1) of x (leading dimension inputSize()) into q1[r], q2[r]
+  // (q2 = nullptr: Q1 only). target = true uses the target parameters. Overwrites the
+  // activations kept for backward.
+  void forward(bool target, const S* x, int r0, int r1, S* q1, S* q2);
+  // After forward(false, x, r0, r1, ...): dL/dparams of both critics for dL/dq1, dL/dq2 (per
+  // row) into slotGrad(slot).
+  void backwardParams(const S* x, int r0, int r1, const S* dq1, const S* dq2, int slot);
+  // After forward(false, ...): dL/da = dL/dq1 dQ1/da + dL/dq2 dQ2/da (dq2 = nullptr: Q1 only)
+  // into dact + r*act_dim for rows [r0, r1); no parameter gradients.
+  void backwardActions(const S* x, int r0, int r1, const S* dq1, const S* dq2, S* dact);
+
+  // The same for critic k alone (0 = Q1, 1 = Q2), so that two threads can each own a critic:
+  // forwardOne writes q[r]; backwardParamsOne writes critic k's gradient (paramCount() values)
+  // to grad; backwardActionsOne overwrites dact rows with dL/dq_k dQ_k/da. Critic k uses its
+  // own workspace, so calls for different k may run concurrently.
+  void forwardOne(int k, bool target, const S* x, int r0, int r1, S* q);
+  void backwardParamsOne(int k, const S* x, int r0, int r1, const S* dq, S* grad);
+  void backwardActionsOne(int k, const S* x, int r0, int r1, const S* dq, S* dact);
+
+  // Optimiser step in the split form: beginStep() once, then stepRange() on disjoint ranges of
+  // [0, totalParamCount()): Adam with g = sum of slotGrad(0 .. num_slots-1), then Polyak on
+  // the same range (cache-friendly; nothing between the two reads either buffer).
+  void beginStep() { adam_.beginStep(); }
+  void stepRange(size_t begin, size_t end, int num_slots, double tau);
+  // Polyak alone on [begin, end).
+  void polyakRange(size_t begin, size_t end, double tau);
+
+  void save(std::ostream& os) const;
+  void load(std::istream& is);
+
+ private:
+  int obs_dim_, act_dim_;
+  nn::MlpT<S> net_;
+  std::vector<S> params_, target_;
+  std::vector<std::vector<S>> grads_;
+  nn::AdamT<S> adam_;
+  nn::MlpWorkspace<S> ws1_, ws2_;
+  std::vector<S> dact2_;
+};
+
+using TwinCritic = TwinCriticT<float>;
+
+// target <- target * (1 - tau) + tau * online on [begin, end), the formula above.
+template <class S>
+void polyakUpdate(S* target, const S* online, size_t begin, size_t end, double tau);
+
+}  // namespace cemsac::rl

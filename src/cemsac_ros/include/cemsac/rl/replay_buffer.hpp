@@ -1,0 +1,100 @@
+// Replay buffer: a preallocated float32 ring of transitions (s, a, r, s', terminated, truncated),
+// uniform sampling with replacement from an explicit RNG, checkpointable.
+//
+// Storage is structure-of-arrays, allocated once at construction. The arrays are allocated
+// uninitialised, so the operating system commits memory page by page as the ring fills: a
+// 1e6-transition Humanoid buffer reserves 3.1 GB of address space but uses only what is stored.
+// They are 2 MiB aligned and advised as transparent huge pages (MADV_HUGEPAGE, where the kernel
+// allows it), because sampling reads rows at random over gigabytes and 4 KiB pages would cost
+// a TLB miss per row.
+// Bytes per transition = 4 (2 obs_dim + act_dim + 1) + 2 (two flag bytes):
+//   Hopper (11, 3) 106 B, Walker2d/HalfCheetah (17, 6) 166 B, Ant (111, 8) 926 B,
+//   Humanoid/HumanoidStandup (376, 17) 3082 B; times 1e6 for the default capacity.
+// s' is stored apart from s (not recovered from the next slot) because the trainer interleaves
+// transitions of several env slots, and because an episode's last s' is not the next s.
+//
+// Observations arrive as double (env units) and are stored as float32; actions in env units.
+// terminated and truncated are kept apart (only terminated stops the bootstrap).
+#pragma once
+
+#include <cstdint>
+#include <istream>
+#include <memory>
+#include <ostream>
+#include <string>
+
+#include <mujoco_env_server/rng.hpp>
+
+#include "cemsac/rl/batch.hpp"
+
+namespace cemsac::rl {
+
+struct ReplayConfig {
+  int64_t capacity = 1000000;  // transitions (paper Table II: 1e6), >= 1
+  // Throws std::invalid_argument naming the field, the value and the allowed range.
+  void validate() const;
+};
+
+class ReplayBuffer {
+ public:
+  ReplayBuffer(int obs_dim, int act_dim, const ReplayConfig& config = ReplayConfig());
+
+  static size_t bytesPerTransition(int obs_dim, int act_dim) {
+    return 4 * (2 * static_cast<size_t>(obs_dim) + act_dim + 1) + 2;
+  }
+
+  int obsDim() const { return obs_dim_; }
+  int actDim() const { return act_dim_; }
+  int64_t capacity() const { return capacity_; }
+  int64_t size() const { return size_; }
+  // The slot the next add() writes (the oldest transition once the ring is full).
+  int64_t position() const { return pos_; }
+
+  // obs, next_obs: obsDim() doubles; act: actDim() doubles. Overwrites the oldest when full.
+  void add(const double* obs, const double* act, double reward, const double* next_obs, bool terminated,
+           bool truncated);
+  void clear();
+  // Forgets the transitions added since the buffer had this size and position (an episode the
+  // env interrupted). Slots that had been overwritten since keep the newer data until the ring
+  // comes round again. Throws std::invalid_argument for a state the buffer was never in.
+  void rewind(int64_t size, int64_t position);
+
+  // batch_size transitions drawn uniformly with replacement: index k = rng.uniformInt(size()),
+  // k = 0 .. batch_size-1 in order (one draw each), recorded in out.index. out must have
+  // capacity >= batch_size and matching dimensions; out.size is set. No allocation. Rows are
+  // copied with software prefetch a few rows ahead (random rows miss every cache level).
+  // Throws std::logic_error when empty, std::invalid_argument on a mismatched batch.
+  void sample(Rng& rng, int batch_size, Batch& out) const;
+
+  // Read access to stored slot i (0 <= i < size()).
+  const float* obs(int64_t i) const { return obs_.get() + i * obs_dim_; }
+  const float* act(int64_t i) const { return act_.get() + i * act_dim_; }
+  const float* nextObs(int64_t i) const { return next_obs_.get() + i * obs_dim_; }
+  float reward(int64_t i) const { return reward_[i]; }
+  bool terminated(int64_t i) const { return terminated_[i] != 0; }
+  bool truncated(int64_t i) const { return truncated_[i] != 0; }
+
+  // Stream checkpoint of the dimensions, capacity, size, position and the stored slots.
+  // load() requires the same dimensions and capacity (std::runtime_error otherwise).
+  void save(std::ostream& os) const;
+  void load(std::istream& is);
+  // File checkpoint, written atomically (path.tmp, fsync, rename).
+  void saveFile(const std::string& path) const;
+  void loadFile(const std::string& path);
+
+ private:
+  int obs_dim_, act_dim_;
+  int64_t capacity_;
+  int64_t size_ = 0, pos_ = 0;
+  struct FreeDeleter {
+    void operator()(void* p) const;
+  };
+  template <class T>
+  using Array = std::unique_ptr<T[], FreeDeleter>;
+  template <class T>
+  static Array<T> allocate(size_t count);
+  Array<float> obs_, act_, next_obs_, reward_;
+  Array<uint8_t> terminated_, truncated_;
+};
+
+}  // namespace cemsac::rl

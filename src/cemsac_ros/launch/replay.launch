@@ -1,0 +1,37 @@
+<launch>
+  <!-- Replay a run bag on ROS topics and plot it live.
+
+       roslaunch cemsac_ros replay.launch bag:=$PWD/run.bag rate:=50
+
+       rosbag play re-publishes the run topics of the bag (/cemsac/config, /cemsac/fitness,
+       /cemsac/learning_curve, /cemsac/status, /cemsac/episode, /cemsac/run_end), so that
+       `rostopic echo` and other tools see the run again. live_plot subscribes to all six,
+       and the player waits until every topic it plays has a subscriber (wait-for-subscribers),
+       so no message is published before live_plot listens. live_plot re-renders the PNG
+       `output` as messages arrive and once more when the replay ends; the launch stops when
+       the bag has been played (the player is required). -->
+
+  <arg name="bag" doc="the run bag to replay (required; give an absolute path: nodes run in ~/.ros)"/>
+  <arg name="output" default="$(env HOME)/.ros/cemsac/replay.png"
+       doc="the PNG that live_plot writes and keeps updating"/>
+  <arg name="rate" default="1.0"
+       doc="playback speed factor (rosbag play -r); the bag keeps the run's timing, so a 1e6-step run lasts hours at 1"/>
+  <arg name="delay" default="0.2"
+       doc="seconds rosbag play sleeps after advertising, for subscribers other than live_plot (rosbag play -d)"/>
+  <arg name="period" default="2.0" doc="seconds between re-renders of the PNG"/>
+  <arg name="fitness" default="true" doc="scatter every individual's fitness (/cemsac/fitness) behind the curve"/>
+  <arg name="topics" default="/cemsac/config /cemsac/fitness /cemsac/learning_curve /cemsac/status /cemsac/episode /cemsac/run_end"
+       doc="topics to play (rosbag play --topics); keep each one subscribed by live_plot, or the player waits for a subscriber forever"/>
+  <arg name="play_args" default=""
+       doc="further rosbag play options, for example '-s 60' (start 60 s in) or '-q' (no progress line)"/>
+
+  <node pkg="rosbag" type="play" name="player" required="true" output="screen"
+        args="--wait-for-subscribers -r $(arg rate) -d $(arg delay) $(arg play_args) $(arg bag) --topics $(arg topics)"/>
+
+  <!-- required too: if live_plot dies, the player would wait for its subscriptions forever -->
+  <node pkg="cemsac_ros" type="live_plot" name="live_plot" required="true" output="screen">
+    <param name="output" value="$(arg output)"/>
+    <param name="period" value="$(arg period)"/>
+    <param name="fitness" value="$(arg fitness)"/>
+  </node>
+</launch>

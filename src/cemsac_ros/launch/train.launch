@@ -1,0 +1,46 @@
+<launch>
+  <!-- Train an agent: the MuJoCo env server and the cemsac_trainer node. The launch ends (exit 0)
+       when the trainer reaches its budget; Ctrl-C stops it cleanly (bag closed, checkpoint of the
+       last generation kept; resume:=true continues).
+       roslaunch cemsac_ros train.launch env:=Ant-v3
+       rostopic echo /cemsac/fitness -->
+  <arg name="env" default="InvertedPendulum-v2"
+       doc="task id: Hopper-v3, Walker2d-v3, HalfCheetah-v3, Ant-v3, Humanoid-v3, HumanoidStandup-v2, InvertedPendulum-v2 (default: trains to its maximum return in a few minutes), InvertedDoublePendulum-v2"/>
+  <arg name="algo" default="cem_sac" doc="cem_sac (the method), or a baseline: sac, cem, cem_td3"/>
+  <arg name="profile" default="paper" doc="paper (the paper's text and Table II) or reference_code (the published code)"/>
+  <arg name="seed" default="0" doc="root seed of the run (>= 0)"/>
+  <arg name="budget" default="" doc="interaction steps; empty: the configuration's (1e6, or the task file's)"/>
+  <arg name="bag" default="" doc="run bag path; empty: ~/.ros/cemsac/ENV_ALGO_sSEED_TIME.bag (its checkpoint .ckpt sits beside it)"/>
+  <arg name="record" default="true" doc="record the run bag"/>
+  <arg name="resume" default="false" doc="continue from the checkpoint of bag:= (or of the newest run of env, algo and seed)"/>
+  <arg name="num_envs" default="5" doc="env server slots: the population is evaluated concurrently over them"/>
+  <arg name="threads" default="1" doc="threads per gradient update (2 on a 2-core machine, if the env server is idle meanwhile)"/>
+  <arg name="contact_forces" default="benchmark" doc="benchmark (cfrc_ext zero, as published) or computed (mj_rnePostConstraint)"/>
+  <arg name="config" default="$(find cemsac_ros)/config/empty.yaml" doc="a YAML file of hyperparameter overrides, loaded last"/>
+  <arg name="env_timeout" default="60" doc="seconds the trainer waits for a vanished env server"/>
+
+  <node pkg="mujoco_env_server" type="env_server" name="env" output="log" respawn="false">
+    <param name="env" value="$(arg env)"/>
+    <param name="num_envs" value="$(arg num_envs)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="contact_forces" value="$(arg contact_forces)"/>
+    <param name="publish_state" value="true"/>
+  </node>
+
+  <node pkg="cemsac_ros" type="cemsac_trainer" name="cemsac_trainer" output="screen" required="true">
+    <rosparam command="load" file="$(find cemsac_ros)/config/$(arg algo)_$(arg profile).yaml"/>
+    <rosparam command="load" file="$(find cemsac_ros)/config/tasks/$(arg env).yaml"/>
+    <rosparam command="load" file="$(arg config)"/>
+    <param name="algo" value="$(arg algo)"/>
+    <param name="profile" value="$(arg profile)"/>
+    <param name="env" value="$(arg env)"/>
+    <param name="env_server" value="/env"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="budget" value="$(arg budget)" type="int" unless="$(eval arg('budget') == '')"/>
+    <param name="bag" value="$(arg bag)"/>
+    <param name="record" value="$(arg record)"/>
+    <param name="resume" value="$(arg resume)"/>
+    <param name="threads" value="$(arg threads)"/>
+    <param name="env_timeout" value="$(arg env_timeout)"/>
+  </node>
+</launch>

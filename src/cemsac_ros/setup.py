@@ -1,0 +1,6 @@
+# Installs the rospy analysis library (src/cemsac_analysis) into the devel/install space.
+# Called by catkin_python_setup(); do not run it directly.
+from setuptools import setup
+from catkin_pkg.python_setup import generate_distutils_setup
+
+setup(**generate_distutils_setup(packages=['cemsac_analysis'], package_dir={'': 'src'}))

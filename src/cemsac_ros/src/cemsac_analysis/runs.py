@@ -1,0 +1,520 @@
+"""Load cemsac run bags into Run records: configuration, learning curve, how the run ended.
+
+A run bag (written by cemsac_trainer) holds, on these topics:
+  /cemsac/config          cemsac_msgs/RunConfig      the first message: the run's identity
+  /cemsac/fitness         cemsac_msgs/Fitness        one per evaluated individual
+  /cemsac/learning_curve  cemsac_msgs/LearningCurve  one per evaluation point
+  /cemsac/status          cemsac_msgs/TrainerStatus  progress
+  /cemsac/episode         cemsac_msgs/EpisodeSummary the env's episodes
+  /cemsac/run_end         cemsac_msgs/RunEnd         the last message of a cleanly stopped run
+
+The messages are decoded with the definitions stored in the bag (rosbag does this), so reading
+needs neither cemsac_msgs nor a ROS master. A topic is found by its canonical name, or else by
+its message type (a run recorded under a namespace still reads).
+
+Every problem with an input file raises BagError(path, what), whose text says what is wrong and
+how to fix it; the command-line tools print it as one line.
+"""
+
+import os
+import shutil
+import tempfile
+from dataclasses import dataclass, field
+from typing import List, Optional
+
+import numpy as np
+
+try:
+    import rosbag
+    from rosbag.bag import ROSBagEncryptException, ROSBagEncryptNotSupportedException
+except ImportError:  # pragma: no cover - reported by load_run
+    rosbag = None
+
+TOPIC_CONFIG = '/cemsac/config'
+TOPIC_FITNESS = '/cemsac/fitness'
+TOPIC_LEARNING_CURVE = '/cemsac/learning_curve'
+TOPIC_STATUS = '/cemsac/status'
+TOPIC_EPISODE = '/cemsac/episode'
+TOPIC_RUN_END = '/cemsac/run_end'
+
+TYPE_CONFIG = 'cemsac_msgs/RunConfig'
+TYPE_FITNESS = 'cemsac_msgs/Fitness'
+TYPE_LEARNING_CURVE = 'cemsac_msgs/LearningCurve'
+TYPE_STATUS = 'cemsac_msgs/TrainerStatus'
+TYPE_EPISODE = 'cemsac_msgs/EpisodeSummary'
+TYPE_RUN_END = 'cemsac_msgs/RunEnd'
+
+# canonical topic -> message type
+RUN_TOPICS = {
+    TOPIC_CONFIG: TYPE_CONFIG,
+    TOPIC_FITNESS: TYPE_FITNESS,
+    TOPIC_LEARNING_CURVE: TYPE_LEARNING_CURVE,
+    TOPIC_STATUS: TYPE_STATUS,
+    TOPIC_EPISODE: TYPE_EPISODE,
+    TOPIC_RUN_END: TYPE_RUN_END,
+}
+
+# run status values
+FINISHED = 'finished'        # RunEnd.finished == true: the budget was reached
+INTERRUPTED = 'interrupted'  # RunEnd.finished == false: SIGINT or an error
+KILLED = 'killed'            # no RunEnd: killed (SIGKILL), crashed or still recording
+
+
+class BagError(Exception):
+    """A bag that cannot be analysed. str() is '<path>: <what is wrong and how to fix it>'."""
+
+    def __init__(self, path, what):
+        Exception.__init__(self, '%s: %s' % (path, what))
+        self.path = path
+        self.what = what
+
+
+@dataclass
+class RunEnd:
+    """The /cemsac/run_end message: why and where the run stopped."""
+    finished: bool
+    reason: str
+    total_steps: int
+    generation: int
+    wall_time: float
+
+
+@dataclass
+class Run:
+    """One training run read from its bag.
+
+    steps / returns: the learning curve, x = LearningCurve.total_steps, y = return_mean,
+    sorted by steps (stable; of several points at the same step the one recorded last is kept).
+    """
+    path: str                          # the bag (the first one for a merged run)
+    run_id: str
+    env_id: str
+    algo: str
+    profile: str
+    seed: int
+    budget: int
+    contact_forces: str
+    params: dict                       # RunConfig keys -> values
+    yaml: str
+    steps: np.ndarray                  # int64, learning-curve x
+    returns: np.ndarray                # float64, return_mean
+    return_std: np.ndarray             # float64
+    generations: np.ndarray            # int64
+    wall_times: np.ndarray             # float64
+    end: Optional[RunEnd]
+    last_total_steps: int              # the furthest total_steps any message reports
+    num_fitness: int = 0
+    fitness_steps: Optional[np.ndarray] = None   # loaded with with_fitness=True
+    fitness_values: Optional[np.ndarray] = None
+    fitness_origins: Optional[List[str]] = None
+    paths: List[str] = field(default_factory=list)
+    warnings: List[str] = field(default_factory=list)
+
+    @property
+    def status(self):
+        """FINISHED, INTERRUPTED (run_end with finished=false) or KILLED (no run_end)."""
+        if self.end is None:
+            return KILLED
+        return FINISHED if self.end.finished else INTERRUPTED
+
+    @property
+    def finished(self):
+        return self.status == FINISHED
+
+    @property
+    def final_score(self):
+        """return_mean of the last learning-curve point (the point with the largest steps)."""
+        return float(self.returns[-1])
+
+    @property
+    def final_steps(self):
+        """total_steps of the last learning-curve point."""
+        return int(self.steps[-1])
+
+    @property
+    def group_key(self):
+        """(env_id, algo, profile): runs with the same key are seeds of one experiment."""
+        return (self.env_id, self.algo, self.profile)
+
+    def status_text(self):
+        """A short human description of how the run ended."""
+        if self.end is None:
+            return 'killed or still running (no %s message)' % TOPIC_RUN_END
+        if self.end.finished:
+            return 'finished (%s)' % (self.end.reason or 'budget reached')
+        return 'interrupted (%s)' % (self.end.reason or 'no reason given')
+
+    def progress_text(self):
+        """'250000/1000000 (25.0%)' of the budget."""
+        if self.budget > 0:
+            return '%d/%d (%.1f%%)' % (self.last_total_steps, self.budget,
+                                       100.0 * self.last_total_steps / self.budget)
+        return '%d/?' % self.last_total_steps
+
+
+def _describe_topics(info):
+    items = ['%s [%s]' % (t, v.msg_type) for t, v in sorted(info.topics.items())]
+    if len(items) > 6:
+        items = items[:6] + ['... %d more' % (len(items) - 6)]
+    return ', '.join(items) if items else 'none'
+
+
+def _find_topic(info, canonical):
+    """The bag's topic for a canonical run topic: by name and type, else by type alone."""
+    wanted = RUN_TOPICS[canonical]
+    t = info.topics.get(canonical)
+    if t is not None and t.msg_type == wanted:
+        return canonical
+    candidates = sorted(name for name, v in info.topics.items() if v.msg_type == wanted)
+    # prefer a namespaced copy of the canonical name (/robot1/cemsac/config)
+    for name in candidates:
+        if name.endswith(canonical):
+            return name
+    return candidates[0] if candidates else None
+
+
+def _reindexed_copy(path):
+    """Copy an unindexed bag to a temporary folder and rebuild its index there.
+
+    Returns (temporary folder, copy's path). The original file is not touched. Mirrors
+    `rosbag reindex`: messages of a truncated last chunk are lost, the rest are kept.
+    """
+    tmpdir = tempfile.mkdtemp(prefix='cemsac_reindex_')
+    copy = os.path.join(tmpdir, os.path.basename(path))
+    try:
+        shutil.copyfile(path, copy)
+        bag = rosbag.Bag(copy, 'a', allow_unindexed=True)
+        try:
+            for _ in bag.reindex():
+                pass
+        except (ROSBagEncryptNotSupportedException, ROSBagEncryptException):
+            raise
+        except Exception:  # a truncated last record ends the reindex, as in `rosbag reindex`
+            pass
+        bag.close()
+    except BaseException:
+        shutil.rmtree(tmpdir, ignore_errors=True)
+        raise
+    return tmpdir, copy
+
+
+def _open_bag(path, reindex, warnings):
+    """Open a bag for reading; returns (bag, temporary folder or None)."""
+    if rosbag is None:
+        raise BagError(path, 'cannot import the rosbag Python module; install python3-rosbag '
+                             '(Debian) and use /usr/bin/python3')
+    if not os.path.exists(path):
+        raise BagError(path, 'no such file')
+    if os.path.isdir(path):
+        raise BagError(path, 'is a directory that holds no .bag files')
+    if os.path.getsize(path) == 0:
+        raise BagError(path, 'empty file (0 bytes), not a bag: the recording never started; '
+                             'delete it')
+    try:
+        return rosbag.Bag(path, 'r'), None
+    except rosbag.ROSBagUnindexedException:
+        if not reindex:
+            raise BagError(path, 'the bag is not indexed (the recording was killed or the file '
+                                 'is truncated); run `rosbag reindex %s` or pass --reindex to '
+                                 'read a reindexed temporary copy' % path)
+    except (ROSBagEncryptNotSupportedException, ROSBagEncryptException):
+        raise BagError(path, 'the bag is encrypted; decrypt it with `rosbag decrypt` first')
+    except rosbag.ROSBagException as e:
+        raise BagError(path, 'not a readable rosbag (%s); is it a bag file, and complete?'
+                       % (str(e).strip() or type(e).__name__))
+    except OSError as e:
+        raise BagError(path, 'cannot read the file: %s' % (e.strerror or e))
+    except Exception as e:  # rosbag raises assorted errors on garbage input
+        raise BagError(path, 'not a readable rosbag (%s: %s)' % (type(e).__name__, e))
+    # unindexed and reindex requested
+    try:
+        tmpdir, copy = _reindexed_copy(path)
+        bag = rosbag.Bag(copy, 'r')
+    except BagError:
+        raise
+    except Exception as e:
+        raise BagError(path, 'the bag is not indexed and could not be reindexed (%s: %s); the '
+                             'file is damaged' % (type(e).__name__, e))
+    warnings.append('the bag was not indexed (killed or truncated recording); read a '
+                    'reindexed temporary copy (run `rosbag reindex %s` to fix the file)' % path)
+    return bag, tmpdir
+
+
+def _last_message(bag, topic):
+    """The last message on a topic, decoding only that one."""
+    last = None
+    for _, raw, _ in bag.read_messages(topics=[topic], raw=True):
+        last = raw
+    if last is None:
+        return None
+    msg = last[4]()
+    msg.deserialize(last[1])
+    return msg
+
+
+def _field(path, msg, name, topic):
+    try:
+        return getattr(msg, name)
+    except AttributeError:
+        raise BagError(path, 'the %s messages have no field `%s`: the bag was written with a '
+                             'different cemsac_msgs version' % (topic, name))
+
+
+def load_run(path, reindex=False, with_fitness=False):
+    """Read one run bag. Raises BagError for anything that makes it unusable.
+
+    reindex: read an unindexed (killed, truncated) bag through a reindexed temporary copy
+      instead of failing; a warning is recorded in Run.warnings.
+    with_fitness: also keep every /cemsac/fitness message (steps, fitness, origin).
+    """
+    warnings = []
+    bag, tmpdir = _open_bag(path, reindex, warnings)
+    try:
+        return _read_run(path, bag, with_fitness, warnings, reindexed=tmpdir is not None)
+    except BagError:
+        raise
+    except Exception as e:  # a damaged chunk in the middle of an indexed bag, say
+        raise BagError(path, 'cannot read the messages (%s: %s); the bag is damaged'
+                       % (type(e).__name__, e))
+    finally:
+        bag.close()
+        if tmpdir is not None:
+            shutil.rmtree(tmpdir, ignore_errors=True)
+
+
+def _read_run(path, bag, with_fitness, warnings, reindexed=False):
+    if bag.get_message_count() == 0 and reindexed:
+        raise BagError(path, 'the bag is truncated and holds no complete message even after '
+                             'reindexing; the run cannot be analysed, delete the file')
+    if bag.get_message_count() == 0:
+        raise BagError(path, 'empty bag (0 messages): the run wrote nothing; delete the file')
+    info = bag.get_type_and_topic_info()
+
+    # the configuration: the run's identity
+    config_topic = _find_topic(info, TOPIC_CONFIG)
+    if config_topic is None:
+        raise BagError(path, 'no %s (%s) message: not a cemsac run bag (its topics: %s)'
+                       % (TOPIC_CONFIG, TYPE_CONFIG, _describe_topics(info)))
+    config = None
+    for _, msg, _ in bag.read_messages(topics=[config_topic]):
+        if config is None:
+            config = msg
+        elif getattr(msg, 'run_id', '') != getattr(config, 'run_id', ''):
+            warnings.append('%d %s messages with different run_id; using the first'
+                            % (info.topics[config_topic].message_count, config_topic))
+            break
+    first_topic = next(iter(bag.read_messages(raw=True)))[0]
+    if first_topic != config_topic:
+        warnings.append('the first message is on %s, not %s (expected from cemsac_trainer)'
+                        % (first_topic, config_topic))
+    # needed: env_id, algo (grouping), seed, budget; the rest is optional
+    env_id = _field(path, config, 'env_id', config_topic)
+    algo = _field(path, config, 'algo', config_topic)
+    seed = int(_field(path, config, 'seed', config_topic))
+    budget = int(_field(path, config, 'budget', config_topic))
+    keys = list(getattr(config, 'keys', []))
+    values = list(getattr(config, 'values', []))
+    if not env_id or not algo:
+        raise BagError(path, 'the %s message has an empty %s; the run cannot be grouped'
+                       % (config_topic, 'env_id' if not env_id else 'algo'))
+
+    # the learning curve
+    lc_topic = _find_topic(info, TOPIC_LEARNING_CURVE)
+    points = []
+    if lc_topic is not None:
+        for _, msg, _ in bag.read_messages(topics=[lc_topic]):
+            points.append((int(_field(path, msg, 'total_steps', lc_topic)),
+                           float(_field(path, msg, 'return_mean', lc_topic)),
+                           float(getattr(msg, 'return_std', float('nan'))),
+                           int(getattr(msg, 'generation', -1)),
+                           float(getattr(msg, 'wall_time', float('nan')))))
+    if not points:
+        raise BagError(path, 'no %s messages: the run (%s, %s, seed %d) stopped before its '
+                             'first evaluation point, so it has no curve and no score; delete '
+                             'it or run longer' % (TOPIC_LEARNING_CURVE, env_id, algo, seed))
+    steps = np.array([p[0] for p in points], dtype=np.int64)
+    if np.any(np.diff(steps) < 0):
+        warnings.append('the learning-curve points are not in step order; sorted them')
+    # stable sort by steps; of equal steps keep the point recorded last
+    order = np.argsort(steps, kind='stable')
+    keep = np.ones(len(order), dtype=bool)
+    keep[:-1] = steps[order][1:] != steps[order][:-1]
+    order = order[keep]
+    arr = np.array([[p[1], p[2], p[3], p[4]] for p in points], dtype=np.float64)[order]
+    steps = steps[order]
+    if not np.all(np.isfinite(arr[:, 0])):
+        warnings.append('%d learning-curve points have a non-finite return_mean'
+                        % int(np.sum(~np.isfinite(arr[:, 0]))))
+
+    # how far the run got
+    last_total = int(steps[-1])
+    fitness_steps, fitness_values, fitness_origins = [], [], []
+    fit_topic = _find_topic(info, TOPIC_FITNESS)
+    num_fitness = info.topics[fit_topic].message_count if fit_topic else 0
+    if fit_topic is not None:
+        if with_fitness:
+            for _, msg, _ in bag.read_messages(topics=[fit_topic]):
+                fitness_steps.append(int(_field(path, msg, 'total_steps', fit_topic)))
+                fitness_values.append(float(_field(path, msg, 'fitness', fit_topic)))
+                fitness_origins.append(str(getattr(msg, 'origin', '')))
+            if fitness_steps:
+                last_total = max(last_total, max(fitness_steps))
+        else:
+            last = _last_message(bag, fit_topic)
+            if last is not None:
+                last_total = max(last_total, int(_field(path, last, 'total_steps', fit_topic)))
+    status_topic = _find_topic(info, TOPIC_STATUS)
+    if status_topic is not None:
+        last = _last_message(bag, status_topic)
+        if last is not None:
+            last_total = max(last_total, int(_field(path, last, 'total_steps', status_topic)))
+
+    # the end of the run
+    end = None
+    end_topic = _find_topic(info, TOPIC_RUN_END)
+    if end_topic is not None:
+        for _, msg, _ in bag.read_messages(topics=[end_topic]):
+            end = RunEnd(finished=bool(_field(path, msg, 'finished', end_topic)),
+                         reason=str(getattr(msg, 'reason', '')),
+                         total_steps=int(getattr(msg, 'total_steps', 0)),
+                         generation=int(getattr(msg, 'generation', -1)),
+                         wall_time=float(getattr(msg, 'wall_time', float('nan'))))
+        if end is not None:
+            last_total = max(last_total, end.total_steps)
+
+    if end is not None and end.finished and budget > 0 and end.total_steps < budget:
+        warnings.append('run_end says finished but total_steps %d < budget %d'
+                        % (end.total_steps, budget))
+
+    return Run(path=path, run_id=str(getattr(config, 'run_id', '')), env_id=str(env_id),
+               algo=str(algo), profile=str(getattr(config, 'profile', '')), seed=seed,
+               budget=budget, contact_forces=str(getattr(config, 'contact_forces', '')),
+               params=dict(zip(keys, values)), yaml=str(getattr(config, 'yaml', '')),
+               steps=steps, returns=arr[:, 0].copy(), return_std=arr[:, 1].copy(),
+               generations=arr[:, 2].astype(np.int64), wall_times=arr[:, 3].copy(),
+               end=end, last_total_steps=last_total, num_fitness=num_fitness,
+               fitness_steps=np.array(fitness_steps, dtype=np.int64) if with_fitness else None,
+               fitness_values=np.array(fitness_values) if with_fitness else None,
+               fitness_origins=fitness_origins if with_fitness else None,
+               paths=[path], warnings=warnings)
+
+
+def expand_paths(args):
+    """Command-line arguments -> bag paths; a folder stands for the .bag files below it.
+
+    Within a folder, `*.orig.bag` files (the backups `rosbag reindex` leaves) are skipped, so a
+    reindexed run is not read twice. Returns (paths, notes) where notes are warnings.
+    """
+    paths, notes = [], []
+    for arg in args:
+        if os.path.isdir(arg):
+            found, skipped = [], 0
+            for root, dirs, files in os.walk(arg):
+                dirs.sort()
+                for name in sorted(files):
+                    if name.endswith('.orig.bag'):
+                        skipped += 1
+                    elif name.endswith('.bag'):
+                        found.append(os.path.join(root, name))
+            if skipped:
+                notes.append('%s: skipped %d *.orig.bag backup(s) of reindexed bags'
+                             % (arg, skipped))
+            if found:
+                paths.extend(found)
+            else:
+                paths.append(arg)  # load_run reports "a directory that holds no .bag files"
+        else:
+            paths.append(arg)
+    return paths, notes
+
+
+_STATUS_RANK = {FINISHED: 2, INTERRUPTED: 1, KILLED: 0}
+
+
+def _pick_copy(runs):
+    """Of several bags of one run (same run_id), the one to use, and a warning.
+
+    cemsac_trainer resumes a run in place: it rebuilds the run's bag with every message up to
+    the checkpoint and records on, keeping the old file as <bag>.before-resume. So bags that
+    share a run_id are copies of one run at different stages (a backup, a copied file), not
+    pieces to join: the one that got furthest is used (finished first, then the most steps,
+    then the newest file), the others are named in a warning and ignored.
+    """
+    def rank(r):
+        try:
+            mtime = os.path.getmtime(r.path)
+        except OSError:
+            mtime = 0.0
+        return (_STATUS_RANK[r.status], r.last_total_steps, mtime)
+    best = max(runs, key=rank)
+    for r in runs:
+        if (r.env_id, r.algo, r.profile, r.seed) != (best.env_id, best.algo, best.profile,
+                                                     best.seed):
+            raise BagError(r.path, 'has the run_id %r of %s but a different configuration '
+                                   '(%s/%s/%s/seed %d vs %s/%s/%s/seed %d); run ids must be '
+                                   'unique' % (r.run_id, best.path, r.env_id, r.algo,
+                                               r.profile, r.seed, best.env_id, best.algo,
+                                               best.profile, best.seed))
+    others = [r.path for r in runs if r is not best]
+    best.warnings.append('%d bags hold run %s (a resumed run\'s .before-resume backup or a '
+                         'copy); using this one (%s, %s), ignoring %s'
+                         % (len(runs), best.run_id, best.status, best.progress_text(),
+                            ', '.join(others)))
+    return best
+
+
+def load_runs(args, reindex=False, with_fitness=False):
+    """Load every bag named by args (files or folders).
+
+    Returns (runs, errors, notes): the usable runs, a BagError per unusable file, and warning
+    lines. The same file named twice is read once. Of bags that share a non-empty run_id
+    (copies of one run) only the one that got furthest is used (see _pick_copy).
+    """
+    paths, notes = expand_paths(args)
+    runs, errors, seen = [], [], set()
+    for path in paths:
+        real = os.path.realpath(path)
+        if real in seen:
+            notes.append('%s: named more than once; read once' % path)
+            continue
+        seen.add(real)
+        try:
+            runs.append(load_run(path, reindex=reindex, with_fitness=with_fitness))
+        except BagError as e:
+            errors.append(e)
+    by_id, merged = {}, []
+    for run in runs:
+        if run.run_id:
+            by_id.setdefault(run.run_id, []).append(run)
+        else:
+            merged.append(run)
+    for copies in by_id.values():
+        if len(copies) == 1:
+            merged.append(copies[0])
+        else:
+            try:
+                merged.append(_pick_copy(copies))
+            except BagError as e:
+                errors.append(e)
+    order = {p: i for i, p in enumerate(paths)}
+    merged.sort(key=lambda r: order.get(r.path, 0))
+    for run in merged:
+        notes.extend('%s: %s' % (run.path, w) for w in run.warnings)
+    # two runs with one seed in one group: legal, but likely a copied bag
+    seeds = {}
+    for run in merged:
+        seeds.setdefault(run.group_key + (run.seed,), []).append(run.path)
+    for key, files in seeds.items():
+        if len(files) > 1:
+            notes.append('%d runs of %s/%s/%s share seed %d (%s); each counts as a run'
+                         % (len(files), key[0], key[1], key[2], key[3], ', '.join(files)))
+    return merged, errors, notes
+
+
+def group_runs(runs):
+    """{(env_id, algo, profile): [runs]} in input order."""
+    groups = {}
+    for run in runs:
+        groups.setdefault(run.group_key, []).append(run)
+    return groups
+

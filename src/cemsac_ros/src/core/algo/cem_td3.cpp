@@ -1,0 +1,102 @@
+#include "cemsac/algo/cem_td3.hpp"
+
+#include <cmath>
+
+#include "cemsac/util/binary_io.hpp"
+
+namespace cemsac::algo {
+
+CemTd3Trainer::CemTd3Trainer(const TrainerConfig& config, Env& env)
+    : Trainer(config, env),
+      td3_([&] {
+        Rng init = Rng::stream(config_.seed, "init");
+        return std::make_unique<rl::Td3>(spec_.obs_dim, rl::ActionBox{spec_.action_low, spec_.action_high},
+                                         config_.td3Config(), init);
+      }()),
+      policy_(td3_->actor()),
+      cem_(std::make_unique<es::SepCem>(config_.cemConfig(), td3_->actorParameters(), td3_->actorParamCount())),
+      batch_(static_cast<int>(config_.batch_size), spec_.obs_dim, spec_.act_dim) {}
+
+StepStats CemTd3Trainer::step() {
+  StepStats stats = beginStats();
+  const int n = static_cast<int>(config_.population);
+  std::vector<std::vector<float>> genomes = cem_->ask(cem_rng_, n);
+  const bool elite_last = config_.elitism && cem_->hasElite();
+
+  // the first N/2 learn from the buffer: critic updates, then actor updates, per individual
+  const bool learn = total_steps_ >= config_.td3_start_steps && actor_steps_ > 0 &&
+                     replay_->size() >= config_.learning_starts;
+  if (learn) {
+    progress("rl_train");
+    const int64_t critic_steps = 2 * actor_steps_ / n;
+    for (int i = 0; i < n / 2; ++i) {
+      checkStop();
+      ScopedTimer t(timing_.updates);
+      td3_->setActorParameters(genomes[i].data());
+      td3_->resetActorOptimizer();
+      for (int64_t k = 0; k < critic_steps; ++k) {
+        replay_->sample(sample_rng_, static_cast<int>(config_.batch_size), batch_);
+        last_update_.critic_loss = td3_->updateCritic(batch_.view(), update_rng_).critic_loss;
+        ++updates_;
+      }
+      for (int64_t k = 0; k < actor_steps_; ++k) {
+        replay_->sample(sample_rng_, static_cast<int>(config_.batch_size), batch_);
+        last_update_.actor_loss = td3_->updateActor(batch_.view()).actor_loss;
+        ++updates_;
+      }
+      genomes[i].assign(td3_->actorParameters(), td3_->actorParameters() + td3_->actorParamCount());
+    }
+  }
+
+  // all N are evaluated: counted and stored
+  progress("cem_eval");
+  rl::DeterministicPolicy* p = &policy_;
+  std::vector<PolicyFn> policies;
+  for (const auto& g : genomes) {
+    const float* params = g.data();
+    policies.push_back([p, params](int, const double* obs, double* a, Rng&) { p->act(params, obs, a); });
+  }
+  EpisodeOptions o;
+  o.kind = "cem";
+  const std::vector<EpisodeResult> results = runEpisodes(policies, o);
+  std::vector<double> fitness;
+  actor_steps_ = 0;
+  for (int i = 0; i < n; ++i) {
+    fitness.push_back(results[i].ret);
+    actor_steps_ += results[i].length;
+    const char* origin = (learn && i < n / 2) ? "rl" : (elite_last && i == n - 1 ? "elite" : "cem");
+    reportFitness(i, origin, results[i].ret, results[i].length);
+  }
+  cem_->tell(genomes, fitness);
+
+  CurvePoint c;
+  const CurvePoint* point = nullptr;
+  if (evaluationDue()) {
+    const std::vector<float> mean = cem_->meanGenome();
+    const float* params = mean.data();
+    double s = 0;
+    for (double v : cem_->variance()) s += std::sqrt(v);
+    c = evaluate([p, params](int, const double* obs, double* a, Rng&) { p->act(params, obs, a); },
+                 s / static_cast<double>(cem_->dim()));
+    point = &c;
+  }
+  ++generation_;
+  finishStats(stats, point);
+  return stats;
+}
+
+void CemTd3Trainer::saveState(std::ostream& os) const {
+  io::writeHeader(os, "CEMTD3", 1);
+  io::writePod(os, actor_steps_);
+  td3_->save(os);
+  cem_->save(os);
+}
+
+void CemTd3Trainer::loadState(std::istream& is) {
+  io::readHeader(is, "CEMTD3", 1, "CEM-TD3 checkpoint");
+  actor_steps_ = io::readPod<int64_t>(is, "CEM-TD3 actor steps");
+  td3_->load(is);
+  cem_->load(is);
+}
+
+}  // namespace cemsac::algo

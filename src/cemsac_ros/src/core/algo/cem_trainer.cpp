@@ -1,0 +1,73 @@
+#include "cemsac/algo/cem_trainer.hpp"
+
+#include <cmath>
+
+#include "cemsac/util/binary_io.hpp"
+
+namespace cemsac::algo {
+namespace {
+
+double meanStd(const es::SepCem& cem) {
+  double s = 0;
+  for (double v : cem.variance()) s += std::sqrt(v);
+  return s / static_cast<double>(cem.dim());
+}
+
+}  // namespace
+
+CemTrainer::CemTrainer(const TrainerConfig& config, Env& env)
+    : Trainer(config, env),
+      actor_(spec_.obs_dim, rl::ActionBox{spec_.action_low, spec_.action_high}, config_.hidden),
+      policy_(actor_) {
+  std::vector<float> mean0(actor_.paramCount());
+  Rng init = Rng::stream(config_.seed, "init");
+  actor_.initialize(mean0.data(), nn::Init::kTorchDefault, init);
+  cem_ = std::make_unique<es::SepCem>(config_.cemConfig(), mean0);
+}
+
+StepStats CemTrainer::step() {
+  StepStats stats = beginStats();
+  progress("cem_eval");
+  const std::vector<std::vector<float>> genomes = cem_->ask(cem_rng_, static_cast<int>(config_.population));
+  const bool elite_last = config_.elitism && cem_->hasElite();
+  rl::DeterministicPolicy* p = &policy_;
+  std::vector<PolicyFn> policies;
+  for (const auto& g : genomes) {
+    const float* params = g.data();
+    policies.push_back([p, params](int, const double* obs, double* a, Rng&) { p->act(params, obs, a); });
+  }
+  EpisodeOptions o;
+  o.kind = "cem";
+  o.store = false;
+  const std::vector<EpisodeResult> results = runEpisodes(policies, o);
+  std::vector<double> fitness;
+  for (size_t i = 0; i < results.size(); ++i) {
+    fitness.push_back(results[i].ret);
+    reportFitness(static_cast<int>(i), elite_last && i + 1 == results.size() ? "elite" : "cem", results[i].ret,
+                  results[i].length);
+  }
+  cem_->tell(genomes, fitness);
+  CurvePoint c;
+  const CurvePoint* point = nullptr;
+  if (evaluationDue()) {
+    const std::vector<float> mean = cem_->meanGenome();
+    const float* params = mean.data();
+    c = evaluate([p, params](int, const double* obs, double* a, Rng&) { p->act(params, obs, a); }, meanStd(*cem_));
+    point = &c;
+  }
+  ++generation_;
+  finishStats(stats, point);
+  return stats;
+}
+
+void CemTrainer::saveState(std::ostream& os) const {
+  io::writeHeader(os, "CEMTRN", 1);
+  cem_->save(os);
+}
+
+void CemTrainer::loadState(std::istream& is) {
+  io::readHeader(is, "CEMTRN", 1, "CEM trainer checkpoint");
+  cem_->load(is);
+}
+
+}  // namespace cemsac::algo

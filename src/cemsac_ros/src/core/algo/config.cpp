@@ -1,0 +1,313 @@
+#include "cemsac/algo/config.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+namespace cemsac::algo {
+namespace {
+
+std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+// The shortest text that reads back as the same double (0.99, not 0.98999999999999999).
+std::string shortText(double v) {
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[64];
+  for (int p = 6; p <= 17; ++p) {
+    std::snprintf(buf, sizeof(buf), "%.*g", p, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
+// The same, in a form YAML 1.1 reads as a float (1.0e-05: PyYAML, hence rosparam, reads 1e-05
+// as a string).
+std::string numberText(double v) {
+  std::string s = shortText(v);
+  if (s.find_first_of(".n") == std::string::npos) {
+    const size_t e = s.find('e');
+    s.insert(e == std::string::npos ? s.size() : e, ".0");
+  }
+  return s;
+}
+
+std::string listText(const std::vector<int>& v) {
+  std::string s = "[";
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
+  return s + "]";
+}
+
+// Throws on the first field outside its range.
+class Validator : public ParamVisitor {
+ public:
+  void real(const char* key, double& v, double lo, double hi, const char* doc) override {
+    if (!(v >= lo && v <= hi) && !(std::isinf(v) && v < 0 && std::isinf(lo))) {
+      fail(key, shortText(v), "[" + shortText(lo) + ", " + shortText(hi) + "]", doc);
+    }
+  }
+  void integer(const char* key, int64_t& v, int64_t lo, int64_t hi, const char* doc) override {
+    if (v < lo || v > hi) fail(key, std::to_string(v), "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]", doc);
+  }
+  void flag(const char*, bool&, const char*) override {}
+  void choice(const char* key, std::string& v, const std::vector<std::string>& choices, const char* doc) override {
+    if (std::find(choices.begin(), choices.end(), v) == choices.end()) fail(key, "'" + v + "'", "one of " + join(choices), doc);
+  }
+  void intList(const char* key, std::vector<int>& v, int lo, int hi, const char* doc) override {
+    if (v.empty()) fail(key, "[]", "a non-empty list of sizes in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", doc);
+    for (int x : v)
+      if (x < lo || x > hi) fail(key, listText(v), "sizes in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", doc);
+  }
+
+ private:
+  [[noreturn]] static void fail(const char* key, const std::string& value, const std::string& allowed, const char* doc) {
+    throw std::invalid_argument("parameter '" + std::string(key) + "' = " + value + " is not allowed: it must be " +
+                                allowed + " (" + doc + ")");
+  }
+};
+
+class Lister : public ParamVisitor {
+ public:
+  std::map<std::string, std::string> out;
+  void real(const char* k, double& v, double, double, const char*) override { out[k] = numberText(v); }
+  void integer(const char* k, int64_t& v, int64_t, int64_t, const char*) override { out[k] = std::to_string(v); }
+  void flag(const char* k, bool& v, const char*) override { out[k] = v ? "true" : "false"; }
+  void choice(const char* k, std::string& v, const std::vector<std::string>&, const char*) override { out[k] = v; }
+  void intList(const char* k, std::vector<int>& v, int, int, const char*) override { out[k] = listText(v); }
+};
+
+}  // namespace
+
+const std::vector<std::string>& TrainerConfig::algos() {
+  static const std::vector<std::string> a = {"cem_sac", "sac", "cem", "cem_td3"};
+  return a;
+}
+
+const std::vector<std::string>& TrainerConfig::profiles() {
+  static const std::vector<std::string> p = {"paper", "reference_code"};
+  return p;
+}
+
+void TrainerConfig::visit(ParamVisitor& v) {
+  const int64_t big = int64_t(1) << 40;
+  v.choice("algo", algo, algos(), "the algorithm: CEM-SAC (Algorithm 4) or a baseline");
+  v.choice("profile", profile, profiles(), "paper: the paper's text and Table II; reference_code: the published code");
+  v.integer("seed", seed, 0, big, "root seed of every random stream of the run");
+  v.integer("budget", budget, 1, big, "interaction steps counted towards the stopping rule (paper: 1e6)");
+  v.integer("eval_episodes", eval_episodes, 1, 1000, "deterministic, uncounted episodes per learning-curve point");
+  v.integer("eval_every", eval_every, 0, big, "counted steps between learning-curve points; 0 = after every generation");
+  v.integer("max_generations", max_generations, 0, big, "stop after this many generations; 0 = no limit");
+  v.integer("threads", threads, 1, 8, "threads per gradient update (2 on a 2-core machine)");
+  v.real("env_timeout", env_timeout, 0.0, 86400.0, "seconds to wait for a vanished env server before giving up");
+  v.flag("checkpoint_replay", checkpoint_replay, "store the replay buffer in checkpoints, for an exact resume");
+  v.intList("hidden", hidden, 1, 4096, "hidden layer sizes of the actor and of each critic (paper: 256, 256)");
+  v.real("actor_lr", actor_lr, 1e-9, 1.0, "Adam learning rate of the actor");
+  v.real("critic_lr", critic_lr, 1e-9, 1.0, "Adam learning rate of the critics");
+  v.real("gamma", gamma, 0.0, 1.0, "discount factor");
+  v.real("tau", tau, 1e-9, 1.0, "Polyak factor of the target networks");
+  v.integer("batch_size", batch_size, 1, 65536, "minibatch size (SAC 256, TD3 100)");
+  v.real("alpha", alpha, 0.0, 1e6, "SAC entropy coefficient (paper 0.05; code 0.2); initial value when automatic");
+  v.choice("alpha_strategy", alpha_strategy, {"fixed", "auto"}, "fixed alpha, or automatic entropy tuning");
+  v.real("target_entropy", target_entropy, -kInf, 1e6, "automatic alpha: target entropy; -inf means -action_dim");
+  v.real("alpha_lr", alpha_lr, 1e-9, 1.0, "Adam learning rate of log alpha (automatic tuning)");
+  v.real("policy_noise", policy_noise, 0.0, 10.0, "TD3 target smoothing noise std, fraction of the box half-width");
+  v.real("noise_clip", noise_clip, 0.0, 10.0, "TD3 target smoothing noise clip, fraction of the box half-width");
+  v.integer("td3_start_steps", td3_start_steps, 0, big, "CEM-TD3: counted steps before the first gradient step");
+  v.integer("population", population, 2, 1000, "CEM population N (CEM-SAC samples N/2 and trains N/2 clones)");
+  v.real("sigma_init", sigma_init, 1e-12, 1e6, "initial CEM variance (a variance, not a std)");
+  v.real("eps_init", eps_init, 0.0, 1e6, "initial extra variance added to the CEM variance");
+  v.real("eps_final", eps_final, 0.0, 1e6, "limit of the extra variance");
+  v.real("eps_decay", eps_decay, 0.0, 1.0, "eps <- eps_decay * eps + (1 - eps_decay) * eps_final per generation");
+  v.flag("antithetic", antithetic, "CEM samples in mirrored pairs");
+  v.flag("elitism", elitism, "the previous generation's best replaces the last CEM sample");
+  v.choice("variance_rule", variance_rule, {"paper", "cemrl_code"},
+           "CEM variance update: the paper's, or the CEM-RL code's with an extra 1/Ne");
+  v.integer("replay_capacity", replay_capacity, 1, int64_t(1) << 31, "replay buffer capacity in transitions");
+  v.integer("warmup_steps", warmup_steps, 0, big, "uniform random steps before learning starts");
+  v.flag("warmup_counted", warmup_counted, "warm-up steps count towards the budget");
+  v.integer("learning_starts", learning_starts, 1, big, "stored transitions needed before the first update");
+  v.integer("updates_per_step", updates_per_step, 0, 1000, "gradient updates per SAC training step");
+  v.integer("updates_per_step_late", updates_per_step_late, 0, 1000, "updates per step once late_trigger fires");
+  v.choice("late_trigger", late_trigger, {"buffer_fraction", "counted_steps", "never"},
+           "when updates_per_step_late takes over");
+  v.real("late_trigger_value", late_trigger_value, 0.0, 1e12,
+         "buffer fraction (paper: 0.1) or counted steps (code: 100000) of the late trigger");
+  v.choice("stop_rule", stop_rule, {"beat_cem", "blocks"},
+           "CEM-SAC: stop training an actor when f_RL > f_CEM after an episode (paper), or per block (code)");
+  v.integer("max_training_episodes", max_training_episodes, 0, 1000000,
+            "CEM-SAC beat_cem: at most this many training episodes per actor; 0 = no limit");
+  v.integer("actor_step_budget", actor_step_budget, 1, big, "CEM-SAC: training steps per actor and generation");
+  v.integer("block_episodes", block_episodes, 1, 1000, "CEM-SAC blocks: training episodes before each scoring episode");
+  v.real("block_factor", block_factor, 0.0, 1e6, "CEM-SAC blocks: stop when the score reaches block_factor * f_CEM");
+  v.flag("cem_eval_stochastic", cem_eval_stochastic,
+         "CEM-SAC: CEM and scoring episodes sample actions (code) instead of tanh(mean)");
+}
+
+TrainerConfig TrainerConfig::defaults(const std::string& algo, const std::string& profile) {
+  if (std::find(algos().begin(), algos().end(), algo) == algos().end()) {
+    throw std::invalid_argument("unknown algo '" + algo + "': valid algos are " + join(algos()));
+  }
+  if (std::find(profiles().begin(), profiles().end(), profile) == profiles().end()) {
+    throw std::invalid_argument("unknown profile '" + profile + "': valid profiles are " + join(profiles()));
+  }
+  const bool code = profile == "reference_code";
+  TrainerConfig c;
+  c.algo = algo;
+  c.profile = profile;
+  if (algo == "cem_sac") {
+    c.alpha = code ? 0.2 : 0.05;
+    c.elitism = !code;
+    if (code) {
+      c.warmup_steps = 10000;
+      c.warmup_counted = false;
+      c.updates_per_step = 1;
+      c.updates_per_step_late = 2;
+      c.late_trigger = "counted_steps";
+      c.late_trigger_value = 100000;
+      c.stop_rule = "blocks";
+      c.max_training_episodes = 0;
+      c.cem_eval_stochastic = true;
+      c.max_generations = 200;
+    }
+  } else if (algo == "sac") {
+    // Tianshou's mujoco_sac: 10k random steps first (not counted), one update per step,
+    // evaluation every 5000 steps
+    c.alpha = code ? 0.2 : 0.05;
+    c.warmup_steps = 10000;
+    c.updates_per_step = 1;
+    c.updates_per_step_late = 1;
+    c.late_trigger = "never";
+    c.eval_every = 5000;
+    c.elitism = false;
+  } else if (algo == "cem") {
+    c.elitism = false;
+    c.eval_every = code ? 5000 : 0;
+  } else {  // cem_td3
+    c.batch_size = 100;
+    c.elitism = false;
+    c.eval_every = code ? 5000 : 0;
+  }
+  return c;
+}
+
+void TrainerConfig::validate() const {
+  TrainerConfig copy = *this;
+  Validator v;
+  copy.visit(v);
+  if (algo == "cem_sac" && population % 2 != 0) {
+    throw std::invalid_argument("parameter 'population' = " + std::to_string(population) +
+                                " must be even for cem_sac (N/2 CEM samples and N/2 trained clones)");
+  }
+  if (usesReplay() && learning_starts < 1) {
+    throw std::invalid_argument("parameter 'learning_starts' must be >= 1");
+  }
+}
+
+std::vector<std::pair<std::string, std::string>> TrainerConfig::entries() const {
+  TrainerConfig copy = *this;
+  Lister l;
+  copy.visit(l);
+  return {l.out.begin(), l.out.end()};
+}
+
+std::string TrainerConfig::yaml() const {
+  std::string s;
+  for (const auto& [k, v] : entries()) {
+    const bool quote = k == "algo" || k == "profile" || v.find_first_of(":#") != std::string::npos;
+    s += k + ": " + (quote ? "\"" + v + "\"" : v) + "\n";
+  }
+  return s;
+}
+
+namespace {
+class DocPrinter : public ParamVisitor {
+ public:
+  std::string out;
+  void real(const char* k, double& v, double lo, double hi, const char* doc) override {
+    line(k, numberText(v), doc, "[" + shortText(lo) + ", " + shortText(hi) + "]");
+  }
+  void integer(const char* k, int64_t& v, int64_t lo, int64_t hi, const char* doc) override {
+    line(k, std::to_string(v), doc, "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  }
+  void flag(const char* k, bool& v, const char* doc) override { line(k, v ? "true" : "false", doc, "true | false"); }
+  void choice(const char* k, std::string& v, const std::vector<std::string>& c, const char* doc) override {
+    std::string all;
+    for (const auto& x : c) all += (all.empty() ? "" : " | ") + x;
+    line(k, "\"" + v + "\"", doc, all);
+  }
+  void intList(const char* k, std::vector<int>& v, int lo, int hi, const char* doc) override {
+    line(k, listText(v), doc, "sizes in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  }
+
+ private:
+  void line(const char* k, const std::string& v, const char* doc, const std::string& range) {
+    out += std::string("# ") + doc + " (" + range + ")\n" + k + ": " + (v == "-inf" || v == "inf" ? "\"" + v + "\"" : v) + "\n";
+  }
+};
+}  // namespace
+
+std::string TrainerConfig::documentedYaml() const {
+  TrainerConfig copy = *this;
+  DocPrinter p;
+  copy.visit(p);
+  return p.out;
+}
+
+rl::SacConfig TrainerConfig::sacConfig() const {
+  rl::SacConfig c;
+  c.hidden = hidden;
+  c.actor_lr = actor_lr;
+  c.critic_lr = critic_lr;
+  c.gamma = gamma;
+  c.tau = tau;
+  c.batch_size = static_cast<int>(batch_size);
+  c.alpha_strategy = alpha_strategy == "auto" ? rl::AlphaStrategy::kAuto : rl::AlphaStrategy::kFixed;
+  c.alpha = alpha;
+  if (!std::isinf(target_entropy)) c.target_entropy = target_entropy;
+  c.alpha_lr = alpha_lr;
+  c.threads = static_cast<int>(threads);
+  return c;
+}
+
+rl::Td3Config TrainerConfig::td3Config() const {
+  rl::Td3Config c;
+  c.hidden = hidden;
+  c.actor_lr = actor_lr;
+  c.critic_lr = critic_lr;
+  c.gamma = gamma;
+  c.tau = tau;
+  c.batch_size = static_cast<int>(batch_size);
+  c.policy_noise = policy_noise;
+  c.noise_clip = noise_clip;
+  c.threads = static_cast<int>(threads);
+  return c;
+}
+
+es::CemConfig TrainerConfig::cemConfig() const {
+  es::CemConfig c;
+  c.population = static_cast<int>(population);
+  c.parents = static_cast<int>(population / 2);
+  c.sigma_init = sigma_init;
+  c.eps_init = eps_init;
+  c.eps_final = eps_final;
+  c.eps_decay = eps_decay;
+  c.antithetic = antithetic;
+  c.elitism = elitism;
+  c.variance_rule = es::varianceRuleFromString(variance_rule);
+  return c;
+}
+
+rl::ReplayConfig TrainerConfig::replayConfig() const {
+  rl::ReplayConfig c;
+  c.capacity = replay_capacity;
+  return c;
+}
+
+}  // namespace cemsac::algo

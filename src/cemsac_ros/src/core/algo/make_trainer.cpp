@@ -1,0 +1,16 @@
+#include "cemsac/algo/cem_sac.hpp"
+#include "cemsac/algo/cem_td3.hpp"
+#include "cemsac/algo/cem_trainer.hpp"
+#include "cemsac/algo/sac_trainer.hpp"
+
+namespace cemsac::algo {
+
+std::unique_ptr<Trainer> makeTrainer(const TrainerConfig& config, Env& env) {
+  config.validate();
+  if (config.algo == "cem_sac") return std::make_unique<CemSacTrainer>(config, env);
+  if (config.algo == "sac") return std::make_unique<SacTrainer>(config, env);
+  if (config.algo == "cem") return std::make_unique<CemTrainer>(config, env);
+  return std::make_unique<CemTd3Trainer>(config, env);
+}
+
+}  // namespace cemsac::algo

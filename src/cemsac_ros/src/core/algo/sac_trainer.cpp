@@ -1,0 +1,68 @@
+#include "cemsac/algo/sac_trainer.hpp"
+
+#include "cemsac/util/binary_io.hpp"
+
+namespace cemsac::algo {
+
+SacTrainer::SacTrainer(const TrainerConfig& config, Env& env)
+    : Trainer(config, env),
+      sac_([&] {
+        Rng init = Rng::stream(config_.seed, "init");
+        return std::make_unique<rl::Sac>(spec_.obs_dim, rl::ActionBox{spec_.action_low, spec_.action_high},
+                                         config_.sacConfig(), init);
+      }()),
+      policy_(sac_->actor()),
+      batch_(static_cast<int>(config_.batch_size), spec_.obs_dim, spec_.act_dim) {}
+
+void SacTrainer::runUpdates() {
+  if (replay_->size() < config_.learning_starts) return;
+  const bool late = config_.late_trigger == "counted_steps"
+                        ? static_cast<double>(total_steps_) >= config_.late_trigger_value
+                        : config_.late_trigger == "buffer_fraction" &&
+                              static_cast<double>(replay_->size()) >=
+                                  config_.late_trigger_value * static_cast<double>(replay_->capacity());
+  const int64_t n = late ? config_.updates_per_step_late : config_.updates_per_step;
+  ScopedTimer t(timing_.updates);
+  for (int64_t u = 0; u < n; ++u) {
+    replay_->sample(sample_rng_, static_cast<int>(config_.batch_size), batch_);
+    const rl::SacUpdateStats s = sac_->update(batch_.view(), update_rng_);
+    last_update_ = {s.critic_loss, s.actor_loss, s.alpha, s.entropy};
+    ++updates_;
+  }
+}
+
+StepStats SacTrainer::step() {
+  StepStats stats = beginStats();
+  if (warmupPending()) runWarmup();
+  const float* live = sac_->actorParameters();
+  rl::GaussianPolicy* p = &policy_;
+  const PolicyFn train = [p, live](int, const double* obs, double* a, Rng& rng) { p->act(live, obs, a, rng); };
+  EpisodeOptions o;
+  o.kind = "train";
+  o.after_step = [this] { runUpdates(); };
+  const int64_t target = config_.eval_every > 0 ? total_steps_ + config_.eval_every : total_steps_ + 1;
+  int index = 0;
+  progress("train");
+  while (total_steps_ < target && !done()) {
+    const EpisodeResult r = runEpisode(train, o);
+    reportFitness(index++, "rl", r.ret, r.length);
+    progress("train");
+  }
+  const PolicyFn det = [p, live](int, const double* obs, double* a, Rng&) { p->actDeterministic(live, obs, a); };
+  const CurvePoint c = evaluate(det);
+  ++generation_;
+  finishStats(stats, &c);
+  return stats;
+}
+
+void SacTrainer::saveState(std::ostream& os) const {
+  io::writeHeader(os, "SACTRN", 1);
+  sac_->save(os);
+}
+
+void SacTrainer::loadState(std::istream& is) {
+  io::readHeader(is, "SACTRN", 1, "SAC trainer checkpoint");
+  sac_->load(is);
+}
+
+}  // namespace cemsac::algo

@@ -1,0 +1,488 @@
+#include "cemsac/algo/trainer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <set>
+
+#include "cemsac/util/binary_io.hpp"
+
+namespace cemsac::algo {
+namespace {
+
+constexpr const char* kMagic = "CSTRAIN";
+constexpr uint32_t kVersion = 1;
+
+// Keys that may differ between a checkpoint and the configuration that resumes it.
+const std::set<std::string> kResumableKeys = {"budget", "threads", "env_timeout", "checkpoint_replay",
+                                              "eval_episodes", "eval_every", "max_generations"};
+
+void writeString(std::ostream& os, const std::string& s) { io::writeArray(os, s.data(), s.size()); }
+std::string readString(std::istream& is, const std::string& what) {
+  const auto v = io::readVector<char>(is, 1 << 20, what);
+  return std::string(v.begin(), v.end());
+}
+
+void writeRng(std::ostream& os, const Rng& r) { io::writeArray(os, r.state().data(), 4); }
+void readRng(std::istream& is, Rng& r, const std::string& what) {
+  Rng::State s;
+  io::readArray(is, s.data(), 4, what);
+  r.setState(s);
+}
+
+}  // namespace
+
+Trainer::Trainer(const TrainerConfig& config, Env& env)
+    : config_(config),
+      env_(env),
+      spec_(env.spec()),
+      reset_rng_(Rng::stream(config.seed, "env_reset")),
+      noise_rng_(Rng::stream(config.seed, "exploration")),
+      eval_rng_(Rng::stream(config.seed, "evaluation")),
+      sample_rng_(Rng::stream(config.seed, "minibatch")),
+      update_rng_(Rng::stream(config.seed, "update_noise")),
+      cem_rng_(Rng::stream(config.seed, "cem")),
+      wall_start_(std::chrono::steady_clock::now()) {
+  config_.validate();
+  if (spec_.obs_dim < 1 || spec_.act_dim < 1 || spec_.num_slots < 1) {
+    throw std::invalid_argument("env " + env.describe() + " reports an empty observation, action or slot set");
+  }
+  if (config_.usesReplay()) {
+    replay_ = std::make_unique<rl::ReplayBuffer>(spec_.obs_dim, spec_.act_dim, config_.replayConfig());
+  }
+}
+
+Trainer::~Trainer() = default;
+
+bool Trainer::done() const {
+  if (total_steps_ >= config_.budget) return true;
+  return config_.max_generations > 0 && generation_ >= config_.max_generations;
+}
+
+double Trainer::wallTime() const {
+  return wall_offset_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
+}
+
+void Trainer::checkStop() const {
+  if (stop_ && stop_->load()) throw Interrupted("training interrupted");
+}
+
+void Trainer::progress(const std::string& phase) {
+  if (!observer_) return;
+  Progress p;
+  p.phase = phase;
+  p.generation = generation_;
+  p.total_steps = total_steps_;
+  p.budget = config_.budget;
+  p.updates = updates_;
+  observer_->onProgress(p);
+}
+
+void Trainer::reportFitness(int index, const std::string& origin, double fitness, int length) {
+  best_fitness_ = std::max(best_fitness_, fitness);
+  if (!observer_) return;
+  FitnessEvent e;
+  e.generation = generation_;
+  e.index = index;
+  e.origin = origin;
+  e.fitness = fitness;
+  e.episode_length = length;
+  e.total_steps = total_steps_;
+  observer_->onFitness(e);
+}
+
+void Trainer::emitEpisode(int slot, const EpisodeResult& r, const char* kind) {
+  ++episodes_;
+  if (!observer_) return;
+  EpisodeEvent e;
+  e.slot = slot;
+  e.episode = episodes_ - 1;
+  e.ret = r.ret;
+  e.length = r.length;
+  e.terminated = r.terminated;
+  e.truncated = r.truncated;
+  e.reason = r.reason;
+  e.kind = kind;
+  observer_->onEpisode(e);
+}
+
+void Trainer::waitForEnv(const EnvUnavailable& e) {
+  if (observer_) {
+    observer_->onWarning(std::string("env ") + env_.describe() + " unavailable (" + e.what() + "); waiting up to " +
+                         std::to_string(static_cast<int>(config_.env_timeout)) +
+                         " s for it to come back, then repeating the interrupted episode");
+  }
+  if (!env_.waitUntilAvailable(config_.env_timeout)) {
+    throw TrainerError("env " + env_.describe() + " did not come back within " +
+                       std::to_string(static_cast<int>(config_.env_timeout)) + " s (" + e.what() +
+                       "); restart the env server and resume the run (resume:=true)");
+  }
+}
+
+// Reset seeds are 63-bit: the env server's ~reset takes a non-negative int64, so the in-process
+// and the ROS env see the same seeds and give the same episodes.
+uint64_t Trainer::drawResetSeed(const EpisodeOptions& o) {
+  return ((o.count || o.store) ? reset_rng_.nextU64() : eval_rng_.nextU64()) >> 1;
+}
+
+Trainer::EpisodeResult Trainer::runEpisodeOnce(const PolicyFn& policy, const EpisodeOptions& o, uint64_t reset_seed,
+                                               uint64_t noise_seed) {
+  std::vector<double> obs(spec_.obs_dim), next(spec_.obs_dim), action(spec_.act_dim);
+  Rng noise(noise_seed);
+  EpisodeResult r;
+  {
+    ScopedTimer t(timing_.env);
+    env_.reset(0, reset_seed, obs.data());
+  }
+  for (;;) {
+    {
+      ScopedTimer t(timing_.policy);
+      policy(0, obs.data(), action.data(), noise);
+    }
+    StepOutcome s;
+    {
+      ScopedTimer t(timing_.env);
+      s = env_.step(0, action.data(), next.data());
+    }
+    r.ret += s.reward;
+    ++r.length;
+    if (o.store) replay_->add(obs.data(), action.data(), s.reward, next.data(), s.terminated, s.truncated);
+    if (o.count) {
+      ++total_steps_;
+    } else {
+      ++uncounted_steps_;
+    }
+    if (o.after_step) o.after_step();
+    if (s.terminated || s.truncated) {
+      r.terminated = s.terminated;
+      r.truncated = s.truncated;
+      r.reason = s.terminated ? "terminated" : (s.message.empty() ? "time_limit" : s.message);
+      return r;
+    }
+    obs.swap(next);
+  }
+}
+
+Trainer::EpisodeResult Trainer::runEpisode(const PolicyFn& policy, const EpisodeOptions& o) {
+  checkStop();
+  const uint64_t reset_seed = drawResetSeed(o);
+  const uint64_t noise_seed = noise_rng_.nextU64();
+  for (;;) {
+    const int64_t steps_before = total_steps_, uncounted_before = uncounted_steps_;
+    const int64_t size_before = replay_ ? replay_->size() : 0, pos_before = replay_ ? replay_->position() : 0;
+    try {
+      EpisodeResult r = runEpisodeOnce(policy, o, reset_seed, noise_seed);
+      emitEpisode(0, r, o.kind);
+      return r;
+    } catch (const EnvUnavailable& e) {
+      waitForEnv(e);
+      // forget the partial attempt: its transitions and its steps
+      total_steps_ = steps_before;
+      uncounted_steps_ = uncounted_before;
+      if (replay_ && o.store) replay_->rewind(size_before, pos_before);
+    }
+  }
+}
+
+void Trainer::runGroup(const std::vector<PolicyFn>& policies, size_t first, size_t count, const EpisodeOptions& o,
+                       const std::vector<uint64_t>& reset_seeds, const std::vector<uint64_t>& noise_seeds,
+                       std::vector<EpisodeResult>& results) {
+  const int n = spec_.num_slots, no = spec_.obs_dim, na = spec_.act_dim;
+  std::vector<double> obs(static_cast<size_t>(n) * no), next(obs.size()), actions(static_cast<size_t>(n) * na, 0.0);
+  std::vector<uint8_t> active(n, 0);
+  std::vector<StepOutcome> out(n);
+  std::vector<Rng> noise;
+  // per episode: its transitions, appended to the buffer once the whole group has finished
+  struct Trace {
+    std::vector<double> obs, act, reward, next;
+    std::vector<uint8_t> terminated, truncated;
+  };
+  std::vector<Trace> traces(count);
+  for (size_t k = 0; k < count; ++k) {
+    noise.emplace_back(noise_seeds[first + k]);
+    ScopedTimer t(timing_.env);
+    env_.reset(static_cast<int>(k), reset_seeds[first + k], obs.data() + k * no);
+    active[k] = 1;
+    results[first + k] = EpisodeResult();
+  }
+  size_t running = count;
+  while (running > 0) {
+    {
+      ScopedTimer t(timing_.policy);
+      for (size_t k = 0; k < count; ++k) {
+        if (active[k]) policies[first + k](static_cast<int>(k), obs.data() + k * no, actions.data() + k * na, noise[k]);
+      }
+    }
+    {
+      ScopedTimer t(timing_.env);
+      env_.stepBatch(actions.data(), active, next.data(), out);
+    }
+    for (size_t k = 0; k < count; ++k) {
+      if (!active[k]) continue;
+      EpisodeResult& r = results[first + k];
+      const StepOutcome& s = out[k];
+      r.ret += s.reward;
+      ++r.length;
+      if (o.store) {
+        Trace& t = traces[k];
+        t.obs.insert(t.obs.end(), obs.begin() + k * no, obs.begin() + (k + 1) * no);
+        t.act.insert(t.act.end(), actions.begin() + k * na, actions.begin() + (k + 1) * na);
+        t.reward.push_back(s.reward);
+        t.next.insert(t.next.end(), next.begin() + k * no, next.begin() + (k + 1) * no);
+        t.terminated.push_back(s.terminated);
+        t.truncated.push_back(s.truncated);
+      }
+      if (s.terminated || s.truncated) {
+        r.terminated = s.terminated;
+        r.truncated = s.truncated;
+        r.reason = s.terminated ? "terminated" : (s.message.empty() ? "time_limit" : s.message);
+        active[k] = 0;
+        --running;
+      }
+    }
+    obs.swap(next);
+  }
+  // the group is complete: account for it in episode order
+  for (size_t k = 0; k < count; ++k) {
+    const EpisodeResult& r = results[first + k];
+    if (o.store) {
+      const Trace& t = traces[k];
+      for (int i = 0; i < r.length; ++i) {
+        replay_->add(&t.obs[i * no], &t.act[i * na], t.reward[i], &t.next[i * no], t.terminated[i], t.truncated[i]);
+      }
+    }
+    if (o.count) {
+      total_steps_ += r.length;
+    } else {
+      uncounted_steps_ += r.length;
+    }
+    emitEpisode(static_cast<int>(k), r, o.kind);
+  }
+}
+
+std::vector<Trainer::EpisodeResult> Trainer::runEpisodes(const std::vector<PolicyFn>& policies,
+                                                         const EpisodeOptions& o) {
+  checkStop();
+  const size_t m = policies.size();
+  std::vector<uint64_t> reset_seeds(m), noise_seeds(m);
+  for (size_t i = 0; i < m; ++i) {
+    reset_seeds[i] = drawResetSeed(o);
+    noise_seeds[i] = noise_rng_.nextU64();
+  }
+  std::vector<EpisodeResult> results(m);
+  const size_t slots = static_cast<size_t>(spec_.num_slots);
+  if (slots == 1) {
+    // one slot: plain episodes, same seeds and order, same result
+    for (size_t i = 0; i < m; ++i) {
+      for (;;) {
+        const int64_t steps_before = total_steps_, uncounted_before = uncounted_steps_;
+        const int64_t size_before = replay_ ? replay_->size() : 0, pos_before = replay_ ? replay_->position() : 0;
+        try {
+          EpisodeOptions plain = o;
+          plain.after_step = nullptr;
+          results[i] = runEpisodeOnce(policies[i], plain, reset_seeds[i], noise_seeds[i]);
+          emitEpisode(0, results[i], o.kind);
+          break;
+        } catch (const EnvUnavailable& e) {
+          waitForEnv(e);
+          total_steps_ = steps_before;
+          uncounted_steps_ = uncounted_before;
+          if (replay_ && o.store) replay_->rewind(size_before, pos_before);
+        }
+      }
+      checkStop();
+    }
+    return results;
+  }
+  for (size_t first = 0; first < m; first += slots) {
+    const size_t count = std::min(slots, m - first);
+    for (;;) {
+      try {
+        runGroup(policies, first, count, o, reset_seeds, noise_seeds, results);
+        break;
+      } catch (const EnvUnavailable& e) {
+        waitForEnv(e);  // nothing of the group was accounted yet: run it again
+      }
+    }
+    checkStop();
+  }
+  return results;
+}
+
+bool Trainer::evaluationDue() const {
+  if (config_.eval_every <= 0) return true;
+  if (last_eval_steps_ < 0) return true;
+  return total_steps_ - last_eval_steps_ >= config_.eval_every || done();
+}
+
+CurvePoint Trainer::evaluate(const PolicyFn& policy, double cem_std_mean) {
+  progress("mean_eval");
+  EpisodeOptions o;
+  o.kind = "eval";
+  o.count = false;
+  o.store = false;
+  const std::vector<PolicyFn> policies(static_cast<size_t>(config_.eval_episodes), policy);
+  const std::vector<EpisodeResult> results = runEpisodes(policies, o);
+  CurvePoint c;
+  c.total_steps = total_steps_;
+  c.generation = generation_;
+  c.wall_time = wallTime();
+  double sum = 0, sq = 0;
+  c.return_min = std::numeric_limits<double>::infinity();
+  c.return_max = -std::numeric_limits<double>::infinity();
+  for (const auto& r : results) {
+    sum += r.ret;
+    c.return_min = std::min(c.return_min, r.ret);
+    c.return_max = std::max(c.return_max, r.ret);
+  }
+  c.num_episodes = static_cast<int>(results.size());
+  c.return_mean = sum / c.num_episodes;
+  for (const auto& r : results) sq += (r.ret - c.return_mean) * (r.ret - c.return_mean);
+  c.return_std = std::sqrt(sq / c.num_episodes);  // population std, as numpy's default
+  c.best_fitness = std::isfinite(best_fitness_) ? best_fitness_ : std::numeric_limits<double>::quiet_NaN();
+  c.cem_std_mean = cem_std_mean;
+  c.updates = last_update_;
+  last_eval_steps_ = total_steps_;
+  curve_.push_back(c);
+  if (observer_) observer_->onCurve(c);
+  return c;
+}
+
+Trainer::PolicyFn Trainer::randomPolicy() const {
+  const std::vector<double> low = spec_.action_low, high = spec_.action_high;
+  return [low, high](int, const double*, double* action, Rng& rng) {
+    for (size_t j = 0; j < low.size(); ++j) action[j] = rng.uniform(low[j], high[j]);
+  };
+}
+
+void Trainer::runWarmup() {
+  progress("warmup");
+  EpisodeOptions o;
+  o.kind = "warmup";
+  o.count = config_.warmup_counted;
+  o.store = true;
+  const PolicyFn random = randomPolicy();
+  // whole episodes until enough transitions are stored (the last one may overshoot)
+  while (replay_->size() < config_.warmup_steps && !done()) runEpisode(random, o);
+  warmup_done_ = true;
+}
+
+StepStats Trainer::beginStats() const {
+  StepStats s;
+  s.steps = total_steps_;
+  s.uncounted_steps = uncounted_steps_;
+  s.updates = updates_;
+  s.episodes = episodes_;
+  s.seconds = wallTime();
+  return s;
+}
+
+void Trainer::finishStats(StepStats& s, const CurvePoint* curve) {
+  s.generation = generation_;
+  s.total_steps = total_steps_;
+  s.steps = total_steps_ - s.steps;
+  s.uncounted_steps = uncounted_steps_ - s.uncounted_steps;
+  s.updates = updates_ - s.updates;
+  s.episodes = episodes_ - s.episodes;
+  s.seconds = wallTime() - s.seconds;
+  s.best_fitness = std::isfinite(best_fitness_) ? best_fitness_ : std::numeric_limits<double>::quiet_NaN();
+  s.done = done();
+  if (curve) {
+    s.evaluated = true;
+    s.curve = *curve;
+  }
+  char line[512];
+  std::snprintf(line, sizeof(line), "%s %s gen %ld: steps %ld/%ld (%.1f%%), +%ld steps %ld updates in %.1f s%s",
+                config_.algo.c_str(), spec_.env_id.c_str(), static_cast<long>(generation_),
+                static_cast<long>(total_steps_), static_cast<long>(config_.budget),
+                100.0 * static_cast<double>(total_steps_) / static_cast<double>(config_.budget),
+                static_cast<long>(s.steps), static_cast<long>(s.updates), s.seconds, "");
+  s.summary = line;
+  if (curve) {
+    std::snprintf(line, sizeof(line), ", eval return %.1f +- %.1f", curve->return_mean, curve->return_std);
+    s.summary += line;
+  }
+  if (std::isfinite(best_fitness_)) {
+    std::snprintf(line, sizeof(line), ", best fitness %.1f", best_fitness_);
+    s.summary += line;
+  }
+}
+
+// --- checkpoints ---------------------------------------------------------------------------------
+
+void Trainer::save(std::ostream& os) const {
+  io::writeHeader(os, kMagic, kVersion);
+  writeString(os, config_.algo);
+  writeString(os, spec_.env_id);
+  io::writePod<int32_t>(os, spec_.obs_dim);
+  io::writePod<int32_t>(os, spec_.act_dim);
+  const auto entries = config_.entries();
+  io::writePod<uint64_t>(os, entries.size());
+  for (const auto& [k, v] : entries) {
+    writeString(os, k);
+    writeString(os, v);
+  }
+  for (int64_t v : {total_steps_, uncounted_steps_, generation_, updates_, episodes_, last_eval_steps_}) {
+    io::writePod(os, v);
+  }
+  io::writePod<uint8_t>(os, warmup_done_);
+  io::writePod(os, best_fitness_);
+  io::writePod(os, wallTime());
+  io::writePod(os, last_update_);
+  io::writeVector(os, curve_);
+  for (const Rng* r : {&reset_rng_, &noise_rng_, &eval_rng_, &sample_rng_, &update_rng_, &cem_rng_}) writeRng(os, *r);
+  saveState(os);
+  const bool with_replay = replay_ && config_.checkpoint_replay;
+  io::writePod<uint8_t>(os, with_replay);
+  if (with_replay) replay_->save(os);
+  io::checkStream(os, "trainer checkpoint");
+}
+
+void Trainer::load(std::istream& is) {
+  io::readHeader(is, kMagic, kVersion, "trainer checkpoint");
+  const std::string algo = readString(is, "checkpoint algo"), env_id = readString(is, "checkpoint env");
+  if (algo != config_.algo) {
+    throw TrainerError("the checkpoint is of a " + algo + " run, this run is " + config_.algo +
+                       ": resume with algo:=" + algo + " or start a new run");
+  }
+  if (env_id != spec_.env_id) {
+    throw TrainerError("the checkpoint is of " + env_id + ", the env server serves " + spec_.env_id);
+  }
+  const int32_t obs = io::readPod<int32_t>(is, "checkpoint obs_dim"), act = io::readPod<int32_t>(is, "checkpoint act_dim");
+  if (obs != spec_.obs_dim || act != spec_.act_dim) throw TrainerError("the checkpoint's observation/action sizes differ");
+  std::map<std::string, std::string> saved;
+  const uint64_t n = io::readPod<uint64_t>(is, "checkpoint config");
+  for (uint64_t i = 0; i < n; ++i) {
+    std::string k = readString(is, "checkpoint config key");
+    saved[k] = readString(is, "checkpoint config value");
+  }
+  for (const auto& [k, v] : config_.entries()) {
+    if (kResumableKeys.count(k)) continue;
+    auto it = saved.find(k);
+    if (it == saved.end() || it->second != v) {
+      throw TrainerError("parameter '" + k + "' is " + v + " but the checkpoint was made with " +
+                         (it == saved.end() ? std::string("no such parameter") : it->second) +
+                         ": resume with the run's original configuration");
+    }
+  }
+  for (int64_t* v : {&total_steps_, &uncounted_steps_, &generation_, &updates_, &episodes_, &last_eval_steps_}) {
+    *v = io::readPod<int64_t>(is, "checkpoint counters");
+  }
+  warmup_done_ = io::readPod<uint8_t>(is, "checkpoint warmup flag") != 0;
+  best_fitness_ = io::readPod<double>(is, "checkpoint best fitness");
+  wall_offset_ = io::readPod<double>(is, "checkpoint wall time");
+  wall_start_ = std::chrono::steady_clock::now();
+  last_update_ = io::readPod<UpdateStats>(is, "checkpoint update stats");
+  curve_ = io::readVector<CurvePoint>(is, 100000000, "checkpoint learning curve");
+  for (Rng* r : {&reset_rng_, &noise_rng_, &eval_rng_, &sample_rng_, &update_rng_, &cem_rng_}) readRng(is, *r, "checkpoint rng");
+  loadState(is);
+  const bool with_replay = io::readPod<uint8_t>(is, "checkpoint replay flag") != 0;
+  if (with_replay) {
+    replay_->load(is);
+  } else if (replay_) {
+    replay_->clear();  // the run goes on with an empty buffer (checkpoint_replay was off)
+  }
+}
+
+}  // namespace cemsac::algo

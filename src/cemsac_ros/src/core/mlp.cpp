@@ -1,0 +1,269 @@
+#include "cemsac/nn/mlp.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+#include "cemsac/util/binary_io.hpp"
+#include "cemsac/util/blas.hpp"
+
+namespace cemsac::nn {
+
+using blas::Trans;
+
+const char* toString(Init init) {
+  switch (init) {
+    case Init::kTorchDefault: return "torch_default";
+    case Init::kXavierUniform: return "xavier_uniform";
+    case Init::kHeUniform: return "he_uniform";
+  }
+  return "?";
+}
+
+Init initFromString(const std::string& name) {
+  if (name == "torch_default") return Init::kTorchDefault;
+  if (name == "xavier_uniform") return Init::kXavierUniform;
+  if (name == "he_uniform") return Init::kHeUniform;
+  throw std::invalid_argument("init = '" + name +
+                              "' is unknown; use torch_default, xavier_uniform or he_uniform");
+}
+
+namespace {
+
+// y = max(y, 0), NaN-preserving on purpose (v < 0 ? 0 : v keeps a NaN), so a diverging
+// network shows NaNs at its output instead of having them masked by the ReLU.
+template <class S>
+void relu(S* __restrict y, size_t n) {
+  for (size_t i = 0; i < n; ++i) y[i] = y[i] < S(0) ? S(0) : y[i];
+}
+
+// gb[j] = sum_r d[r, j]
+template <class S>
+void colSum(const S* d, int rows, int n, S* __restrict gb) {
+  for (int j = 0; j < n; ++j) gb[j] = S(0);
+  for (int r = 0; r < rows; ++r) {
+    const S* __restrict dr = d + static_cast<size_t>(r) * n;
+    for (int j = 0; j < n; ++j) gb[j] += dr[j];
+  }
+}
+
+// d = (a > 0) ? d : 0 (the ReLU derivative, 0 at the kink as in PyTorch), fused with the bias
+// gradient of the layer below when gb is given.
+template <class S>
+void reluMask(S* d, const S* a, int rows, int n, S* __restrict gb) {
+  if (gb) {
+    for (int j = 0; j < n; ++j) gb[j] = S(0);
+  }
+  for (int r = 0; r < rows; ++r) {
+    S* __restrict dr = d + static_cast<size_t>(r) * n;
+    const S* __restrict ar = a + static_cast<size_t>(r) * n;
+    if (gb) {
+      for (int j = 0; j < n; ++j) {
+        const S v = ar[j] > S(0) ? dr[j] : S(0);
+        dr[j] = v;
+        gb[j] += v;
+      }
+    } else {
+      for (int j = 0; j < n; ++j) dr[j] = ar[j] > S(0) ? dr[j] : S(0);
+    }
+  }
+}
+
+// next[r, j] = (a[r, j] > 0) ? delta[r] * w[j] : 0, the backward of a width-1 layer (no GEMM),
+// fused with the bias gradient of the layer below when gb is given.
+template <class S>
+void outerMask(const S* __restrict delta, const S* __restrict w, const S* a, int rows, int n, S* next,
+               S* __restrict gb) {
+  if (gb) {
+    for (int j = 0; j < n; ++j) gb[j] = S(0);
+  }
+  for (int r = 0; r < rows; ++r) {
+    const S d = delta[r];
+    S* __restrict nr = next + static_cast<size_t>(r) * n;
+    const S* __restrict ar = a + static_cast<size_t>(r) * n;
+    if (gb) {
+      for (int j = 0; j < n; ++j) {
+        const S prod = d * w[j];
+        const S v = ar[j] > S(0) ? prod : S(0);
+        nr[j] = v;
+        gb[j] += v;
+      }
+    } else {
+      for (int j = 0; j < n; ++j) {
+        const S prod = d * w[j];
+        nr[j] = ar[j] > S(0) ? prod : S(0);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+template <class S>
+MlpT<S>::MlpT(int in, const std::vector<int>& hidden, int out) : hidden_(hidden) {
+  if (in <= 0) throw std::invalid_argument("Mlp: input size = " + std::to_string(in) + " must be > 0");
+  if (out <= 0) throw std::invalid_argument("Mlp: output size = " + std::to_string(out) + " must be > 0");
+  sizes_.push_back(in);
+  for (size_t i = 0; i < hidden.size(); ++i) {
+    if (hidden[i] <= 0) {
+      throw std::invalid_argument("Mlp: hidden[" + std::to_string(i) + "] = " +
+                                  std::to_string(hidden[i]) + " must be > 0");
+    }
+    sizes_.push_back(hidden[i]);
+    if (hidden[i] > max_hidden_) max_hidden_ = hidden[i];
+  }
+  sizes_.push_back(out);
+  size_t off = 0;
+  for (int l = 0; l < numLayers(); ++l) {
+    w_offset_.push_back(off);
+    off += static_cast<size_t>(sizes_[l]) * sizes_[l + 1] + sizes_[l + 1];
+  }
+  param_count_ = off;
+}
+
+template <class S>
+double MlpT<S>::forwardMacs() const {
+  double m = 0;
+  for (int l = 0; l < numLayers(); ++l) m += static_cast<double>(layerIn(l)) * layerOut(l);
+  return m;
+}
+
+template <class S>
+void MlpT<S>::initialize(S* params, Init init, Rng& rng) const {
+  for (int l = 0; l < numLayers(); ++l) {
+    const int in = layerIn(l), out = layerOut(l);
+    double wb = 0, bb = 0;
+    switch (init) {
+      case Init::kTorchDefault: wb = bb = 1.0 / std::sqrt(static_cast<double>(in)); break;
+      case Init::kXavierUniform: wb = std::sqrt(6.0 / (in + out)); break;
+      case Init::kHeUniform: wb = std::sqrt(6.0 / in); break;
+    }
+    S* w = params + weightOffset(l);
+    for (size_t i = 0; i < static_cast<size_t>(in) * out; ++i) w[i] = static_cast<S>(rng.uniform(-wb, wb));
+    S* b = params + biasOffset(l);
+    for (int j = 0; j < out; ++j) b[j] = bb > 0 ? static_cast<S>(rng.uniform(-bb, bb)) : S(0);
+  }
+}
+
+template <class S>
+void MlpT<S>::saveParameters(std::ostream& os, const S* params) const {
+  io::writeHeader(os, "CSMLP", 1);
+  io::writePod<uint32_t>(os, sizeof(S));
+  io::writeVector(os, sizes_);
+  io::writeArray(os, params, param_count_);
+  io::checkStream(os, "Mlp: save");
+}
+
+template <class S>
+void MlpT<S>::loadParameters(std::istream& is, S* params) const {
+  io::readHeader(is, "CSMLP", 1, "Mlp");
+  io::readExpect<uint32_t>(is, sizeof(S), "Mlp: scalar size in bytes");
+  const auto sizes = io::readVector<int>(is, 1024, "Mlp: layer sizes");
+  if (sizes != sizes_) {
+    std::string a, b;
+    for (int v : sizes) a += std::to_string(v) + " ";
+    for (int v : sizes_) b += std::to_string(v) + " ";
+    throw std::runtime_error("Mlp: checkpoint layer sizes [ " + a + "] differ from this network's [ " + b + "]");
+  }
+  io::readArray(is, params, param_count_, "Mlp: parameters");
+}
+
+template <class S>
+void MlpT<S>::forward(const S* params, const S* x, int ldx, int r0, int r1, MlpWorkspace<S>& ws) const {
+  const int rows = r1 - r0;
+  if (rows <= 0) return;
+  const int L = numLayers();
+  for (int l = 0; l < L; ++l) {
+    const int in = layerIn(l), out = layerOut(l);
+    const S* xin = l == 0 ? x + static_cast<size_t>(r0) * ldx : ws.act_[l - 1].data() + static_cast<size_t>(r0) * in;
+    const int ldin = l == 0 ? ldx : in;
+    S* y = ws.act_[l].data() + static_cast<size_t>(r0) * out;
+    const S* w = params + weightOffset(l);
+    const S* b = params + biasOffset(l);
+    // y starts as the bias and the product is added (beta = 1): this saves BLAS's zeroing pass
+    // for beta = 0 and a separate bias pass
+    for (int r = 0; r < rows; ++r) std::memcpy(y + static_cast<size_t>(r) * out, b, sizeof(S) * out);
+    if (rows == 1) {
+      // acting on one observation: y = W x + b
+      blas::gemv<S>(Trans::kNo, out, in, S(1), w, in, xin, S(1), y);
+    } else if (out == 1) {
+      // a critic's output layer: y = X w + b
+      blas::gemv<S>(Trans::kNo, rows, in, S(1), xin, ldin, w, S(1), y);
+    } else {
+      blas::gemm<S>(Trans::kNo, Trans::kYes, rows, out, in, S(1), xin, ldin, w, in, S(1), y, out);
+    }
+    if (l + 1 < L) relu(y, static_cast<size_t>(rows) * out);
+  }
+}
+
+template <class S>
+void MlpT<S>::backward(const S* params, const S* x, int ldx, int r0, int r1, MlpWorkspace<S>& ws,
+                       S* grad, S* dx, int lddx, int xc0, int nxc) const {
+  const int rows = r1 - r0;
+  if (rows <= 0) return;
+  const int L = numLayers();
+  // delta = dL/d(pre-activation) of layer l, rows x out_l
+  const S* delta = ws.out_grad_.data() + static_cast<size_t>(r0) * outputSize();
+  if (grad) colSum(delta, rows, outputSize(), grad + biasOffset(L - 1));
+  for (int l = L - 1; l >= 0; --l) {
+    const int in = layerIn(l), out = layerOut(l);
+    const S* xin = l == 0 ? x + static_cast<size_t>(r0) * ldx : ws.act_[l - 1].data() + static_cast<size_t>(r0) * in;
+    const int ldin = l == 0 ? ldx : in;
+    const S* w = params + weightOffset(l);
+    // weight gradient: dW = delta^T X (the bias gradient was summed when delta was formed)
+    if (grad) {
+      S* gw = grad + weightOffset(l);
+      if (out == 1) {
+        blas::gemv<S>(Trans::kYes, rows, in, S(1), xin, ldin, delta, S(0), gw);
+      } else {
+        blas::gemm<S>(Trans::kYes, Trans::kNo, out, in, rows, S(1), delta, out, xin, ldin, S(0), gw, in);
+      }
+    }
+    if (l > 0) {
+      // delta of the layer below: (delta W) masked by its ReLU
+      std::vector<S>& buf = ((L - 1 - l) % 2 == 0) ? ws.delta_a_ : ws.delta_b_;
+      S* next = buf.data() + static_cast<size_t>(r0) * in;
+      const S* a = ws.act_[l - 1].data() + static_cast<size_t>(r0) * in;
+      S* gb = grad ? grad + biasOffset(l - 1) : nullptr;
+      if (out == 1) {
+        // outer product delta w^T fused with the mask: no GEMM for a width-1 layer
+        outerMask(delta, w, a, rows, in, next, gb);
+      } else {
+        blas::gemm<S>(Trans::kNo, Trans::kNo, rows, in, out, S(1), delta, out, w, in, S(0), next, in);
+        reluMask(next, a, rows, in, gb);
+      }
+      delta = next;
+    } else if (dx && nxc > 0) {
+      // input gradient for the requested columns only: dx = delta W[:, xc0 .. xc0+nxc)
+      S* d = dx + static_cast<size_t>(r0) * lddx;
+      if (out == 1) {
+        for (int r = 0; r < rows; ++r) {
+          for (int c = 0; c < nxc; ++c) d[static_cast<size_t>(r) * lddx + c] = delta[r] * w[xc0 + c];
+        }
+      } else {
+        blas::gemm<S>(Trans::kNo, Trans::kNo, rows, nxc, out, S(1), delta, out, w + xc0, in, S(0), d, lddx);
+      }
+    }
+  }
+}
+
+template <class S>
+MlpWorkspace<S>::MlpWorkspace(const MlpT<S>& net, int max_rows) : max_rows_(max_rows) {
+  if (max_rows <= 0) {
+    throw std::invalid_argument("MlpWorkspace: max_rows = " + std::to_string(max_rows) + " must be > 0");
+  }
+  for (int l = 0; l < net.numLayers(); ++l) {
+    act_.emplace_back(static_cast<size_t>(max_rows) * net.layerOut(l), S(0));
+  }
+  out_grad_.assign(static_cast<size_t>(max_rows) * net.outputSize(), S(0));
+  const size_t hid = static_cast<size_t>(max_rows) * net.maxHiddenWidth();
+  delta_a_.assign(hid, S(0));
+  delta_b_.assign(hid, S(0));
+}
+
+template class MlpT<float>;
+template class MlpT<double>;
+template class MlpWorkspace<float>;
+template class MlpWorkspace<double>;
+
+}  // namespace cemsac::nn

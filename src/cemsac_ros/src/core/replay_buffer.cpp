@@ -1,0 +1,176 @@
+#include "cemsac/rl/replay_buffer.hpp"
+
+#include <sys/mman.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <new>
+#include <stdexcept>
+
+#include "cemsac/util/binary_io.hpp"
+
+namespace cemsac::rl {
+
+void ReplayConfig::validate() const {
+  if (capacity < 1) {
+    throw std::invalid_argument("ReplayConfig.capacity = " + std::to_string(capacity) +
+                                " is invalid; use a value >= 1 (paper 1000000)");
+  }
+}
+
+namespace {
+int64_t checkedCapacity(const ReplayConfig& c) {
+  c.validate();
+  return c.capacity;
+}
+constexpr size_t kHugePage = size_t(2) << 20;
+// How many rows ahead sample() prefetches.
+constexpr int kPrefetchAhead = 8;
+
+inline void prefetchBytes(const void* p, size_t bytes) {
+  const char* c = static_cast<const char*>(p);
+  for (size_t o = 0; o < bytes; o += 64) __builtin_prefetch(c + o, 0, 0);
+}
+}  // namespace
+
+void ReplayBuffer::FreeDeleter::operator()(void* p) const { std::free(p); }
+
+template <class T>
+ReplayBuffer::Array<T> ReplayBuffer::allocate(size_t count) {
+  // 2 MiB aligned and rounded, uninitialised (pages are committed on first write), huge pages advised
+  const size_t bytes = (count * sizeof(T) + kHugePage - 1) / kHugePage * kHugePage;
+  void* p = std::aligned_alloc(kHugePage, bytes);
+  if (!p) throw std::bad_alloc();
+  ::madvise(p, bytes, MADV_HUGEPAGE);  // advice only: failure (no THP) is harmless
+  return Array<T>(static_cast<T*>(p));
+}
+
+ReplayBuffer::ReplayBuffer(int obs_dim, int act_dim, const ReplayConfig& config)
+    : obs_dim_(obs_dim), act_dim_(act_dim), capacity_(checkedCapacity(config)) {
+  if (obs_dim <= 0 || act_dim <= 0) {
+    throw std::invalid_argument("ReplayBuffer: obs_dim = " + std::to_string(obs_dim) + ", act_dim = " +
+                                std::to_string(act_dim) + "; both must be > 0");
+  }
+  obs_ = allocate<float>(static_cast<size_t>(capacity_) * obs_dim);
+  next_obs_ = allocate<float>(static_cast<size_t>(capacity_) * obs_dim);
+  act_ = allocate<float>(static_cast<size_t>(capacity_) * act_dim);
+  reward_ = allocate<float>(capacity_);
+  terminated_ = allocate<uint8_t>(capacity_);
+  truncated_ = allocate<uint8_t>(capacity_);
+}
+
+void ReplayBuffer::add(const double* obs, const double* act, double reward, const double* next_obs,
+                       bool terminated, bool truncated) {
+  float* o = obs_.get() + pos_ * obs_dim_;
+  float* o2 = next_obs_.get() + pos_ * obs_dim_;
+  float* a = act_.get() + pos_ * act_dim_;
+  for (int i = 0; i < obs_dim_; ++i) o[i] = static_cast<float>(obs[i]);
+  for (int i = 0; i < obs_dim_; ++i) o2[i] = static_cast<float>(next_obs[i]);
+  for (int j = 0; j < act_dim_; ++j) a[j] = static_cast<float>(act[j]);
+  reward_[pos_] = static_cast<float>(reward);
+  terminated_[pos_] = terminated ? 1 : 0;
+  truncated_[pos_] = truncated ? 1 : 0;
+  pos_ = pos_ + 1 == capacity_ ? 0 : pos_ + 1;
+  if (size_ < capacity_) ++size_;
+}
+
+void ReplayBuffer::clear() {
+  size_ = 0;
+  pos_ = 0;
+}
+
+void ReplayBuffer::sample(Rng& rng, int batch_size, Batch& out) const {
+  if (size_ == 0) throw std::logic_error("ReplayBuffer::sample: the buffer is empty");
+  if (batch_size < 1 || batch_size > out.capacity || out.obs_dim != obs_dim_ || out.act_dim != act_dim_) {
+    throw std::invalid_argument("ReplayBuffer::sample: batch of capacity " + std::to_string(out.capacity) +
+                                " (obs " + std::to_string(out.obs_dim) + ", act " + std::to_string(out.act_dim) +
+                                ") cannot hold " + std::to_string(batch_size) + " transitions of obs " +
+                                std::to_string(obs_dim_) + ", act " + std::to_string(act_dim_));
+  }
+  const size_t ob = sizeof(float) * obs_dim_, ab = sizeof(float) * act_dim_;
+  // all indices first (the RNG order is one draw per row, in row order), then the copies with
+  // the rows kPrefetchAhead ahead already in flight
+  int64_t* idx = out.index.data();
+  for (int k = 0; k < batch_size; ++k) idx[k] = static_cast<int64_t>(rng.uniformInt(static_cast<uint64_t>(size_)));
+  for (int k = 0; k < batch_size; ++k) {
+    if (k + kPrefetchAhead < batch_size) {
+      const int64_t j = idx[k + kPrefetchAhead];
+      prefetchBytes(obs_.get() + j * obs_dim_, ob);
+      prefetchBytes(next_obs_.get() + j * obs_dim_, ob);
+      prefetchBytes(act_.get() + j * act_dim_, ab);
+    }
+    const int64_t i = idx[k];
+    std::memcpy(out.obs.data() + static_cast<size_t>(k) * obs_dim_, obs_.get() + i * obs_dim_, ob);
+    std::memcpy(out.next_obs.data() + static_cast<size_t>(k) * obs_dim_, next_obs_.get() + i * obs_dim_, ob);
+    std::memcpy(out.act.data() + static_cast<size_t>(k) * act_dim_, act_.get() + i * act_dim_, ab);
+    out.reward[k] = reward_[i];
+    out.terminated[k] = terminated_[i] ? 1.0f : 0.0f;
+    out.truncated[k] = truncated_[i] ? 1.0f : 0.0f;
+  }
+  out.size = batch_size;
+}
+
+void ReplayBuffer::save(std::ostream& os) const {
+  io::writeHeader(os, "CSREPLAY", 1);
+  io::writePod<int32_t>(os, obs_dim_);
+  io::writePod<int32_t>(os, act_dim_);
+  io::writePod<int64_t>(os, capacity_);
+  io::writePod<int64_t>(os, size_);
+  io::writePod<int64_t>(os, pos_);
+  const uint64_t n = static_cast<uint64_t>(size_);
+  io::writeArray(os, obs_.get(), n * obs_dim_);
+  io::writeArray(os, act_.get(), n * act_dim_);
+  io::writeArray(os, reward_.get(), n);
+  io::writeArray(os, next_obs_.get(), n * obs_dim_);
+  io::writeArray(os, terminated_.get(), n);
+  io::writeArray(os, truncated_.get(), n);
+  io::checkStream(os, "ReplayBuffer: save");
+}
+
+void ReplayBuffer::load(std::istream& is) {
+  io::readHeader(is, "CSREPLAY", 1, "ReplayBuffer");
+  io::readExpect<int32_t>(is, obs_dim_, "ReplayBuffer: obs_dim");
+  io::readExpect<int32_t>(is, act_dim_, "ReplayBuffer: act_dim");
+  io::readExpect<int64_t>(is, capacity_, "ReplayBuffer: capacity");
+  const int64_t size = io::readPod<int64_t>(is, "ReplayBuffer: size");
+  const int64_t pos = io::readPod<int64_t>(is, "ReplayBuffer: position");
+  if (size < 0 || size > capacity_ || pos < 0 || pos >= capacity_ || (size < capacity_ && pos != size)) {
+    throw std::runtime_error("ReplayBuffer: checkpoint has an inconsistent size " + std::to_string(size) +
+                             " / position " + std::to_string(pos) + " for capacity " + std::to_string(capacity_));
+  }
+  const uint64_t n = static_cast<uint64_t>(size);
+  // mark empty while the arrays are overwritten, so a failed load leaves a consistent (empty) buffer
+  size_ = 0;
+  pos_ = 0;
+  io::readArray(is, obs_.get(), n * obs_dim_, "ReplayBuffer: observations");
+  io::readArray(is, act_.get(), n * act_dim_, "ReplayBuffer: actions");
+  io::readArray(is, reward_.get(), n, "ReplayBuffer: rewards");
+  io::readArray(is, next_obs_.get(), n * obs_dim_, "ReplayBuffer: next observations");
+  io::readArray(is, terminated_.get(), n, "ReplayBuffer: terminated flags");
+  io::readArray(is, truncated_.get(), n, "ReplayBuffer: truncated flags");
+  size_ = size;
+  pos_ = pos;
+}
+
+void ReplayBuffer::saveFile(const std::string& path) const {
+  io::writeFileAtomic(path, [this](std::ostream& os) { save(os); });
+}
+
+void ReplayBuffer::loadFile(const std::string& path) {
+  std::ifstream is(path, std::ios::binary);
+  if (!is) throw std::runtime_error("ReplayBuffer: cannot open " + path + " for reading");
+  load(is);
+}
+
+void ReplayBuffer::rewind(int64_t size, int64_t position) {
+  if (size < 0 || size > size_ || position < 0 || position >= capacity_ || (size < capacity_ && position != size)) {
+    throw std::invalid_argument("ReplayBuffer::rewind to size " + std::to_string(size) + ", position " +
+                                std::to_string(position) + " is not a state of this buffer (size " +
+                                std::to_string(size_) + ", position " + std::to_string(pos_) + ")");
+  }
+  size_ = size;
+  pos_ = position;
+}
+
+}  // namespace cemsac::rl

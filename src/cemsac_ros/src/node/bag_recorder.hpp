@@ -1,0 +1,50 @@
+// The run bag, written with the C++ rosbag API so that it survives any kill.
+//
+// Messages are buffered during a generation and written at its end by commit(), which opens
+// the bag in append mode, writes, and closes it again. Between commits the file on disk is a
+// complete, indexed bag holding every finished generation; a SIGKILL during the few
+// milliseconds of a commit leaves at worst an unindexed tail that `rosbag reindex` recovers.
+// A resumed run rebuilds the bag: the messages up to the checkpoint's time are copied into a
+// fresh bag (the old file is kept as <bag>.before-resume), and recording goes on there.
+#pragma once
+
+#include <rosbag/bag.h>
+#include <ros/time.h>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace cemsac::node {
+
+class BagRecorder {
+ public:
+  // Starts a new bag at path (parent directories are created). Throws std::runtime_error.
+  explicit BagRecorder(const std::string& path);
+  // Continues the bag at path: keeps its messages stamped at or before `cutoff`, drops the rest
+  // (the generation a kill interrupted, and its end marker). Reindexes a copy first if the bag
+  // was left unindexed. Throws std::runtime_error with the path and what failed.
+  static BagRecorder resume(const std::string& path, const ros::Time& cutoff);
+
+  template <class M>
+  void add(const std::string& topic, const ros::Time& stamp, const M& msg) {
+    pending_.push_back([topic, stamp, msg](rosbag::Bag& bag) { bag.write(topic, stamp, msg); });
+  }
+  // Writes the pending messages and closes the bag (it is complete on disk afterwards).
+  void commit();
+  // Forgets the pending messages (an interrupted generation).
+  void discardPending() { pending_.clear(); }
+  const std::string& path() const { return path_; }
+  size_t pending() const { return pending_.size(); }
+
+ private:
+  BagRecorder() = default;
+  std::string path_;
+  bool exists_ = false;
+  std::vector<std::function<void(rosbag::Bag&)>> pending_;
+};
+
+// mkdir -p of a file's parent directory; throws std::runtime_error.
+void makeParentDirectories(const std::string& file);
+
+}  // namespace cemsac::node

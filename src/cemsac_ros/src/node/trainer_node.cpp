@@ -1,0 +1,384 @@
+#include "trainer_node.hpp"
+
+#include <dirent.h>
+#include <sys/stat.h>
+
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <sstream>
+
+#include <cemsac_msgs/EpisodeSummary.h>
+#include <cemsac_msgs/Fitness.h>
+#include <cemsac_msgs/LearningCurve.h>
+#include <cemsac_msgs/RunConfig.h>
+#include <cemsac_msgs/RunEnd.h>
+#include <cemsac_msgs/TrainerStatus.h>
+
+#include "cemsac/util/binary_io.hpp"
+#include "param_loader.hpp"
+
+namespace cemsac::node {
+namespace {
+
+constexpr const char* kNodeMagic = "CSNODE";
+constexpr uint32_t kNodeVersion = 1;
+
+void writeString(std::ostream& os, const std::string& s) { io::writeArray(os, s.data(), s.size()); }
+std::string readString(std::istream& is, const std::string& what) {
+  const auto v = io::readVector<char>(is, 1 << 20, what);
+  return std::string(v.begin(), v.end());
+}
+
+std::string rosHome() {
+  if (const char* h = std::getenv("ROS_HOME")) return h;
+  const char* home = std::getenv("HOME");
+  return std::string(home ? home : "/tmp") + "/.ros";
+}
+
+std::string stripBag(const std::string& path) {
+  return path.size() > 4 && path.compare(path.size() - 4, 4, ".bag") == 0 ? path.substr(0, path.size() - 4) : path;
+}
+
+bool fileExists(const std::string& p) {
+  struct stat st;
+  return stat(p.c_str(), &st) == 0;
+}
+
+double mtime(const std::string& p) {
+  struct stat st;
+  return stat(p.c_str(), &st) == 0 ? static_cast<double>(st.st_mtime) : 0.0;
+}
+
+}  // namespace
+
+// --- options ------------------------------------------------------------------------------------
+
+const std::set<std::string>& NodeOptions::keys() {
+  static const std::set<std::string> k = {"env",        "env_server",      "bag",          "record",
+                                          "resume",     "checkpoint",      "connect_timeout", "status_period",
+                                          "num_envs"};
+  return k;
+}
+
+NodeOptions NodeOptions::fromParameters(const ros::NodeHandle& pnh) {
+  NodeOptions o;
+  pnh.getParam("env", o.env);
+  pnh.getParam("env_server", o.env_server);
+  pnh.getParam("bag", o.bag);
+  pnh.getParam("checkpoint", o.checkpoint);
+  auto getBool = [&](const char* key, bool& value) {
+    XmlRpc::XmlRpcValue v;
+    if (!pnh.getParam(key, v)) return;
+    if (v.getType() == XmlRpc::XmlRpcValue::TypeBoolean) {
+      value = v;
+    } else if (v.getType() == XmlRpc::XmlRpcValue::TypeString && (std::string(v) == "true" || std::string(v) == "false")) {
+      value = std::string(v) == "true";
+    } else {
+      throw std::invalid_argument(std::string("parameter ~") + key + " must be true or false");
+    }
+  };
+  getBool("record", o.record);
+  getBool("resume", o.resume);
+  pnh.getParam("connect_timeout", o.connect_timeout);
+  pnh.getParam("status_period", o.status_period);
+  if (!(o.connect_timeout >= 0)) throw std::invalid_argument("parameter ~connect_timeout must be >= 0 seconds");
+  if (!(o.status_period > 0)) throw std::invalid_argument("parameter ~status_period must be > 0 seconds");
+  if (o.env_server.empty() || o.env_server[0] != '/') o.env_server = "/" + o.env_server;
+  return o;
+}
+
+// --- node -----------------------------------------------------------------------------------------
+
+TrainerNode::TrainerNode(const ros::NodeHandle& pnh, const std::atomic<bool>* stop)
+    : pnh_(pnh), nh_("cemsac"), stop_(stop) {}
+
+void TrainerNode::setUp() {
+  options_ = NodeOptions::fromParameters(pnh_);
+  config_ = loadTrainerConfig(pnh_, NodeOptions::keys());
+  env_ = std::make_unique<RosEnv>(options_.env_server, options_.connect_timeout);
+  env_->setStopFlag(stop_);
+  if (!options_.env.empty() && options_.env != env_->spec().env_id) {
+    throw std::invalid_argument("parameter ~env is " + options_.env + " but the env server at " + options_.env_server +
+                                " serves " + env_->spec().env_id + ": start the server with the same task");
+  }
+  trainer_ = algo::makeTrainer(config_, *env_);
+  trainer_->setObserver(this);
+  trainer_->setStopFlag(stop_);
+
+  fitness_pub_ = nh_.advertise<cemsac_msgs::Fitness>("fitness", 100);
+  curve_pub_ = nh_.advertise<cemsac_msgs::LearningCurve>("learning_curve", 100, true);
+  status_pub_ = nh_.advertise<cemsac_msgs::TrainerStatus>("status", 10, true);
+  episode_pub_ = nh_.advertise<cemsac_msgs::EpisodeSummary>("episode", 100);
+  config_pub_ = nh_.advertise<cemsac_msgs::RunConfig>("config", 1, true);
+}
+
+void TrainerNode::startFresh() {
+  char stamp[32];
+  const std::time_t now = std::time(nullptr);
+  std::strftime(stamp, sizeof(stamp), "%Y%m%d-%H%M%S", std::localtime(&now));
+  const std::string& id = env_->spec().env_id;
+  run_id_ = id + "_" + config_.algo + "_s" + std::to_string(config_.seed) + "_" + stamp;
+  bag_path_ = options_.bag.empty() ? rosHome() + "/cemsac/" + run_id_ + ".bag" : options_.bag;
+  checkpoint_path_ = options_.checkpoint.empty() ? stripBag(bag_path_) + ".ckpt" : options_.checkpoint;
+  makeParentDirectories(checkpoint_path_);
+  if (options_.record) bag_.emplace(bag_path_);
+  publishConfig();
+  if (bag_) bag_->commit();
+}
+
+void TrainerNode::resumeRun() {
+  // which checkpoint: the named one, the one of the named bag, or the newest of this env/algo/seed
+  std::string path = options_.checkpoint;
+  if (path.empty() && !options_.bag.empty()) path = stripBag(options_.bag) + ".ckpt";
+  if (path.empty()) {
+    const std::string dir = rosHome() + "/cemsac";
+    const std::string prefix = env_->spec().env_id + "_" + config_.algo + "_s" + std::to_string(config_.seed) + "_";
+    if (DIR* d = opendir(dir.c_str())) {
+      while (dirent* e = readdir(d)) {
+        const std::string name = e->d_name;
+        if (name.rfind(prefix, 0) == 0 && name.size() > 5 && name.compare(name.size() - 5, 5, ".ckpt") == 0) {
+          const std::string full = dir + "/" + name;
+          if (path.empty() || mtime(full) > mtime(path)) path = full;
+        }
+      }
+      closedir(d);
+    }
+    if (path.empty()) {
+      throw std::invalid_argument("resume:=true but there is no checkpoint of " + prefix + "* in " + dir +
+                                  ": name the run with bag:=... (its .ckpt sits beside it) or start without resume");
+    }
+  }
+  if (!fileExists(path)) {
+    throw std::invalid_argument("resume:=true but the checkpoint " + path +
+                                " does not exist: start the run without resume, or name an existing bag:=");
+  }
+  std::ifstream is(path, std::ios::binary);
+  io::readHeader(is, kNodeMagic, kNodeVersion, "checkpoint " + path);
+  run_id_ = readString(is, "checkpoint run id");
+  bag_path_ = readString(is, "checkpoint bag path");
+  const uint32_t sec = io::readPod<uint32_t>(is, "checkpoint stamp"), nsec = io::readPod<uint32_t>(is, "checkpoint stamp");
+  trainer_->load(is);
+  checkpoint_path_ = path;
+  if (!options_.bag.empty()) bag_path_ = options_.bag;
+  ROS_INFO("cemsac_trainer: resuming %s from %s at generation %ld, %ld steps", run_id_.c_str(), path.c_str(),
+           static_cast<long>(trainer_->generation()), static_cast<long>(trainer_->totalSteps()));
+  if (options_.record) bag_.emplace(BagRecorder::resume(bag_path_, ros::Time(sec, nsec)));
+  publishConfig();
+  if (bag_) {
+    // the copied bag already starts with the config; mark where this session began
+    bag_->discardPending();
+  }
+}
+
+void TrainerNode::publishConfig() {
+  cemsac_msgs::RunConfig m;
+  m.header.stamp = ros::Time::now();
+  m.run_id = run_id_;
+  m.env_id = env_->spec().env_id;
+  m.algo = config_.algo;
+  m.profile = config_.profile;
+  m.seed = config_.seed;
+  m.budget = config_.budget;
+  m.contact_forces = env_->spec().contact_forces;
+  for (const auto& [k, v] : config_.entries()) {
+    m.keys.push_back(k);
+    m.values.push_back(v);
+  }
+  m.keys.push_back("env_slots");
+  m.values.push_back(std::to_string(env_->spec().num_slots));
+  m.yaml = config_.yaml() + "env_id: " + m.env_id + "\ncontact_forces: " + m.contact_forces +
+           "\nenv_slots: " + std::to_string(env_->spec().num_slots) + "\n";
+  config_pub_.publish(m);
+  if (bag_) bag_->add("/cemsac/config", m.header.stamp, m);
+  ROS_INFO("cemsac_trainer: %s on %s (%s profile, seed %ld, budget %ld steps, %d env slot(s), contact_forces=%s)\n"
+           "  bag: %s\n  checkpoint: %s",
+           config_.algo.c_str(), m.env_id.c_str(), config_.profile.c_str(), static_cast<long>(config_.seed),
+           static_cast<long>(config_.budget), env_->spec().num_slots, m.contact_forces.c_str(),
+           bag_ ? bag_path_.c_str() : "(not recording)", checkpoint_path_.c_str());
+}
+
+void TrainerNode::onFitness(const algo::FitnessEvent& e) {
+  cemsac_msgs::Fitness m;
+  m.header.stamp = ros::Time::now();
+  m.generation = static_cast<uint32_t>(e.generation);
+  m.index = e.index;
+  m.origin = e.origin;
+  m.fitness = e.fitness;
+  m.episode_length = e.episode_length;
+  m.total_steps = e.total_steps;
+  fitness_pub_.publish(m);
+  if (bag_) bag_->add("/cemsac/fitness", m.header.stamp, m);
+}
+
+void TrainerNode::onEpisode(const algo::EpisodeEvent& e) {
+  cemsac_msgs::EpisodeSummary m;
+  m.header.stamp = ros::Time::now();
+  m.env_index = e.slot;
+  m.episode = static_cast<uint32_t>(e.episode);
+  m.return_ = e.ret;
+  m.length = e.length;
+  m.terminated = e.terminated;
+  m.truncated = e.truncated;
+  m.reason = e.reason;
+  m.kind = e.kind;
+  episode_pub_.publish(m);
+  if (bag_) bag_->add("/cemsac/episode", m.header.stamp, m);
+  publishStatus(phase_, false);
+}
+
+void TrainerNode::onCurve(const algo::CurvePoint& c) {
+  cemsac_msgs::LearningCurve m;
+  m.header.stamp = ros::Time::now();
+  m.total_steps = c.total_steps;
+  m.generation = static_cast<uint32_t>(c.generation);
+  m.wall_time = c.wall_time;
+  m.return_mean = c.return_mean;
+  m.return_std = c.return_std;
+  m.return_min = c.return_min;
+  m.return_max = c.return_max;
+  m.num_episodes = c.num_episodes;
+  m.best_fitness = c.best_fitness;
+  m.cem_std_mean = c.cem_std_mean;
+  m.critic_loss = c.updates.critic_loss;
+  m.actor_loss = c.updates.actor_loss;
+  m.alpha = c.updates.alpha;
+  m.entropy = c.updates.entropy;
+  curve_pub_.publish(m);
+  if (bag_) bag_->add("/cemsac/learning_curve", m.header.stamp, m);
+}
+
+void TrainerNode::onProgress(const algo::Progress& p) {
+  phase_ = p.phase;
+  publishStatus(p.phase, false);
+}
+
+void TrainerNode::onWarning(const std::string& w) { ROS_WARN("cemsac_trainer: %s", w.c_str()); }
+
+void TrainerNode::publishStatus(const std::string& phase, bool force) {
+  const ros::WallTime now = ros::WallTime::now();
+  const double dt = (now - last_status_).toSec();
+  if (!force && dt < options_.status_period) return;
+  if (dt > 0 && !last_status_.isZero()) {
+    // an exponential average over the recent windows
+    const double sps = (trainer_->totalSteps() - last_status_steps_) / dt;
+    const double ups = (trainer_->updates() - last_status_updates_) / dt;
+    steps_per_second_ = steps_per_second_ > 0 ? 0.7 * steps_per_second_ + 0.3 * sps : sps;
+    updates_per_second_ = updates_per_second_ > 0 ? 0.7 * updates_per_second_ + 0.3 * ups : ups;
+  }
+  last_status_ = now;
+  last_status_steps_ = trainer_->totalSteps();
+  last_status_updates_ = trainer_->updates();
+  cemsac_msgs::TrainerStatus m;
+  m.header.stamp = ros::Time::now();
+  m.algo = config_.algo;
+  m.env_id = env_->spec().env_id;
+  m.generation = static_cast<uint32_t>(trainer_->generation());
+  m.total_steps = trainer_->totalSteps();
+  m.budget = config_.budget;
+  m.steps_per_second = steps_per_second_;
+  m.updates_per_second = updates_per_second_;
+  const int64_t left = std::max<int64_t>(0, config_.budget - trainer_->totalSteps());
+  m.eta_seconds = steps_per_second_ > 0 ? left / steps_per_second_ : std::numeric_limits<double>::quiet_NaN();
+  m.phase = phase;
+  char line[256];
+  std::snprintf(line, sizeof(line), "%s %s: %ld/%ld steps (%.1f%%), %.0f steps/s, %.0f updates/s, ETA %s, %s",
+                m.algo.c_str(), m.env_id.c_str(), static_cast<long>(m.total_steps), static_cast<long>(m.budget),
+                100.0 * m.total_steps / std::max<double>(1, m.budget), m.steps_per_second, m.updates_per_second,
+                std::isfinite(m.eta_seconds) ? (std::to_string(static_cast<long>(m.eta_seconds)) + " s").c_str() : "?",
+                phase.c_str());
+  m.summary = line;
+  status_pub_.publish(m);
+  if (bag_) bag_->add("/cemsac/status", m.header.stamp, m);
+}
+
+void TrainerNode::writeCheckpoint(const ros::Time& stamp) {
+  io::writeFileAtomic(checkpoint_path_, [&](std::ostream& os) {
+    io::writeHeader(os, kNodeMagic, kNodeVersion);
+    writeString(os, run_id_);
+    writeString(os, bag_path_);
+    io::writePod<uint32_t>(os, stamp.sec);
+    io::writePod<uint32_t>(os, stamp.nsec);
+    trainer_->save(os);
+  });
+}
+
+void TrainerNode::finish(bool finished, const std::string& reason) {
+  if (!bag_) return;
+  cemsac_msgs::RunEnd m;
+  m.header.stamp = ros::Time::now();
+  m.finished = finished;
+  m.reason = reason;
+  m.total_steps = trainer_ ? trainer_->totalSteps() : 0;
+  m.generation = trainer_ ? static_cast<uint32_t>(trainer_->generation()) : 0;
+  m.wall_time = trainer_ ? trainer_->wallTime() : 0;
+  bag_->add("/cemsac/run_end", m.header.stamp, m);
+  bag_->commit();
+}
+
+void TrainerNode::printCurve() const {
+  std::ostringstream os;
+  os << "learning curve of " << run_id_ << " (mean-policy return over " << config_.eval_episodes
+     << " deterministic episodes):\n";
+  os << "  total_steps  generation   return_mean  return_std\n";
+  char line[128];
+  for (const auto& c : trainer_->curve()) {
+    std::snprintf(line, sizeof(line), "  %11ld  %10ld  %12.2f  %10.2f\n", static_cast<long>(c.total_steps),
+                  static_cast<long>(c.generation), c.return_mean, c.return_std);
+    os << line;
+  }
+  if (bag_) os << "bag: " << bag_path_ << "\n";
+  os << "checkpoint: " << checkpoint_path_ << "\n";
+  std::printf("%s", os.str().c_str());
+  std::fflush(stdout);
+}
+
+int TrainerNode::run() {
+  try {
+    setUp();
+    if (options_.resume) {
+      resumeRun();
+    } else {
+      startFresh();
+    }
+  } catch (const std::exception& e) {
+    ROS_FATAL("cemsac_trainer: %s", e.what());
+    return 1;
+  }
+  try {
+    while (!trainer_->done()) {
+      if (stop_->load()) throw algo::Interrupted("stopped before the next generation");
+      const algo::StepStats s = trainer_->step();
+      const ros::Time stamp = ros::Time::now();
+      publishStatus(phase_, true);
+      if (bag_) bag_->commit();
+      writeCheckpoint(stamp);
+      ROS_INFO("cemsac_trainer: %s", s.summary.c_str());
+    }
+    finish(true, "budget_reached");
+    ROS_INFO("cemsac_trainer: budget reached: %ld steps in %ld generations, %.0f s",
+             static_cast<long>(trainer_->totalSteps()), static_cast<long>(trainer_->generation()), trainer_->wallTime());
+    printCurve();
+    return 0;
+  } catch (const algo::Interrupted&) {
+    // the generation in progress is abandoned: resume repeats it from the last checkpoint
+    if (bag_) bag_->discardPending();
+    finish(false, "interrupted");
+    ROS_INFO("cemsac_trainer: interrupted at %ld steps; the checkpoint of generation %ld is %s (resume:=true continues)",
+             static_cast<long>(trainer_->totalSteps()), static_cast<long>(trainer_->generation()),
+             checkpoint_path_.c_str());
+    printCurve();
+    return 0;
+  } catch (const std::exception& e) {
+    if (bag_) bag_->discardPending();
+    try {
+      finish(false, std::string("error: ") + e.what());
+    } catch (const std::exception&) {
+    }
+    ROS_FATAL("cemsac_trainer: %s", e.what());
+    return 1;
+  }
+}
+
+}  // namespace cemsac::node

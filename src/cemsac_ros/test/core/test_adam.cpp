@@ -1,0 +1,115 @@
+// nn/adam.hpp: two steps against hand-computed values, the split/threaded form, reset,
+// validation messages, checkpoints.
+#include "cemsac/nn/adam.hpp"
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+#include <vector>
+
+namespace cemsac::nn {
+namespace {
+
+// p0 = 1, lr 1e-3, betas 0.9/0.999, eps 1e-8, gradients 0.5 then -1:
+// step 1: m = 0.05, v = 0.00025, step size = 1e-3 / 0.1 = 0.01,
+//         denom = sqrt(0.00025) / sqrt(0.001) + 1e-8 = 0.50000001,
+//         p = 1 - 0.01 * 0.05 / 0.50000001 = 0.99900000002
+// step 2: m = 0.9 * 0.05 - 0.1 = -0.055, v = 0.999 * 0.00025 + 0.001 = 0.00124975,
+//         step size = 1e-3 / 0.19, denom = sqrt(0.00124975 / 0.001999) + 1e-8 = 0.79068806087525,
+//         p = 0.99900000002 + (1e-3 / 0.19) * 0.055 / 0.79068806087525 = 0.99936610354241
+TEST(Adam, TwoStepsHandComputedDouble) {
+  AdamT<double> adam(1, AdamConfig());
+  double p = 1.0;
+  double g = 0.5;
+  adam.step(&p, &g);
+  EXPECT_NEAR(adam.firstMoment()[0], 0.05, 1e-16);
+  EXPECT_NEAR(adam.secondMoment()[0], 0.00025, 1e-18);
+  EXPECT_NEAR(p, 0.99900000002, 1e-15);
+  g = -1.0;
+  adam.step(&p, &g);
+  EXPECT_NEAR(adam.firstMoment()[0], -0.055, 1e-16);
+  EXPECT_NEAR(adam.secondMoment()[0], 0.00124975, 1e-17);
+  EXPECT_NEAR(p, 0.99936610354241, 1e-13);
+  EXPECT_EQ(adam.stepCount(), 2);
+}
+
+TEST(Adam, TwoStepsHandComputedFloat) {
+  Adam adam(1, AdamConfig());
+  float p = 1.0f, g = 0.5f;
+  adam.step(&p, &g);
+  EXPECT_NEAR(p, 0.99900000002, 2e-7);
+  g = -1.0f;
+  adam.step(&p, &g);
+  EXPECT_NEAR(p, 0.99936610354241, 2e-7);
+}
+
+TEST(Adam, SplitFormSumsGradientBuffersAndEqualsOneStep) {
+  const size_t n = 37;
+  std::vector<float> p1(n), p2(n), g(n), ga(n), gb(n);
+  for (size_t i = 0; i < n; ++i) {
+    p1[i] = p2[i] = 0.1f * i;
+    ga[i] = 0.5f - 0.03f * i;
+    gb[i] = -0.25f + 0.01f * i;
+    g[i] = ga[i] + gb[i];
+  }
+  Adam whole(n, AdamConfig()), split(n, AdamConfig());
+  for (int step = 0; step < 3; ++step) {
+    whole.step(p1.data(), g.data());
+    split.beginStep();
+    const float* gs[2] = {ga.data(), gb.data()};
+    split.applyRange(p2.data(), gs, 2, 0, 20);
+    split.applyRange(p2.data(), gs, 2, 20, n);
+  }
+  EXPECT_EQ(p1, p2);  // bit-identical: same elementwise arithmetic
+}
+
+TEST(Adam, ResetStartsAFreshOptimiser) {
+  Adam a(3, AdamConfig()), fresh(3, AdamConfig());
+  std::vector<float> p{1, 2, 3}, q{1, 2, 3}, g{0.1f, -0.2f, 0.3f};
+  a.step(p.data(), g.data());
+  a.step(p.data(), g.data());
+  a.reset();
+  EXPECT_EQ(a.stepCount(), 0);
+  p = q;
+  a.step(p.data(), g.data());
+  fresh.step(q.data(), g.data());
+  EXPECT_EQ(p, q);
+}
+
+TEST(Adam, ValidateNamesTheField) {
+  AdamConfig c;
+  c.beta2 = 1.0;
+  try {
+    c.validate("SacConfig.critic_adam");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("SacConfig.critic_adam.beta2 = 1 is invalid; use a value in [0, 1)"),
+              std::string::npos)
+        << e.what();
+  }
+  c = AdamConfig();
+  c.lr = -1;
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+}
+
+TEST(Adam, CheckpointRoundTripAndSizeCheck) {
+  Adam a(4, AdamConfig());
+  std::vector<float> p{1, 2, 3, 4}, g{0.1f, 0.2f, -0.3f, 0.4f};
+  a.step(p.data(), g.data());
+  std::stringstream s;
+  a.save(s);
+  Adam b(4, AdamConfig());
+  b.load(s);
+  EXPECT_EQ(b.stepCount(), 1);
+  std::vector<float> pa = p, pb = p;
+  a.step(pa.data(), g.data());
+  b.step(pb.data(), g.data());
+  EXPECT_EQ(pa, pb);
+  std::stringstream s2;
+  a.save(s2);
+  Adam c(5, AdamConfig());
+  EXPECT_THROW(c.load(s2), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace cemsac::nn

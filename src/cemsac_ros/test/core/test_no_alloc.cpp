@@ -1,0 +1,164 @@
+// No heap allocation inside an update (rl/sac.hpp, rl/td3.hpp), a replay-buffer sample or a
+// policy action, counted by replacing malloc & co for this whole process (so operator new,
+// Eigen, libstdc++ and OpenBLAS are all seen), with the counter armed only around the calls.
+// Its own executable: the replacement must not leak into the other tests.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstddef>
+#include <vector>
+
+#include "cemsac/nn/mlp.hpp"
+#include "cemsac/rl/deterministic_actor.hpp"
+#include "cemsac/rl/gaussian_actor.hpp"
+#include "cemsac/rl/replay_buffer.hpp"
+#include "cemsac/rl/sac.hpp"
+#include "cemsac/rl/td3.hpp"
+
+extern "C" {
+void* __libc_malloc(size_t);
+void __libc_free(void*);
+void* __libc_calloc(size_t, size_t);
+void* __libc_realloc(void*, size_t);
+void* __libc_memalign(size_t, size_t);
+}
+
+namespace {
+std::atomic<long> g_allocations{0};
+std::atomic<bool> g_armed{false};
+inline void count() {
+  if (g_armed.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+}
+}  // namespace
+
+extern "C" {
+void* malloc(size_t n) {
+  count();
+  return __libc_malloc(n);
+}
+void free(void* p) { __libc_free(p); }
+void* calloc(size_t n, size_t s) {
+  count();
+  return __libc_calloc(n, s);
+}
+void* realloc(void* p, size_t n) {
+  count();
+  return __libc_realloc(p, n);
+}
+void* memalign(size_t a, size_t n) {
+  count();
+  return __libc_memalign(a, n);
+}
+void* aligned_alloc(size_t a, size_t n) {
+  count();
+  return __libc_memalign(a, n);
+}
+int posix_memalign(void** out, size_t a, size_t n) {
+  count();
+  void* p = __libc_memalign(a, n);
+  if (!p) return 12;  // ENOMEM
+  *out = p;
+  return 0;
+}
+}
+
+namespace cemsac::rl {
+namespace {
+
+// Counts allocations made while f runs.
+template <class F>
+long allocationsDuring(F&& f) {
+  g_allocations.store(0);
+  g_armed.store(true);
+  f();
+  g_armed.store(false);
+  return g_allocations.load();
+}
+
+Batch randomBatch(int n, int obs, int act) {
+  Batch b(n, obs, act);
+  b.size = n;
+  Rng rng(1);
+  for (auto& v : b.obs) v = static_cast<float>(rng.uniform(-1, 1));
+  for (auto& v : b.next_obs) v = static_cast<float>(rng.uniform(-1, 1));
+  for (auto& v : b.act) v = static_cast<float>(rng.uniform(-0.4, 0.4));
+  for (auto& v : b.reward) v = static_cast<float>(rng.normal());
+  for (int i = 0; i < n; ++i) b.terminated[i] = i % 5 == 0 ? 1.0f : 0.0f;
+  return b;
+}
+
+TEST(NoAllocation, CounterWorks) {
+  EXPECT_GT(allocationsDuring([] { std::vector<int> v(100); }), 0);
+}
+
+TEST(NoAllocation, SacUpdateFromTheFirstCall) {
+  for (int threads : {1, 2}) {
+    SacConfig c;
+    c.hidden = {64, 64};
+    c.batch_size = 64;
+    c.threads = threads;
+    c.alpha_strategy = AlphaStrategy::kAuto;
+    Rng init(1), rng(2);
+    Sac sac(17, ActionBox::symmetric(6, 0.4), c, init);
+    const Batch b = randomBatch(64, 17, 6);
+    const Batch small = randomBatch(10, 17, 6);
+    EXPECT_EQ(allocationsDuring([&] {
+                for (int u = 0; u < 5; ++u) sac.update(b.view(), rng);
+                sac.update(small.view(), rng);
+              }),
+              0)
+        << threads << " threads";
+  }
+}
+
+TEST(NoAllocation, Td3Updates) {
+  for (int threads : {1, 2}) {
+    Td3Config c;
+    c.hidden = {64, 64};
+    c.threads = threads;
+    Rng init(1), rng(2);
+    Td3 td3(17, ActionBox::symmetric(6, 0.4), c, init);
+    const Batch b = randomBatch(100, 17, 6);
+    std::vector<float> genome(td3.actorParamCount(), 0.01f);
+    EXPECT_EQ(allocationsDuring([&] {
+                for (int u = 0; u < 3; ++u) {
+                  td3.updateCritic(b.view(), rng);
+                  td3.updateActor(b.view());
+                }
+                td3.setActorParameters(genome.data());
+                td3.resetActorOptimizer();
+              }),
+              0)
+        << threads << " threads";
+  }
+}
+
+TEST(NoAllocation, ReplaySampleAndPolicies) {
+  ReplayBuffer buf(11, 3, ReplayConfig{1000});
+  std::vector<double> o(11, 0.1), a(3, 0.2);
+  for (int i = 0; i < 100; ++i) buf.add(o.data(), a.data(), 1.0, o.data(), false, i % 10 == 9);
+  Batch batch(256, 11, 3);
+  Rng rng(3);
+  EXPECT_EQ(allocationsDuring([&] { buf.sample(rng, 256, batch); }), 0);
+
+  GaussianActor ga(11, ActionBox::symmetric(3, 1.0), {64, 64});
+  DeterministicActor da(11, ActionBox::symmetric(3, 1.0), {64, 64});
+  std::vector<float> pg(ga.paramCount()), pd(da.paramCount());
+  Rng init(4);
+  ga.initialize(pg.data(), nn::Init::kTorchDefault, init);
+  da.initialize(pd.data(), nn::Init::kTorchDefault, init);
+  GaussianPolicy gp(ga, pg.data());
+  DeterministicPolicy dp(da, pd.data());
+  std::vector<double> act(3);
+  EXPECT_EQ(allocationsDuring([&] {
+              for (int i = 0; i < 10; ++i) {
+                gp.act(o.data(), act.data(), rng);
+                gp.actDeterministic(pg.data(), o.data(), act.data());
+                dp.act(o.data(), act.data());
+              }
+            }),
+            0);
+}
+
+}  // namespace
+}  // namespace cemsac::rl

@@ -1,0 +1,92 @@
+#!/usr/bin/python3
+"""rostest: the trainer refuses a bad configuration at start with a message that names the
+parameter and the allowed values, and exits non-zero; likewise without an env server. The YAML
+files in config/ hold exactly the compiled defaults."""
+import glob
+import os
+import subprocess
+import sys
+import unittest
+
+import rospkg
+import rostest
+import yaml
+
+from run_helpers import node, stop
+
+_runs = [0]
+
+
+def run_trainer(*params, timeout=60):
+    _runs[0] += 1  # a fresh node name per run: private parameters stay on the master
+    p = subprocess.run(['rosrun', 'cemsac_ros', 'cemsac_trainer', '__name:=bad_trainer_%d' % _runs[0],
+                        '_env_server:=/env', '_connect_timeout:=20'] + list(params),
+                       capture_output=True, text=True, timeout=timeout)
+    return p.returncode, p.stdout + p.stderr
+
+
+class BadConfig(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.server = node('mujoco_env_server', 'env_server', '__name:=env', '_env:=InvertedPendulum-v2')
+
+    @classmethod
+    def tearDownClass(cls):
+        stop(cls.server)
+
+    def test_out_of_range_value_names_parameter_and_range(self):
+        rc, out = run_trainer('_alpha:=-1.0')
+        self.assertEqual(rc, 1, out)
+        self.assertIn("'alpha' = -1", out)
+        self.assertIn('[0, ', out)
+
+    def test_wrong_type_and_unknown_choice(self):
+        rc, out = run_trainer('_budget:=lots')
+        self.assertEqual(rc, 1, out)
+        self.assertIn('~budget', out)
+        rc, out = run_trainer('_stop_rule:=sometimes')
+        self.assertEqual(rc, 1, out)
+        self.assertIn("'stop_rule'", out)
+        self.assertIn('beat_cem, blocks', out)
+        rc, out = run_trainer('_algo:=ppo')
+        self.assertEqual(rc, 1, out)
+        self.assertIn('cem_sac, sac, cem, cem_td3', out)
+
+    def test_unknown_parameter_is_a_typo(self):
+        rc, out = run_trainer('_alpah:=0.1')
+        self.assertEqual(rc, 1, out)
+        self.assertIn('unknown parameter ~alpah', out)
+
+    def test_wrong_task_for_the_server(self):
+        rc, out = run_trainer('_env:=Hopper-v3')
+        self.assertEqual(rc, 1, out)
+        self.assertIn('serves InvertedPendulum-v2', out)
+
+    def test_no_env_server(self):
+        rc, out = run_trainer('_env_server:=/nowhere', '_connect_timeout:=1')
+        self.assertEqual(rc, 1, out)
+        self.assertIn('no env server at /nowhere', out)
+
+    def test_resume_without_checkpoint(self):
+        rc, out = run_trainer('_resume:=true', '_bag:=/tmp/cemsac_no_such_run.bag')
+        self.assertEqual(rc, 1, out)
+        self.assertIn('does not exist', out)
+
+    def test_config_files_equal_the_compiled_defaults(self):
+        cfg = os.path.join(rospkg.RosPack().get_path('cemsac_ros'), 'config')
+        files = sorted(glob.glob(os.path.join(cfg, '*_paper.yaml')) + glob.glob(os.path.join(cfg, '*_reference_code.yaml')))
+        self.assertEqual(len(files), 8)
+        for f in files:
+            name = os.path.basename(f)[:-5]
+            profile = 'reference_code' if name.endswith('reference_code') else 'paper'
+            algo = name[:-len(profile) - 1]
+            printed = subprocess.run(['rosrun', 'cemsac_ros', 'cemsac_trainer', '--print-defaults', algo, profile],
+                                     capture_output=True, text=True, check=True).stdout
+            defaults = yaml.safe_load(printed)
+            del defaults['algo'], defaults['profile']
+            with open(f) as fh:
+                self.assertEqual(yaml.safe_load(fh), defaults, f)
+
+
+if __name__ == '__main__':
+    rostest.rosrun('cemsac_ros', 'test_bad_config', BadConfig, sys.argv)

@@ -1,0 +1,84 @@
+#!/usr/bin/python3
+"""rostest: `roslaunch cemsac_ros train.launch` on a small budget ends by itself with exit 0,
+publishes fitness, learning-curve and status messages, and leaves a self-describing bag holding
+exactly what was published."""
+import os
+import shutil
+import sys
+import tempfile
+import unittest
+
+import rospy
+import rostest
+import yaml
+
+from run_helpers import Collector, launch, read_bag
+
+
+class TrainLaunch(unittest.TestCase):
+    def test_short_cem_sac_run(self):
+        rospy.init_node('test_train_launch', anonymous=True)
+        collector = Collector()
+        work = tempfile.mkdtemp()
+        bag_path = os.path.join(work, 'run.bag')
+        proc = launch('env:=InvertedPendulum-v2', 'budget:=1200', 'seed:=2', 'num_envs:=3', 'bag:=' + bag_path)
+        out, _ = proc.communicate(timeout=600)
+        self.assertEqual(proc.returncode, 0, out[-3000:])
+        self.assertIn('process has finished cleanly', out)
+        self.assertIn('budget reached', out)
+        self.assertIn('learning curve of', out)
+        self.assertIn(bag_path, out)
+        self.assertTrue(collector.wait_for(lambda c: c.curve, 10))
+
+        # topics
+        with collector.lock:
+            fitness, curve, status = list(collector.fitness), list(collector.curve), list(collector.status)
+        self.assertGreater(len(fitness), 10)
+        origins = {m.origin for m in fitness}
+        self.assertTrue({'cem', 'rl'} <= origins, origins)
+        steps = [m.total_steps for m in fitness]
+        self.assertEqual(steps, sorted(steps))
+        self.assertTrue(all(m.episode_length > 0 for m in fitness))
+        self.assertGreater(len(curve), 1)
+        for m in curve:
+            self.assertEqual(m.num_episodes, 10)
+            self.assertLessEqual(m.return_min, m.return_mean)
+            self.assertLessEqual(m.return_mean, m.return_max)
+        self.assertEqual([m.generation for m in curve], list(range(len(curve))))
+        self.assertGreaterEqual(curve[-1].total_steps, 1200)
+        self.assertTrue(status)
+        self.assertEqual(status[-1].budget, 1200)
+        self.assertEqual(status[-1].algo, 'cem_sac')
+
+        # the bag: config first, then what was published, then the end marker
+        self.assertTrue(os.path.exists(bag_path))
+        self.assertTrue(os.path.exists(os.path.join(work, 'run.ckpt')))
+        bag = read_bag(bag_path)
+        config = bag['/cemsac/config']
+        self.assertEqual(len(config), 1)
+        self.assertEqual((config[0].env_id, config[0].algo, config[0].profile, config[0].budget, config[0].seed),
+                         ('InvertedPendulum-v2', 'cem_sac', 'paper', 1200, 2))
+        values = dict(zip(config[0].keys, config[0].values))
+        self.assertEqual(values['alpha'], '0.05')
+        self.assertEqual(values['env_slots'], '3')
+        resolved = yaml.safe_load(config[0].yaml)
+        self.assertEqual(resolved['stop_rule'], 'beat_cem')
+        self.assertEqual(resolved['budget'], 1200)
+        self.assertEqual(resolved['env_id'], 'InvertedPendulum-v2')
+        self.assertEqual([(m.generation, m.index, m.fitness) for m in bag['/cemsac/fitness']],
+                         [(m.generation, m.index, m.fitness) for m in fitness])
+        self.assertEqual([(m.total_steps, m.return_mean) for m in bag['/cemsac/learning_curve']],
+                         [(m.total_steps, m.return_mean) for m in curve])
+        kinds = {m.kind for m in bag['/cemsac/episode']}
+        self.assertTrue({'cem', 'rl_train', 'rl_score', 'eval'} <= kinds, kinds)
+        counted = sum(m.length for m in bag['/cemsac/episode'] if m.kind in ('cem', 'rl_train', 'rl_score'))
+        self.assertEqual(counted, curve[-1].total_steps)
+        end = bag['/cemsac/run_end']
+        self.assertEqual(len(end), 1)
+        self.assertTrue(end[0].finished)
+        self.assertEqual(end[0].reason, 'budget_reached')
+        shutil.rmtree(work)
+
+
+if __name__ == '__main__':
+    rostest.rosrun('cemsac_ros', 'test_train_launch', TrainLaunch, sys.argv)
