@@ -18,23 +18,30 @@ target_sources(cemsac_core PRIVATE
 target_include_directories(cemsac_core PUBLIC ${mujoco_env_server_INCLUDE_DIRS})
 target_link_libraries(cemsac_core PUBLIC ${mujoco_env_server_LIBRARIES})
 
-## Node
-add_executable(cemsac_trainer
+## Node: the ROS side (env client, parameters, bag, checkpoints) in one library, the executables
+## around it a few lines each
+add_library(cemsac_node STATIC
   src/node/ros_env.cpp
   src/node/param_loader.cpp
   src/node/bag_recorder.cpp
+  src/node/checkpoint_file.cpp
   src/node/trainer_node.cpp
-  src/node/trainer_main.cpp
 )
-add_dependencies(cemsac_trainer ${catkin_EXPORTED_TARGETS})
-target_link_libraries(cemsac_trainer cemsac_core ${catkin_LIBRARIES})
+add_dependencies(cemsac_node ${catkin_EXPORTED_TARGETS})
+target_link_libraries(cemsac_node cemsac_core ${catkin_LIBRARIES})
+
+add_executable(cemsac_trainer src/node/trainer_main.cpp)
+target_link_libraries(cemsac_trainer cemsac_node)
+
+# policy replay: evaluate.launch runs a trained policy from a checkpoint in the env server
+add_executable(cemsac_evaluate src/node/evaluate_main.cpp)
+target_link_libraries(cemsac_evaluate cemsac_node)
 
 ## Training benchmark (a command, not a test): rosrun cemsac_ros bench_train
-add_executable(bench_train bench/bench_train.cpp src/node/ros_env.cpp)
-add_dependencies(bench_train ${catkin_EXPORTED_TARGETS})
-target_link_libraries(bench_train cemsac_core ${catkin_LIBRARIES})
+add_executable(bench_train bench/bench_train.cpp)
+target_link_libraries(bench_train cemsac_node)
 
-install(TARGETS cemsac_trainer bench_train RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS cemsac_trainer cemsac_evaluate bench_train RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
@@ -56,4 +63,5 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/node/resume.test DEPENDENCIES cemsac_trainer env_server)
   add_rostest(test/node/env_death.test DEPENDENCIES cemsac_trainer env_server)
   add_rostest(test/node/bad_config.test DEPENDENCIES cemsac_trainer env_server)
+  add_rostest(test/node/evaluate.test DEPENDENCIES cemsac_trainer cemsac_evaluate env_server)
 endif()

@@ -8,6 +8,7 @@ file in the target folder, then os.replace, so a reader never sees half a PNG.
 import math
 import os
 import tempfile
+import textwrap
 
 import numpy as np
 
@@ -153,7 +154,10 @@ def curves_figure(runs, figsize=None, title=None, x_max=None, interp='step', com
     for k in range(len(tasks), rows * cols):
         fig.delaxes(axes[k // cols][k % cols])
     if title:
-        fig.suptitle(title)
+        # wrap a long title to the figure's width (explicit line breaks, which the constrained
+        # layout makes room for; matplotlib's own wrap=True would overlap the panels)
+        chars = max(20, int(figsize[0] * 72.0 / (0.6 * 14.4)))
+        fig.suptitle(textwrap.fill(title, width=chars))
     return fig, description
 
 

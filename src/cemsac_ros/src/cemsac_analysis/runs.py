@@ -318,6 +318,17 @@ def _read_run(path, bag, with_fitness, warnings, reindexed=False):
         raise BagError(path, 'the %s message has an empty %s; the run cannot be grouped'
                        % (config_topic, 'env_id' if not env_id else 'algo'))
 
+    # the end of the run
+    end = None
+    end_topic = _find_topic(info, TOPIC_RUN_END)
+    if end_topic is not None:
+        for _, msg, _ in bag.read_messages(topics=[end_topic]):
+            end = RunEnd(finished=bool(_field(path, msg, 'finished', end_topic)),
+                         reason=str(getattr(msg, 'reason', '')),
+                         total_steps=int(getattr(msg, 'total_steps', 0)),
+                         generation=int(getattr(msg, 'generation', -1)),
+                         wall_time=float(getattr(msg, 'wall_time', float('nan'))))
+
     # the learning curve
     lc_topic = _find_topic(info, TOPIC_LEARNING_CURVE)
     points = []
@@ -329,9 +340,15 @@ def _read_run(path, bag, with_fitness, warnings, reindexed=False):
                            int(getattr(msg, 'generation', -1)),
                            float(getattr(msg, 'wall_time', float('nan')))))
     if not points:
-        raise BagError(path, 'no %s messages: the run (%s, %s, seed %d) stopped before its '
-                             'first evaluation point, so it has no curve and no score; delete '
-                             'it or run longer' % (TOPIC_LEARNING_CURVE, env_id, algo, seed))
+        if end is None:
+            how = 'no %s either' % TOPIC_RUN_END
+        else:
+            how = '%s at %d steps, %s' % ('finished' if end.finished else 'interrupted',
+                                          end.total_steps, end.reason or 'no reason given')
+        raise BagError(path, 'no %s messages: the run (%s, %s, seed %d, budget %d) stopped '
+                             'before its first evaluation point (%s), so it has no curve and '
+                             'no score; delete it, or resume or rerun it'
+                       % (TOPIC_LEARNING_CURVE, env_id, algo, seed, budget, how))
     steps = np.array([p[0] for p in points], dtype=np.int64)
     if np.any(np.diff(steps) < 0):
         warnings.append('the learning-curve points are not in step order; sorted them')
@@ -348,6 +365,8 @@ def _read_run(path, bag, with_fitness, warnings, reindexed=False):
 
     # how far the run got
     last_total = int(steps[-1])
+    if end is not None:
+        last_total = max(last_total, end.total_steps)
     fitness_steps, fitness_values, fitness_origins = [], [], []
     fit_topic = _find_topic(info, TOPIC_FITNESS)
     num_fitness = info.topics[fit_topic].message_count if fit_topic else 0
@@ -368,19 +387,6 @@ def _read_run(path, bag, with_fitness, warnings, reindexed=False):
         last = _last_message(bag, status_topic)
         if last is not None:
             last_total = max(last_total, int(_field(path, last, 'total_steps', status_topic)))
-
-    # the end of the run
-    end = None
-    end_topic = _find_topic(info, TOPIC_RUN_END)
-    if end_topic is not None:
-        for _, msg, _ in bag.read_messages(topics=[end_topic]):
-            end = RunEnd(finished=bool(_field(path, msg, 'finished', end_topic)),
-                         reason=str(getattr(msg, 'reason', '')),
-                         total_steps=int(getattr(msg, 'total_steps', 0)),
-                         generation=int(getattr(msg, 'generation', -1)),
-                         wall_time=float(getattr(msg, 'wall_time', float('nan'))))
-        if end is not None:
-            last_total = max(last_total, end.total_steps)
 
     if end is not None and end.finished and budget > 0 and end.total_steps < budget:
         warnings.append('run_end says finished but total_steps %d < budget %d'

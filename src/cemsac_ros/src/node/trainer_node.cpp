@@ -16,20 +16,11 @@
 #include <cemsac_msgs/RunEnd.h>
 #include <cemsac_msgs/TrainerStatus.h>
 
-#include "cemsac/util/binary_io.hpp"
+#include "checkpoint_file.hpp"
 #include "param_loader.hpp"
 
 namespace cemsac::node {
 namespace {
-
-constexpr const char* kNodeMagic = "CSNODE";
-constexpr uint32_t kNodeVersion = 1;
-
-void writeString(std::ostream& os, const std::string& s) { io::writeArray(os, s.data(), s.size()); }
-std::string readString(std::istream& is, const std::string& what) {
-  const auto v = io::readVector<char>(is, 1 << 20, what);
-  return std::string(v.begin(), v.end());
-}
 
 std::string rosHome() {
   if (const char* h = std::getenv("ROS_HOME")) return h;
@@ -155,16 +146,15 @@ void TrainerNode::resumeRun() {
                                 " does not exist: start the run without resume, or name an existing bag:=");
   }
   std::ifstream is(path, std::ios::binary);
-  io::readHeader(is, kNodeMagic, kNodeVersion, "checkpoint " + path);
-  run_id_ = readString(is, "checkpoint run id");
-  bag_path_ = readString(is, "checkpoint bag path");
-  const uint32_t sec = io::readPod<uint32_t>(is, "checkpoint stamp"), nsec = io::readPod<uint32_t>(is, "checkpoint stamp");
+  const CheckpointHeader header = readCheckpointHeader(is, path);
+  run_id_ = header.run_id;
+  bag_path_ = header.bag_path;
   trainer_->load(is);
   checkpoint_path_ = path;
   if (!options_.bag.empty()) bag_path_ = options_.bag;
   ROS_INFO("cemsac_trainer: resuming %s from %s at generation %ld, %ld steps", run_id_.c_str(), path.c_str(),
            static_cast<long>(trainer_->generation()), static_cast<long>(trainer_->totalSteps()));
-  if (options_.record) bag_.emplace(BagRecorder::resume(bag_path_, ros::Time(sec, nsec)));
+  if (options_.record) bag_.emplace(BagRecorder::resume(bag_path_, header.bag_stamp));
   publishConfig();
   if (bag_) {
     // the copied bag already starts with the config; mark where this session began
@@ -293,15 +283,9 @@ void TrainerNode::publishStatus(const std::string& phase, bool force) {
   if (bag_) bag_->add("/cemsac/status", m.header.stamp, m);
 }
 
-void TrainerNode::writeCheckpoint(const ros::Time& stamp) {
-  io::writeFileAtomic(checkpoint_path_, [&](std::ostream& os) {
-    io::writeHeader(os, kNodeMagic, kNodeVersion);
-    writeString(os, run_id_);
-    writeString(os, bag_path_);
-    io::writePod<uint32_t>(os, stamp.sec);
-    io::writePod<uint32_t>(os, stamp.nsec);
-    trainer_->save(os);
-  });
+void TrainerNode::saveCheckpoint(const ros::Time& stamp) {
+  writeCheckpoint(checkpoint_path_, CheckpointHeader{run_id_, bag_path_, stamp},
+                  [&](std::ostream& os) { trainer_->save(os); });
 }
 
 void TrainerNode::finish(bool finished, const std::string& reason) {
@@ -353,7 +337,7 @@ int TrainerNode::run() {
       const ros::Time stamp = ros::Time::now();
       publishStatus(phase_, true);
       if (bag_) bag_->commit();
-      writeCheckpoint(stamp);
+      saveCheckpoint(stamp);
       ROS_INFO("cemsac_trainer: %s", s.summary.c_str());
     }
     finish(true, "budget_reached");

@@ -54,7 +54,7 @@ class TrainerNode : public algo::TrainerObserver {
   void resumeRun();
   void publishConfig();
   void publishStatus(const std::string& phase, bool force);
-  void writeCheckpoint(const ros::Time& stamp);
+  void saveCheckpoint(const ros::Time& stamp);
   void finish(bool finished, const std::string& reason);
   void printCurve() const;
 

@@ -95,7 +95,9 @@ class BadInputTest(unittest.TestCase):
         self.assertBad(self.other, '/cemsac/config', 'not a cemsac run bag', '/chatter')
 
     def test_no_learning_curve(self):
-        self.assertBad(self.no_curve, 'no /cemsac/learning_curve messages')
+        # the message says how the run ended (here: its run_end, as a crashed run's would)
+        self.assertBad(self.no_curve, 'no /cemsac/learning_curve messages',
+                       'before its first evaluation point (finished at', 'budget_reached')
 
     def test_missing_field(self):
         self.assertBad(self.no_field, 'no field `return_mean`', 'cemsac_msgs version')

@@ -28,6 +28,7 @@ class CemSacTrainer : public Trainer {
  public:
   CemSacTrainer(const TrainerConfig& config, Env& env);
   StepStats step() override;
+  PolicyFn evaluationPolicy(const std::string& which) const override;
 
   const es::SepCem& cem() const { return *cem_; }
   const rl::Sac& sac() const { return *sac_; }

@@ -17,6 +17,7 @@ class CemTrainer : public Trainer {
  public:
   CemTrainer(const TrainerConfig& config, Env& env);
   StepStats step() override;
+  PolicyFn evaluationPolicy(const std::string& which) const override;
   const es::SepCem& cem() const { return *cem_; }
 
  protected:

@@ -109,6 +109,9 @@ struct TrainerConfig {
   void validate() const;
   // key -> value as text, sorted by key (for the run bag and checkpoints).
   std::vector<std::pair<std::string, std::string>> entries() const;
+  // The configuration whose entries() are these (a checkpoint's); unknown keys or bad values
+  // throw std::invalid_argument.
+  static TrainerConfig fromEntries(const std::vector<std::pair<std::string, std::string>>& entries);
   // The whole configuration as one YAML document (keys sorted).
   std::string yaml() const;
   // The same, in visiting order, each key preceded by its doc and allowed range as a comment.

@@ -19,6 +19,7 @@ class SacTrainer : public Trainer {
  public:
   SacTrainer(const TrainerConfig& config, Env& env);
   StepStats step() override;
+  PolicyFn evaluationPolicy(const std::string& which) const override;
   const rl::Sac& sac() const { return *sac_; }
 
  protected:

@@ -172,6 +172,19 @@ class Trainer {
   // eval settings may change) with TrainerError saying which.
   void save(std::ostream& os) const;
   void load(std::istream& is);
+  // The configuration a checkpoint (as save() wrote it, at the stream's position) was made
+  // with; leaves the stream where it was. Throws TrainerError on a stream that is not one.
+  static TrainerConfig peekConfig(std::istream& is);
+
+  // --- policies: a policy writes an action for an observation (rng: its action noise)
+  using PolicyFn = std::function<void(int slot, const double* obs, double* action, Rng& rng)>;
+  // A deterministic policy of the trained agent, holding its own copy of the parameters:
+  // "mean" (the CEM mean), "elite" (the best individual of the last generation), "actor" (the
+  // RL actor: SAC's, or TD3's). Throws std::invalid_argument naming the choices this algorithm has.
+  virtual PolicyFn evaluationPolicy(const std::string& which) const = 0;
+  // `episodes` deterministic episodes of a policy (not counted, not stored; reported as "eval"
+  // episodes to the observer). Returns each episode's return and length.
+  std::vector<std::pair<double, int>> evaluatePolicy(const PolicyFn& policy, int episodes);
 
  protected:
   Trainer(const TrainerConfig& config, Env& env);
@@ -180,8 +193,6 @@ class Trainer {
   virtual void saveState(std::ostream& os) const = 0;
   virtual void loadState(std::istream& is) = 0;
 
-  // --- policies: a policy writes an action for an observation (rng: its action noise)
-  using PolicyFn = std::function<void(int slot, const double* obs, double* action, Rng& rng)>;
   // Called after each env step of an episode (after the transition is stored and counted).
   using StepHook = std::function<void()>;
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "cemsac/algo/owned_policy.hpp"
 #include "cemsac/util/binary_io.hpp"
 
 namespace cemsac::algo {
@@ -159,6 +160,18 @@ void CemSacTrainer::loadState(std::istream& is) {
   io::readHeader(is, "CEMSAC", 1, "CEM-SAC checkpoint");
   sac_->load(is);
   cem_->load(is);
+}
+
+Trainer::PolicyFn CemSacTrainer::evaluationPolicy(const std::string& which) const {
+  if (which == "mean") {
+    const std::vector<float> mean = cem_->meanGenome();
+    return ownedPolicy<rl::GaussianPolicy>(sac_->actor(), mean.data(), mean.size());
+  }
+  if (which == "elite" && cem_->hasElite()) {
+    return ownedPolicy<rl::GaussianPolicy>(sac_->actor(), cem_->elite().data(), cem_->elite().size());
+  }
+  if (which == "actor") return ownedPolicy<rl::GaussianPolicy>(sac_->actor(), sac_->actorParameters(), sac_->actorParamCount());
+  unknownPolicy(which, config_.algo, "mean, elite (after the first generation), actor");
 }
 
 }  // namespace cemsac::algo

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "cemsac/algo/owned_policy.hpp"
 #include "cemsac/util/binary_io.hpp"
 
 namespace cemsac::algo {
@@ -97,6 +98,20 @@ void CemTd3Trainer::loadState(std::istream& is) {
   actor_steps_ = io::readPod<int64_t>(is, "CEM-TD3 actor steps");
   td3_->load(is);
   cem_->load(is);
+}
+
+Trainer::PolicyFn CemTd3Trainer::evaluationPolicy(const std::string& which) const {
+  if (which == "mean") {
+    const std::vector<float> mean = cem_->meanGenome();
+    return ownedPolicy<rl::DeterministicPolicy>(td3_->actor(), mean.data(), mean.size());
+  }
+  if (which == "elite" && cem_->hasElite()) {
+    return ownedPolicy<rl::DeterministicPolicy>(td3_->actor(), cem_->elite().data(), cem_->elite().size());
+  }
+  if (which == "actor") {
+    return ownedPolicy<rl::DeterministicPolicy>(td3_->actor(), td3_->actorParameters(), td3_->actorParamCount());
+  }
+  unknownPolicy(which, config_.algo, "mean, elite (after the first generation), actor");
 }
 
 }  // namespace cemsac::algo

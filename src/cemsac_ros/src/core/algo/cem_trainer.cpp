@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "cemsac/algo/owned_policy.hpp"
 #include "cemsac/util/binary_io.hpp"
 
 namespace cemsac::algo {
@@ -68,6 +69,17 @@ void CemTrainer::saveState(std::ostream& os) const {
 void CemTrainer::loadState(std::istream& is) {
   io::readHeader(is, "CEMTRN", 1, "CEM trainer checkpoint");
   cem_->load(is);
+}
+
+Trainer::PolicyFn CemTrainer::evaluationPolicy(const std::string& which) const {
+  if (which == "mean") {
+    const std::vector<float> mean = cem_->meanGenome();
+    return ownedPolicy<rl::DeterministicPolicy>(actor_, mean.data(), mean.size());
+  }
+  if (which == "elite" && cem_->hasElite()) {
+    return ownedPolicy<rl::DeterministicPolicy>(actor_, cem_->elite().data(), cem_->elite().size());
+  }
+  unknownPolicy(which, config_.algo, "mean, elite (after the first generation)");
 }
 
 }  // namespace cemsac::algo

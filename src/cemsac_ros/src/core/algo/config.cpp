@@ -260,6 +260,65 @@ std::string TrainerConfig::documentedYaml() const {
   return p.out;
 }
 
+namespace {
+// Sets fields from their entries() text.
+class Setter : public ParamVisitor {
+ public:
+  explicit Setter(const std::map<std::string, std::string>& m) : m_(m) {}
+  void real(const char* k, double& v, double, double, const char*) override {
+    if (auto* t = find(k)) v = *t == "inf" ? HUGE_VAL : *t == "-inf" ? -HUGE_VAL : std::stod(*t);
+  }
+  void integer(const char* k, int64_t& v, int64_t, int64_t, const char*) override {
+    if (auto* t = find(k)) v = std::stoll(*t);
+  }
+  void flag(const char* k, bool& v, const char*) override {
+    if (auto* t = find(k)) v = *t == "true";
+  }
+  void choice(const char* k, std::string& v, const std::vector<std::string>&, const char*) override {
+    if (auto* t = find(k)) v = *t;
+  }
+  void intList(const char* k, std::vector<int>& v, int, int, const char*) override {
+    if (auto* t = find(k)) {
+      v.clear();
+      std::string s = *t;
+      for (char& c : s)
+        if (c == '[' || c == ']' || c == ',') c = ' ';
+      std::istringstream is(s);
+      int x;
+      while (is >> x) v.push_back(x);
+    }
+  }
+  size_t used = 0;
+
+ private:
+  const std::string* find(const char* k) {
+    auto it = m_.find(k);
+    if (it == m_.end()) return nullptr;
+    ++used;
+    return &it->second;
+  }
+  const std::map<std::string, std::string>& m_;
+};
+}  // namespace
+
+TrainerConfig TrainerConfig::fromEntries(const std::vector<std::pair<std::string, std::string>>& entries) {
+  const std::map<std::string, std::string> m(entries.begin(), entries.end());
+  auto get = [&](const char* k, const char* fallback) {
+    auto it = m.find(k);
+    return it == m.end() ? std::string(fallback) : it->second;
+  };
+  TrainerConfig c = defaults(get("algo", "cem_sac"), get("profile", "paper"));
+  Setter s(m);
+  try {
+    c.visit(s);
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(std::string("a stored configuration has an unreadable value: ") + e.what());
+  }
+  if (s.used != m.size()) throw std::invalid_argument("a stored configuration has keys this version does not know");
+  c.validate();
+  return c;
+}
+
 rl::SacConfig TrainerConfig::sacConfig() const {
   rl::SacConfig c;
   c.hidden = hidden;

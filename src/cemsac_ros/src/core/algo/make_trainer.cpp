@@ -1,9 +1,14 @@
 #include "cemsac/algo/cem_sac.hpp"
 #include "cemsac/algo/cem_td3.hpp"
 #include "cemsac/algo/cem_trainer.hpp"
+#include "cemsac/algo/owned_policy.hpp"
 #include "cemsac/algo/sac_trainer.hpp"
 
 namespace cemsac::algo {
+
+void unknownPolicy(const std::string& which, const std::string& algo, const char* choices) {
+  throw std::invalid_argument("unknown policy '" + which + "' for " + algo + ": choose one of " + choices);
+}
 
 std::unique_ptr<Trainer> makeTrainer(const TrainerConfig& config, Env& env) {
   config.validate();

@@ -1,5 +1,6 @@
 #include "cemsac/algo/sac_trainer.hpp"
 
+#include "cemsac/algo/owned_policy.hpp"
 #include "cemsac/util/binary_io.hpp"
 
 namespace cemsac::algo {
@@ -63,6 +64,13 @@ void SacTrainer::saveState(std::ostream& os) const {
 void SacTrainer::loadState(std::istream& is) {
   io::readHeader(is, "SACTRN", 1, "SAC trainer checkpoint");
   sac_->load(is);
+}
+
+Trainer::PolicyFn SacTrainer::evaluationPolicy(const std::string& which) const {
+  if (which == "actor" || which == "mean") {
+    return ownedPolicy<rl::GaussianPolicy>(sac_->actor(), sac_->actorParameters(), sac_->actorParamCount());
+  }
+  unknownPolicy(which, config_.algo, "actor (SAC has no population; mean is accepted as a synonym)");
 }
 
 }  // namespace cemsac::algo

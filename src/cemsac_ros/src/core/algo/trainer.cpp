@@ -349,6 +349,17 @@ CurvePoint Trainer::evaluate(const PolicyFn& policy, double cem_std_mean) {
   return c;
 }
 
+std::vector<std::pair<double, int>> Trainer::evaluatePolicy(const PolicyFn& policy, int episodes) {
+  EpisodeOptions o;
+  o.kind = "eval";
+  o.count = false;
+  o.store = false;
+  const std::vector<EpisodeResult> results = runEpisodes(std::vector<PolicyFn>(episodes, policy), o);
+  std::vector<std::pair<double, int>> out;
+  for (const auto& r : results) out.emplace_back(r.ret, r.length);
+  return out;
+}
+
 Trainer::PolicyFn Trainer::randomPolicy() const {
   const std::vector<double> low = spec_.action_low, high = spec_.action_high;
   return [low, high](int, const double*, double* action, Rng& rng) {
@@ -437,6 +448,27 @@ void Trainer::save(std::ostream& os) const {
   io::writePod<uint8_t>(os, with_replay);
   if (with_replay) replay_->save(os);
   io::checkStream(os, "trainer checkpoint");
+}
+
+TrainerConfig Trainer::peekConfig(std::istream& is) {
+  const auto start = is.tellg();
+  try {
+    io::readHeader(is, kMagic, kVersion, "trainer checkpoint");
+    readString(is, "checkpoint algo");
+    readString(is, "checkpoint env");
+    io::readPod<int32_t>(is, "checkpoint obs_dim");
+    io::readPod<int32_t>(is, "checkpoint act_dim");
+    std::vector<std::pair<std::string, std::string>> entries;
+    const uint64_t n = io::readPod<uint64_t>(is, "checkpoint config");
+    for (uint64_t i = 0; i < n; ++i) {
+      std::string k = readString(is, "checkpoint config key");
+      entries.emplace_back(k, readString(is, "checkpoint config value"));
+    }
+    is.seekg(start);
+    return TrainerConfig::fromEntries(entries);
+  } catch (const std::exception& e) {
+    throw TrainerError(std::string("not a cemsac checkpoint: ") + e.what());
+  }
 }
 
 void Trainer::load(std::istream& is) {

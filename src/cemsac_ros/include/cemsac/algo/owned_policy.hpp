@@ -1,0 +1,32 @@
+// A deterministic policy that owns a copy of its genome and its one-row workspace, for
+// evaluating a trained agent (evaluate.launch) independently of the trainer's own buffers.
+#pragma once
+
+#include <memory>
+#include <type_traits>
+#include <vector>
+
+#include <cemsac/rl/deterministic_actor.hpp>
+#include <cemsac/rl/gaussian_actor.hpp>
+
+#include "cemsac/algo/trainer.hpp"
+
+namespace cemsac::algo {
+
+template <class Policy, class Actor>
+Trainer::PolicyFn ownedPolicy(const Actor& actor, const float* params, size_t count) {
+  auto genome = std::make_shared<std::vector<float>>(params, params + count);
+  auto policy = std::make_shared<Policy>(actor);
+  return [genome, policy](int, const double* obs, double* a, Rng&) {
+    if constexpr (std::is_same_v<Policy, rl::GaussianPolicy>) {
+      policy->actDeterministic(genome->data(), obs, a);
+    } else {
+      policy->act(genome->data(), obs, a);
+    }
+  };
+}
+
+// "unknown policy 'x' for ALGO: choose one of ..."
+[[noreturn]] void unknownPolicy(const std::string& which, const std::string& algo, const char* choices);
+
+}  // namespace cemsac::algo

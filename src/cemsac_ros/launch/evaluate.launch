@@ -1,0 +1,32 @@
+<launch>
+  <!-- Policy replay: run a trained policy from a run's checkpoint in the env server for N
+       deterministic episodes, publishing states on /env/state and /env/episode (rostopic echo
+       them), recording those topics in a bag, and printing the returns.
+       roslaunch cemsac_ros evaluate.launch checkpoint:=$HOME/.ros/cemsac/RUN.ckpt env:=Hopper-v3 -->
+  <arg name="checkpoint" doc="the run's checkpoint (.ckpt, beside its bag)"/>
+  <arg name="env" doc="the task of the run (the checkpoint must be of it)"/>
+  <arg name="policy" default="mean" doc="mean (the CEM mean), elite (the last generation's best individual) or actor (the RL actor; SAC's only policy)"/>
+  <arg name="episodes" default="10" doc="number of deterministic episodes"/>
+  <arg name="bag" default="" doc="output bag of the env server's topics; empty: CHECKPOINT_eval_POLICY.bag"/>
+  <arg name="record" default="true" doc="record the bag"/>
+  <arg name="contact_forces" default="benchmark" doc="benchmark or computed (see env_server.launch)"/>
+  <arg name="num_envs" default="1" doc="env server slots: the episodes run concurrently over them"/>
+
+  <node pkg="mujoco_env_server" type="env_server" name="env" output="log">
+    <param name="env" value="$(arg env)"/>
+    <!-- every parameter set here, so that none is left over from an earlier launch on this master -->
+    <param name="num_envs" value="$(arg num_envs)"/>
+    <param name="seed" value="0"/>
+    <param name="contact_forces" value="$(arg contact_forces)"/>
+    <param name="publish_state" value="true"/>
+  </node>
+  <node pkg="cemsac_ros" type="cemsac_evaluate" name="cemsac_evaluate" output="screen" required="true">
+    <param name="checkpoint" value="$(arg checkpoint)"/>
+    <param name="env" value="$(arg env)"/>
+    <param name="env_server" value="/env"/>
+    <param name="policy" value="$(arg policy)"/>
+    <param name="episodes" value="$(arg episodes)"/>
+    <param name="bag" value="$(arg bag)"/>
+    <param name="record" value="$(arg record)"/>
+  </node>
+</launch>
