@@ -10,9 +10,9 @@ packages=(
   ros-std-msgs libstd-msgs-dev python3-std-msgs
   libroscpp-dev python3-rospy rosout python3-rosmaster python3-roslaunch rosbash
   python3-rostopic python3-rosservice python3-rosnode python3-rosparam
-  librosbag-dev python3-rosbag librostest-dev python3-rostest rosbag
+  librosbag-dev python3-rosbag librostest-dev python3-rostest
   libmujoco-dev libeigen3-dev libopenblas-dev
-  python3-numpy python3-matplotlib python3-scipy python3-yaml
+  python3-numpy python3-matplotlib python3-scipy python3-yaml python3-rosunit procps
 )
 
 missing=()
