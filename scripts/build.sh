@@ -10,4 +10,11 @@ if [ -f build/CMakeCache.txt ] && ! grep -q 'PYTHON_EXECUTABLE:FILEPATH=/usr/bin
   rm -rf build devel
 fi
 catkin_make "${args[@]}" -j"$jobs"
-catkin_make "${args[@]}" -j"$jobs" tests
+# the environment that ctest runs the tests in is cached at configure time; on the first
+# configure the devel space did not exist yet, so it holds empty paths (no generated Python
+# messages for the rostests): configure once more now that it exists
+force=()
+if grep -q "^export PYTHONPATH=''" build/catkin_generated/setup_cached.sh 2>/dev/null; then
+  force=(--force-cmake)
+fi
+catkin_make "${args[@]}" "${force[@]}" -j"$jobs" tests

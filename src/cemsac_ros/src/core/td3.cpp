@@ -128,20 +128,14 @@ void Td3T<S>::checkBatch(const BatchView<S>& b) const {
   }
 }
 
+// Rows [r0, r1): the critic inputs [s | a] and [s' | a'] with the smoothed target action
+// a' = clamp(pi'(s') + clip(sigma h n, -c h, c h), low, high).
 template <class S>
-void Td3T<S>::criticRows(const BatchView<S>& b, int r0, int r1, int slot) {
+void Td3T<S>::targetActions(const BatchView<S>& b, int r0, int r1) {
   const int O = obs_dim_, A = act_dim_, W = O + A;
-  Partial& part = partial_[slot];
-  part.critic_loss = 0;
-  part.q_sum = 0;
-  if (r0 >= r1) {
-    std::fill(critic_.slotGrad(slot), critic_.slotGrad(slot) + critic_.totalParamCount(), S(0));
-    return;
-  }
   copyRows(b.obs, O, xc_.data(), W, O, r0, r1);
   copyRows(b.act, A, xc_.data() + O, W, A, r0, r1);
   copyRows(b.next_obs, O, xn_.data(), W, O, r0, r1);
-  // a' = clamp(pi'(s') + clip(sigma h n, -c h, c h), low, high), written into [s' | a']
   S* an = xn_.data() + O;
   actor_.forward(actor_target_.data(), b.next_obs, O, r0, r1, ws_target_, an, W);
   const S sigma = static_cast<S>(config_.policy_noise), clip = static_cast<S>(config_.noise_clip);
@@ -155,6 +149,18 @@ void Td3T<S>::criticRows(const BatchView<S>& b, int r0, int r1, int slot) {
       an[static_cast<size_t>(r) * W + j] = a;
     }
   }
+}
+
+template <class S>
+void Td3T<S>::criticRows(const BatchView<S>& b, int r0, int r1, int slot) {
+  Partial& part = partial_[slot];
+  part.critic_loss = 0;
+  part.q_sum = 0;
+  if (r0 >= r1) {
+    std::fill(critic_.slotGrad(slot), critic_.slotGrad(slot) + critic_.totalParamCount(), S(0));
+    return;
+  }
+  targetActions(b, r0, r1);
   critic_.forward(true, xn_.data(), r0, r1, q1t_.data(), q2t_.data());
   const S gamma = static_cast<S>(config_.gamma);
   for (int r = r0; r < r1; ++r) {
@@ -204,20 +210,24 @@ Td3CriticStats Td3T<S>::updateCritic(const BatchView<S>& b, Rng& rng) {
   checkBatch(b);
   const int B = b.size, A = act_dim_, T = config_.threads;
   for (int i = 0; i < B * A; ++i) noise_[i] = static_cast<S>(rng.normal());
-  auto rows = [&](int slot) {
-    int64_t r0, r1;
-    util::ThreadTeam::share(B, slot, T, &r0, &r1);
-    criticRows(b, static_cast<int>(r0), static_cast<int>(r1), slot);
-  };
-  parallel(rows);
-  critic_.beginStep();
   const double tau = config_.tau;
-  auto step = [&](int slot) {
-    int64_t p0, p1;
-    util::ThreadTeam::share(static_cast<int64_t>(critic_.totalParamCount()), slot, T, &p0, &p1);
-    critic_.stepRange(p0, p1, T, tau);
-  };
-  parallel(step);
+  if (T == 2) {
+    criticTwoThreads(b);
+  } else {
+    auto rows = [&](int slot) {
+      int64_t r0, r1;
+      util::ThreadTeam::share(B, slot, T, &r0, &r1);
+      criticRows(b, static_cast<int>(r0), static_cast<int>(r1), slot);
+    };
+    parallel(rows);
+    critic_.beginStep();
+    auto step = [&](int slot) {
+      int64_t p0, p1;
+      util::ThreadTeam::share(static_cast<int64_t>(critic_.totalParamCount()), slot, T, &p0, &p1);
+      critic_.stepRange(p0, p1, T, tau);
+    };
+    parallel(step);
+  }
   Td3CriticStats st;
   double qs = 0;
   for (int k = 0; k < T; ++k) {
@@ -226,6 +236,44 @@ Td3CriticStats Td3T<S>::updateCritic(const BatchView<S>& b, Rng& rng) {
   }
   st.q_mean = qs / (2.0 * B);
   return st;
+}
+
+// Two threads (as SAC's): the target actor's rows are split, then thread k owns critic k (its
+// target forward, its loss, gradient, Adam and Polyak range) over the whole batch.
+template <class S>
+void Td3T<S>::criticTwoThreads(const BatchView<S>& b) {
+  const int B = b.size;
+  const size_t P = critic_.paramCount();
+  auto target_actor = [&](int slot) {
+    int64_t r0, r1;
+    util::ThreadTeam::share(B, slot, 2, &r0, &r1);
+    targetActions(b, static_cast<int>(r0), static_cast<int>(r1));
+  };
+  team_->run(target_actor);
+  auto target_critic = [&](int k) { critic_.forwardOne(k, true, xn_.data(), 0, B, k == 0 ? q1t_.data() : q2t_.data()); };
+  team_->run(target_critic);
+  critic_.beginStep();
+  const S gamma = static_cast<S>(config_.gamma), scale = S(2) / static_cast<S>(B);
+  const double tau = config_.tau;
+  auto critic_step = [&](int k) {
+    S* q = k == 0 ? q1_.data() : q2_.data();
+    S* dq = k == 0 ? dq1_.data() : dq2_.data();
+    critic_.forwardOne(k, false, xc_.data(), 0, B, q);
+    double loss = 0, qs = 0;
+    for (int r = 0; r < B; ++r) {
+      const S y = b.reward[r] + gamma * (S(1) - b.terminated[r]) * std::min(q1t_[r], q2t_[r]);
+      if (k == 0) y_[r] = y;
+      const S e = q[r] - y;
+      loss += static_cast<double>(e) * e;
+      qs += q[r];
+      dq[r] = scale * e;
+    }
+    critic_.backwardParamsOne(k, xc_.data(), 0, B, dq, critic_.slotGrad(0) + k * P);
+    critic_.stepRange(k * P, (k + 1) * P, 1, tau);
+    partial_[k].critic_loss = loss / B;
+    partial_[k].q_sum = qs;
+  };
+  team_->run(critic_step);
 }
 
 template <class S>

@@ -10,8 +10,9 @@
 //     critic targets.
 //   updateActor(batch): L = -mean Q1(s, pi(s)); one Adam step on the actor; Polyak on the
 //     target actor.
-// Truncation is bootstrapped; only `terminated` masks. Threads as in rl/sac.hpp (row blocks,
-// deterministic for a given count, OpenBLAS pinned to 1 thread). No allocation in the updates.
+// Truncation is bootstrapped; only `terminated` masks. Threads as in rl/sac.hpp (2 threads: one
+// critic each in the critic update, row blocks for the actor; other counts: row blocks;
+// deterministic for a given count; OpenBLAS pinned to 1 thread). No allocation in the updates.
 // Initialisation draws the actor, then Q1, then Q2; the target actor starts as a copy.
 #pragma once
 
@@ -98,7 +99,9 @@ class Td3T {
     double critic_loss = 0, q_sum = 0, actor_loss = 0;
   };
   void checkBatch(const BatchView<S>& b) const;
+  void targetActions(const BatchView<S>& b, int r0, int r1);
   void criticRows(const BatchView<S>& b, int r0, int r1, int slot);
+  void criticTwoThreads(const BatchView<S>& b);
   void actorRows(const BatchView<S>& b, int r0, int r1, int slot);
   template <class F>
   void parallel(F& f);

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "cemsac/algo/owned_policy.hpp"
+#include "cemsac/algo/policies.hpp"
 #include "cemsac/util/binary_io.hpp"
 
 namespace cemsac::algo {
@@ -140,9 +140,7 @@ StepStats CemSacTrainer::step() {
   CurvePoint c;
   if (evaluationDue()) {
     const std::vector<float> mean = cem_->meanGenome();
-    double std_sum = 0;
-    for (double v : cem_->variance()) std_sum += std::sqrt(v);
-    c = evaluate(actingPolicy(mean.data(), false), std_sum / static_cast<double>(cem_->dim()));
+    c = evaluate(actingPolicy(mean.data(), false), cemStdMean(*cem_));
     point = &c;
   }
   ++generation_;

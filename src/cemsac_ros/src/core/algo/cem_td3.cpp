@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "cemsac/algo/owned_policy.hpp"
+#include "cemsac/algo/policies.hpp"
 #include "cemsac/util/binary_io.hpp"
 
 namespace cemsac::algo {
@@ -51,15 +51,9 @@ StepStats CemTd3Trainer::step() {
 
   // all N are evaluated: counted and stored
   progress("cem_eval");
-  rl::DeterministicPolicy* p = &policy_;
-  std::vector<PolicyFn> policies;
-  for (const auto& g : genomes) {
-    const float* params = g.data();
-    policies.push_back([p, params](int, const double* obs, double* a, Rng&) { p->act(params, obs, a); });
-  }
   EpisodeOptions o;
   o.kind = "cem";
-  const std::vector<EpisodeResult> results = runEpisodes(policies, o);
+  const std::vector<EpisodeResult> results = runEpisodes(deterministicPolicies(policy_, genomes), o);
   std::vector<double> fitness;
   actor_steps_ = 0;
   for (int i = 0; i < n; ++i) {
@@ -74,11 +68,7 @@ StepStats CemTd3Trainer::step() {
   const CurvePoint* point = nullptr;
   if (evaluationDue()) {
     const std::vector<float> mean = cem_->meanGenome();
-    const float* params = mean.data();
-    double s = 0;
-    for (double v : cem_->variance()) s += std::sqrt(v);
-    c = evaluate([p, params](int, const double* obs, double* a, Rng&) { p->act(params, obs, a); },
-                 s / static_cast<double>(cem_->dim()));
+    c = evaluate(deterministicPolicy(policy_, mean.data()), cemStdMean(*cem_));
     point = &c;
   }
   ++generation_;

@@ -2,20 +2,10 @@
 
 #include <cmath>
 
-#include "cemsac/algo/owned_policy.hpp"
+#include "cemsac/algo/policies.hpp"
 #include "cemsac/util/binary_io.hpp"
 
 namespace cemsac::algo {
-namespace {
-
-double meanStd(const es::SepCem& cem) {
-  double s = 0;
-  for (double v : cem.variance()) s += std::sqrt(v);
-  return s / static_cast<double>(cem.dim());
-}
-
-}  // namespace
-
 CemTrainer::CemTrainer(const TrainerConfig& config, Env& env)
     : Trainer(config, env),
       actor_(spec_.obs_dim, rl::ActionBox{spec_.action_low, spec_.action_high}, config_.hidden),
@@ -31,16 +21,10 @@ StepStats CemTrainer::step() {
   progress("cem_eval");
   const std::vector<std::vector<float>> genomes = cem_->ask(cem_rng_, static_cast<int>(config_.population));
   const bool elite_last = config_.elitism && cem_->hasElite();
-  rl::DeterministicPolicy* p = &policy_;
-  std::vector<PolicyFn> policies;
-  for (const auto& g : genomes) {
-    const float* params = g.data();
-    policies.push_back([p, params](int, const double* obs, double* a, Rng&) { p->act(params, obs, a); });
-  }
   EpisodeOptions o;
   o.kind = "cem";
   o.store = false;
-  const std::vector<EpisodeResult> results = runEpisodes(policies, o);
+  const std::vector<EpisodeResult> results = runEpisodes(deterministicPolicies(policy_, genomes), o);
   std::vector<double> fitness;
   for (size_t i = 0; i < results.size(); ++i) {
     fitness.push_back(results[i].ret);
@@ -52,8 +36,7 @@ StepStats CemTrainer::step() {
   const CurvePoint* point = nullptr;
   if (evaluationDue()) {
     const std::vector<float> mean = cem_->meanGenome();
-    const float* params = mean.data();
-    c = evaluate([p, params](int, const double* obs, double* a, Rng&) { p->act(params, obs, a); }, meanStd(*cem_));
+    c = evaluate(deterministicPolicy(policy_, mean.data()), cemStdMean(*cem_));
     point = &c;
   }
   ++generation_;

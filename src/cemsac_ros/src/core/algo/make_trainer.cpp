@@ -1,7 +1,7 @@
 #include "cemsac/algo/cem_sac.hpp"
 #include "cemsac/algo/cem_td3.hpp"
 #include "cemsac/algo/cem_trainer.hpp"
-#include "cemsac/algo/owned_policy.hpp"
+#include "cemsac/algo/policies.hpp"
 #include "cemsac/algo/sac_trainer.hpp"
 
 namespace cemsac::algo {

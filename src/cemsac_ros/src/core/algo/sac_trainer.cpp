@@ -1,6 +1,6 @@
 #include "cemsac/algo/sac_trainer.hpp"
 
-#include "cemsac/algo/owned_policy.hpp"
+#include "cemsac/algo/policies.hpp"
 #include "cemsac/util/binary_io.hpp"
 
 namespace cemsac::algo {
