@@ -15,7 +15,7 @@ for algo in cem_sac sac cem cem_td3; do
     echo "== $algo seed $seed"
     roslaunch cemsac_ros train.launch env:=InvertedPendulum-v2 algo:=$algo seed:=$seed bag:="$bag" \
       > "$out/${algo}_s${seed}.log" 2>&1
-    tail -n 3 "$out/${algo}_s${seed}.log"
+    grep -h "budget reached\|FATAL" "$out/${algo}_s${seed}.log" || true
   done
 done
 rosrun cemsac_ros plot_runs "$out" -o docs/images/inverted_pendulum_curves.png

@@ -1,21 +1,28 @@
 // bench_update: the cost of one SAC update (batch 256, 256-256, both critics + actor + targets
 // + Adam) at the Hopper, HalfCheetah, Ant and Humanoid sizes with 1 and 2 threads, next to the
 // machine's float32 GEMM peak measured in the same run; TD3 critic/actor updates; the replay
-// buffer's sampling cost. With --torch it also runs the PyTorch peer
-// (shared/bench/sac_torch/run.sh) in the same run and prints the ratios and the goals.
+// buffer's sampling cost. With --torch it also runs the PyTorch peer in the same run and prints
+// the ratios and whether each goal was met.
 //
-//   rosrun cemsac_ros bench_update [--torch] [--reps R] [--seconds S] [--replay-capacity N]
-//                                  [--torch-script PATH] [--no-td3] [--no-replay]
+//   rosrun cemsac_ros bench_update [--torch | --torch-runsh] [--reps R] [--seconds S]
+//                                  [--replay-capacity N] [--torch-script PATH] [--no-td3] [--no-replay]
 //
 // Timing: a monotonic clock; each case warms up (30 updates), then R repetitions, each running
 // batches of 10 updates until S seconds have passed; the printed ms is the median repetition.
-// With --torch the SAC cases are timed before and after the peer and the median is over both
-// passes ('#' lines give each pass and the load average). Batches are pre-generated random
-// tensors, as in the peer; replay sampling is not part of an update (its own line).
-// OpenBLAS is pinned to 1 thread for the updates (the core's own threads split a batch); the
-// peak uses OpenBLAS's own threads on one large sgemm. The BLAS kernel family is printed:
-// OPENBLAS_CORETYPE (set before the process starts) selects it, and the --torch child inherits
-// it, so both sides always run the same kernels.
+// Batches are pre-generated random tensors, as in the peer; replay sampling is not part of an
+// update (it has its own line). The peak is the best of several 1024^3 sgemm calls on 1 or 2
+// OpenBLAS threads; for the updates OpenBLAS is pinned to 1 thread (the core's own threads split
+// the work).
+//
+// --torch (side by side, interleaved): for every case and each of R rounds, one peak
+// measurement, one fresh process of the peer (shared/bench/sac_torch/sac_update.py, run exactly as its
+// run.sh runs it: OPENBLAS_NUM_THREADS=1 for one thread; OMP_WAIT_POLICY=PASSIVE and
+// OPENBLAS_NUM_THREADS=2 for its best two-thread setting; SECS seconds, default 1.0) and one
+// repetition of ours; every figure is the median over the rounds. The machine is shared: pairing
+// the two sides round by round keeps a change of load from favouring either. --torch-runsh
+// instead runs run.sh once after our pass (ROUNDS/SECS as run.sh reads them).
+// The BLAS kernel family is printed; OPENBLAS_CORETYPE (set before the process starts) selects
+// it and the peer inherits it, so both sides always run the same kernels.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -49,7 +56,7 @@ struct Task {
 const Task kTasks[] = {{"Hopper", 11, 3, 1.0}, {"HalfCheetah", 17, 6, 1.0}, {"Ant", 111, 8, 1.0}, {"Humanoid", 376, 17, 0.4}};
 
 struct Options {
-  bool torch = false, td3 = true, replay = true;
+  bool torch = false, torch_runsh = false, td3 = true, replay = true;
   int reps = 5;
   double seconds = 0.5;
   long replay_capacity = 1000000;
@@ -107,7 +114,7 @@ rl::Batch randomBatch(int n, const Task& t, uint64_t seed) {
 }
 
 // Peak float32 GEMM rate: best of several runs of one 1024^3 sgemm on `threads` OpenBLAS threads.
-double peakGflops(int threads) {
+double peakGflops(int threads, int runs = 7) {
   const int n = 1024;
   std::vector<float> a(n * n), b(n * n), c(n * n);
   Rng rng(1);
@@ -115,7 +122,7 @@ double peakGflops(int threads) {
   for (auto& v : b) v = static_cast<float>(rng.uniform(-1, 1));
   cemsac::blas::setThreads(threads);
   double best = 0;
-  for (int r = 0; r < 7; ++r) {
+  for (int r = 0; r < runs; ++r) {
     const int it = 10;
     const auto t0 = Clock::now();
     for (int i = 0; i < it; ++i) {
@@ -193,6 +200,37 @@ void replayUs(const Task& t, const Options& o, double sac1_ms, double sac2_ms) {
   std::fflush(stdout);
 }
 
+std::string dirOf(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  return slash == std::string::npos ? "." : path.substr(0, slash);
+}
+
+// One fresh process of the peer for one task and thread setting, as run.sh runs it; returns its
+// ms per update, or a negative value on failure.
+double torchOnce(const Options& o, const Task& t, int threads) {
+  const char* secs = std::getenv("SECS") ? std::getenv("SECS") : "1.0";
+  const std::string env = threads == 1 ? "OPENBLAS_NUM_THREADS=1" : "OMP_WAIT_POLICY=PASSIVE OPENBLAS_NUM_THREADS=2";
+  const std::string cmd = "cd '" + dirOf(o.torch_script) + "' && " + env + " /usr/bin/python3 sac_update.py --threads " +
+                          std::to_string(threads) + " --seconds " + secs + " --envs " + t.name +
+                          " --tag torch-threads" + std::to_string(threads) + " 2>/dev/null";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return -1;
+  char line[512];
+  double ms = -1;
+  while (std::fgets(line, sizeof line, p)) {
+    char tag[64], task[64];
+    double v = 0;
+    if (std::sscanf(line, "%63s %63s %lf", tag, task, &v) == 3) ms = v;
+  }
+  if (pclose(p) != 0) return -1;
+  return ms;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[v.size() / 2];
+}
+
 // Runs the PyTorch peer; returns "torch-threads<T> <Task>" -> median ms.
 std::map<std::string, double> runTorch(const Options& o) {
   std::map<std::string, double> r;
@@ -211,7 +249,6 @@ std::map<std::string, double> runTorch(const Options& o) {
     double ms = 0;
     if (std::sscanf(line, "%63s %63s median_ms=%lf", tag, task, &ms) == 3) {
       r[std::string(tag) + " " + task] = ms;
-      std::printf("torch %s", line);
     }
   }
   const int rc = pclose(p);
@@ -221,7 +258,7 @@ std::map<std::string, double> runTorch(const Options& o) {
 
 void usage() {
   std::printf(
-      "usage: bench_update [--torch] [--torch-script PATH] [--reps R] [--seconds S]\n"
+      "usage: bench_update [--torch | --torch-runsh] [--torch-script PATH] [--reps R] [--seconds S]\n"
       "                    [--replay-capacity N] [--no-td3] [--no-replay]\n");
 }
 
@@ -240,6 +277,7 @@ int main(int argc, char** argv) {
       return argv[++i];
     };
     if (a == "--torch") o.torch = true;
+    else if (a == "--torch-runsh") o.torch_runsh = true;
     else if (a == "--torch-script") o.torch_script = next();
     else if (a == "--reps") o.reps = std::max(1, std::atoi(next()));
     else if (a == "--seconds") o.seconds = std::atof(next());
@@ -259,19 +297,49 @@ int main(int argc, char** argv) {
   std::printf("peak_sgemm n=1024 threads=2 gflops=%.1f\n", peak2);
   std::fflush(stdout);
 
-  // SAC: one pass over all cases; with --torch a second pass after the peer, so that drift in
-  // the machine's load hits both sides alike (the printed figure is the median over both passes)
   std::map<std::string, std::vector<double>> reps;
+  std::map<std::string, double> torch, peak;
   auto key = [](const Task& t, int threads) { return std::string(t.name) + "/" + std::to_string(threads); };
-  for (const Task& t : kTasks) {
-    for (int threads : {1, 2}) sacTime(t, threads, o, reps[key(t, threads)]);
-  }
-  std::map<std::string, double> torch;
   if (o.torch) {
-    torch = runTorch(o);
+    // interleaved, round by round: ours, the peer, the peak
     for (const Task& t : kTasks) {
-      for (int threads : {1, 2}) sacTime(t, threads, o, reps[key(t, threads)]);
+      for (int threads : {1, 2}) {
+        rl::SacConfig c;
+        c.threads = threads;
+        Rng init = Rng::stream(1, "bench_init");
+        rl::Sac sac(t.obs, rl::ActionBox::symmetric(t.act, t.bound), c, init);
+        std::vector<rl::Batch> batches;
+        for (int i = 0; i < 8; ++i) batches.push_back(randomBatch(c.batch_size, t, 100 + i));
+        Rng noise = Rng::stream(1, "bench_noise");
+        int k = 0;
+        auto one = [&] { sac.update(batches[k++ % 8].view(), noise); };
+        std::vector<double> tms, pk;
+        Options single = o;
+        single.reps = 1;
+        for (int r = 0; r < o.reps; ++r) {
+          // the peak first: OpenBLAS's own threads spin for a while after it, and the peer's
+          // interpreter start-up, not our timing, absorbs that
+          pk.push_back(peakGflops(threads, 3));
+          const double tt = torchOnce(o, t, threads);
+          if (tt > 0) tms.push_back(tt);
+          const Timing tm = timeIt(one, single, r == 0 ? 30 : 10);
+          reps[key(t, threads)].push_back(tm.median_ms);
+          std::printf("# round %d %s threads=%d ours_ms=%.3f torch_ms=%.3f peak_gflops=%.1f load=%.2f\n", r, t.name,
+                      threads, tm.median_ms, tt, pk.back(), loadAverage());
+          std::fflush(stdout);
+        }
+        if (!tms.empty()) torch["torch-threads" + std::to_string(threads) + " " + t.name] = median(tms);
+        peak[key(t, threads)] = median(pk);
+      }
     }
+  } else {
+    for (const Task& t : kTasks) {
+      for (int threads : {1, 2}) {
+        sacTime(t, threads, o, reps[key(t, threads)]);
+        peak[key(t, threads)] = threads == 1 ? peak1 : peak2;
+      }
+    }
+    if (o.torch_runsh) torch = runTorch(o);
   }
   std::map<std::string, double> ours;
   for (const Task& t : kTasks) {
@@ -279,7 +347,7 @@ int main(int argc, char** argv) {
       const Timing tm = summarize(reps[key(t, threads)]);
       const double flops = cemsac::bench::sacUpdateFlops(t.obs, t.act, {256, 256}, 256);
       std::printf("sac_update obs=%d act=%d batch=256 threads=%d ms=%.3f gflops=%.1f peak_gflops=%.1f\n", t.obs, t.act,
-                  threads, tm.median_ms, flops / (tm.median_ms * 1e6), threads == 1 ? peak1 : peak2);
+                  threads, tm.median_ms, flops / (tm.median_ms * 1e6), peak[key(t, threads)]);
       ours[key(t, threads)] = tm.median_ms;
     }
   }
@@ -293,7 +361,8 @@ int main(int argc, char** argv) {
     for (const Task& t : kTasks) replayUs(t, o, ours[key(t, 1)], ours[key(t, 2)]);
   }
   std::printf("# load average at the end: %.2f\n", loadAverage());
-  if (!o.torch) return 0;
+  if (!o.torch && !o.torch_runsh) return 0;
+  for (const auto& kv : torch) std::printf("torch %s median_ms=%.4f\n", kv.first.c_str(), kv.second);
 
   bool all = !torch.empty();
   for (const Task& t : kTasks) {
@@ -315,7 +384,7 @@ int main(int argc, char** argv) {
       std::printf("goal speedup_vs_torch obs=%d act=%d threads=%d need=%.1fx got=%.2fx met=%s\n", t.obs, t.act, threads,
                   need, speedup, met ? "yes" : "no");
       if (threads == 1) {
-        const double frac = flops / (mine * 1e6) / peak1;
+        const double frac = flops / (mine * 1e6) / peak[key(t, 1)];
         const bool ok = frac >= 0.75;
         all = all && ok;
         std::printf("goal fraction_of_peak obs=%d act=%d threads=1 need=0.75 got=%.2f met=%s\n", t.obs, t.act, frac,

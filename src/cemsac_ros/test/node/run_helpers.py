@@ -50,11 +50,25 @@ def node(pkg, exe, *args, log=None):
                             stderr=subprocess.STDOUT, text=True, start_new_session=True)
 
 
-def pid_of(pattern):
-    """The pid of the one process whose command line contains all of pattern's words."""
+def _parent(pid):
+    try:
+        with open('/proc/%d/stat' % pid) as f:
+            return int(f.read().rsplit(')', 1)[1].split()[1])
+    except (OSError, IndexError, ValueError):
+        return 0
+
+
+def pid_of(pattern, ancestor):
+    """The pid of the process matching pattern (pgrep -f) that descends from the process
+    `ancestor` (a Popen), so that another run on the same machine is never picked."""
     out = subprocess.run(['pgrep', '-f', pattern], capture_output=True, text=True).stdout.split()
-    pids = [int(p) for p in out if int(p) != os.getpid()]
-    return pids[0] if pids else None
+    for p in (int(x) for x in out):
+        q = p
+        while q > 1:
+            if q == ancestor.pid:
+                return p
+            q = _parent(q)
+    return None
 
 
 def stop(proc, sig=signal.SIGINT, timeout=60):

@@ -58,7 +58,7 @@ class Resume(unittest.TestCase):
         rospy.init_node('test_resume', anonymous=True)
         collector = Collector()
         proc = self.run_until_generations(collector, 2)
-        pid = pid_of('cemsac_trainer __name:=cemsac_trainer')
+        pid = pid_of('cemsac_trainer __name:=cemsac_trainer', proc)
         self.assertIsNotNone(pid)
         self.assertIsNone(proc.poll(), 'the run ended before it could be killed')
         os.kill(pid, signal.SIGKILL)

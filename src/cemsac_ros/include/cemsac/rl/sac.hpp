@@ -9,8 +9,8 @@
 //      L_pi = mean (alpha log pi(a~|s) - min(Q1, Q2)(s, a~)); one Adam step on the actor. The
 //      min routes the gradient to Q1 where Q1 <= Q2, else to Q2.
 //   3. alpha step (kAuto only): J = -log alpha (mean log pi(a~|s) + target_entropy).
-//   4. Polyak on the critic targets, tau. (Computed in the critic step's Adam pass: nothing in
-//      2-3 reads or writes the critics, so the result is the same as doing it last.)
+//   4. Polyak on the critic targets, tau. (Computed in the critic step's Adam pass: steps 2-3
+//      neither change the critics nor read the targets, so the result is that of doing it last.)
 // Randomness, fixed order: update() draws eps' (batch x act_dim normals, row-major) and then eps
 // (batch x act_dim), all from the rng it is given, before any computation, whatever the thread
 // count. Initialisation draws the actor, then Q1, then Q2 from init_rng.
