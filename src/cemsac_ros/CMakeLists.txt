@@ -32,5 +32,5 @@ include_directories(include ${catkin_INCLUDE_DIRS})
 ##            launch/config, rostests and the training benchmark
 ##   tools:   the rospy analysis tools (plot_runs, summarize_runs, live plot) and their tests
 include(cmake/core.cmake)
-include(cmake/trainer.cmake OPTIONAL)
-include(cmake/tools.cmake OPTIONAL)
+include(cmake/trainer.cmake)
+include(cmake/tools.cmake)

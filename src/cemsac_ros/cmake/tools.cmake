@@ -11,9 +11,7 @@ catkin_install_python(PROGRAMS
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
 
-install(FILES launch/replay.launch
-  DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/launch
-)
+# replay.launch is installed with the whole launch/ folder (trainer.cmake)
 
 ## Tests (need the devel space: cemsac_msgs' Python messages write the test bags)
 ##   pyunit-tools_<name>: the tools on generated bags (unittest; results as JUnit XML)

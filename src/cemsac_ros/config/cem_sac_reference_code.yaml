@@ -34,7 +34,7 @@ gamma: 0.99
 tau: 0.005
 # minibatch size (SAC 256, TD3 100) ([1, 65536])
 batch_size: 256
-# SAC entropy coefficient (paper 0.05; code 0.2); initial value when automatic ([0, 1e+06])
+# SAC entropy coefficient (paper 0.05; code 0.2); initial value when automatic ([1e-09, 1e+06])
 alpha: 0.2
 # fixed alpha, or automatic entropy tuning (fixed | auto)
 alpha_strategy: "fixed"

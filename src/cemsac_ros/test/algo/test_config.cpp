@@ -70,7 +70,7 @@ TEST(TrainerConfig, BadValuesNameTheParameterAndTheRange) {
   } catch (const std::invalid_argument& e) {
     const std::string m = e.what();
     EXPECT_NE(m.find("'alpha' = -1"), std::string::npos) << m;
-    EXPECT_NE(m.find("[0, "), std::string::npos) << m;
+    EXPECT_NE(m.find("[1e-09, "), std::string::npos) << m;
   }
   c = TrainerConfig::defaults("cem_sac", "paper");
   c.stop_rule = "never";

@@ -38,7 +38,7 @@ class BadConfig(unittest.TestCase):
         rc, out = run_trainer('_alpha:=-1.0')
         self.assertEqual(rc, 1, out)
         self.assertIn("'alpha' = -1", out)
-        self.assertIn('[0, ', out)
+        self.assertIn('[1e-09, ', out)
 
     def test_wrong_type_and_unknown_choice(self):
         rc, out = run_trainer('_budget:=lots')

@@ -113,7 +113,7 @@ void TrainerConfig::visit(ParamVisitor& v) {
   v.real("gamma", gamma, 0.0, 1.0, "discount factor");
   v.real("tau", tau, 1e-9, 1.0, "Polyak factor of the target networks");
   v.integer("batch_size", batch_size, 1, 65536, "minibatch size (SAC 256, TD3 100)");
-  v.real("alpha", alpha, 0.0, 1e6, "SAC entropy coefficient (paper 0.05; code 0.2); initial value when automatic");
+  v.real("alpha", alpha, 1e-9, 1e6, "SAC entropy coefficient (paper 0.05; code 0.2); initial value when automatic");
   v.choice("alpha_strategy", alpha_strategy, {"fixed", "auto"}, "fixed alpha, or automatic entropy tuning");
   v.real("target_entropy", target_entropy, -kInf, 1e6, "automatic alpha: target entropy; -inf means -action_dim");
   v.real("alpha_lr", alpha_lr, 1e-9, 1.0, "Adam learning rate of log alpha (automatic tuning)");
