@@ -6,29 +6,26 @@
 #include <stdexcept>
 
 #include "cemsac/util/binary_io.hpp"
+#include "core_support.hpp"
 
 namespace cemsac::nn {
 
 namespace {
-std::string num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
+using detail::numberText;
 }  // namespace
 
 void AdamConfig::validate(const std::string& owner) const {
   if (!(lr > 0) || !std::isfinite(lr)) {
-    throw std::invalid_argument(owner + ".lr = " + num(lr) + " is invalid; use a finite value > 0 (PyTorch default 1e-3)");
+    throw std::invalid_argument(owner + ".lr = " + numberText(lr) + " is invalid; use a finite value > 0 (PyTorch default 1e-3)");
   }
   if (!(beta1 >= 0 && beta1 < 1)) {
-    throw std::invalid_argument(owner + ".beta1 = " + num(beta1) + " is invalid; use a value in [0, 1) (default 0.9)");
+    throw std::invalid_argument(owner + ".beta1 = " + numberText(beta1) + " is invalid; use a value in [0, 1) (default 0.9)");
   }
   if (!(beta2 >= 0 && beta2 < 1)) {
-    throw std::invalid_argument(owner + ".beta2 = " + num(beta2) + " is invalid; use a value in [0, 1) (default 0.999)");
+    throw std::invalid_argument(owner + ".beta2 = " + numberText(beta2) + " is invalid; use a value in [0, 1) (default 0.999)");
   }
   if (!(eps > 0) || !std::isfinite(eps)) {
-    throw std::invalid_argument(owner + ".eps = " + num(eps) + " is invalid; use a finite value > 0 (default 1e-8)");
+    throw std::invalid_argument(owner + ".eps = " + numberText(eps) + " is invalid; use a finite value > 0 (default 1e-8)");
   }
 }
 

@@ -7,17 +7,14 @@
 #include <stdexcept>
 
 #include "cemsac/util/binary_io.hpp"
+#include "core_support.hpp"
 #include "cemsac/util/blas.hpp"
 
 namespace cemsac::rl {
 
 namespace {
 
-std::string num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
+using detail::numberText;
 
 void fail(const std::string& field, const std::string& value, const std::string& allowed) {
   throw std::invalid_argument("SacConfig." + field + " = " + value + " is invalid; " + allowed);
@@ -34,12 +31,7 @@ int checkedThreads(const SacConfig& c) {
   return c.threads;
 }
 
-template <class S>
-void copyRows(const S* src, int ld_src, S* dst, int ld_dst, int cols, int r0, int r1) {
-  for (int r = r0; r < r1; ++r) {
-    std::memcpy(dst + static_cast<size_t>(r) * ld_dst, src + static_cast<size_t>(r) * ld_src, sizeof(S) * cols);
-  }
-}
+using detail::copyRows;
 
 }  // namespace
 
@@ -48,16 +40,16 @@ void SacConfig::validate() const {
   for (size_t i = 0; i < hidden.size(); ++i) {
     if (hidden[i] <= 0) fail("hidden[" + std::to_string(i) + "]", std::to_string(hidden[i]), "use a size > 0");
   }
-  if (!(actor_lr > 0) || !std::isfinite(actor_lr)) fail("actor_lr", num(actor_lr), "use a finite value > 0 (paper 1e-3)");
-  if (!(critic_lr > 0) || !std::isfinite(critic_lr)) fail("critic_lr", num(critic_lr), "use a finite value > 0 (paper 1e-3)");
-  if (!(gamma >= 0 && gamma <= 1)) fail("gamma", num(gamma), "use a value in [0, 1] (paper 0.99)");
-  if (!(tau > 0 && tau <= 1)) fail("tau", num(tau), "use a value in (0, 1] (paper 0.005)");
+  if (!(actor_lr > 0) || !std::isfinite(actor_lr)) fail("actor_lr", numberText(actor_lr), "use a finite value > 0 (paper 1e-3)");
+  if (!(critic_lr > 0) || !std::isfinite(critic_lr)) fail("critic_lr", numberText(critic_lr), "use a finite value > 0 (paper 1e-3)");
+  if (!(gamma >= 0 && gamma <= 1)) fail("gamma", numberText(gamma), "use a value in [0, 1] (paper 0.99)");
+  if (!(tau > 0 && tau <= 1)) fail("tau", numberText(tau), "use a value in (0, 1] (paper 0.005)");
   if (batch_size < 1) fail("batch_size", std::to_string(batch_size), "use a value >= 1 (paper 256)");
-  if (!(alpha > 0) || !std::isfinite(alpha)) fail("alpha", num(alpha), "use a finite value > 0 (paper 0.05, published code 0.2)");
+  if (!(alpha > 0) || !std::isfinite(alpha)) fail("alpha", numberText(alpha), "use a finite value > 0 (paper 0.05, published code 0.2)");
   if (target_entropy && !std::isfinite(*target_entropy)) {
-    fail("target_entropy", num(*target_entropy), "use a finite value (default -act_dim)");
+    fail("target_entropy", numberText(*target_entropy), "use a finite value (default -act_dim)");
   }
-  if (!(alpha_lr > 0) || !std::isfinite(alpha_lr)) fail("alpha_lr", num(alpha_lr), "use a finite value > 0 (default 3e-4)");
+  if (!(alpha_lr > 0) || !std::isfinite(alpha_lr)) fail("alpha_lr", numberText(alpha_lr), "use a finite value > 0 (default 3e-4)");
   if (threads < 1 || threads > TwinCriticT<float>::kMaxSlots) {
     fail("threads", std::to_string(threads), "use 1 to " + std::to_string(TwinCriticT<float>::kMaxSlots) +
                                                  " (the machine's core count is a good choice)");

@@ -7,15 +7,12 @@
 #include <stdexcept>
 
 #include "cemsac/util/binary_io.hpp"
+#include "core_support.hpp"
 
 namespace cemsac::es {
 
 namespace {
-std::string num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
+using detail::numberText;
 void fail(const std::string& field, const std::string& value, const std::string& allowed) {
   throw std::invalid_argument("CemConfig." + field + " = " + value + " is invalid; " + allowed);
 }
@@ -37,11 +34,11 @@ void CemConfig::validate() const {
                                                  "; set parents >= 1 or population >= 2");
   }
   if (!(sigma_init > 0) || !std::isfinite(sigma_init)) {
-    fail("sigma_init", num(sigma_init), "use a finite variance > 0 (paper 1e-3, a variance, not a std)");
+    fail("sigma_init", numberText(sigma_init), "use a finite variance > 0 (paper 1e-3, a variance, not a std)");
   }
-  if (!(eps_init >= 0) || !std::isfinite(eps_init)) fail("eps_init", num(eps_init), "use a finite value >= 0 (paper 1e-3)");
-  if (!(eps_final >= 0) || !std::isfinite(eps_final)) fail("eps_final", num(eps_final), "use a finite value >= 0 (paper 1e-5)");
-  if (!(eps_decay >= 0 && eps_decay <= 1)) fail("eps_decay", num(eps_decay), "use a value in [0, 1] (paper 0.95)");
+  if (!(eps_init >= 0) || !std::isfinite(eps_init)) fail("eps_init", numberText(eps_init), "use a finite value >= 0 (paper 1e-3)");
+  if (!(eps_final >= 0) || !std::isfinite(eps_final)) fail("eps_final", numberText(eps_final), "use a finite value >= 0 (paper 1e-5)");
+  if (!(eps_decay >= 0 && eps_decay <= 1)) fail("eps_decay", numberText(eps_decay), "use a value in [0, 1] (paper 0.95)");
 }
 
 std::vector<double> SepCem::weights(int ne) {

@@ -7,17 +7,14 @@
 #include <stdexcept>
 
 #include "cemsac/util/binary_io.hpp"
+#include "core_support.hpp"
 #include "cemsac/util/blas.hpp"
 
 namespace cemsac::rl {
 
 namespace {
 
-std::string num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
+using detail::numberText;
 
 void fail(const std::string& field, const std::string& value, const std::string& allowed) {
   throw std::invalid_argument("Td3Config." + field + " = " + value + " is invalid; " + allowed);
@@ -34,12 +31,7 @@ int checkedThreads(const Td3Config& c) {
   return c.threads;
 }
 
-template <class S>
-void copyRows(const S* src, int ld_src, S* dst, int ld_dst, int cols, int r0, int r1) {
-  for (int r = r0; r < r1; ++r) {
-    std::memcpy(dst + static_cast<size_t>(r) * ld_dst, src + static_cast<size_t>(r) * ld_src, sizeof(S) * cols);
-  }
-}
+using detail::copyRows;
 
 }  // namespace
 
@@ -48,16 +40,16 @@ void Td3Config::validate() const {
   for (size_t i = 0; i < hidden.size(); ++i) {
     if (hidden[i] <= 0) fail("hidden[" + std::to_string(i) + "]", std::to_string(hidden[i]), "use a size > 0");
   }
-  if (!(actor_lr > 0) || !std::isfinite(actor_lr)) fail("actor_lr", num(actor_lr), "use a finite value > 0 (default 1e-3)");
-  if (!(critic_lr > 0) || !std::isfinite(critic_lr)) fail("critic_lr", num(critic_lr), "use a finite value > 0 (default 1e-3)");
-  if (!(gamma >= 0 && gamma <= 1)) fail("gamma", num(gamma), "use a value in [0, 1] (default 0.99)");
-  if (!(tau > 0 && tau <= 1)) fail("tau", num(tau), "use a value in (0, 1] (default 0.005)");
+  if (!(actor_lr > 0) || !std::isfinite(actor_lr)) fail("actor_lr", numberText(actor_lr), "use a finite value > 0 (default 1e-3)");
+  if (!(critic_lr > 0) || !std::isfinite(critic_lr)) fail("critic_lr", numberText(critic_lr), "use a finite value > 0 (default 1e-3)");
+  if (!(gamma >= 0 && gamma <= 1)) fail("gamma", numberText(gamma), "use a value in [0, 1] (default 0.99)");
+  if (!(tau > 0 && tau <= 1)) fail("tau", numberText(tau), "use a value in (0, 1] (default 0.005)");
   if (batch_size < 1) fail("batch_size", std::to_string(batch_size), "use a value >= 1 (default 100)");
   if (!(policy_noise >= 0) || !std::isfinite(policy_noise)) {
-    fail("policy_noise", num(policy_noise), "use a finite value >= 0, a fraction of the box half-width (default 0.2)");
+    fail("policy_noise", numberText(policy_noise), "use a finite value >= 0, a fraction of the box half-width (default 0.2)");
   }
   if (!(noise_clip >= 0) || !std::isfinite(noise_clip)) {
-    fail("noise_clip", num(noise_clip), "use a finite value >= 0, a fraction of the box half-width (default 0.5)");
+    fail("noise_clip", numberText(noise_clip), "use a finite value >= 0, a fraction of the box half-width (default 0.5)");
   }
   if (threads < 1 || threads > TwinCriticT<float>::kMaxSlots) {
     fail("threads", std::to_string(threads), "use 1 to " + std::to_string(TwinCriticT<float>::kMaxSlots));

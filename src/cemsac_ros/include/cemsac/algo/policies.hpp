@@ -1,14 +1,11 @@
-// Policies over genomes, shared by the trainers: acting with a population's genomes, evaluating
-// a trained agent with a policy that owns its parameters, and the CEM spread reported on the
-// learning curve.
+// Policies over genomes, shared by the trainers: acting with a population's genomes, and
+// evaluating a trained agent with a policy that owns its parameters.
 #pragma once
 
-#include <cmath>
 #include <memory>
 #include <type_traits>
 #include <vector>
 
-#include <cemsac/es/sep_cem.hpp>
 #include <cemsac/rl/deterministic_actor.hpp>
 #include <cemsac/rl/gaussian_actor.hpp>
 
@@ -28,13 +25,6 @@ inline std::vector<Trainer::PolicyFn> deterministicPolicies(rl::DeterministicPol
   std::vector<Trainer::PolicyFn> out;
   for (const auto& g : genomes) out.push_back(deterministicPolicy(p, g.data()));
   return out;
-}
-
-// The mean over the genome of the CEM standard deviation sqrt(var) (LearningCurve.cem_std_mean).
-inline double cemStdMean(const es::SepCem& cem) {
-  double s = 0;
-  for (double v : cem.variance()) s += std::sqrt(v);
-  return s / static_cast<double>(cem.dim());
 }
 
 // A deterministic policy that owns a copy of its genome and its one-row workspace, for

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include <mujoco_env_server/rng.hpp>
+#include <cemsac/es/sep_cem.hpp>
 
 #include "cemsac/algo/config.hpp"
 #include "cemsac/algo/env.hpp"
@@ -228,6 +229,11 @@ class Trainer {
   // Warm-up: uniform random episodes until warmup_steps transitions are stored (first step()).
   void runWarmup();
   bool warmupPending() const { return config_.warmup_steps > 0 && !warmup_done_; }
+
+  // The end of a CEM-based generation: the CEM mean's learning-curve point when due (acted
+  // with act_with(genome), and the CEM spread), then the generation count and the statistics.
+  void endCemGeneration(StepStats& stats, const es::SepCem& cem,
+                        const std::function<PolicyFn(const float* genome)>& act_with);
 
   void reportFitness(int index, const std::string& origin, double fitness, int length);
   void progress(const std::string& phase);

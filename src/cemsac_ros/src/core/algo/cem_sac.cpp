@@ -136,15 +136,7 @@ StepStats CemSacTrainer::step() {
   last_fitness_ = std::move(fitness);
 
   // 4. the mean actor: the learning-curve point (not counted, not stored)
-  const CurvePoint* point = nullptr;
-  CurvePoint c;
-  if (evaluationDue()) {
-    const std::vector<float> mean = cem_->meanGenome();
-    c = evaluate(actingPolicy(mean.data(), false), cemStdMean(*cem_));
-    point = &c;
-  }
-  ++generation_;
-  finishStats(stats, point);
+  endCemGeneration(stats, *cem_, [this](const float* genome) { return actingPolicy(genome, false); });
   return stats;
 }
 

@@ -64,15 +64,7 @@ StepStats CemTd3Trainer::step() {
   }
   cem_->tell(genomes, fitness);
 
-  CurvePoint c;
-  const CurvePoint* point = nullptr;
-  if (evaluationDue()) {
-    const std::vector<float> mean = cem_->meanGenome();
-    c = evaluate(deterministicPolicy(policy_, mean.data()), cemStdMean(*cem_));
-    point = &c;
-  }
-  ++generation_;
-  finishStats(stats, point);
+  endCemGeneration(stats, *cem_, [this](const float* genome) { return deterministicPolicy(policy_, genome); });
   return stats;
 }
 

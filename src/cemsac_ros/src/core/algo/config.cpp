@@ -319,33 +319,35 @@ TrainerConfig TrainerConfig::fromEntries(const std::vector<std::pair<std::string
   return c;
 }
 
+namespace {
+// The fields SAC and TD3 configurations share: networks, optimisers, discounting, threads.
+template <class C>
+C withNetworkFields(const TrainerConfig& t) {
+  C c;
+  c.hidden = t.hidden;
+  c.actor_lr = t.actor_lr;
+  c.critic_lr = t.critic_lr;
+  c.gamma = t.gamma;
+  c.tau = t.tau;
+  c.batch_size = static_cast<int>(t.batch_size);
+  c.threads = static_cast<int>(t.threads);
+  return c;
+}
+}  // namespace
+
 rl::SacConfig TrainerConfig::sacConfig() const {
-  rl::SacConfig c;
-  c.hidden = hidden;
-  c.actor_lr = actor_lr;
-  c.critic_lr = critic_lr;
-  c.gamma = gamma;
-  c.tau = tau;
-  c.batch_size = static_cast<int>(batch_size);
+  rl::SacConfig c = withNetworkFields<rl::SacConfig>(*this);
   c.alpha_strategy = alpha_strategy == "auto" ? rl::AlphaStrategy::kAuto : rl::AlphaStrategy::kFixed;
   c.alpha = alpha;
   if (!std::isinf(target_entropy)) c.target_entropy = target_entropy;
   c.alpha_lr = alpha_lr;
-  c.threads = static_cast<int>(threads);
   return c;
 }
 
 rl::Td3Config TrainerConfig::td3Config() const {
-  rl::Td3Config c;
-  c.hidden = hidden;
-  c.actor_lr = actor_lr;
-  c.critic_lr = critic_lr;
-  c.gamma = gamma;
-  c.tau = tau;
-  c.batch_size = static_cast<int>(batch_size);
+  rl::Td3Config c = withNetworkFields<rl::Td3Config>(*this);
   c.policy_noise = policy_noise;
   c.noise_clip = noise_clip;
-  c.threads = static_cast<int>(threads);
   return c;
 }
 

@@ -379,6 +379,22 @@ void Trainer::runWarmup() {
   warmup_done_ = true;
 }
 
+void Trainer::endCemGeneration(StepStats& stats, const es::SepCem& cem,
+                               const std::function<PolicyFn(const float*)>& act_with) {
+  CurvePoint c;
+  const CurvePoint* point = nullptr;
+  if (evaluationDue()) {
+    const std::vector<float> mean = cem.meanGenome();
+    // LearningCurve.cem_std_mean: the mean over the genome of sqrt(var)
+    double std_sum = 0;
+    for (double v : cem.variance()) std_sum += std::sqrt(v);
+    c = evaluate(act_with(mean.data()), std_sum / static_cast<double>(cem.dim()));
+    point = &c;
+  }
+  ++generation_;
+  finishStats(stats, point);
+}
+
 StepStats Trainer::beginStats() const {
   StepStats s;
   s.steps = total_steps_;
