@@ -102,18 +102,7 @@ void SacT<S>::setActorParameters(const S* genome) {
 
 template <class S>
 void SacT<S>::checkBatch(const BatchView<S>& b) const {
-  if (b.size < 1 || b.size > config_.batch_size) {
-    throw std::invalid_argument("Sac: batch size " + std::to_string(b.size) + " is outside [1, " +
-                                std::to_string(config_.batch_size) + "] (SacConfig.batch_size)");
-  }
-  if (b.obs_dim != obs_dim_ || b.act_dim != act_dim_) {
-    throw std::invalid_argument("Sac: batch has obs_dim " + std::to_string(b.obs_dim) + ", act_dim " +
-                                std::to_string(b.act_dim) + "; this agent has " + std::to_string(obs_dim_) +
-                                ", " + std::to_string(act_dim_));
-  }
-  if (!b.obs || !b.act || !b.reward || !b.next_obs || !b.terminated) {
-    throw std::invalid_argument("Sac: batch has a null array (obs, act, reward, next_obs and terminated are required)");
-  }
+  detail::checkBatch(b, config_.batch_size, obs_dim_, act_dim_, "Sac", "SacConfig.batch_size");
 }
 
 // Critic loss and gradient for rows [r0, r1), into slot `slot`.

@@ -106,18 +106,7 @@ void Td3T<S>::setActorParameters(const S* genome) {
 
 template <class S>
 void Td3T<S>::checkBatch(const BatchView<S>& b) const {
-  if (b.size < 1 || b.size > config_.batch_size) {
-    throw std::invalid_argument("Td3: batch size " + std::to_string(b.size) + " is outside [1, " +
-                                std::to_string(config_.batch_size) + "] (Td3Config.batch_size)");
-  }
-  if (b.obs_dim != obs_dim_ || b.act_dim != act_dim_) {
-    throw std::invalid_argument("Td3: batch has obs_dim " + std::to_string(b.obs_dim) + ", act_dim " +
-                                std::to_string(b.act_dim) + "; this agent has " + std::to_string(obs_dim_) +
-                                ", " + std::to_string(act_dim_));
-  }
-  if (!b.obs || !b.act || !b.reward || !b.next_obs || !b.terminated) {
-    throw std::invalid_argument("Td3: batch has a null array (obs, act, reward, next_obs and terminated are required)");
-  }
+  detail::checkBatch(b, config_.batch_size, obs_dim_, act_dim_, "Td3", "Td3Config.batch_size");
 }
 
 // Rows [r0, r1): the critic inputs [s | a] and [s' | a'] with the smoothed target action
