@@ -44,7 +44,10 @@ class TrainLaunch(unittest.TestCase):
             self.assertEqual(m.num_episodes, 10)
             self.assertLessEqual(m.return_min, m.return_mean)
             self.assertLessEqual(m.return_mean, m.return_max)
-        self.assertEqual([m.generation for m in curve], list(range(len(curve))))
+        # a subscriber that connects after the trainer's first messages misses them (the first
+        # generations of this task take milliseconds): what arrived is contiguous from there on
+        first = curve[0].generation
+        self.assertEqual([m.generation for m in curve], list(range(first, first + len(curve))))
         self.assertGreaterEqual(curve[-1].total_steps, 1200)
         self.assertTrue(status)
         self.assertEqual(status[-1].budget, 1200)
@@ -65,9 +68,14 @@ class TrainLaunch(unittest.TestCase):
         self.assertEqual(resolved['stop_rule'], 'beat_cem')
         self.assertEqual(resolved['budget'], 1200)
         self.assertEqual(resolved['env_id'], 'InvertedPendulum-v2')
-        self.assertEqual([(m.generation, m.index, m.fitness) for m in bag['/cemsac/fitness']],
-                         [(m.generation, m.index, m.fitness) for m in fitness])
-        self.assertEqual([(m.total_steps, m.return_mean) for m in bag['/cemsac/learning_curve']],
+        # the bag holds everything that was published, from the first message on; the live
+        # messages are its tail (see above)
+        bag_fitness = [(m.generation, m.index, m.fitness) for m in bag['/cemsac/fitness']]
+        live_fitness = [(m.generation, m.index, m.fitness) for m in fitness]
+        self.assertEqual(bag_fitness[len(bag_fitness) - len(live_fitness):], live_fitness)
+        bag_curve = bag['/cemsac/learning_curve']
+        self.assertEqual([m.generation for m in bag_curve], list(range(len(bag_curve))))
+        self.assertEqual([(m.total_steps, m.return_mean) for m in bag_curve[len(bag_curve) - len(curve):]],
                          [(m.total_steps, m.return_mean) for m in curve])
         kinds = {m.kind for m in bag['/cemsac/episode']}
         self.assertTrue({'cem', 'rl_train', 'rl_score', 'eval'} <= kinds, kinds)
