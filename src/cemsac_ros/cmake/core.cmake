@@ -21,6 +21,7 @@ endif()
 add_library(cemsac_core
   ${CEMSAC_PKG_DIR}/src/core/blas.cpp
   ${CEMSAC_PKG_DIR}/src/core/binary_io.cpp
+  ${CEMSAC_PKG_DIR}/src/core/checksum.cpp
   ${CEMSAC_PKG_DIR}/src/core/thread_team.cpp
   ${CEMSAC_PKG_DIR}/src/core/mlp.cpp
   ${CEMSAC_PKG_DIR}/src/core/adam.cpp
@@ -32,6 +33,7 @@ add_library(cemsac_core
   ${CEMSAC_PKG_DIR}/src/core/sac.cpp
   ${CEMSAC_PKG_DIR}/src/core/td3.cpp
   ${CEMSAC_PKG_DIR}/src/core/replay_buffer.cpp
+  ${CEMSAC_PKG_DIR}/src/core/replay_log.cpp
   ${CEMSAC_PKG_DIR}/src/core/sep_cem.cpp
 )
 set_target_properties(cemsac_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -63,6 +65,7 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_cemsac_core
     ${CEMSAC_PKG_DIR}/test/core/test_blas.cpp
     ${CEMSAC_PKG_DIR}/test/core/test_binary_io.cpp
+    ${CEMSAC_PKG_DIR}/test/core/test_checksum.cpp
     ${CEMSAC_PKG_DIR}/test/core/test_thread_team.cpp
     ${CEMSAC_PKG_DIR}/test/core/test_mlp.cpp
     ${CEMSAC_PKG_DIR}/test/core/test_adam.cpp
@@ -74,6 +77,7 @@ if(CATKIN_ENABLE_TESTING)
     ${CEMSAC_PKG_DIR}/test/core/test_sac.cpp
     ${CEMSAC_PKG_DIR}/test/core/test_td3.cpp
     ${CEMSAC_PKG_DIR}/test/core/test_replay_buffer.cpp
+    ${CEMSAC_PKG_DIR}/test/core/test_replay_log.cpp
     ${CEMSAC_PKG_DIR}/test/core/test_sep_cem.cpp
   )
   if(TARGET test_cemsac_core)

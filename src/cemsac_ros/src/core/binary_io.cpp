@@ -1,6 +1,7 @@
 #include "cemsac/util/binary_io.hpp"
 
 #include <fcntl.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -65,6 +66,19 @@ void checkStream(const std::ios& s, const std::string& what) {
   if (!s) throw std::runtime_error(what + ": stream error");
 }
 
+std::string ioCause(const std::string& path, int err) {
+  const auto slash = path.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
+  struct statvfs st;
+  const bool have = ::statvfs(dir.c_str(), &st) == 0;
+  const unsigned long long free_bytes = have ? static_cast<unsigned long long>(st.f_bavail) * st.f_frsize : 0;
+  if (err == ENOSPC || err == EDQUOT || err == EFBIG || (have && free_bytes == 0)) {
+    return "no space left on the device (" + std::to_string(free_bytes) + " bytes free in " + dir +
+           "): free some space there or write the run elsewhere";
+  }
+  return err ? std::string(std::strerror(err)) : std::string("I/O error");
+}
+
 void commitTempFile(const std::string& tmp_path, const std::string& path) {
   fsyncPath(tmp_path, false);
   if (std::rename(tmp_path.c_str(), path.c_str()) != 0) {
@@ -74,6 +88,14 @@ void commitTempFile(const std::string& tmp_path, const std::string& path) {
   const auto slash = path.find_last_of('/');
   const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
   fsyncPath(dir, true);
+}
+
+void failTempFile(const std::string& tmp_path, const std::string& path, const std::string& what, int err) {
+  ::unlink(tmp_path.c_str());
+  // messages from this function already name the file: do not wrap them twice
+  if (what.rfind("cannot write " + path + ":", 0) == 0) throw std::runtime_error(what);
+  throw std::runtime_error("cannot write " + path + ": " + ioCause(path, err) + " (" + what +
+                           "); the previous file is kept");
 }
 
 }  // namespace cemsac::io

@@ -2,6 +2,7 @@
 
 #include <sys/mman.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -73,11 +74,26 @@ void ReplayBuffer::add(const double* obs, const double* act, double reward, cons
   truncated_[pos_] = truncated ? 1 : 0;
   pos_ = pos_ + 1 == capacity_ ? 0 : pos_ + 1;
   if (size_ < capacity_) ++size_;
+  ++added_;
+  if (added_ > high_water_) high_water_ = added_;
 }
 
 void ReplayBuffer::clear() {
   size_ = 0;
   pos_ = 0;
+  added_ = 0;
+  high_water_ = 0;
+}
+
+void ReplayBuffer::restoreCounters(int64_t added, int64_t high_water) {
+  if (added < 0 || high_water < added) {
+    throw std::invalid_argument("ReplayBuffer::restoreCounters: added = " + std::to_string(added) +
+                                ", high water = " + std::to_string(high_water) + " is not a state of a buffer");
+  }
+  added_ = added;
+  high_water_ = high_water;
+  size_ = std::min(added, capacity_);
+  pos_ = added % capacity_;
 }
 
 void ReplayBuffer::sample(Rng& rng, int batch_size, Batch& out) const {
@@ -112,12 +128,14 @@ void ReplayBuffer::sample(Rng& rng, int batch_size, Batch& out) const {
 }
 
 void ReplayBuffer::save(std::ostream& os) const {
-  io::writeHeader(os, "CSREPLAY", 1);
+  io::writeHeader(os, "CSREPLAY", 2);
   io::writePod<int32_t>(os, obs_dim_);
   io::writePod<int32_t>(os, act_dim_);
   io::writePod<int64_t>(os, capacity_);
   io::writePod<int64_t>(os, size_);
   io::writePod<int64_t>(os, pos_);
+  io::writePod<int64_t>(os, added_);
+  io::writePod<int64_t>(os, high_water_);
   const uint64_t n = static_cast<uint64_t>(size_);
   io::writeArray(os, obs_.get(), n * obs_dim_);
   io::writeArray(os, act_.get(), n * act_dim_);
@@ -129,13 +147,16 @@ void ReplayBuffer::save(std::ostream& os) const {
 }
 
 void ReplayBuffer::load(std::istream& is) {
-  io::readHeader(is, "CSREPLAY", 1, "ReplayBuffer");
+  io::readHeader(is, "CSREPLAY", 2, "ReplayBuffer");
   io::readExpect<int32_t>(is, obs_dim_, "ReplayBuffer: obs_dim");
   io::readExpect<int32_t>(is, act_dim_, "ReplayBuffer: act_dim");
   io::readExpect<int64_t>(is, capacity_, "ReplayBuffer: capacity");
   const int64_t size = io::readPod<int64_t>(is, "ReplayBuffer: size");
   const int64_t pos = io::readPod<int64_t>(is, "ReplayBuffer: position");
-  if (size < 0 || size > capacity_ || pos < 0 || pos >= capacity_ || (size < capacity_ && pos != size)) {
+  const int64_t added = io::readPod<int64_t>(is, "ReplayBuffer: added");
+  const int64_t high_water = io::readPod<int64_t>(is, "ReplayBuffer: high water");
+  if (high_water < added || size < 0 || size > capacity_ || pos < 0 || pos >= capacity_ || (size < capacity_ && pos != size) ||
+      added < size || added % capacity_ != pos) {
     throw std::runtime_error("ReplayBuffer: checkpoint has an inconsistent size " + std::to_string(size) +
                              " / position " + std::to_string(pos) + " for capacity " + std::to_string(capacity_));
   }
@@ -143,6 +164,8 @@ void ReplayBuffer::load(std::istream& is) {
   // mark empty while the arrays are overwritten, so a failed load leaves a consistent (empty) buffer
   size_ = 0;
   pos_ = 0;
+  added_ = 0;
+  high_water_ = 0;
   io::readArray(is, obs_.get(), n * obs_dim_, "ReplayBuffer: observations");
   io::readArray(is, act_.get(), n * act_dim_, "ReplayBuffer: actions");
   io::readArray(is, reward_.get(), n, "ReplayBuffer: rewards");
@@ -151,6 +174,8 @@ void ReplayBuffer::load(std::istream& is) {
   io::readArray(is, truncated_.get(), n, "ReplayBuffer: truncated flags");
   size_ = size;
   pos_ = pos;
+  added_ = added;
+  high_water_ = high_water;
 }
 
 void ReplayBuffer::saveFile(const std::string& path) const {
@@ -169,6 +194,9 @@ void ReplayBuffer::rewind(int64_t size, int64_t position) {
                                 std::to_string(position) + " is not a state of this buffer (size " +
                                 std::to_string(size_) + ", position " + std::to_string(pos_) + ")");
   }
+  // the transitions forgotten: the ring distance back from the current position
+  const int64_t forgotten = (pos_ - position + capacity_) % capacity_;
+  added_ -= forgotten;
   size_ = size;
   pos_ = position;
 }

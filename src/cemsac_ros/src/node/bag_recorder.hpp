@@ -30,7 +30,9 @@ class BagRecorder {
   void add(const std::string& topic, const ros::Time& stamp, const M& msg) {
     pending_.push_back([topic, stamp, msg](rosbag::Bag& bag) { bag.write(topic, stamp, msg); });
   }
-  // Writes the pending messages and closes the bag (it is complete on disk afterwards).
+  // Writes the pending messages and closes the bag (it is complete on disk afterwards). If the
+  // write fails (a full disk), the file is put back exactly as the previous commit left it and
+  // std::runtime_error names the bag and the cause; the pending messages stay pending.
   void commit();
   // Forgets the pending messages (an interrupted generation).
   void discardPending() { pending_.clear(); }
@@ -39,6 +41,8 @@ class BagRecorder {
 
  private:
   BagRecorder() = default;
+  // Opens the bag (append or new), runs fill, closes it; on failure restores and throws.
+  void write(bool append, const std::function<void(rosbag::Bag&)>& fill, const char* what);
   std::string path_;
   bool exists_ = false;
   std::vector<std::function<void(rosbag::Bag&)>> pending_;

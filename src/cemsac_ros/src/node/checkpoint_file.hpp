@@ -1,12 +1,19 @@
 // The checkpoint file of a run: a node header (run id, bag path, the ROS time of the bag commit
-// that the checkpoint matches) followed by the trainer's own checkpoint (algo::Trainer::save).
-// Written atomically (a crash leaves the previous checkpoint, never a torn one).
+// that the checkpoint matches), the trainer's own checkpoint (algo::Trainer::save), and a
+// trailer with the length and CRC-32C of everything before it.
+// Written atomically (a crash leaves the previous checkpoint, never a torn one); verified whole
+// before any of it is loaded, so a damaged file (a flipped byte anywhere, a truncated copy) is
+// refused with a message instead of resuming into a different run.
+//
+// Layout: "CSNODE" magic, uint32 format version (2), run id, bag path, stamp (sec, nsec), the
+// trainer's stream; then "CSCKEND" magic (8 bytes), uint64 length of what precedes the trailer,
+// uint32 CRC-32C of it.
 #pragma once
 
 #include <ros/time.h>
 
+#include <fstream>
 #include <functional>
-#include <istream>
 #include <ostream>
 #include <string>
 
@@ -18,11 +25,24 @@ struct CheckpointHeader {
   ros::Time bag_stamp;  // messages of the bag up to this time belong to the checkpoint's state
 };
 
-// Writes header + body(os) to path atomically; throws std::runtime_error.
+// Writes header + body(os) + trailer to path atomically; throws std::runtime_error naming the
+// file and the cause (for a full disk, "no space left on the device"); no temporary file is left.
 void writeCheckpoint(const std::string& path, const CheckpointHeader& header,
                      const std::function<void(std::ostream&)>& body);
-// Reads the header and leaves the stream at the trainer's checkpoint; throws std::runtime_error
-// naming the file when it is not a checkpoint.
-CheckpointHeader readCheckpointHeader(std::istream& is, const std::string& path);
+
+// An opened, verified checkpoint: the header read, `stream` positioned at the trainer's
+// checkpoint. Call finish() after the trainer loaded, to check that it read the body exactly.
+struct CheckpointReader {
+  CheckpointHeader header;
+  std::ifstream stream;
+  std::string path;
+  uint64_t body_end = 0;
+  void finish();
+};
+
+// Opens path, verifies its length and checksum, reads the header. Throws std::runtime_error
+// naming the file and what is wrong: missing, not a checkpoint, an older format, truncated,
+// damaged (checksum mismatch).
+void openCheckpoint(const std::string& path, CheckpointReader& reader);
 
 }  // namespace cemsac::node

@@ -64,9 +64,14 @@ int run(ros::NodeHandle& pnh) {
   pnh.getParam("bag", bag_path);
   if (bag_path.empty()) bag_path = stem + "_eval_" + which + ".bag";
 
-  std::ifstream is(checkpoint, std::ios::binary);
-  if (!is) throw std::invalid_argument("checkpoint " + checkpoint + " cannot be read: name an existing .ckpt file");
-  const node::CheckpointHeader header = node::readCheckpointHeader(is, checkpoint);
+  {
+    std::ifstream probe(checkpoint, std::ios::binary);
+    if (!probe) throw std::invalid_argument("checkpoint " + checkpoint + " cannot be read: name an existing .ckpt file");
+  }
+  // verified whole before anything is loaded; the replay log is not needed to replay a policy
+  node::CheckpointReader reader;
+  node::openCheckpoint(checkpoint, reader);
+  std::ifstream& is = reader.stream;
   const algo::TrainerConfig config = algo::Trainer::peekConfig(is);
 
   node::RosEnv env(server, connect_timeout);
@@ -76,6 +81,7 @@ int run(ros::NodeHandle& pnh) {
   }
   auto trainer = algo::makeTrainer(config, env);
   trainer->load(is);  // refuses a checkpoint of another task, with the reason
+  reader.finish();
   const algo::Trainer::PolicyFn policy = trainer->evaluationPolicy(which);
 
   // record what the env server publishes during the episodes
@@ -105,7 +111,7 @@ int run(ros::NodeHandle& pnh) {
   ros::WallDuration(0.3).sleep();
 
   std::printf("evaluating the %s policy of %s (%s on %s, generation %ld, %ld steps) for %d deterministic episodes\n",
-              which.c_str(), header.run_id.c_str(), config.algo.c_str(), env.spec().env_id.c_str(),
+              which.c_str(), reader.header.run_id.c_str(), config.algo.c_str(), env.spec().env_id.c_str(),
               static_cast<long>(trainer->generation()), static_cast<long>(trainer->totalSteps()), episodes);
   const auto results = trainer->evaluatePolicy(policy, episodes);
   size_t steps = 0;
@@ -145,6 +151,7 @@ int run(ros::NodeHandle& pnh) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // line by line under roslaunch too
   ros::init(argc, argv, "cemsac_evaluate");
   ros::NodeHandle pnh("~");
   int rc = 0;

@@ -1,5 +1,6 @@
 #include "ros_env.hpp"
 
+#include <cstdio>
 #include <stdexcept>
 
 #include "cemsac/algo/trainer.hpp"
@@ -10,11 +11,14 @@
 
 namespace cemsac::node {
 
-RosEnv::RosEnv(const std::string& server, double connect_timeout) : server_(server) {
+RosEnv::RosEnv(const std::string& server, double connect_timeout, const std::string& env_hint) : server_(server) {
   if (!ros::service::waitForService(server_ + "/get_spec", ros::Duration(connect_timeout))) {
-    throw std::runtime_error("no env server at " + server_ + " after " + std::to_string(static_cast<int>(connect_timeout)) +
-                             " s: start one (rosrun mujoco_env_server env_server __name:=" + server_.substr(1) +
-                             " _env:=Hopper-v3) or set ~env_server");
+    char secs[32];
+    std::snprintf(secs, sizeof(secs), "%g", connect_timeout);
+    throw std::runtime_error("no env server at " + server_ + " after " + secs +
+                             " s (env_timeout): start one (rosrun mujoco_env_server env_server __name:=" +
+                             server_.substr(1) + " _env:=" + (env_hint.empty() ? std::string("TASK") : env_hint) +
+                             "), set ~env_server to the server's name, or raise env_timeout");
   }
   spec_ = fetchSpec();
   connect();

@@ -19,7 +19,7 @@ class RosEnv : public algo::Env {
  public:
   // server: the env server's namespace, e.g. "/env". Waits up to connect_timeout seconds for
   // it; throws std::runtime_error if it is not there.
-  RosEnv(const std::string& server, double connect_timeout);
+  RosEnv(const std::string& server, double connect_timeout, const std::string& env_hint = "");
 
   const algo::EnvSpec& spec() const override { return spec_; }
   void reset(int slot, uint64_t seed, double* obs) override;

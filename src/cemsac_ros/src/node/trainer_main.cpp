@@ -15,6 +15,10 @@ void onSignal(int) { g_stop = true; }
 }  // namespace
 
 int main(int argc, char** argv) {
+  // line-buffered even when stdout is a pipe or a file (roslaunch, a log): every "gen N" line
+  // is seen when it happens, and a killed run's console keeps all it printed
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
+  std::setvbuf(stderr, nullptr, _IONBF, 0);
   if (argc >= 2 && std::strcmp(argv[1], "--print-defaults") == 0) {
     try {
       const auto c = cemsac::algo::TrainerConfig::defaults(argc > 2 ? argv[2] : "cem_sac", argc > 3 ? argv[3] : "paper");

@@ -16,6 +16,8 @@
 #include <cemsac_msgs/RunEnd.h>
 #include <cemsac_msgs/TrainerStatus.h>
 
+#include "cemsac/util/blas.hpp"
+#include "cemsac/util/checksum.hpp"
 #include "checkpoint_file.hpp"
 #include "param_loader.hpp"
 
@@ -47,9 +49,8 @@ double mtime(const std::string& p) {
 // --- options ------------------------------------------------------------------------------------
 
 const std::set<std::string>& NodeOptions::keys() {
-  static const std::set<std::string> k = {"env",        "env_server",      "bag",          "record",
-                                          "resume",     "checkpoint",      "connect_timeout", "status_period",
-                                          "num_envs"};
+  static const std::set<std::string> k = {"env",        "env_server", "bag",          "record",
+                                          "resume",     "checkpoint", "status_period", "num_envs"};
   return k;
 }
 
@@ -72,9 +73,7 @@ NodeOptions NodeOptions::fromParameters(const ros::NodeHandle& pnh) {
   };
   getBool("record", o.record);
   getBool("resume", o.resume);
-  pnh.getParam("connect_timeout", o.connect_timeout);
   pnh.getParam("status_period", o.status_period);
-  if (!(o.connect_timeout >= 0)) throw std::invalid_argument("parameter ~connect_timeout must be >= 0 seconds");
   if (!(o.status_period > 0)) throw std::invalid_argument("parameter ~status_period must be > 0 seconds");
   if (o.env_server.empty() || o.env_server[0] != '/') o.env_server = "/" + o.env_server;
   return o;
@@ -88,7 +87,11 @@ TrainerNode::TrainerNode(const ros::NodeHandle& pnh, const std::atomic<bool>* st
 void TrainerNode::setUp() {
   options_ = NodeOptions::fromParameters(pnh_);
   config_ = loadTrainerConfig(pnh_, NodeOptions::keys());
-  env_ = std::make_unique<RosEnv>(options_.env_server, options_.connect_timeout);
+  // the arithmetic every update rests on: refuse to train on a BLAS that computes wrong results
+  const std::string blas_problem = blas::selfCheck();
+  if (!blas_problem.empty()) throw std::runtime_error(blas_problem);
+  // the start-up wait for the env server is env_timeout, as every later wait
+  env_ = std::make_unique<RosEnv>(options_.env_server, config_.env_timeout, options_.env);
   env_->setStopFlag(stop_);
   if (!options_.env.empty() && options_.env != env_->spec().env_id) {
     throw std::invalid_argument("parameter ~env is " + options_.env + " but the env server at " + options_.env_server +
@@ -114,9 +117,22 @@ void TrainerNode::startFresh() {
   bag_path_ = options_.bag.empty() ? rosHome() + "/cemsac/" + run_id_ + ".bag" : options_.bag;
   checkpoint_path_ = options_.checkpoint.empty() ? stripBag(bag_path_) + ".ckpt" : options_.checkpoint;
   makeParentDirectories(checkpoint_path_);
+  attachReplayLog();
   if (options_.record) bag_.emplace(bag_path_);
   publishConfig();
   if (bag_) bag_->commit();
+}
+
+void TrainerNode::attachReplayLog() {
+  // the replay buffer lives in an append-only log beside the checkpoint (RUN.replay), so that a
+  // checkpoint writes only the transitions added since the previous one
+  if (!config_.checkpoint_replay) return;
+  const std::string stem = checkpoint_path_.size() > 5 && checkpoint_path_.compare(checkpoint_path_.size() - 5, 5, ".ckpt") == 0
+                               ? checkpoint_path_.substr(0, checkpoint_path_.size() - 5)
+                               : checkpoint_path_;
+  const uint64_t id = io::crc32c(0, run_id_.data(), run_id_.size()) |
+                      (static_cast<uint64_t>(io::crc32c(0x5eed, run_id_.data(), run_id_.size())) << 32);
+  trainer_->attachReplayLog(std::make_unique<rl::ReplayLog>(stem + ".replay", id));
 }
 
 void TrainerNode::resumeRun() {
@@ -145,12 +161,16 @@ void TrainerNode::resumeRun() {
     throw std::invalid_argument("resume:=true but the checkpoint " + path +
                                 " does not exist: start the run without resume, or name an existing bag:=");
   }
-  std::ifstream is(path, std::ios::binary);
-  const CheckpointHeader header = readCheckpointHeader(is, path);
+  // verified whole (length and checksum) before anything is loaded
+  CheckpointReader reader;
+  openCheckpoint(path, reader);
+  const CheckpointHeader& header = reader.header;
   run_id_ = header.run_id;
   bag_path_ = header.bag_path;
-  trainer_->load(is);
   checkpoint_path_ = path;
+  attachReplayLog();
+  trainer_->load(reader.stream);
+  reader.finish();
   if (!options_.bag.empty()) bag_path_ = options_.bag;
   ROS_INFO("cemsac_trainer: resuming %s from %s at generation %ld, %ld steps", run_id_.c_str(), path.c_str(),
            static_cast<long>(trainer_->generation()), static_cast<long>(trainer_->totalSteps()));

@@ -29,7 +29,6 @@ struct NodeOptions {
   bool record = true;               // ~record: write the run bag
   bool resume = false;              // ~resume: continue from the checkpoint of ~bag (or the newest matching run)
   std::string checkpoint;           // ~checkpoint: checkpoint path ("" = the bag path with .ckpt)
-  double connect_timeout = 60.0;    // ~connect_timeout: seconds to wait for the env server at start
   double status_period = 1.0;       // ~status_period: seconds between /cemsac/status messages
 
   static const std::set<std::string>& keys();
@@ -52,6 +51,7 @@ class TrainerNode : public algo::TrainerObserver {
   void setUp();
   void startFresh();
   void resumeRun();
+  void attachReplayLog();
   void publishConfig();
   void publishStatus(const std::string& phase, bool force);
   void saveCheckpoint(const ros::Time& stamp);

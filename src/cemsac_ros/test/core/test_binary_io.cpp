@@ -9,6 +9,8 @@
 #include <sstream>
 #include <string>
 #include <unistd.h>
+#include <sys/resource.h>
+#include <csignal>
 #include <vector>
 
 namespace cemsac::io {
@@ -67,6 +69,47 @@ TEST(BinaryIo, AtomicFileLeavesNoTemporary) {
   ASSERT_TRUE(is.good());
   readHeader(is, "CSTEST", 1, "file");
   EXPECT_FALSE(std::ifstream(path + ".tmp").good());
+  std::remove(path.c_str());
+}
+
+// A failed write (the writer throws, or the file size limit stops it as a full disk would)
+// removes the temporary file, keeps the previous file and names the file and the cause.
+TEST(BinaryIo, AtomicFileFailureKeepsThePreviousFileAndNamesTheCause) {
+  const std::string path = ::testing::TempDir() + "cemsac_io_fail_" + std::to_string(::getpid()) + ".bin";
+  writeFileAtomic(path, [](std::ostream& os) { writeHeader(os, "CSTEST", 1); });
+  const std::string msg = errorOf([&] {
+    writeFileAtomic(path, [](std::ostream& os) {
+      writeHeader(os, "CSTEST", 2);
+      throw std::runtime_error("Sac: save: stream error");
+    });
+  });
+  EXPECT_NE(msg.find("cannot write " + path), std::string::npos) << msg;
+  EXPECT_NE(msg.find("Sac: save: stream error"), std::string::npos) << msg;
+  EXPECT_FALSE(std::ifstream(path + ".tmp").good());
+  {
+    std::ifstream is(path, std::ios::binary);
+    readHeader(is, "CSTEST", 1, "the previous file");  // still version 1
+  }
+  struct rlimit old_limit;
+  getrlimit(RLIMIT_FSIZE, &old_limit);
+  auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
+  struct rlimit small = old_limit;
+  small.rlim_cur = 4096;
+  ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &small), 0);
+  const std::string full = errorOf([&] {
+    writeFileAtomic(path, [](std::ostream& os) {
+      const std::vector<float> big(100000, 1.0f);
+      writeHeader(os, "CSTEST", 3);
+      writeVector(os, big);
+      checkStream(os, "big");
+    });
+  });
+  setrlimit(RLIMIT_FSIZE, &old_limit);
+  std::signal(SIGXFSZ, old_handler);
+  EXPECT_NE(full.find("no space left on the device"), std::string::npos) << full;
+  EXPECT_FALSE(std::ifstream(path + ".tmp").good());
+  std::ifstream is(path, std::ios::binary);
+  readHeader(is, "CSTEST", 1, "the previous file");
   std::remove(path.c_str());
 }
 

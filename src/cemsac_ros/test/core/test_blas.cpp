@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <mujoco_env_server/rng.hpp>
 #include <string>
 #include <vector>
@@ -71,6 +73,29 @@ TEST(Blas, GemvBothDirections) {
     for (int i = 0; i < m; ++i) s += a[i * lda + j] * x[i];
     EXPECT_NEAR(yt[j], s, 1e-14);
   }
+}
+
+// The start-up check (the trainer refuses to train when it fails): OpenBLAS passes; a GEMM
+// that is wrong in one element of one case, or returns NaN, is caught and described.
+void sgemmOffByOne(Trans ta, Trans tb, int m, int n, int k, float alpha, const float* a, int lda, const float* b,
+                   int ldb, float beta, float* c, int ldc) {
+  gemm<float>(ta, tb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc);
+  if (m == 256 && n == 256) c[5 * ldc + 7] += 0.05f;  // an error of about 1e-3 of the terms' size
+}
+void sgemmNaN(Trans ta, Trans tb, int m, int n, int k, float alpha, const float* a, int lda, const float* b, int ldb,
+              float beta, float* c, int ldc) {
+  gemm<float>(ta, tb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc);
+  if (ta == Trans::kYes && tb == Trans::kYes) c[0] = NAN;
+}
+
+TEST(Blas, SelfCheckPassesOpenBlasAndCatchesWrongResults) {
+  EXPECT_EQ(checkSgemm(&gemm<float>), "");
+  EXPECT_EQ(selfCheck(), "");
+  const std::string off = checkSgemm(&sgemmOffByOne);
+  EXPECT_NE(off.find("256x256x256"), std::string::npos) << off;
+  EXPECT_NE(off.find("C[5][7]"), std::string::npos) << off;
+  const std::string nan = checkSgemm(&sgemmNaN);
+  EXPECT_NE(nan.find("TT"), std::string::npos) << nan;
 }
 
 TEST(Blas, ThreadCountAndCoreName) {

@@ -6,6 +6,7 @@ import glob
 import os
 import subprocess
 import sys
+import time
 import unittest
 
 import rospkg
@@ -20,7 +21,7 @@ _runs = [0]
 def run_trainer(*params, timeout=60):
     _runs[0] += 1  # a fresh node name per run: private parameters stay on the master
     p = subprocess.run(['rosrun', 'cemsac_ros', 'cemsac_trainer', '__name:=bad_trainer_%d' % _runs[0],
-                        '_env_server:=/env', '_connect_timeout:=20'] + list(params),
+                        '_env_server:=/env', '_env_timeout:=20'] + list(params),
                        capture_output=True, text=True, timeout=timeout)
     return p.returncode, p.stdout + p.stderr
 
@@ -63,9 +64,17 @@ class BadConfig(unittest.TestCase):
         self.assertIn('serves InvertedPendulum-v2', out)
 
     def test_no_env_server(self):
-        rc, out = run_trainer('_env_server:=/nowhere', '_connect_timeout:=1')
+        # the start-up wait is env_timeout (documented), not a hidden 60 s; the hint names the task
+        t0 = time.time()
+        rc, out = run_trainer('_env_server:=/nowhere', '_env_timeout:=1', '_env:=Walker2d-v3')
+        self.assertLess(time.time() - t0, 30, 'the start-up wait ignored env_timeout')
         self.assertEqual(rc, 1, out)
-        self.assertIn('no env server at /nowhere', out)
+        self.assertIn('no env server at /nowhere after 1 s', out)
+        self.assertIn('_env:=Walker2d-v3', out)
+        self.assertNotIn('Hopper', out)
+        rc, out = run_trainer('_connect_timeout:=5')
+        self.assertEqual(rc, 1, out)
+        self.assertIn('unknown parameter ~connect_timeout', out)
 
     def test_resume_without_checkpoint(self):
         rc, out = run_trainer('_resume:=true', '_bag:=/tmp/cemsac_no_such_run.bag')

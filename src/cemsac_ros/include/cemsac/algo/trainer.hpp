@@ -30,6 +30,7 @@
 #include "cemsac/algo/config.hpp"
 #include "cemsac/algo/env.hpp"
 #include "cemsac/rl/replay_buffer.hpp"
+#include "cemsac/rl/replay_log.hpp"
 
 namespace cemsac::algo {
 
@@ -171,8 +172,17 @@ class Trainer {
   // algorithm's state and (config.checkpoint_replay) the replay buffer. load() refuses a
   // checkpoint of another algorithm, task or configuration (budget, threads, env_timeout and
   // eval settings may change) with TrainerError saying which.
-  void save(std::ostream& os) const;
+  // The replay buffer goes into the stream whole, unless a replay log is attached: then save()
+  // first appends the transitions added since the previous save() to the log (fsync'ed before
+  // it returns) and the stream records only how much of the log is valid, so a checkpoint costs
+  // what changed since the last one. load() of such a checkpoint rebuilds the buffer from the
+  // attached log; without one, it leaves the buffer empty (enough to replay a policy).
+  void save(std::ostream& os);
   void load(std::istream& is);
+  // The log the replay buffer is kept in from now on (replay_log.hpp); attach it before load()
+  // when resuming. A fresh run's log starts empty (an older file at the path is overwritten).
+  void attachReplayLog(std::unique_ptr<rl::ReplayLog> log);
+  const rl::ReplayLogState& replayLogState() const { return log_state_; }
   // The configuration a checkpoint (as save() wrote it, at the stream's position) was made
   // with; leaves the stream where it was. Throws TrainerError on a stream that is not one.
   static TrainerConfig peekConfig(std::istream& is);
@@ -256,6 +266,8 @@ class Trainer {
   Rng cem_rng_;       // CEM sampling
 
   std::unique_ptr<rl::ReplayBuffer> replay_;
+  std::unique_ptr<rl::ReplayLog> replay_log_;
+  rl::ReplayLogState log_state_;
   int64_t total_steps_ = 0;
   int64_t uncounted_steps_ = 0;
   int64_t generation_ = 0;

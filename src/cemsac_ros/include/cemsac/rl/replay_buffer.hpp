@@ -49,6 +49,14 @@ class ReplayBuffer {
   int64_t size() const { return size_; }
   // The slot the next add() writes (the oldest transition once the ring is full).
   int64_t position() const { return pos_; }
+  // Transitions added since construction or clear(), less those rewound: transition number g
+  // (0-based) sits in slot g % capacity() while added() - g <= capacity(). The replay log
+  // (replay_log.hpp) persists the transitions by this number.
+  int64_t added() const { return added_; }
+  // The largest added() since construction or clear(). Above added() after a rewind: the slots
+  // of transitions added() .. highWater() - 1 still hold the forgotten transitions until they
+  // are overwritten (and may be sampled meanwhile), so the replay log persists them too.
+  int64_t highWater() const { return high_water_; }
 
   // obs, next_obs: obsDim() doubles; act: actDim() doubles. Overwrites the oldest when full.
   void add(const double* obs, const double* act, double reward, const double* next_obs, bool terminated,
@@ -56,7 +64,9 @@ class ReplayBuffer {
   void clear();
   // Forgets the transitions added since the buffer had this size and position (an episode the
   // env interrupted). Slots that had been overwritten since keep the newer data until the ring
-  // comes round again. Throws std::invalid_argument for a state the buffer was never in.
+  // comes round again. Fewer than capacity() transitions may have been added since (an episode
+  // is far shorter than the ring). Throws std::invalid_argument for a state the buffer was
+  // never in.
   void rewind(int64_t size, int64_t position);
 
   // batch_size transitions drawn uniformly with replacement: index k = rng.uniformInt(size()),
@@ -74,6 +84,24 @@ class ReplayBuffer {
   bool terminated(int64_t i) const { return terminated_[i] != 0; }
   bool truncated(int64_t i) const { return truncated_[i] != 0; }
 
+  // Slot storage for the replay log, which reads and writes the arrays by slot ranges:
+  // row i of obs/next_obs holds obsDim() floats, of act actDim(), of reward/flags one each.
+  float* obsData() { return obs_.get(); }
+  float* actData() { return act_.get(); }
+  float* rewardData() { return reward_.get(); }
+  float* nextObsData() { return next_obs_.get(); }
+  uint8_t* terminatedData() { return terminated_.get(); }
+  uint8_t* truncatedData() { return truncated_.get(); }
+  const float* obsData() const { return obs_.get(); }
+  const float* actData() const { return act_.get(); }
+  const float* rewardData() const { return reward_.get(); }
+  const float* nextObsData() const { return next_obs_.get(); }
+  const uint8_t* terminatedData() const { return terminated_.get(); }
+  const uint8_t* truncatedData() const { return truncated_.get(); }
+  // Sets the counters after the replay log wrote the slots: size = min(added, capacity),
+  // position = added % capacity, highWater() = high_water (>= added).
+  void restoreCounters(int64_t added, int64_t high_water);
+
   // Stream checkpoint of the dimensions, capacity, size, position and the stored slots.
   // load() requires the same dimensions and capacity (std::runtime_error otherwise).
   void save(std::ostream& os) const;
@@ -85,7 +113,7 @@ class ReplayBuffer {
  private:
   int obs_dim_, act_dim_;
   int64_t capacity_;
-  int64_t size_ = 0, pos_ = 0;
+  int64_t size_ = 0, pos_ = 0, added_ = 0, high_water_ = 0;
   struct FreeDeleter {
     void operator()(void* p) const;
   };

@@ -91,26 +91,44 @@ std::vector<T> readVector(std::istream& is, uint64_t max_count, const std::strin
 
 // Writes a file atomically: the writer fills path + ".tmp", which is flushed, fsync'ed and
 // renamed over path (and the directory fsync'ed), so a crash leaves either the old or the new
-// file, never a torn one. Throws std::runtime_error on any I/O error.
+// file, never a torn one. On any failure (the writer's exceptions included) the temporary file
+// is removed, the previous file at path is left as it was, and std::runtime_error says which
+// file failed and why (for a full device: "no space left on the device", with the free bytes).
 template <class Writer>
 void writeFileAtomic(const std::string& path, Writer&& writer);
 
-// Implementation detail of writeFileAtomic (non-template part).
+// Why an I/O operation on path failed, for an error message: strerror(err), and for a full
+// device (ENOSPC, EDQUOT, EFBIG, or a device with no free bytes left) "no space left on the
+// device" with the free bytes of the file's directory.
+std::string ioCause(const std::string& path, int err);
+
+// Implementation details of writeFileAtomic (non-template part).
 void commitTempFile(const std::string& tmp_path, const std::string& path);
+[[noreturn]] void failTempFile(const std::string& tmp_path, const std::string& path, const std::string& what, int err);
 
 }  // namespace cemsac::io
 
+#include <cerrno>
 #include <fstream>
 
 template <class Writer>
 void cemsac::io::writeFileAtomic(const std::string& path, Writer&& writer) {
   const std::string tmp = path + ".tmp";
-  {
-    std::ofstream os(tmp, std::ios::binary | std::ios::trunc);
-    if (!os) throw std::runtime_error("cannot open " + tmp + " for writing");
-    writer(os);
-    os.flush();
-    if (!os) throw std::runtime_error("write error on " + tmp);
+  try {
+    {
+      std::ofstream os(tmp, std::ios::binary | std::ios::trunc);
+      if (!os) failTempFile(tmp, path, "cannot create " + tmp, errno);
+      errno = 0;
+      writer(os);
+      os.flush();
+      if (!os) failTempFile(tmp, path, "cannot write " + tmp, errno);
+      os.close();
+      if (!os) failTempFile(tmp, path, "cannot write " + tmp, errno);
+    }
+    commitTempFile(tmp, path);
+  } catch (const std::exception& e) {
+    // the writer's own error (a stream error deep in a save()) is caught here too: name the
+    // file and the device's state, and leave no temporary file behind
+    failTempFile(tmp, path, e.what(), errno);
   }
-  commitTempFile(tmp, path);
 }

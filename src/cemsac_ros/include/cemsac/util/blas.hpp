@@ -10,6 +10,8 @@
 // setThreads() is process-wide (OpenBLAS has a single pool).
 #pragma once
 
+#include <string>
+
 namespace cemsac::blas {
 
 enum class Trans { kNo, kYes };
@@ -25,6 +27,23 @@ void gemm(Trans ta, Trans tb, int m, int n, int k, S alpha, const S* a, int lda,
 // op(A) is m x n (Trans::kNo: y has m entries) or n x m (Trans::kYes: y has n entries).
 template <class S>
 void gemv(Trans ta, int m, int n, S alpha, const S* a, int lda, const S* x, S beta, S* y);
+
+// --- start-up check of the arithmetic ---------------------------------------------------------
+// Some OpenBLAS builds compute wrong results on some recent CPUs unless OPENBLAS_CORETYPE names
+// a kernel family they handle. Training on such a BLAS gives a run that looks fine and is not,
+// so the trainer checks first.
+
+// A float GEMM with the signature of gemm<float> (for checking another implementation).
+using SgemmFn = void (*)(Trans ta, Trans tb, int m, int n, int k, float alpha, const float* a, int lda,
+                         const float* b, int ldb, float beta, float* c, int ldc);
+
+// Compares fn with a naive double-precision product on small cases of every transpose
+// combination, shapes that exercise the kernels' edge handling (odd sizes, a 256-wide layer),
+// and alpha/beta != 1/0. Returns "" when every element is within 1e-4 relative error (float's
+// rounding over these reductions is below 1e-5), else what differed, and by how much.
+std::string checkSgemm(SgemmFn fn);
+// checkSgemm(gemm<float>), with the fix in the message: "" when OpenBLAS computes correctly.
+std::string selfCheck();
 
 // OpenBLAS's own thread count (process-wide). The core's updates require 1 (see above).
 void setThreads(int threads);

@@ -12,7 +12,7 @@ namespace cemsac::algo {
 namespace {
 
 constexpr const char* kMagic = "CSTRAIN";
-constexpr uint32_t kVersion = 1;
+constexpr uint32_t kVersion = 2;  // 2: the replay buffer may live in a log
 
 // Keys that may differ between a checkpoint and the configuration that resumes it.
 const std::set<std::string> kResumableKeys = {"budget", "threads", "env_timeout", "checkpoint_replay",
@@ -438,7 +438,15 @@ void Trainer::finishStats(StepStats& s, const CurvePoint* curve) {
 
 // --- checkpoints ---------------------------------------------------------------------------------
 
-void Trainer::save(std::ostream& os) const {
+void Trainer::attachReplayLog(std::unique_ptr<rl::ReplayLog> log) {
+  replay_log_ = std::move(log);
+  log_state_ = rl::ReplayLogState();
+}
+
+// How the replay buffer is kept in a checkpoint (one byte).
+enum class ReplayMode : uint8_t { kNone = 0, kInline = 1, kLog = 2 };
+
+void Trainer::save(std::ostream& os) {
   io::writeHeader(os, kMagic, kVersion);
   writeString(os, config_.algo);
   writeString(os, spec_.env_id);
@@ -460,9 +468,18 @@ void Trainer::save(std::ostream& os) const {
   io::writeVector(os, curve_);
   for (const Rng* r : {&reset_rng_, &noise_rng_, &eval_rng_, &sample_rng_, &update_rng_, &cem_rng_}) writeRng(os, *r);
   saveState(os);
-  const bool with_replay = replay_ && config_.checkpoint_replay;
-  io::writePod<uint8_t>(os, with_replay);
-  if (with_replay) replay_->save(os);
+  ReplayMode mode = ReplayMode::kNone;
+  if (replay_ && config_.checkpoint_replay) mode = replay_log_ ? ReplayMode::kLog : ReplayMode::kInline;
+  io::writePod<uint8_t>(os, static_cast<uint8_t>(mode));
+  if (mode == ReplayMode::kInline) replay_->save(os);
+  if (mode == ReplayMode::kLog) {
+    // the log's new segment is durable before the stream that names it is written
+    log_state_ = replay_log_->append(*replay_, log_state_);
+    io::writePod(os, log_state_.valid_bytes);
+    io::writePod(os, log_state_.segments);
+    io::writePod(os, log_state_.added);
+    io::writePod(os, log_state_.written);
+  }
   io::checkStream(os, "trainer checkpoint");
 }
 
@@ -525,11 +542,31 @@ void Trainer::load(std::istream& is) {
   curve_ = io::readVector<CurvePoint>(is, 100000000, "checkpoint learning curve");
   for (Rng* r : {&reset_rng_, &noise_rng_, &eval_rng_, &sample_rng_, &update_rng_, &cem_rng_}) readRng(is, *r, "checkpoint rng");
   loadState(is);
-  const bool with_replay = io::readPod<uint8_t>(is, "checkpoint replay flag") != 0;
-  if (with_replay) {
+  const uint8_t mode = io::readPod<uint8_t>(is, "checkpoint replay mode");
+  if (mode == static_cast<uint8_t>(ReplayMode::kInline)) {
+    if (!replay_) throw TrainerError("the checkpoint holds a replay buffer but " + config_.algo + " has none");
     replay_->load(is);
-  } else if (replay_) {
-    replay_->clear();  // the run goes on with an empty buffer (checkpoint_replay was off)
+  } else if (mode == static_cast<uint8_t>(ReplayMode::kLog)) {
+    rl::ReplayLogState st;
+    st.valid_bytes = io::readPod<uint64_t>(is, "checkpoint replay log bytes");
+    st.segments = io::readPod<uint64_t>(is, "checkpoint replay log segments");
+    st.added = io::readPod<int64_t>(is, "checkpoint replay log transitions");
+    st.written = io::readPod<int64_t>(is, "checkpoint replay log high water");
+    if (!replay_) throw TrainerError("the checkpoint names a replay log but " + config_.algo + " has no buffer");
+    if (replay_log_) {
+      const rl::ReplayRestoreReport r = replay_log_->restore(*replay_, st);
+      log_state_ = st;
+      if (r.dropped_tail_bytes > 0 && observer_) {
+        observer_->onWarning("the replay log " + replay_log_->path() + " had " + std::to_string(r.dropped_tail_bytes) +
+                             " bytes past what the checkpoint names (a torn or unnamed segment): dropped");
+      }
+    } else {
+      replay_->clear();  // no log attached: a policy replay, which needs no buffer
+    }
+  } else if (mode == static_cast<uint8_t>(ReplayMode::kNone)) {
+    if (replay_) replay_->clear();  // the run goes on with an empty buffer (checkpoint_replay was off)
+  } else {
+    throw TrainerError("the checkpoint's replay mode " + std::to_string(mode) + " is unknown: the file is damaged");
   }
 }
 
