@@ -41,7 +41,11 @@ target_link_libraries(cemsac_evaluate cemsac_node)
 add_executable(bench_train bench/bench_train.cpp)
 target_link_libraries(bench_train cemsac_node)
 
-install(TARGETS cemsac_trainer cemsac_evaluate bench_train RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+## Checkpoint cost with a full replay buffer, before and after the replay log (a command)
+add_executable(bench_checkpoint bench/bench_checkpoint.cpp)
+target_link_libraries(bench_checkpoint cemsac_core)
+
+install(TARGETS cemsac_trainer cemsac_evaluate bench_train bench_checkpoint RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
@@ -64,4 +68,6 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/node/env_death.test DEPENDENCIES cemsac_trainer env_server)
   add_rostest(test/node/bad_config.test DEPENDENCIES cemsac_trainer env_server)
   add_rostest(test/node/evaluate.test DEPENDENCIES cemsac_trainer cemsac_evaluate env_server)
+  # a full disk under the bag and checkpoint, a damaged checkpoint, console output while running
+  add_rostest(test/node/disk_full.test DEPENDENCIES cemsac_trainer env_server)
 endif()

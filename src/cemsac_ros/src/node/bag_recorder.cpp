@@ -137,9 +137,9 @@ bool restoreBag(const std::string& path, const BagSnapshot& s) {
 
 // After a failed write, the rosbag::Bag still holds the file open with unwritten data, and its
 // destructor would write the index again: that throws from a destructor (std::terminate, the
-// SIGABRT seen on a full disk), and any buffered bytes flushed later would land on top of the
-// restored file. So the bag's descriptor is pointed at /dev/null first: whatever the Bag still
-// writes goes nowhere and its destructor closes cleanly.
+// SIGABRT seen on a full disk), and any buffered bytes flushed later (at exit) would land on
+// top of the restored file. So the bag's descriptor is pointed at /dev/null, and the Bag is
+// never destroyed (see write()).
 void detachBagFile(const std::string& path, const std::set<int>& fds_before) {
   char want[PATH_MAX];
   if (!::realpath(path.c_str(), want)) return;
@@ -188,10 +188,10 @@ void BagRecorder::write(bool append, const std::function<void(rosbag::Bag&)>& fi
   } catch (const std::exception& e) {
     const int err = errno;
     detachBagFile(path_, fds_before);
-    try {
-      bag.reset();
-    } catch (...) {
-    }
+    // the failed Bag is leaked on purpose: its destructor would try to write the index again
+    // and throw from a destructor (std::terminate); whatever it still has buffered goes to
+    // /dev/null at exit. This happens once, on the way out of a failing run.
+    bag.release();
     std::string kept;
     if (append) {
       kept = restoreBag(path_, snap) ? "; the bag keeps every generation committed before"
@@ -261,11 +261,8 @@ BagRecorder BagRecorder::resume(const std::string& path, const ros::Time& cutoff
   } catch (const std::exception& e) {
     const int err = errno;
     detachBagFile(fresh, fds_before);
-    try {
-      out.reset();
-      in.reset();
-    } catch (...) {
-    }
+    out.release();  // leaked on purpose, as in write()
+    in.release();
     std::remove(fresh.c_str());
     throw std::runtime_error("cannot rebuild the run bag " + path + " for resuming: " + io::ioCause(fresh, err) + " (" +
                              e.what() + "); the bag is unchanged");
