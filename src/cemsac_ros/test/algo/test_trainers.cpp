@@ -7,15 +7,18 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <map>
 #include <sstream>
+#include <type_traits>
 
 #include "cemsac/algo/cem_sac.hpp"
 #include "cemsac/algo/cem_td3.hpp"
 #include "cemsac/algo/cem_trainer.hpp"
 #include "cemsac/algo/fake_env.hpp"
 #include "cemsac/algo/sac_trainer.hpp"
+#include "cemsac/util/binary_io.hpp"
 
 using namespace cemsac::algo;
 
@@ -46,14 +49,25 @@ FakeEnvConfig fake(int slots = 1, double bound = 1.0) {
   return f;
 }
 
-// Records every event in order.
+// Records every event, and the order of episodes and fitness reports between them.
 struct Log : TrainerObserver {
   std::vector<EpisodeEvent> episodes;
   std::vector<FitnessEvent> fitness;
   std::vector<CurvePoint> curve;
   std::vector<std::string> warnings;
-  void onEpisode(const EpisodeEvent& e) override { episodes.push_back(e); }
-  void onFitness(const FitnessEvent& e) override { fitness.push_back(e); }
+  struct Entry {
+    bool is_fitness;
+    size_t index;  // into fitness or episodes
+  };
+  std::vector<Entry> timeline;
+  void onEpisode(const EpisodeEvent& e) override {
+    timeline.push_back({false, episodes.size()});
+    episodes.push_back(e);
+  }
+  void onFitness(const FitnessEvent& e) override {
+    timeline.push_back({true, fitness.size()});
+    fitness.push_back(e);
+  }
   void onCurve(const CurvePoint& c) override { curve.push_back(c); }
   void onWarning(const std::string& w) override { warnings.push_back(w); }
   int64_t lengthOf(std::initializer_list<const char*> kinds) const {
@@ -68,6 +82,120 @@ struct Log : TrainerObserver {
 template <class T>
 bool bitEqual(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
+// A checkpoint's bytes with the wall times (the session's, and each curve point's) and the
+// curve points' padding bytes zeroed: the fields that may differ between two identical runs.
+// Walks the layout Trainer::save writes (a layout change makes it throw or unmask a time, and
+// the comparison then fails: it never hides a difference of another field).
+std::string maskWallTimes(const std::string& ckpt) {
+  namespace io = cemsac::io;
+  std::string out = ckpt;
+  std::istringstream is(ckpt);
+  const auto zero = [&out](std::streamoff pos, size_t n) { std::fill_n(out.begin() + pos, n, '\0'); };
+  is.seekg(8 + 4);  // magic, version
+  for (int i = 0; i < 2; ++i) io::readVector<char>(is, 1 << 20, "algo/env");
+  io::readPod<int32_t>(is, "obs_dim");
+  io::readPod<int32_t>(is, "act_dim");
+  const uint64_t entries = io::readPod<uint64_t>(is, "entries");
+  for (uint64_t i = 0; i < 2 * entries; ++i) io::readVector<char>(is, 1 << 20, "entry");
+  for (int i = 0; i < 7; ++i) io::readPod<int64_t>(is, "counter");
+  io::readPod<uint8_t>(is, "warmup flag");
+  io::readPod<double>(is, "best fitness");
+  zero(is.tellg(), sizeof(double));
+  io::readPod<double>(is, "wall time");
+  io::readPod<UpdateStats>(is, "update stats");
+  const uint64_t points = io::readPod<uint64_t>(is, "curve length");
+  // the bytes of a CurvePoint that belong to a field other than wall_time
+  std::vector<bool> keep(sizeof(CurvePoint), false);
+  const auto field = [&keep](size_t offset, size_t size) { std::fill_n(keep.begin() + offset, size, true); };
+#define CEMSAC_FIELD(f) field(offsetof(CurvePoint, f), sizeof(CurvePoint::f))
+  CEMSAC_FIELD(total_steps);
+  CEMSAC_FIELD(generation);
+  CEMSAC_FIELD(return_mean);
+  CEMSAC_FIELD(return_std);
+  CEMSAC_FIELD(return_min);
+  CEMSAC_FIELD(return_max);
+  CEMSAC_FIELD(num_episodes);
+  CEMSAC_FIELD(best_fitness);
+  CEMSAC_FIELD(cem_std_mean);
+  CEMSAC_FIELD(updates);
+#undef CEMSAC_FIELD
+  const std::streamoff first = is.tellg();
+  for (uint64_t p = 0; p < points; ++p) {
+    for (size_t b = 0; b < sizeof(CurvePoint); ++b) {
+      if (!keep[b]) zero(first + static_cast<std::streamoff>(p * sizeof(CurvePoint) + b), 1);
+    }
+  }
+  return out;
+}
+
+template <class T>
+bool sameBits(const T& a, const T& b) {
+  static_assert(std::is_trivially_copyable<T>::value, "");
+  return std::memcmp(&a, &b, sizeof(T)) == 0;
+}
+
+// Everything a run produced: its events, its curve and its final checkpoint.
+struct RunRecord {
+  Log log;
+  std::vector<CurvePoint> curve;
+  std::string checkpoint;
+  void finish(const Trainer& t) {
+    curve = t.curve();
+    std::stringstream ss;
+    t.save(ss);
+    checkpoint = maskWallTimes(ss.str());
+  }
+};
+
+// "" when the two runs are equal bit for bit (wall times aside), else the first difference.
+std::string firstDifference(const RunRecord& a, const RunRecord& b) {
+  const auto& ea = a.log.episodes;
+  const auto& eb = b.log.episodes;
+  if (ea.size() != eb.size()) return "episode count " + std::to_string(ea.size()) + " vs " + std::to_string(eb.size());
+  for (size_t i = 0; i < ea.size(); ++i) {
+    if (ea[i].slot != eb[i].slot || ea[i].episode != eb[i].episode || !sameBits(ea[i].ret, eb[i].ret) ||
+        ea[i].length != eb[i].length || ea[i].terminated != eb[i].terminated || ea[i].truncated != eb[i].truncated ||
+        ea[i].reason != eb[i].reason || ea[i].kind != eb[i].kind || ea[i].dropped != eb[i].dropped) {
+      return "episode event " + std::to_string(i);
+    }
+  }
+  const auto& fa = a.log.fitness;
+  const auto& fb = b.log.fitness;
+  if (fa.size() != fb.size()) return "fitness count " + std::to_string(fa.size()) + " vs " + std::to_string(fb.size());
+  for (size_t i = 0; i < fa.size(); ++i) {
+    if (fa[i].generation != fb[i].generation || fa[i].index != fb[i].index || fa[i].origin != fb[i].origin ||
+        !sameBits(fa[i].fitness, fb[i].fitness) || fa[i].episode_length != fb[i].episode_length ||
+        fa[i].total_steps != fb[i].total_steps) {
+      return "fitness event " + std::to_string(i);
+    }
+  }
+  for (const auto* pair : {&a.curve, &a.log.curve}) {
+    const auto& ca = *pair;
+    const auto& cb = pair == &a.curve ? b.curve : b.log.curve;
+    if (ca.size() != cb.size()) return "curve length " + std::to_string(ca.size()) + " vs " + std::to_string(cb.size());
+    for (size_t i = 0; i < ca.size(); ++i) {
+      CurvePoint x = ca[i], y = cb[i];
+      x.wall_time = y.wall_time = 0;
+      if (x.total_steps != y.total_steps || x.generation != y.generation || !sameBits(x.return_mean, y.return_mean) ||
+          !sameBits(x.return_std, y.return_std) || !sameBits(x.return_min, y.return_min) ||
+          !sameBits(x.return_max, y.return_max) || x.num_episodes != y.num_episodes ||
+          !sameBits(x.best_fitness, y.best_fitness) || !sameBits(x.cem_std_mean, y.cem_std_mean) ||
+          !sameBits(x.updates, y.updates)) {
+        return "curve point " + std::to_string(i);
+      }
+    }
+  }
+  if (a.checkpoint.size() != b.checkpoint.size()) {
+    return "checkpoint size " + std::to_string(a.checkpoint.size()) + " vs " + std::to_string(b.checkpoint.size());
+  }
+  const auto mismatch = std::mismatch(a.checkpoint.begin(), a.checkpoint.end(), b.checkpoint.begin());
+  if (mismatch.first != a.checkpoint.end()) {
+    return "checkpoint byte " + std::to_string(mismatch.first - a.checkpoint.begin()) + " of " +
+           std::to_string(a.checkpoint.size());
+  }
+  return "";
 }
 
 std::vector<float> sacActor(const CemSacTrainer& t) {
@@ -109,29 +237,55 @@ TEST(CemSacTrainer, BeatCemStopRuleAndTheMergedSelection) {
   Log log;
   t.setObserver(&log);
   t.step();
-  // walk the episodes: after the 5 CEM episodes, each clone runs (rl_train, rl_score) pairs
-  const auto& ep = log.episodes;
+  // The trainer reports each clone's fitness when its training stops, so the episodes between
+  // two reports are that clone's (rl_train, rl_score) pairs: the stop rule is read off where
+  // the trainer itself drew the line. Paper rule: stop at the first score above f_CEM, or after
+  // max_training_episodes (the 5000-step actor budget is out of reach of 20-step episodes).
+  const auto& tl = log.timeline;
   size_t k = 0;
   std::vector<double> f_cem;
-  for (; k < ep.size() && ep[k].kind == "cem"; ++k) f_cem.push_back(ep[k].ret);
-  ASSERT_EQ(f_cem.size(), 5u);
-  for (int clone = 0; clone < 5; ++clone) {
-    int pairs = 0;
-    double score = 0;
-    for (;;) {
-      ASSERT_LT(k + 1, ep.size());
-      ASSERT_EQ(ep[k].kind, "rl_train") << "clone " << clone << " pair " << pairs;
-      ASSERT_EQ(ep[k + 1].kind, "rl_score");
-      score = ep[k + 1].ret;
-      k += 2;
-      ++pairs;
-      const bool beat = score > f_cem[clone];
-      if (beat || pairs == 5) break;  // 20-step episodes never reach the 5000-step actor budget
-      ASSERT_FALSE(beat);
-    }
-    EXPECT_TRUE(score > f_cem[clone] || pairs == 5) << "clone " << clone;
-    EXPECT_EQ(log.fitness[5 + clone].fitness, score);
+  for (; k < tl.size() && !tl[k].is_fitness; ++k) {
+    ASSERT_EQ(log.episodes[tl[k].index].kind, "cem");
+    f_cem.push_back(log.episodes[tl[k].index].ret);
   }
+  ASSERT_EQ(f_cem.size(), 5u);
+  for (int i = 0; i < 5; ++i, ++k) {
+    ASSERT_TRUE(k < tl.size() && tl[k].is_fitness);
+    EXPECT_EQ(log.fitness[tl[k].index].origin, "cem");
+    EXPECT_EQ(log.fitness[tl[k].index].fitness, f_cem[i]);
+  }
+  int stopped_by_score = 0, trained_more_than_once = 0;
+  for (int clone = 0; clone < 5; ++clone) {
+    std::vector<double> scores;
+    for (; k < tl.size() && !tl[k].is_fitness; k += 2) {
+      ASSERT_LT(k + 1, tl.size());
+      ASSERT_FALSE(tl[k + 1].is_fitness) << "clone " << clone << ": a training episode without its score";
+      ASSERT_EQ(log.episodes[tl[k].index].kind, "rl_train") << "clone " << clone;
+      ASSERT_EQ(log.episodes[tl[k + 1].index].kind, "rl_score") << "clone " << clone;
+      scores.push_back(log.episodes[tl[k + 1].index].ret);
+    }
+    ASSERT_LT(k, tl.size()) << "clone " << clone << " has no fitness report";
+    const FitnessEvent& f = log.fitness[tl[k++].index];
+    EXPECT_EQ(f.origin, "rl");
+    EXPECT_EQ(f.index, 5 + clone);
+    ASSERT_GE(scores.size(), 1u) << "clone " << clone;
+    EXPECT_LE(static_cast<int64_t>(scores.size()), c.max_training_episodes) << "clone " << clone;
+    // it went on only while its score did not beat f_CEM ...
+    for (size_t p = 0; p + 1 < scores.size(); ++p) {
+      EXPECT_LE(scores[p], f_cem[clone]) << "clone " << clone << " trained on after beating f_CEM at pair " << p;
+    }
+    // ... and it stopped for one of the two reasons, reporting its last score
+    const bool beat = scores.back() > f_cem[clone];
+    const bool at_limit = static_cast<int64_t>(scores.size()) == c.max_training_episodes;
+    EXPECT_TRUE(beat || at_limit) << "clone " << clone << " stopped after " << scores.size() << " pairs";
+    EXPECT_EQ(f.fitness, scores.back());
+    stopped_by_score += beat;
+    trained_more_than_once += scores.size() > 1;
+  }
+  EXPECT_EQ(k, tl.size() - 3) << "only the 3 evaluation episodes follow";
+  // the seed exercises the rule: some clone beat f_CEM, some clone needed more than one pair
+  EXPECT_GT(stopped_by_score, 0);
+  EXPECT_GT(trained_more_than_once, 0);
   // the CEM update used the top 5 of the 10 merged individuals, with the log weights
   const auto& pop = t.lastPopulation();
   const auto& fit = t.lastFitness();
@@ -339,48 +493,167 @@ TEST(Trainers, AVanishedEnvIsWaitedForAndTheEpisodeRepeated) {
   EXPECT_EQ(c.replay()->size(), c.totalSteps());
 }
 
-TEST(Trainers, AnEnvThatNeverComesBackEndsTheRunWithAClearError) {
+// --- diverged steps ---------------------------------------------------------------------------------
+
+namespace {
+
+// Whether the buffer holds a transition from obs with action (as stored: float32).
+bool holds(const cemsac::rl::ReplayBuffer& rb, const std::vector<double>& obs, const std::vector<double>& act,
+           bool as_next = false) {
+  for (int64_t i = 0; i < rb.size(); ++i) {
+    const float* o = as_next ? rb.nextObs(i) : rb.obs(i);
+    bool same = true;
+    for (size_t j = 0; j < obs.size() && same; ++j) same = o[j] == static_cast<float>(obs[j]);
+    for (size_t j = 0; j < act.size() && same && !as_next; ++j) same = rb.act(i)[j] == static_cast<float>(act[j]);
+    if (same) return true;
+  }
+  return false;
+}
+
+void expectDroppedOnce(const Trainer& t, const FakeEnv& env, const Log& log, const StepStats& s, int64_t stored_steps) {
+  ASSERT_FALSE(env.divergedAction().empty()) << "the fake env did not diverge";
+  EXPECT_EQ(t.droppedTransitions(), 1);
+  EXPECT_EQ(s.dropped_transitions, 1);
+  EXPECT_EQ(t.replay()->size(), stored_steps - 1) << "every stored step but the diverged one";
+  EXPECT_FALSE(holds(*t.replay(), env.divergedObservation(), env.divergedAction()))
+      << "the diverged transition is in the buffer";
+  // the control of the search: the step before it, which ended in the observation the diverged
+  // step started from, is there
+  EXPECT_TRUE(holds(*t.replay(), env.divergedObservation(), {}, true));
+  int diverged_episodes = 0;
+  for (const auto& e : log.episodes) {
+    const bool diverged = e.reason.rfind("diverged: ", 0) == 0;
+    diverged_episodes += diverged;
+    EXPECT_EQ(e.dropped, diverged ? 1 : 0) << e.kind << " episode " << e.episode;
+    if (diverged) {
+      EXPECT_TRUE(e.truncated && !e.terminated);
+    }
+  }
+  EXPECT_EQ(diverged_episodes, 1);
+}
+
+}  // namespace
+
+TEST(Trainers, ADivergedStepIsCountedButNotStored) {
+  // one episode at a time (SAC's warm-up and training episodes)
   FakeEnv env(fake());
-  env.failAtStepCall(10, -1);
+  env.divergeAtStepCall(7);
+  SacTrainer t(small("sac"), env);
+  Log log;
+  t.setObserver(&log);
+  const StepStats s = t.step();
+  EXPECT_EQ(t.totalSteps(), log.lengthOf({"train"}));  // the diverged step was spent: it counts
+  expectDroppedOnce(t, env, log, s, log.lengthOf({"warmup", "train"}));
+}
+
+TEST(Trainers, ADivergedStepOfAConcurrentPopulationIsNotStored) {
+  // the population over 5 slots (transitions stored per episode once the group is done)
+  FakeEnv env(fake(5));
+  env.divergeAtStepCall(23);
   CemSacTrainer t(small("cem_sac"), env);
-  try {
-    t.step();
-    FAIL();
-  } catch (const TrainerError& e) {
-    EXPECT_NE(std::string(e.what()).find("did not come back"), std::string::npos) << e.what();
+  Log log;
+  t.setObserver(&log);
+  const StepStats s = t.step();
+  EXPECT_EQ(t.totalSteps(), log.lengthOf({"cem", "rl_train", "rl_score"}));
+  expectDroppedOnce(t, env, log, s, t.totalSteps());
+  ASSERT_EQ(log.episodes[0].kind, "cem");
+
+  // and the count survives a checkpoint
+  std::stringstream ckpt;
+  t.save(ckpt);
+  FakeEnv other(fake(5));
+  CemSacTrainer resumed(small("cem_sac"), other);
+  resumed.load(ckpt);
+  EXPECT_EQ(resumed.droppedTransitions(), 1);
+}
+
+TEST(Trainers, ADivergedEvaluationStepDropsNothing) {
+  // evaluation episodes are never stored: nothing to drop
+  FakeEnv env(fake());
+  CemTrainer t(small("cem"), env);
+  Log log;
+  t.setObserver(&log);
+  t.step();
+  const int64_t calls = env.stepCalls();
+  FakeEnv env2(fake());
+  env2.divergeAtStepCall(calls - 1);  // inside the last evaluation episode
+  CemTrainer t2(small("cem"), env2);
+  Log log2;
+  t2.setObserver(&log2);
+  const StepStats s = t2.step();
+  ASSERT_FALSE(env2.divergedAction().empty());
+  EXPECT_EQ(log2.episodes.back().kind, "eval");
+  EXPECT_EQ(log2.episodes.back().reason.rfind("diverged: ", 0), 0u);
+  EXPECT_EQ(t2.droppedTransitions(), 0);
+  EXPECT_EQ(s.dropped_transitions, 0);
+}
+
+TEST(Trainers, AnOutageJustInsideEnvTimeoutIsWaitedOut) {
+  TrainerConfig c = small("cem_sac");
+  c.env_timeout = 10;
+  FakeEnv clean(fake()), flaky(fake());
+  flaky.failAtStepCall(10, 9.5);
+  CemSacTrainer a(c, clean), b(c, flaky);
+  const StepStats sa = a.step(), sb = b.step();
+  EXPECT_EQ(sa.total_steps, sb.total_steps);
+  EXPECT_TRUE(bitEqual(a.cem().mean(), b.cem().mean()));
+}
+
+TEST(Trainers, AnEnvThatDoesNotComeBackInTimeEndsTheRunWithAClearError) {
+  // an outage longer than env_timeout, and one that never ends
+  for (const double outage : {10.5, -1.0}) {
+    TrainerConfig c = small("cem_sac");
+    c.env_timeout = 10;
+    FakeEnv env(fake());
+    env.failAtStepCall(10, outage);
+    CemSacTrainer t(c, env);
+    try {
+      t.step();
+      ADD_FAILURE() << "outage " << outage << " s: the run went on";
+    } catch (const TrainerError& e) {
+      EXPECT_NE(std::string(e.what()).find("did not come back within 10 s"), std::string::npos) << e.what();
+    }
   }
 }
 
 TEST(Trainers, ResumeFromACheckpointContinuesExactly) {
+  // a run interrupted after k generations and resumed in a fresh trainer (fresh env) equals the
+  // uninterrupted run bit for bit: every event, the curve and the final checkpoint's bytes
+  // (wall times aside)
+  constexpr int kGenerations = 4;
   for (const char* algo : {"cem_sac", "sac", "cem", "cem_td3"}) {
-    const TrainerConfig c = small(algo);
-    FakeEnv e1, e2, e3;
-    auto straight = makeTrainer(c, e1);
-    for (int i = 0; i < 4; ++i) straight->step();
+    TrainerConfig c = small(algo);
+    c.budget = 100000;  // no budget stop within the generations compared
+    FakeEnv e0;
+    RunRecord straight;
+    auto s = makeTrainer(c, e0);
+    s->setObserver(&straight.log);
+    for (int i = 0; i < kGenerations; ++i) s->step();
+    straight.finish(*s);
 
-    auto first = makeTrainer(c, e2);
-    first->step();
-    first->step();
-    std::stringstream ckpt;
-    first->save(ckpt);
-    auto resumed = makeTrainer(c, e3);
-    resumed->load(ckpt);
-    EXPECT_EQ(resumed->totalSteps(), first->totalSteps()) << algo;
-    resumed->step();
-    resumed->step();
-
-    EXPECT_EQ(resumed->totalSteps(), straight->totalSteps()) << algo;
-    EXPECT_EQ(resumed->updates(), straight->updates()) << algo;
-    ASSERT_EQ(resumed->curve().size(), straight->curve().size()) << algo;
-    for (size_t i = 0; i < straight->curve().size(); ++i) {
-      EXPECT_EQ(resumed->curve()[i].return_mean, straight->curve()[i].return_mean) << algo << " point " << i;
-      EXPECT_EQ(resumed->curve()[i].total_steps, straight->curve()[i].total_steps) << algo << " point " << i;
+    // k generations, a checkpoint, and the rest in a fresh trainer over a fresh env; without
+    // the load (the negative control) the fresh trainer starts the run over
+    const auto interrupted = [&c](int k, bool load) {
+      FakeEnv e1, e2;
+      RunRecord r;
+      auto first = makeTrainer(c, e1);
+      first->setObserver(&r.log);
+      for (int i = 0; i < k; ++i) first->step();
+      std::stringstream ckpt;
+      first->save(ckpt);
+      first.reset();
+      auto second = makeTrainer(c, e2);
+      second->setObserver(&r.log);
+      if (load) second->load(ckpt);
+      for (int i = k; i < kGenerations; ++i) second->step();
+      r.finish(*second);
+      return r;
+    };
+    for (int k = 1; k < kGenerations; ++k) {
+      EXPECT_EQ(firstDifference(straight, interrupted(k, true)), "") << algo << ", resumed after " << k
+                                                                     << " generation(s)";
     }
-    std::stringstream a, b;
-    straight->save(a);
-    resumed->save(b);
-    // identical state, except the wall time
-    EXPECT_EQ(a.str().size(), b.str().size()) << algo;
+    EXPECT_NE(firstDifference(straight, interrupted(2, false)), "") << algo;
   }
 }
 

@@ -34,6 +34,11 @@ struct StepOutcome {
   bool terminated = false;
   bool truncated = false;
   std::string message;  // empty, or why the episode was truncated abnormally ("diverged: ...")
+
+  // The simulation diverged (a truncation with a reason): the env has reset its state, so the
+  // reward and the next observation belong to no real transition. The trainer counts the step
+  // but does not store it (bootstrapping from the reset state would teach the critic nonsense).
+  bool diverged() const { return truncated && !message.empty(); }
 };
 
 // The env could not be reached (the env server died or is restarting). The trainer waits for

@@ -38,9 +38,19 @@ class FakeEnv : public Env {
   bool waitUntilAvailable(double timeout_seconds) override;
 
   double optimalReturn() const { return config_.episode_length; }
-  // Test hooks: the env "dies" (throws EnvUnavailable) on the given 1-based global step call,
-  // and comes back after `outage_waits` calls to waitUntilAvailable (never if negative).
-  void failAtStepCall(long call, int outage_waits = 0);
+  // Test hooks: the env "dies" (throws EnvUnavailable) on the given 1-based global step call
+  // and stays down for `outage_seconds` of simulated time (forever if negative). Each
+  // waitUntilAvailable(timeout) spends up to `timeout` of it, as a real wait would: it returns
+  // true (the env is back) when the rest of the outage fits in the timeout, else false and the
+  // env stays down for what is left.
+  void failAtStepCall(long call, double outage_seconds = 0);
+  // The given 1-based global step call diverges, as a MuJoCo env reports it: reward 0,
+  // truncated with a "diverged: ..." message, and the next observation that of a fresh reset
+  // state (MuJoCo resets the data itself), so the transition means nothing.
+  void divergeAtStepCall(long call) { diverge_at_ = call; }
+  // The observation and action of the diverged step (empty before it happened).
+  const std::vector<double>& divergedObservation() const { return diverged_obs_; }
+  const std::vector<double>& divergedAction() const { return diverged_action_; }
   long stepCalls() const { return step_calls_; }
   long resetCalls() const { return reset_calls_; }
 
@@ -48,6 +58,7 @@ class FakeEnv : public Env {
   struct Slot {
     Rng rng{0};
     double target = 1.0;
+    std::vector<double> last_obs;  // what the slot shows now
     int t = 0;
     bool running = false;
   };
@@ -58,7 +69,9 @@ class FakeEnv : public Env {
   std::vector<Slot> slots_;
   long step_calls_ = 0, reset_calls_ = 0;
   long fail_at_ = -1;
-  int outage_waits_ = 0;
+  long diverge_at_ = -1;
+  std::vector<double> diverged_obs_, diverged_action_;
+  double outage_left_ = 0;  // simulated seconds until the env is back; < 0: never
   bool down_ = false;
 };
 

@@ -12,6 +12,8 @@
 // An episode that the env interrupts (the env server died) is repeated from its start once the
 // env is back: its partial transitions are removed from the buffer and its steps are not
 // counted; gradient updates already made during it are kept (they cannot be undone).
+// A step that diverged (StepOutcome::diverged(): the env reset itself mid-step) is counted but
+// its transition is dropped, not stored, and counted in droppedTransitions().
 #pragma once
 
 #include <atomic>
@@ -52,6 +54,7 @@ struct EpisodeEvent {
   bool terminated = false, truncated = false;
   std::string reason;  // "terminated", "time_limit", "diverged: ..."
   std::string kind;    // "warmup", "cem", "rl_train", "rl_score", "eval", "train"
+  int dropped = 0;     // transitions of this episode not stored (its diverged last step)
 };
 
 struct UpdateStats {
@@ -99,6 +102,7 @@ struct StepStats {
   int64_t uncounted_steps = 0; // warm-up (if uncounted) and evaluation steps in this step()
   int64_t updates = 0;         // gradient updates in this step()
   int64_t episodes = 0;        // episodes run in this step() (all kinds)
+  int64_t dropped_transitions = 0;  // diverged steps of stored episodes not stored, in this step()
   double seconds = 0;
   bool evaluated = false;
   CurvePoint curve;            // valid when evaluated
@@ -157,6 +161,8 @@ class Trainer {
   int64_t uncountedSteps() const { return uncounted_steps_; }
   int64_t generation() const { return generation_; }
   int64_t updates() const { return updates_; }
+  // Transitions of stored episodes that were not stored because the step diverged (run total).
+  int64_t droppedTransitions() const { return dropped_transitions_; }
   double bestFitness() const { return best_fitness_; }
   double wallTime() const;
   const std::vector<CurvePoint>& curve() const { return curve_; }
@@ -208,6 +214,7 @@ class Trainer {
     int length = 0;
     bool terminated = false, truncated = false;
     std::string reason;
+    int dropped = 0;  // transitions not stored (diverged)
   };
 
   // One episode on slot 0 with the given policy, retried from its start if the env vanishes.
@@ -261,6 +268,7 @@ class Trainer {
   int64_t generation_ = 0;
   int64_t updates_ = 0;
   int64_t episodes_ = 0;
+  int64_t dropped_transitions_ = 0;
   int64_t last_eval_steps_ = -1;
   bool warmup_done_ = false;
   double best_fitness_ = -std::numeric_limits<double>::infinity();

@@ -27,6 +27,7 @@ void FakeEnv::observe(Slot& s, double* obs) {
   s.target = s.rng.uniform() < 0.5 ? -1.0 : 1.0;
   obs[0] = s.target;
   for (int i = 1; i < config_.obs_dim; ++i) obs[i] = s.rng.uniform(-1.0, 1.0);
+  s.last_obs.assign(obs, obs + config_.obs_dim);
 }
 
 void FakeEnv::reset(int slot, uint64_t seed, double* obs) {
@@ -59,6 +60,21 @@ StepOutcome FakeEnv::step(int slot, const double* action, double* obs) {
   }
   err /= config_.act_dim;
   StepOutcome out;
+  if (step_calls_ == diverge_at_) {
+    diverged_obs_ = s.last_obs;
+    diverged_action_.assign(action, action + config_.act_dim);
+    ++s.t;
+    out.reward = 0.0;
+    out.truncated = true;
+    out.message = "diverged: fake divergence at step call " + std::to_string(diverge_at_) + "; the state was reset";
+    s.running = false;
+    // the observation of an unrelated fresh state, as after MuJoCo's own reset
+    Rng fresh = Rng::stream(static_cast<uint64_t>(diverge_at_), "fake_env_diverged");
+    std::swap(s.rng, fresh);
+    observe(s, obs);
+    std::swap(s.rng, fresh);
+    return out;
+  }
   out.reward = 1.0 - err / 2.0;
   ++s.t;
   out.terminated = err > config_.terminate_error;
@@ -68,19 +84,21 @@ StepOutcome FakeEnv::step(int slot, const double* action, double* obs) {
   return out;
 }
 
-bool FakeEnv::waitUntilAvailable(double) {
+bool FakeEnv::waitUntilAvailable(double timeout_seconds) {
   if (!down_) return true;
-  if (outage_waits_ < 0) return false;
-  if (outage_waits_-- == 0) {
-    down_ = false;
-    return true;
+  if (outage_left_ < 0) return false;
+  if (outage_left_ > timeout_seconds) {
+    outage_left_ -= timeout_seconds;  // this wait timed out; the outage goes on
+    return false;
   }
-  return waitUntilAvailable(0);
+  outage_left_ = 0;
+  down_ = false;
+  return true;
 }
 
-void FakeEnv::failAtStepCall(long call, int outage_waits) {
+void FakeEnv::failAtStepCall(long call, double outage_seconds) {
   fail_at_ = call;
-  outage_waits_ = outage_waits;
+  outage_left_ = outage_seconds;
 }
 
 }  // namespace cemsac::algo

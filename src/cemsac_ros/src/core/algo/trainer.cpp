@@ -12,7 +12,8 @@ namespace cemsac::algo {
 namespace {
 
 constexpr const char* kMagic = "CSTRAIN";
-constexpr uint32_t kVersion = 1;
+// 2: the counters include dropped_transitions
+constexpr uint32_t kVersion = 2;
 
 // Keys that may differ between a checkpoint and the configuration that resumes it.
 const std::set<std::string> kResumableKeys = {"budget", "threads", "env_timeout", "checkpoint_replay",
@@ -104,6 +105,7 @@ void Trainer::emitEpisode(int slot, const EpisodeResult& r, const char* kind) {
   e.truncated = r.truncated;
   e.reason = r.reason;
   e.kind = kind;
+  e.dropped = r.dropped;
   observer_->onEpisode(e);
 }
 
@@ -147,7 +149,13 @@ Trainer::EpisodeResult Trainer::runEpisodeOnce(const PolicyFn& policy, const Epi
     }
     r.ret += s.reward;
     ++r.length;
-    if (o.store) replay_->add(obs.data(), action.data(), s.reward, next.data(), s.terminated, s.truncated);
+    if (o.store) {
+      if (s.diverged()) {
+        ++r.dropped;
+      } else {
+        replay_->add(obs.data(), action.data(), s.reward, next.data(), s.terminated, s.truncated);
+      }
+    }
     if (o.count) {
       ++total_steps_;
     } else {
@@ -173,6 +181,7 @@ Trainer::EpisodeResult Trainer::runEpisode(const PolicyFn& policy, const Episode
     const int64_t size_before = replay_ ? replay_->size() : 0, pos_before = replay_ ? replay_->position() : 0;
     try {
       EpisodeResult r = runEpisodeOnce(policy, o, reset_seed, noise_seed);
+      dropped_transitions_ += r.dropped;
       emitEpisode(0, r, o.kind);
       return r;
     } catch (const EnvUnavailable& e) {
@@ -224,7 +233,9 @@ void Trainer::runGroup(const std::vector<PolicyFn>& policies, size_t first, size
       const StepOutcome& s = out[k];
       r.ret += s.reward;
       ++r.length;
-      if (o.store) {
+      if (o.store && s.diverged()) {
+        ++r.dropped;
+      } else if (o.store) {
         Trace& t = traces[k];
         t.obs.insert(t.obs.end(), obs.begin() + k * no, obs.begin() + (k + 1) * no);
         t.act.insert(t.act.end(), actions.begin() + k * na, actions.begin() + (k + 1) * na);
@@ -248,7 +259,7 @@ void Trainer::runGroup(const std::vector<PolicyFn>& policies, size_t first, size
     const EpisodeResult& r = results[first + k];
     if (o.store) {
       const Trace& t = traces[k];
-      for (int i = 0; i < r.length; ++i) {
+      for (size_t i = 0; i < t.reward.size(); ++i) {
         replay_->add(&t.obs[i * no], &t.act[i * na], t.reward[i], &t.next[i * no], t.terminated[i], t.truncated[i]);
       }
     }
@@ -257,6 +268,7 @@ void Trainer::runGroup(const std::vector<PolicyFn>& policies, size_t first, size
     } else {
       uncounted_steps_ += r.length;
     }
+    dropped_transitions_ += r.dropped;
     emitEpisode(static_cast<int>(k), r, o.kind);
   }
 }
@@ -282,6 +294,7 @@ std::vector<Trainer::EpisodeResult> Trainer::runEpisodes(const std::vector<Polic
           EpisodeOptions plain = o;
           plain.after_step = nullptr;
           results[i] = runEpisodeOnce(policies[i], plain, reset_seeds[i], noise_seeds[i]);
+          dropped_transitions_ += results[i].dropped;
           emitEpisode(0, results[i], o.kind);
           break;
         } catch (const EnvUnavailable& e) {
@@ -401,6 +414,7 @@ StepStats Trainer::beginStats() const {
   s.uncounted_steps = uncounted_steps_;
   s.updates = updates_;
   s.episodes = episodes_;
+  s.dropped_transitions = dropped_transitions_;
   s.seconds = wallTime();
   return s;
 }
@@ -412,6 +426,7 @@ void Trainer::finishStats(StepStats& s, const CurvePoint* curve) {
   s.uncounted_steps = uncounted_steps_ - s.uncounted_steps;
   s.updates = updates_ - s.updates;
   s.episodes = episodes_ - s.episodes;
+  s.dropped_transitions = dropped_transitions_ - s.dropped_transitions;
   s.seconds = wallTime() - s.seconds;
   s.best_fitness = std::isfinite(best_fitness_) ? best_fitness_ : std::numeric_limits<double>::quiet_NaN();
   s.done = done();
@@ -450,7 +465,8 @@ void Trainer::save(std::ostream& os) const {
     writeString(os, k);
     writeString(os, v);
   }
-  for (int64_t v : {total_steps_, uncounted_steps_, generation_, updates_, episodes_, last_eval_steps_}) {
+  for (int64_t v : {total_steps_, uncounted_steps_, generation_, updates_, episodes_, last_eval_steps_,
+                    dropped_transitions_}) {
     io::writePod(os, v);
   }
   io::writePod<uint8_t>(os, warmup_done_);
@@ -514,7 +530,8 @@ void Trainer::load(std::istream& is) {
                          ": resume with the run's original configuration");
     }
   }
-  for (int64_t* v : {&total_steps_, &uncounted_steps_, &generation_, &updates_, &episodes_, &last_eval_steps_}) {
+  for (int64_t* v : {&total_steps_, &uncounted_steps_, &generation_, &updates_, &episodes_, &last_eval_steps_,
+                     &dropped_transitions_}) {
     *v = io::readPod<int64_t>(is, "checkpoint counters");
   }
   warmup_done_ = io::readPod<uint8_t>(is, "checkpoint warmup flag") != 0;
