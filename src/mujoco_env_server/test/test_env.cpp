@@ -3,8 +3,10 @@
 // force modes, divergence handling, input checks and allocation-free steps.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <limits>
@@ -109,6 +111,59 @@ TEST_P(EnvAllTasks, StateRoundTripReproducesTheNextStepsExactly) {
   other.reset(obs.data());
   other.setState(s, obs.data());
   EXPECT_TRUE(bitEqual(run(other), first));
+}
+
+// The contract of ~get_state/~set_state (cemsac_msgs/srv/GetState.srv): qpos and qvel set back
+// reproduce the next step exactly only while the step needs nothing else the previous step left
+// behind (the constraint solver's warm start; Ant's and Humanoid's forward-reward reference, a
+// body position MuJoCo derived one substep earlier). This measures each task's largest
+// difference, relative to max(1, |value|), over random-action episodes, and checks the bounds
+// the contract states.
+TEST_P(EnvAllTasks, QposQvelRoundTripMatchesTheGetStateContract) {
+  const std::string id = GetParam();
+  const LoadedTask t = loadTask(id);
+  Env e(t, {}, 5);
+  Rng rng(11);
+  std::vector<double> obs(e.observationDim()), o1(obs.size()), o2(obs.size());
+  double worst = 0;
+  int steps = 0, differing = 0;
+  for (int episode = 0; episode < 3; ++episode) {
+    e.reset(obs.data());
+    for (int k = 0; k < 300; ++k) {
+      const auto a = randomAction(e, rng);
+      const PhysicsState before = e.getState();
+      const StepResult r1 = e.step(a.data(), o1.data());
+      const PhysicsState after = e.getState();
+      // what a client of the services can do: qpos and qvel back, the same action again
+      e.setQposQvel(before.qpos.data(), before.qvel.data(), obs.data());
+      const StepResult r2 = e.step(a.data(), o2.data());
+      ++steps;
+      o1.push_back(r1.reward);
+      o2.push_back(r2.reward);
+      bool same = true;
+      for (size_t i = 0; i < o1.size(); ++i) {
+        same = same && std::memcmp(&o1[i], &o2[i], sizeof(double)) == 0;
+        worst = std::max(worst, std::abs(o1[i] - o2[i]) / std::max(1.0, std::abs(o1[i])));
+      }
+      o1.pop_back();
+      o2.pop_back();
+      differing += !same;
+      // go on from where the slot really was (the full state is exact, see SetStateReproduces...)
+      e.setState(after, obs.data());
+      if (r1.end != EpisodeEnd::kNone) break;
+    }
+  }
+  std::printf("%s: qpos/qvel round trip over %d steps: %d differ, largest relative difference %.3g\n", id.c_str(),
+              steps, differing, worst);
+  if (id == "InvertedPendulum-v2" || id == "InvertedDoublePendulum-v2") {
+    EXPECT_EQ(differing, 0) << "no contacts: the contract says exact";
+  } else if (id == "Hopper-v3" || id == "Walker2d-v3" || id == "HalfCheetah-v3") {
+    EXPECT_LE(worst, 1e-11);
+    EXPECT_GT(differing, 0) << "exact now? then GetState.srv can promise more";
+  } else {
+    EXPECT_LE(worst, 0.1);
+    EXPECT_GT(differing, 0) << "exact now? then GetState.srv can promise more";
+  }
 }
 
 TEST_P(EnvAllTasks, StepsAllocateNothing) {
@@ -323,6 +378,13 @@ TEST(Env, ActionChecksNameTheProblem) {
   EXPECT_NE(e.checkAction(with_nan.data(), 3).find("action[1] is NaN"), std::string::npos);
   EXPECT_NE(e.checkAction(with_inf.data(), 3).find("action[0] is infinite"), std::string::npos);
   EXPECT_NE(e.checkAction(huge.data(), 3).find("1e10"), std::string::npos);
+  // numbers in the messages are short: 1e300 is not spelled out in 300 digits
+  const std::vector<double> enormous = {0.0, -1e300, 0.0};
+  const std::string why = e.checkAction(enormous.data(), 3);
+  EXPECT_NE(why.find("action[1] = -1e+300 is beyond"), std::string::npos) << why;
+  EXPECT_LT(why.size(), 120u) << why;
+  EXPECT_NE(e.checkAction(with_inf.data(), 3).find("(the box is [-1, 1])"), std::string::npos)
+      << e.checkAction(with_inf.data(), 3);
 }
 
 TEST(Env, SetQposQvelFollowsGymSetState) {

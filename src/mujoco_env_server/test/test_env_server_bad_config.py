@@ -1,12 +1,17 @@
 #!/usr/bin/python3
-"""rostest: an env server with an unknown or missing ~env, or a bad parameter, exits non-zero
-with a message naming the problem (and, for the task id, the valid ids)."""
+"""rostest: an env server with an unknown or missing ~env, a bad parameter, a parameter of the
+wrong type or an unknown parameter exits non-zero with a message naming the problem (the
+parameter and the type it must have; for the task id, the valid ids). A server given every
+parameter with the right type starts and serves what it was given (the negative control)."""
 import os
+import signal
 import subprocess
 import sys
 import unittest
 
+import rospy
 import rostest
+from cemsac_msgs.srv import GetSpec
 
 VALID = ['Hopper-v3', 'Walker2d-v3', 'HalfCheetah-v3', 'Ant-v3', 'Humanoid-v3', 'HumanoidStandup-v2',
          'InvertedPendulum-v2', 'InvertedDoublePendulum-v2']
@@ -15,14 +20,23 @@ VALID = ['Hopper-v3', 'Walker2d-v3', 'HalfCheetah-v3', 'Ant-v3', 'Humanoid-v3', 
 _runs = [0]
 
 
-def run_server(*params):
-    # a fresh node name per run: private parameters set with _name:=value stay on the master
-    _runs[0] += 1
+def server_exe():
     exe = os.path.join(os.path.dirname(os.path.abspath(__file__)), 'env_server')
     if not os.path.exists(exe):
         exe = subprocess.check_output(['catkin_find', '--first-only', 'mujoco_env_server', 'env_server'],
                                       text=True).strip()
-    p = subprocess.run([exe, '__name:=bad_env_server_%d' % _runs[0]] + list(params), capture_output=True, text=True, timeout=30)
+    return exe
+
+
+def fresh_name():
+    # a fresh node name per run: private parameters set with _name:=value stay on the master
+    _runs[0] += 1
+    return 'bad_env_server_%d' % _runs[0]
+
+
+def run_server(*params):
+    p = subprocess.run([server_exe(), '__name:=' + fresh_name()] + list(params), capture_output=True, text=True,
+                       timeout=30)
     return p.returncode, p.stdout + p.stderr
 
 
@@ -47,6 +61,52 @@ class BadConfig(unittest.TestCase):
         self.assertNotEqual(rc, 0)
         self.assertIn('contact_forces', out)
         self.assertIn("'sometimes'", out)
+
+
+    def assertRefused(self, param, expected, *params):
+        rc, out = run_server(*params)
+        self.assertNotEqual(rc, 0, out)
+        self.assertIn(param, out)
+        self.assertIn(expected, out)
+
+    def test_wrong_types_are_refused_naming_parameter_and_type(self):
+        # before: abc served 1 slot, 2.5 served 3, seed abc and publish_state maybe fell back to
+        # the defaults, all silently
+        self.assertRefused("parameter ~num_envs is a string ('abc') but must be an integer", '1..1024',
+                           '_env:=Hopper-v3', '_num_envs:=abc')
+        self.assertRefused('parameter ~num_envs is a number (2.5) but must be an integer', '1..1024',
+                           '_env:=Hopper-v3', '_num_envs:=2.5')
+        self.assertRefused("parameter ~seed is a string ('abc') but must be an integer", '>= 0',
+                           '_env:=Hopper-v3', '_seed:=abc')
+        self.assertRefused("parameter ~publish_state is a string ('maybe') but must be true or false", '~state',
+                           '_env:=Hopper-v3', '_publish_state:=maybe')
+        self.assertRefused('parameter ~threads is a number (1.5) but must be an integer', '0..256',
+                           '_env:=Hopper-v3', '_threads:=1.5')
+        self.assertRefused('parameter ~contact_forces is an integer (1) but must be a string', 'benchmark or computed',
+                           '_env:=Hopper-v3', '_contact_forces:=1')
+        self.assertRefused('parameter ~env is an integer (3) but must be a string', 'Hopper-v3', '_env:=3')
+        self.assertRefused('parameter ~seed must be >= 0, got -1', '', '_env:=Hopper-v3', '_seed:=-1')
+
+    def test_unknown_parameter_is_refused(self):
+        self.assertRefused('unknown parameter ~num_env', '~num_envs', '_env:=Hopper-v3', '_num_env:=4')
+
+    def test_good_parameters_of_every_type_are_served(self):
+        # the negative control: the strict getters accept every parameter given with its type
+        # (an integral float and a seed beyond 32 bits included), and the server uses them
+        name = fresh_name()
+        proc = subprocess.Popen([server_exe(), '__name:=' + name, '_env:=Hopper-v3', '_num_envs:=2.0',
+                                 '_seed:=5000000000', '_contact_forces:=computed', '_publish_state:=false',
+                                 '_threads:=1'], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        try:
+            rospy.wait_for_service('/%s/get_spec' % name, timeout=20)
+            spec = rospy.ServiceProxy('/%s/get_spec' % name, GetSpec)()
+            self.assertEqual(spec.num_envs, 2)
+            self.assertEqual(spec.contact_forces, 'computed')
+            self.assertIsNone(proc.poll())
+        finally:
+            proc.send_signal(signal.SIGINT)  # a clean exit flushes its log lines into the pipe
+            out = proc.communicate(timeout=20)[0]
+        self.assertIn('seed 5000000000', out)
 
 
 if __name__ == '__main__':

@@ -122,6 +122,11 @@ TEST(EnvServer, BadActionsAreRejectedAndTheNodeKeepsServing) {
   s = step("/env", 0, {std::numeric_limits<double>::infinity(), 0.0, 0.0});
   EXPECT_FALSE(s.response.success);
   EXPECT_NE(s.response.message.find("infinite"), std::string::npos) << s.response.message;
+  // a huge action is named in a short form, not in 300 digits
+  s = step("/env", 0, {0.0, 1e300, 0.0});
+  EXPECT_FALSE(s.response.success);
+  EXPECT_NE(s.response.message.find("action[1] = 1e+300 is beyond"), std::string::npos) << s.response.message;
+  EXPECT_LT(s.response.message.size(), 120u) << s.response.message;
   // a rejected step leaves the episode where it was
   s = step("/env", 0, {0.0, 0.0, 0.0});
   EXPECT_TRUE(s.response.success);
@@ -184,8 +189,13 @@ TEST(EnvServer, GetAndSetStateRoundTrip) {
   EXPECT_EQ(st.response.observation[0], g.response.qpos[1]);
   const auto again = step("/env", 0, {0.3, 0.3, 0.3});
   ASSERT_TRUE(again.response.success);
-  // qpos/qvel alone leave the solver's warm start behind, so equal to solver tolerance
-  for (size_t i = 0; i < 11; ++i) EXPECT_NEAR(again.response.observation[i], next.response.observation[i], 1e-6);
+  // Hopper has contacts: qpos/qvel alone leave the solver's warm start behind, and GetState.srv
+  // promises the next step to 1e-11 relative to max(1, |value|)
+  for (size_t i = 0; i < 11; ++i) {
+    const double v = next.response.observation[i];
+    EXPECT_NEAR(again.response.observation[i], v, 1e-11 * std::max(1.0, std::abs(v))) << i;
+  }
+  EXPECT_NEAR(again.response.reward, next.response.reward, 1e-11 * std::max(1.0, std::abs(next.response.reward)));
 
   // wrong sizes and non-finite values are refused, and the slot is unchanged
   st.request.qpos.pop_back();
@@ -198,6 +208,38 @@ TEST(EnvServer, GetAndSetStateRoundTrip) {
   EXPECT_FALSE(st.response.success);
   EXPECT_NE(st.response.message.find("qvel[2] is NaN"), std::string::npos) << st.response.message;
   expectStillServing("/env");
+}
+
+TEST(EnvServer, StateRoundTripWithoutContactsIsExactThroughTheServices) {
+  // InvertedPendulum-v2 has no contacts (and random episodes end before the cart reaches the
+  // rail's ends): GetState.srv promises the next step bit for bit, and float64 travels unrounded
+  ASSERT_TRUE(reset("/envp", 0, 3).response.success);
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(step("/envp", 0, {0.4}).response.success);
+  cemsac_msgs::GetState g;
+  g.request.env_index = 0;
+  g = call("/envp/get_state", g);
+  ASSERT_TRUE(g.response.success) << g.response.message;
+  const auto next = step("/envp", 0, {-0.7});
+  ASSERT_TRUE(next.response.success) << next.response.message;
+  for (int i = 0; i < 2; ++i) ASSERT_TRUE(step("/envp", 0, {0.9}).response.success);  // move on
+  // the control: from where it moved on to, the same action gives another step
+  const auto elsewhere = step("/envp", 0, {-0.7});
+  ASSERT_TRUE(elsewhere.response.success);
+  EXPECT_NE(elsewhere.response.observation, next.response.observation);
+
+  cemsac_msgs::SetState st;
+  st.request.env_index = 0;
+  st.request.qpos = g.response.qpos;
+  st.request.qvel = g.response.qvel;
+  st = call("/envp/set_state", st);
+  ASSERT_TRUE(st.response.success) << st.response.message;
+  const auto again = step("/envp", 0, {-0.7});
+  ASSERT_TRUE(again.response.success) << again.response.message;
+  ASSERT_EQ(again.response.observation.size(), next.response.observation.size());
+  for (size_t i = 0; i < next.response.observation.size(); ++i) {
+    EXPECT_EQ(again.response.observation[i], next.response.observation[i]) << i;
+  }
+  EXPECT_EQ(again.response.reward, next.response.reward);
 }
 
 namespace {

@@ -104,6 +104,9 @@ class Env {
   void setState(const PhysicsState& state, double* observation);
   // Gym's set_state: qpos and qvel only, then mj_forward. Episode counters are kept; an ended
   // or never-started episode becomes steppable. Sizes and finiteness are checked by the caller.
+  // Not the whole state: the warm start stays the slot's own and the forward-reward reference
+  // is recomputed, so the next step equals the original one exactly only without active
+  // constraints (the contract of ~get_state/~set_state, cemsac_msgs/srv/GetState.srv).
   void setQposQvel(const double* qpos, const double* qvel, double* observation);
   void observe(double* observation) const { task_.task->observe(model_, data_.get(), observation); }
 

@@ -2,6 +2,7 @@
 
 #include <cassert>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 
@@ -23,6 +24,14 @@ const char* warningName(int w) {
 
 // MuJoCo's own threshold for a "bad" number (mjMAXVAL in engine_macro.h).
 constexpr double kMujocoMaxValue = 1e10;
+
+// A number for a message, in its shortest readable form: std::to_string prints 1e300 with 300
+// digits and 1e-9 as 0.000000.
+std::string shortNumber(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.6g", v);
+  return buf;
+}
 
 }  // namespace
 
@@ -100,11 +109,11 @@ std::string Env::checkAction(const double* action, size_t size) const {
   for (int i = 0; i < nu; ++i) {
     if (!std::isfinite(action[i])) {
       return "action[" + std::to_string(i) + "] is " + (std::isnan(action[i]) ? "NaN" : "infinite") +
-             ": every action value must be a finite number (the box is [" + std::to_string(action_low_[i]) + ", " +
-             std::to_string(action_high_[i]) + "])";
+             ": every action value must be a finite number (the box is [" + shortNumber(action_low_[i]) + ", " +
+             shortNumber(action_high_[i]) + "])";
     }
     if (std::abs(action[i]) > kMujocoMaxValue) {
-      return "action[" + std::to_string(i) + "] = " + std::to_string(action[i]) +
+      return "action[" + std::to_string(i) + "] = " + shortNumber(action[i]) +
              " is beyond MuJoCo's limit of 1e10 for control values; keep actions inside the box";
     }
   }
