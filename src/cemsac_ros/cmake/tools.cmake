@@ -8,6 +8,7 @@ catkin_install_python(PROGRAMS
   scripts/summarize_runs
   scripts/live_plot
   scripts/make_test_bag
+  scripts/check_launch_args
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
 

@@ -64,4 +64,11 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/node/env_death.test DEPENDENCIES cemsac_trainer env_server)
   add_rostest(test/node/bad_config.test DEPENDENCIES cemsac_trainer env_server)
   add_rostest(test/node/evaluate.test DEPENDENCIES cemsac_trainer cemsac_evaluate env_server)
+  # train.launch / evaluate.launch arguments: a typo stops roslaunch naming the argument and
+  # the valid values; --ros-args lists the defaulted ones as optional (no master needed)
+  catkin_run_tests_target("pyunit" "launch_args" "pyunit-launch_args.xml"
+    COMMAND "${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/tools/run_unittest.py --xml ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pyunit-launch_args.xml ${PROJECT_SOURCE_DIR}/test/node/test_launch_args.py"
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/test/node
+    DEPENDENCIES cemsac_trainer
+  )
 endif()

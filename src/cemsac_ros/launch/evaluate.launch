@@ -7,10 +7,15 @@
   <arg name="env" doc="the task of the run (the checkpoint must be of it)"/>
   <arg name="policy" default="mean" doc="mean (the CEM mean), elite (the last generation's best individual) or actor (the RL actor; SAC's only policy)"/>
   <arg name="episodes" default="10" doc="number of deterministic episodes"/>
-  <arg name="bag" default="" doc="output bag of the env server's topics; empty: CHECKPOINT_eval_POLICY.bag"/>
+  <!-- (not an empty default: roslaunch lists an arg with an empty default as required) -->
+  <arg name="bag" default="auto" doc="output bag of the env server's topics; auto: CHECKPOINT_eval_POLICY.bag"/>
   <arg name="record" default="true" doc="record the bag"/>
   <arg name="contact_forces" default="benchmark" doc="benchmark or computed (see env_server.launch)"/>
   <arg name="num_envs" default="1" doc="env server slots: the episodes run concurrently over them"/>
+
+  <!-- a typo in env stops roslaunch here with the valid task ids -->
+  <param name="/cemsac/launch_arguments"
+         command="$(find cemsac_ros)/check_launch_args evaluate.launch --tasks $(find cemsac_ros)/config/tasks 'env:=$(arg env)'"/>
 
   <node pkg="mujoco_env_server" type="env_server" name="env" output="log">
     <param name="env" value="$(arg env)"/>
@@ -26,7 +31,7 @@
     <param name="env_server" value="/env"/>
     <param name="policy" value="$(arg policy)"/>
     <param name="episodes" value="$(arg episodes)"/>
-    <param name="bag" value="$(arg bag)"/>
+    <param name="bag" value="$(eval '' if arg('bag') in ('', 'auto') else arg('bag'))"/>
     <param name="record" value="$(arg record)"/>
   </node>
 </launch>

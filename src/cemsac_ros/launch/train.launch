@@ -9,8 +9,9 @@
   <arg name="algo" default="cem_sac" doc="cem_sac (the method), or a baseline: sac, cem, cem_td3"/>
   <arg name="profile" default="paper" doc="paper (the paper's text and Table II) or reference_code (the published code)"/>
   <arg name="seed" default="0" doc="root seed of the run (>= 0)"/>
-  <arg name="budget" default="" doc="interaction steps; empty: the configuration's (1e6, or the task file's)"/>
-  <arg name="bag" default="" doc="run bag path; empty: ~/.ros/cemsac/ENV_ALGO_sSEED_TIME.bag (its checkpoint .ckpt sits beside it)"/>
+  <!-- (not empty defaults: roslaunch lists an arg with an empty default as required) -->
+  <arg name="budget" default="config" doc="interaction steps; config: the configuration's (1e6, or the task file's)"/>
+  <arg name="bag" default="auto" doc="run bag path; auto: ~/.ros/cemsac/ENV_ALGO_sSEED_TIME.bag (its checkpoint .ckpt sits beside it)"/>
   <arg name="record" default="true" doc="record the run bag"/>
   <arg name="resume" default="false" doc="continue from the checkpoint of bag:= (or of the newest run of env, algo and seed)"/>
   <arg name="num_envs" default="5" doc="env server slots: the population is evaluated concurrently over them"/>
@@ -18,6 +19,11 @@
   <arg name="contact_forces" default="benchmark" doc="benchmark (cfrc_ext zero, as published) or computed (mj_rnePostConstraint)"/>
   <arg name="config" default="$(find cemsac_ros)/config/empty.yaml" doc="a YAML file of hyperparameter overrides, loaded last"/>
   <arg name="env_timeout" default="60" doc="seconds the trainer waits for a vanished env server"/>
+
+  <!-- Before anything uses them: a typo in algo, profile or env stops roslaunch here with a message
+       naming the argument and the valid values (not later as a missing YAML file). -->
+  <param name="/cemsac/launch_arguments"
+         command="$(find cemsac_ros)/check_launch_args train.launch --tasks $(find cemsac_ros)/config/tasks --trainer $(find cemsac_ros)/cemsac_trainer 'algo:=$(arg algo)' 'profile:=$(arg profile)' 'env:=$(arg env)'"/>
 
   <node pkg="mujoco_env_server" type="env_server" name="env" output="log" respawn="false">
     <param name="env" value="$(arg env)"/>
@@ -36,8 +42,8 @@
     <param name="env" value="$(arg env)"/>
     <param name="env_server" value="/env"/>
     <param name="seed" value="$(arg seed)"/>
-    <param name="budget" value="$(arg budget)" type="int" unless="$(eval arg('budget') == '')"/>
-    <param name="bag" value="$(arg bag)"/>
+    <param name="budget" value="$(arg budget)" type="int" unless="$(eval arg('budget') in ('', 'config'))"/>
+    <param name="bag" value="$(eval '' if arg('bag') in ('', 'auto') else arg('bag'))"/>
     <param name="record" value="$(arg record)"/>
     <param name="resume" value="$(arg resume)"/>
     <param name="threads" value="$(arg threads)"/>

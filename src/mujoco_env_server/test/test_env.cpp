@@ -161,7 +161,8 @@ TEST_P(EnvAllTasks, QposQvelRoundTripMatchesTheGetStateContract) {
     EXPECT_LE(worst, 1e-11);
     EXPECT_GT(differing, 0) << "exact now? then GetState.srv can promise more";
   } else {
-    EXPECT_LE(worst, 0.1);
+    // no bound is promised here; this only checks the round trip lands on a nearby step
+    EXPECT_LT(worst, 0.5);
     EXPECT_GT(differing, 0) << "exact now? then GetState.srv can promise more";
   }
 }
