@@ -141,7 +141,7 @@ struct RunRecord {
   Log log;
   std::vector<CurvePoint> curve;
   std::string checkpoint;
-  void finish(const Trainer& t) {
+  void finish(Trainer& t) {
     curve = t.curve();
     std::stringstream ss;
     t.save(ss);

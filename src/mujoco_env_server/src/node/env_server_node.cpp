@@ -178,8 +178,11 @@ EnvServerNode::EnvServerNode(const ros::NodeHandle& pnh, const EnvServerConfig& 
                                     static_cast<uint64_t>(config_.seed), config_.threads);
   info_.resize(pool_->env(0).infoDim());
 
-  state_pub_ = pnh_.advertise<cemsac_msgs::EnvState>("state", 100);
-  episode_pub_ = pnh_.advertise<cemsac_msgs::EpisodeSummary>("episode", 100);
+  // deep queues: a step publishes at thousands per second, and a subscriber that records (a
+  // bag of an evaluation) must not lose messages while the machine is busy; with no subscriber
+  // nothing is queued
+  state_pub_ = pnh_.advertise<cemsac_msgs::EnvState>("state", 20000);
+  episode_pub_ = pnh_.advertise<cemsac_msgs::EpisodeSummary>("episode", 1000);
   get_spec_srv_ = pnh_.advertiseService("get_spec", &EnvServerNode::onGetSpec, this);
   reset_srv_ = pnh_.advertiseService("reset", &EnvServerNode::onReset, this);
   step_srv_ = pnh_.advertiseService("step", &EnvServerNode::onStep, this);
