@@ -51,6 +51,8 @@ if(CATKIN_ENABLE_TESTING)
     test/algo/test_config.cpp
     test/algo/test_fake_env.cpp
     test/algo/test_trainers.cpp
+    test/algo/test_sac_schedule.cpp
+    test/algo/test_trainer_networks.cpp
   )
   target_link_libraries(test_cemsac_algo cemsac_core gtest_main)
   # it really learns: SAC and CEM-SAC on InvertedPendulum-v2, in-process (a minute or two each)

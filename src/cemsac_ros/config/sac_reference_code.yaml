@@ -24,6 +24,10 @@ env_timeout: 60.0
 checkpoint_replay: true
 # hidden layer sizes of the actor and of each critic (paper: 256, 256) (sizes in [1, 4096])
 hidden: [256, 256]
+# hidden activation of the actor (CEM, CEM-TD3: tanh as CEM-RL; SAC, CEM-SAC: relu only) (relu | tanh | leaky_relu)
+actor_activation: "relu"
+# hidden activation of the critics (CEM-TD3: leaky_relu, slope 0.01, as CEM-RL; SAC, CEM-SAC: relu only) (relu | tanh | leaky_relu)
+critic_activation: "relu"
 # Adam learning rate of the actor ([1e-09, 1])
 actor_lr: 0.001
 # Adam learning rate of the critics ([1e-09, 1])
@@ -64,6 +68,8 @@ antithetic: true
 elitism: false
 # CEM variance update: the paper's, or the CEM-RL code's with an extra 1/Ne (paper | cemrl_code)
 variance_rule: "paper"
+# CEM extra variance: added then decayed (paper: eps_init in the first update) or decayed first (CEM-RL code) (add_then_decay | decay_then_add)
+eps_order: "add_then_decay"
 # replay buffer capacity in transitions ([1, 2147483648])
 replay_capacity: 1000000
 # uniform random steps before learning starts ([0, 1099511627776])

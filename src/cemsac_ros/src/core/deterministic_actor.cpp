@@ -13,8 +13,9 @@ int validatedDim(const ActionBox& box) {
 }  // namespace
 
 template <class S>
-DeterministicActorT<S>::DeterministicActorT(int obs_dim, const ActionBox& box, const std::vector<int>& hidden)
-    : net_(obs_dim, hidden, validatedDim(box)), box_(box) {
+DeterministicActorT<S>::DeterministicActorT(int obs_dim, const ActionBox& box, const std::vector<int>& hidden,
+                                            nn::Activation activation)
+    : net_(obs_dim, hidden, validatedDim(box), activation), box_(box) {
   for (int j = 0; j < box.dim(); ++j) {
     centre_.push_back(static_cast<S>(box.centre(j)));
     half_.push_back(static_cast<S>(box.halfWidth(j)));

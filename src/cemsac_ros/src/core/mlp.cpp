@@ -28,14 +28,59 @@ Init initFromString(const std::string& name) {
                               "' is unknown; use torch_default, xavier_uniform or he_uniform");
 }
 
+const char* toString(Activation a) {
+  switch (a) {
+    case Activation::kRelu: return "relu";
+    case Activation::kTanh: return "tanh";
+    case Activation::kLeakyRelu: return "leaky_relu";
+  }
+  return "?";
+}
+
+Activation activationFromString(const std::string& name) {
+  if (name == "relu") return Activation::kRelu;
+  if (name == "tanh") return Activation::kTanh;
+  if (name == "leaky_relu") return Activation::kLeakyRelu;
+  throw std::invalid_argument("activation = '" + name + "' is unknown; use relu, tanh or leaky_relu");
+}
+
 namespace {
 
-// y = max(y, 0), NaN-preserving on purpose (v < 0 ? 0 : v keeps a NaN), so a diverging
-// network shows NaNs at its output instead of having them masked by the ReLU.
+// The hidden activation in place over n values; one switch per layer, none per element. ReLU and
+// leaky ReLU are NaN-preserving on purpose (v < 0 ? . : v keeps a NaN), so a diverging network
+// shows NaNs at its output instead of having them masked.
 template <class S>
-void relu(S* __restrict y, size_t n) {
-  for (size_t i = 0; i < n; ++i) y[i] = y[i] < S(0) ? S(0) : y[i];
+void activate(Activation act, S* __restrict y, size_t n) {
+  switch (act) {
+    case Activation::kRelu:
+      for (size_t i = 0; i < n; ++i) y[i] = y[i] < S(0) ? S(0) : y[i];
+      break;
+    case Activation::kTanh:
+      for (size_t i = 0; i < n; ++i) y[i] = std::tanh(y[i]);
+      break;
+    case Activation::kLeakyRelu: {
+      const S slope = static_cast<S>(kLeakyReluSlope);
+      for (size_t i = 0; i < n; ++i) y[i] = y[i] < S(0) ? slope * y[i] : y[i];
+      break;
+    }
+  }
 }
+
+// dL/dz from dL/da and the post-activation a, one type per activation so that the loops below
+// are compiled once per activation, without a branch on it inside (the ReLU loops are the ones
+// this file had before activations were configurable).
+struct ReluGrad {
+  template <class S>
+  static S apply(S a, S d) { return a > S(0) ? d : S(0); }  // 0 at the kink, as PyTorch
+};
+struct TanhGrad {
+  template <class S>
+  static S apply(S a, S d) { return d * (S(1) - a * a); }
+};
+struct LeakyReluGrad {
+  template <class S>
+  static S apply(S a, S d) { return a > S(0) ? d : static_cast<S>(kLeakyReluSlope) * d; }  // slope at 0, as PyTorch
+};
 
 // gb[j] = sum_r d[r, j]
 template <class S>
@@ -47,10 +92,10 @@ void colSum(const S* d, int rows, int n, S* __restrict gb) {
   }
 }
 
-// d = (a > 0) ? d : 0 (the ReLU derivative, 0 at the kink as in PyTorch), fused with the bias
-// gradient of the layer below when gb is given.
-template <class S>
-void reluMask(S* d, const S* a, int rows, int n, S* __restrict gb) {
+// d = G::apply(a, d) (the activation's derivative), fused with the bias gradient of the layer
+// below when gb is given.
+template <class G, class S>
+void gradMaskT(S* d, const S* a, int rows, int n, S* __restrict gb) {
   if (gb) {
     for (int j = 0; j < n; ++j) gb[j] = S(0);
   }
@@ -59,21 +104,21 @@ void reluMask(S* d, const S* a, int rows, int n, S* __restrict gb) {
     const S* __restrict ar = a + static_cast<size_t>(r) * n;
     if (gb) {
       for (int j = 0; j < n; ++j) {
-        const S v = ar[j] > S(0) ? dr[j] : S(0);
+        const S v = G::apply(ar[j], dr[j]);
         dr[j] = v;
         gb[j] += v;
       }
     } else {
-      for (int j = 0; j < n; ++j) dr[j] = ar[j] > S(0) ? dr[j] : S(0);
+      for (int j = 0; j < n; ++j) dr[j] = G::apply(ar[j], dr[j]);
     }
   }
 }
 
-// next[r, j] = (a[r, j] > 0) ? delta[r] * w[j] : 0, the backward of a width-1 layer (no GEMM),
+// next[r, j] = G::apply(a[r, j], delta[r] * w[j]), the backward of a width-1 layer (no GEMM),
 // fused with the bias gradient of the layer below when gb is given.
-template <class S>
-void outerMask(const S* __restrict delta, const S* __restrict w, const S* a, int rows, int n, S* next,
-               S* __restrict gb) {
+template <class G, class S>
+void outerMaskT(const S* __restrict delta, const S* __restrict w, const S* a, int rows, int n, S* next,
+                S* __restrict gb) {
   if (gb) {
     for (int j = 0; j < n; ++j) gb[j] = S(0);
   }
@@ -83,24 +128,40 @@ void outerMask(const S* __restrict delta, const S* __restrict w, const S* a, int
     const S* __restrict ar = a + static_cast<size_t>(r) * n;
     if (gb) {
       for (int j = 0; j < n; ++j) {
-        const S prod = d * w[j];
-        const S v = ar[j] > S(0) ? prod : S(0);
+        const S v = G::apply(ar[j], d * w[j]);
         nr[j] = v;
         gb[j] += v;
       }
     } else {
-      for (int j = 0; j < n; ++j) {
-        const S prod = d * w[j];
-        nr[j] = ar[j] > S(0) ? prod : S(0);
-      }
+      for (int j = 0; j < n; ++j) nr[j] = G::apply(ar[j], d * w[j]);
     }
+  }
+}
+
+// The two above with the activation chosen once per call.
+template <class S>
+void gradMask(Activation act, S* d, const S* a, int rows, int n, S* gb) {
+  switch (act) {
+    case Activation::kRelu: gradMaskT<ReluGrad>(d, a, rows, n, gb); break;
+    case Activation::kTanh: gradMaskT<TanhGrad>(d, a, rows, n, gb); break;
+    case Activation::kLeakyRelu: gradMaskT<LeakyReluGrad>(d, a, rows, n, gb); break;
+  }
+}
+
+template <class S>
+void outerMask(Activation act, const S* delta, const S* w, const S* a, int rows, int n, S* next, S* gb) {
+  switch (act) {
+    case Activation::kRelu: outerMaskT<ReluGrad>(delta, w, a, rows, n, next, gb); break;
+    case Activation::kTanh: outerMaskT<TanhGrad>(delta, w, a, rows, n, next, gb); break;
+    case Activation::kLeakyRelu: outerMaskT<LeakyReluGrad>(delta, w, a, rows, n, next, gb); break;
   }
 }
 
 }  // namespace
 
 template <class S>
-MlpT<S>::MlpT(int in, const std::vector<int>& hidden, int out) : hidden_(hidden) {
+MlpT<S>::MlpT(int in, const std::vector<int>& hidden, int out, Activation activation)
+    : hidden_(hidden), activation_(activation) {
   if (in <= 0) throw std::invalid_argument("Mlp: input size = " + std::to_string(in) + " must be > 0");
   if (out <= 0) throw std::invalid_argument("Mlp: output size = " + std::to_string(out) + " must be > 0");
   sizes_.push_back(in);
@@ -192,7 +253,7 @@ void MlpT<S>::forward(const S* params, const S* x, int ldx, int r0, int r1, MlpW
     } else {
       blas::gemm<S>(Trans::kNo, Trans::kYes, rows, out, in, S(1), xin, ldin, w, in, S(1), y, out);
     }
-    if (l + 1 < L) relu(y, static_cast<size_t>(rows) * out);
+    if (l + 1 < L) activate(activation_, y, static_cast<size_t>(rows) * out);
   }
 }
 
@@ -220,17 +281,17 @@ void MlpT<S>::backward(const S* params, const S* x, int ldx, int r0, int r1, Mlp
       }
     }
     if (l > 0) {
-      // delta of the layer below: (delta W) masked by its ReLU
+      // delta of the layer below: (delta W) times its activation's derivative
       std::vector<S>& buf = ((L - 1 - l) % 2 == 0) ? ws.delta_a_ : ws.delta_b_;
       S* next = buf.data() + static_cast<size_t>(r0) * in;
       const S* a = ws.act_[l - 1].data() + static_cast<size_t>(r0) * in;
       S* gb = grad ? grad + biasOffset(l - 1) : nullptr;
       if (out == 1) {
-        // outer product delta w^T fused with the mask: no GEMM for a width-1 layer
-        outerMask(delta, w, a, rows, in, next, gb);
+        // outer product delta w^T fused with the derivative: no GEMM for a width-1 layer
+        outerMask(activation_, delta, w, a, rows, in, next, gb);
       } else {
         blas::gemm<S>(Trans::kNo, Trans::kNo, rows, in, out, S(1), delta, out, w, in, S(0), next, in);
-        reluMask(next, a, rows, in, gb);
+        gradMask(activation_, next, a, rows, in, gb);
       }
       delta = next;
     } else if (dx && nxc > 0) {

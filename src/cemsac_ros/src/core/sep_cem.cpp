@@ -26,6 +26,14 @@ VarianceRule varianceRuleFromString(const std::string& name) {
   throw std::invalid_argument("variance_rule = '" + name + "' is unknown; use paper or cemrl_code");
 }
 
+const char* toString(EpsOrder o) { return o == EpsOrder::kAddThenDecay ? "add_then_decay" : "decay_then_add"; }
+
+EpsOrder epsOrderFromString(const std::string& name) {
+  if (name == "add_then_decay") return EpsOrder::kAddThenDecay;
+  if (name == "decay_then_add") return EpsOrder::kDecayThenAdd;
+  throw std::invalid_argument("eps_order = '" + name + "' is unknown; use add_then_decay or decay_then_add");
+}
+
 void CemConfig::validate() const {
   if (population < 1) fail("population", std::to_string(population), "use a value >= 1 (paper 10)");
   if (parents < 0) fail("parents", std::to_string(parents), "use a value >= 1, or 0 for population / 2");
@@ -63,7 +71,8 @@ void SepCem::ask(Rng& rng, int n, std::vector<std::vector<float>>& out) const {
   const size_t d = dim();
   out.resize(n);
   for (auto& g : out) g.resize(d);
-  const int pairs = config_.antithetic ? n / 2 : 0;
+  // mirrored pairs only for an even count (the spec, and CEM-RL's ask); an odd count is all plain
+  const int pairs = config_.antithetic && n % 2 == 0 ? n / 2 : 0;
   // mirrored pairs: genome k and genome k + pairs share one draw with opposite signs
   for (int k = 0; k < pairs; ++k) {
     float* plus = out[k].data();
@@ -124,6 +133,8 @@ void SepCem::tell(const std::vector<const float*>& genomes, const std::vector<do
   const std::vector<double> w = weights(ne);
   const double c = config_.variance_rule == VarianceRule::kCemRlCode ? 1.0 / ne : 1.0;
   const size_t d = dim();
+  const auto decay = [this] { eps_ = config_.eps_decay * eps_ + (1.0 - config_.eps_decay) * config_.eps_final; };
+  if (config_.eps_order == EpsOrder::kDecayThenAdd) decay();
   for (size_t i = 0; i < d; ++i) {
     const double mu_old = mean_[i];
     double mu = 0, v = 0;
@@ -135,7 +146,7 @@ void SepCem::tell(const std::vector<const float*>& genomes, const std::vector<do
     mean_[i] = mu;
     var_[i] = c * v + eps_;
   }
-  eps_ = config_.eps_decay * eps_ + (1.0 - config_.eps_decay) * config_.eps_final;
+  if (config_.eps_order == EpsOrder::kAddThenDecay) decay();
   ++generation_;
   elite_.assign(genomes[order[0]], genomes[order[0]] + d);
   elite_fitness_ = fitness[order[0]];

@@ -59,11 +59,12 @@ void Td3Config::validate() const {
 template <class S>
 Td3T<S>::Td3T(int obs_dim, const ActionBox& box, const Td3Config& config, Rng& init_rng)
     : obs_dim_(obs_dim), act_dim_(box.dim()), config_(config),
-      actor_(obs_dim, box, config.hidden),
+      actor_(obs_dim, box, config.hidden, config.actor_activation),
       actor_params_(actor_.paramCount(), S(0)), actor_target_(actor_.paramCount(), S(0)),
       actor_grads_(checkedThreads(config), std::vector<S>(actor_.paramCount(), S(0))),
       actor_adam_(actor_.paramCount(), adamLr(config.actor_lr)),
-      critic_(obs_dim, box.dim(), config.hidden, config.batch_size, config.threads, adamLr(config.critic_lr)),
+      critic_(obs_dim, box.dim(), config.hidden, config.batch_size, config.threads, adamLr(config.critic_lr),
+              config.critic_activation),
       ws_target_(actor_, config.batch_size), ws_actor_(actor_, config.batch_size) {
   const size_t B = config.batch_size, A = act_dim_, W = obs_dim + act_dim_;
   noise_.assign(B * A, S(0));

@@ -112,3 +112,83 @@ TEST(TrainerConfig, CoreConfigsCarryTheValues) {
   EXPECT_NO_THROW(sac.validate());
   EXPECT_NO_THROW(cem.validate());
 }
+
+// CEM-RL's networks (models.py: tanh actor, leaky ReLU critics) for CEM and CEM-TD3 in both
+// profiles; SAC and CEM-SAC keep the paper's ReLU networks and refuse another activation.
+TEST(TrainerConfig, HiddenActivationsPerAlgorithm) {
+  for (const auto& p : TrainerConfig::profiles()) {
+    for (const char* algo : {"cem", "cem_td3"}) {
+      const TrainerConfig c = TrainerConfig::defaults(algo, p);
+      EXPECT_EQ(c.actor_activation, "tanh") << algo << " " << p;
+      EXPECT_EQ(c.critic_activation, "leaky_relu") << algo << " " << p;
+      EXPECT_EQ(c.actorActivation(), cemsac::nn::Activation::kTanh);
+    }
+    const auto td3 = TrainerConfig::defaults("cem_td3", p).td3Config();
+    EXPECT_EQ(td3.actor_activation, cemsac::nn::Activation::kTanh);
+    EXPECT_EQ(td3.critic_activation, cemsac::nn::Activation::kLeakyRelu);
+    for (const char* algo : {"sac", "cem_sac"}) {
+      const TrainerConfig c = TrainerConfig::defaults(algo, p);
+      EXPECT_EQ(c.actor_activation, "relu") << algo << " " << p;
+      EXPECT_EQ(c.critic_activation, "relu") << algo << " " << p;
+    }
+  }
+  TrainerConfig c = TrainerConfig::defaults("cem_td3", "paper");
+  c.critic_activation = "sigmoid";
+  try {
+    c.validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("parameter 'critic_activation' = 'sigmoid' is not allowed: it must be one of relu, tanh, leaky_relu"),
+              std::string::npos)
+        << m;
+  }
+  c = TrainerConfig::defaults("cem_td3", "paper");
+  c.actor_activation = "relu";  // any activation is accepted for the deterministic actor
+  EXPECT_NO_THROW(c.validate());
+  for (const char* algo : {"sac", "cem_sac"}) {
+    TrainerConfig s = TrainerConfig::defaults(algo, "paper");
+    s.actor_activation = "tanh";
+    try {
+      s.validate();
+      FAIL() << algo;
+    } catch (const std::invalid_argument& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("parameter 'actor_activation' = 'tanh' is not allowed for " + std::string(algo)),
+                std::string::npos)
+          << m;
+      EXPECT_NE(m.find("set it to relu"), std::string::npos) << m;
+    }
+    s = TrainerConfig::defaults(algo, "paper");
+    s.critic_activation = "leaky_relu";
+    EXPECT_THROW(s.validate(), std::invalid_argument) << algo;
+  }
+}
+
+// reference_code: both published codes' sepCEM.tell, cov = 1/Ne * w @ (z * z) + damp with damp
+// decayed first, for CEM, CEM-TD3 and CEM-SAC; paper: the paper's rule and eps_t.
+TEST(TrainerConfig, CemVarianceRuleAndEpsOrderPerProfile) {
+  for (const char* algo : {"cem", "cem_td3", "cem_sac"}) {
+    const TrainerConfig paper = TrainerConfig::defaults(algo, "paper");
+    EXPECT_EQ(paper.variance_rule, "paper") << algo;
+    EXPECT_EQ(paper.eps_order, "add_then_decay") << algo;
+    EXPECT_EQ(paper.cemConfig().variance_rule, cemsac::es::VarianceRule::kPaper) << algo;
+    EXPECT_EQ(paper.cemConfig().eps_order, cemsac::es::EpsOrder::kAddThenDecay) << algo;
+    const TrainerConfig code = TrainerConfig::defaults(algo, "reference_code");
+    EXPECT_EQ(code.variance_rule, "cemrl_code") << algo;
+    EXPECT_EQ(code.eps_order, "decay_then_add") << algo;
+    EXPECT_EQ(code.cemConfig().variance_rule, cemsac::es::VarianceRule::kCemRlCode) << algo;
+    EXPECT_EQ(code.cemConfig().eps_order, cemsac::es::EpsOrder::kDecayThenAdd) << algo;
+  }
+  TrainerConfig c = TrainerConfig::defaults("cem", "paper");
+  c.eps_order = "decay_first";
+  try {
+    c.validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'eps_order' = 'decay_first' is not allowed: it must be one of add_then_decay, "
+                                         "decay_then_add"),
+              std::string::npos)
+        << e.what();
+  }
+}

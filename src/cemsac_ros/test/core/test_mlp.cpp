@@ -1,5 +1,6 @@
 // nn/mlp.hpp: layout, initialisation, forward against hand-computed values, every backward
-// path against central finite differences in double, row-range splitting, overfitting.
+// path against central finite differences in double for each hidden activation (ReLU, tanh,
+// leaky ReLU), row-range splitting, overfitting.
 #include "cemsac/nn/mlp.hpp"
 
 #include <gtest/gtest.h>
@@ -91,14 +92,52 @@ TEST(Mlp, ForwardHandComputed) {
   EXPECT_DOUBLE_EQ(ws.output()[1], -0.25);
 }
 
+// The same network with the other activations. Pre-activations: sample 0 z = [2.1, 0.5],
+// sample 1 z = [-2.9, 0.5].
+TEST(Mlp, ForwardHandComputedTanhAndLeakyRelu) {
+  const std::vector<double> p = {1, -1, 0.5, 2, 0.1, -3, 2, -1, 0.25};
+  const std::vector<double> x = {3, 1, -1, 2};
+  MlpT<double> tanh_net(2, {2}, 1, Activation::kTanh);
+  EXPECT_EQ(tanh_net.activation(), Activation::kTanh);
+  MlpWorkspace<double> wt(tanh_net, 2);
+  tanh_net.forward(p.data(), x.data(), 2, 0, 2, wt);
+  // y = 2 tanh(z_0) - tanh(z_1) + 0.25
+  EXPECT_NEAR(wt.output()[0], 2 * std::tanh(2.1) - std::tanh(0.5) + 0.25, 1e-15);
+  EXPECT_NEAR(wt.output()[1], 2 * std::tanh(-2.9) - std::tanh(0.5) + 0.25, 1e-15);
+  MlpT<double> leaky_net(2, {2}, 1, Activation::kLeakyRelu);
+  MlpWorkspace<double> wl(leaky_net, 2);
+  leaky_net.forward(p.data(), x.data(), 2, 0, 2, wl);
+  // sample 0: both positive, as ReLU: 3.95; sample 1: h = [0.01 * -2.9, 0.5] = [-0.029, 0.5],
+  // y = -0.058 - 0.5 + 0.25 = -0.308
+  EXPECT_NEAR(wl.output()[0], 3.95, 1e-15);
+  EXPECT_NEAR(wl.activation(0)[2], -0.029, 1e-15);
+  EXPECT_NEAR(wl.output()[1], -0.308, 1e-15);
+  EXPECT_EQ(kLeakyReluSlope, 0.01);  // F.leaky_relu's default negative_slope, as CEM-RL calls it
+}
+
+TEST(Mlp, ActivationNames) {
+  for (Activation a : {Activation::kRelu, Activation::kTanh, Activation::kLeakyRelu}) {
+    EXPECT_EQ(activationFromString(toString(a)), a);
+  }
+  EXPECT_STREQ(toString(Activation::kLeakyRelu), "leaky_relu");
+  try {
+    activationFromString("sigmoid");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'sigmoid' is unknown; use relu, tanh or leaky_relu"), std::string::npos)
+        << e.what();
+  }
+}
+
 struct Case {
   int in, out, rows, r0, r1;
   std::vector<int> hidden;
 };
 
 // dL/dparams and dL/dx of L = sum_r,k c_rk y_rk over rows [r0, r1), against finite differences.
-void checkBackward(const Case& c) {
-  MlpT<double> net(c.in, c.hidden, c.out);
+void checkBackward(const Case& c, Activation act = Activation::kRelu) {
+  SCOPED_TRACE(toString(act));
+  MlpT<double> net(c.in, c.hidden, c.out, act);
   Rng rng(42);
   std::vector<double> p(net.paramCount());
   net.initialize(p.data(), Init::kTorchDefault, rng);
@@ -127,10 +166,40 @@ void checkBackward(const Case& c) {
 }
 
 TEST(Mlp, BackwardMatchesFiniteDifferences) {
-  checkBackward({3, 2, 5, 0, 5, {7, 6}});       // GEMM paths
-  checkBackward({4, 1, 6, 0, 6, {8, 5}});       // width-1 output (critic): GEMV paths
-  checkBackward({3, 4, 1, 0, 1, {6}});          // one row (acting): GEMV forward
-  checkBackward({5, 3, 9, 2, 7, {4, 4, 3}});    // a row range inside the batch, three hidden layers
+  for (Activation act : {Activation::kRelu, Activation::kTanh, Activation::kLeakyRelu}) {
+    checkBackward({3, 2, 5, 0, 5, {7, 6}}, act);       // GEMM paths
+    checkBackward({4, 1, 6, 0, 6, {8, 5}}, act);       // width-1 output (critic): GEMV paths
+    checkBackward({3, 4, 1, 0, 1, {6}}, act);          // one row (acting): GEMV forward
+    checkBackward({5, 3, 9, 2, 7, {4, 4, 3}}, act);    // a row range inside the batch, three hidden layers
+  }
+}
+
+// Control for the test above: the gradient of a tanh network is not the ReLU network's (so the
+// check sees the activation) and leaky ReLU passes gradient through negative units.
+TEST(Mlp, BackwardDependsOnTheActivation) {
+  std::vector<std::vector<double>> grads;
+  for (Activation act : {Activation::kRelu, Activation::kTanh, Activation::kLeakyRelu}) {
+    MlpT<double> net(3, {6}, 1, act);
+    Rng rng(17);
+    std::vector<double> p(net.paramCount());
+    net.initialize(p.data(), Init::kTorchDefault, rng);
+    p[net.biasOffset(0)] = -100;  // hidden unit 0 is negative for every sample
+    std::vector<double> x(4 * 3);
+    for (auto& v : x) v = rng.uniform(-2, 2);
+    MlpWorkspace<double> ws(net, 4);
+    net.forward(p.data(), x.data(), 3, 0, 4, ws);
+    for (int r = 0; r < 4; ++r) ws.outputGrad()[r] = 1.0;
+    grads.emplace_back(net.paramCount());
+    net.backward(p.data(), x.data(), 3, 0, 4, ws, grads.back().data(), nullptr, 0, 0, 0);
+  }
+  MlpT<double> shape(3, {6}, 1);
+  // unit 0's weights (row 0 of W0) and bias: ReLU passes no gradient, leaky ReLU 0.01 of it
+  for (size_t i : {size_t(0), size_t(1), size_t(2), shape.biasOffset(0)}) {
+    EXPECT_EQ(grads[0][i], 0.0) << i;
+    EXPECT_NE(grads[2][i], 0.0) << i;
+  }
+  EXPECT_NE(grads[0], grads[1]);
+  EXPECT_NE(grads[0], grads[2]);
 }
 
 TEST(Mlp, InputGradientOfAColumnSubset) {
@@ -154,8 +223,10 @@ TEST(Mlp, InputGradientOfAColumnSubset) {
 }
 
 TEST(Mlp, FloatMatchesDouble) {
-  MlpT<double> nd(6, {32, 32}, 3);
-  MlpT<float> nf(6, {32, 32}, 3);
+  for (Activation act : {Activation::kRelu, Activation::kTanh, Activation::kLeakyRelu}) {
+  SCOPED_TRACE(toString(act));
+  MlpT<double> nd(6, {32, 32}, 3, act);
+  MlpT<float> nf(6, {32, 32}, 3, act);
   Rng rng(9);
   std::vector<double> pd(nd.paramCount());
   nd.initialize(pd.data(), Init::kTorchDefault, rng);
@@ -168,6 +239,7 @@ TEST(Mlp, FloatMatchesDouble) {
   nd.forward(pd.data(), xd.data(), 6, 0, 8, wd);
   nf.forward(pf.data(), xf.data(), 6, 0, 8, wf);
   for (int i = 0; i < 24; ++i) EXPECT_NEAR(wf.output()[i], wd.output()[i], 1e-5);
+  }
 }
 
 // Threads split a batch into row blocks with separate gradient buffers: the sum of the blocks'

@@ -1,5 +1,6 @@
 // es/sep_cem.hpp: the weights of the spec, the update against a hand-computed 3-sample example
-// (both variance rules), the eps schedule, antithetic mirroring, elitism, the 100-dimensional
+// (both variance rules, both eps orders), the eps schedule, antithetic mirroring for even counts
+// and plain draws for odd ones, elitism, the 100-dimensional
 // sphere, configuration checks, checkpoints.
 #include "cemsac/es/sep_cem.hpp"
 
@@ -24,15 +25,21 @@ TEST(SepCem, WeightsOfTheSpec) {
 // mean (0.5, 0.5); genomes a = (1, 2), b = (3, -1), c = (0, 0) with fitness 1, 3, 2; Ne = 2.
 // Sorted: b, c. w = log 3 / (log 3 + log 1.5) = 0.73042271030919, 1 - w = 0.26957728969081.
 // mu = w b + (1 - w) c = (2.19126813092756, -0.73042271030919)
-// var = w (b - mu_old)^2 + (1 - w) (c - mu_old)^2 + eps
-//     = (6.25 w + 0.25 (1 - w) + 1e-3, 2.25 w + 0.25 (1 - w) + 1e-3) = (4.63353626185511, 1.71184542061837)
-// CEM-RL code rule: the first term halved: (2.31726813092756, 0.85642271030919)
-// eps then decays to 0.95 * 1e-3 + 0.05 * 1e-5 = 0.0009505.
-void handExample(VarianceRule rule, double v0, double v1) {
+// S = w (b - mu_old)^2 + (1 - w) (c - mu_old)^2 = (6.25 w + 0.25 (1 - w), 2.25 w + 0.25 (1 - w))
+//   = (4.63253626185511, 1.71084542061837)
+// var = c S + eps_used, c = 1 (paper) or 1/Ne = 1/2 (CEM-RL code); eps_used = 1e-3 when eps is
+// added then decayed (paper), 0.95 * 1e-3 + 0.05 * 1e-5 = 0.0009505 when decayed first (the
+// CEM-RL code). Either way eps() is 0.0009505 afterwards.
+//   paper, add then decay:       (4.63353626185511, 1.71184542061837)
+//   paper, decay then add:       (4.63348676185511, 1.71179592061837)
+//   CEM-RL code, add then decay: (2.31726813092756, 0.85642271030919)
+//   CEM-RL code, decay then add: (2.31721863092756, 0.85637321030919)  (the published code)
+void handExample(VarianceRule rule, EpsOrder order, double v0, double v1) {
   CemConfig c;
   c.population = 3;
   c.parents = 2;
   c.variance_rule = rule;
+  c.eps_order = order;
   SepCem cem(c, std::vector<float>{0.5f, 0.5f});
   const std::vector<std::vector<float>> g = {{1, 2}, {3, -1}, {0, 0}};
   cem.tell(g, {1.0, 3.0, 2.0});
@@ -48,10 +55,41 @@ void handExample(VarianceRule rule, double v0, double v1) {
 }
 
 TEST(SepCem, HandComputedThreeSampleUpdatePaperRule) {
-  handExample(VarianceRule::kPaper, 4.63353626185511, 1.71184542061837);
+  handExample(VarianceRule::kPaper, EpsOrder::kAddThenDecay, 4.63353626185511, 1.71184542061837);
+}
+TEST(SepCem, HandComputedThreeSampleUpdatePaperRuleDecayFirst) {
+  handExample(VarianceRule::kPaper, EpsOrder::kDecayThenAdd, 4.63348676185511, 1.71179592061837);
 }
 TEST(SepCem, HandComputedThreeSampleUpdateCemRlCodeRule) {
-  handExample(VarianceRule::kCemRlCode, 2.31726813092756, 0.85642271030919);
+  handExample(VarianceRule::kCemRlCode, EpsOrder::kAddThenDecay, 2.31726813092756, 0.85642271030919);
+}
+TEST(SepCem, HandComputedThreeSampleUpdateOfThePublishedCode) {
+  handExample(VarianceRule::kCemRlCode, EpsOrder::kDecayThenAdd, 2.31721863092756, 0.85637321030919);
+}
+
+// Genomes all at the mean leave only the extra variance: var after generation g is the eps that
+// update used, eps_{g-1} when added before decaying (the paper's eps_t from eps_0 = 1e-3) and
+// eps_g when decayed first (the CEM-RL code), over several generations.
+TEST(SepCem, ExtraVarianceUsedByEachUpdateInBothOrders) {
+  for (EpsOrder order : {EpsOrder::kAddThenDecay, EpsOrder::kDecayThenAdd}) {
+    CemConfig c;
+    c.population = 2;
+    c.eps_order = order;
+    SepCem cem(c, std::vector<float>(3, 0.25f));
+    const std::vector<std::vector<float>> at_mean(2, std::vector<float>(3, 0.25f));
+    double eps = 1e-3;
+    for (int g = 1; g <= 5; ++g) {
+      const double before = eps;
+      eps = 0.95 * eps + 0.05 * 1e-5;
+      cem.tell(at_mean, {1.0, 2.0});
+      const double used = order == EpsOrder::kAddThenDecay ? before : eps;
+      for (int i = 0; i < 3; ++i) ASSERT_NEAR(cem.variance()[i], used, 1e-18) << toString(order) << " generation " << g;
+      ASSERT_NEAR(cem.eps(), eps, 1e-18) << toString(order);
+    }
+  }
+  EXPECT_EQ(epsOrderFromString("decay_then_add"), EpsOrder::kDecayThenAdd);
+  EXPECT_STREQ(toString(EpsOrder::kAddThenDecay), "add_then_decay");
+  EXPECT_THROW(epsOrderFromString("decay"), std::invalid_argument);
 }
 
 TEST(SepCem, EpsDecaysTowardsTheFinalValue) {
@@ -94,16 +132,36 @@ TEST(SepCem, AntitheticPairsMirrorExactly) {
   }
 }
 
-TEST(SepCem, OddCountIsPairsPlusOnePlainAndElitismReplacesTheLast) {
-  CemConfig c;
-  SepCem cem(c, std::vector<float>(20, 0.0f));
+// The spec: antithetic sampling when the number of samples is even. CEM-SAC asks for N/2 = 5:
+// five plain draws in genome order, none mirroring another.
+TEST(SepCem, OddCountIsAllPlainDrawsAndElitismReplacesTheLast) {
+  CemConfig c;  // antithetic and elitism on (the defaults)
+  const size_t d = 20;
+  SepCem cem(c, std::vector<float>(d, 0.0f));
   Rng rng(4);
-  const auto g = cem.ask(rng, 5);  // two pairs (0,2) (1,3) and a plain 4; no elite yet
-  for (size_t i = 0; i < 20; ++i) {
-    ASSERT_EQ(g[2][i], -g[0][i]);
-    ASSERT_EQ(g[3][i], -g[1][i]);
+  const auto g = cem.ask(rng, 5);
+  // the same stream, read as plain draws: z_k = 0 + sqrt(1e-3) e_k, genome after genome
+  Rng expected_rng(4);
+  for (int k = 0; k < 5; ++k) {
+    for (size_t i = 0; i < d; ++i) {
+      ASSERT_EQ(g[k][i], static_cast<float>(std::sqrt(1e-3) * expected_rng.normal())) << "genome " << k << " value " << i;
+    }
   }
-  EXPECT_NE(g[4], g[0]);
+  for (int j = 0; j < 5; ++j) {
+    for (int k = 0; k < 5; ++k) {
+      if (j == k) continue;
+      size_t mirrored = 0;
+      for (size_t i = 0; i < d; ++i) mirrored += g[j][i] == -g[k][i];
+      EXPECT_EQ(mirrored, 0u) << "genome " << j << " mirrors genome " << k;
+    }
+  }
+  // control: an even count from the same stream is mirrored (genome k + 3 = -genome k)
+  Rng even_rng(4);
+  const auto h = cem.ask(even_rng, 6);
+  for (int k = 0; k < 3; ++k) {
+    for (size_t i = 0; i < d; ++i) ASSERT_EQ(h[k + 3][i], -h[k][i]);
+  }
+  EXPECT_EQ(h[0], g[0]);  // the first draws agree; only the layout differs
   cem.tell(g, {1, 5, 2, 3, 4});
   ASSERT_EQ(cem.elite(), g[1]);
   Rng r1(6), r2(6);
@@ -111,7 +169,7 @@ TEST(SepCem, OddCountIsPairsPlusOnePlainAndElitismReplacesTheLast) {
   EXPECT_EQ(e[4], g[1]);  // the previous best, in the last slot
   CemConfig noelite = c;
   noelite.elitism = false;
-  SepCem plain(noelite, std::vector<float>(20, 0.0f));
+  SepCem plain(noelite, std::vector<float>(d, 0.0f));
   plain.tell(g, {1, 5, 2, 3, 4});
   const auto f = plain.ask(r2, 5);
   for (int k = 0; k < 4; ++k) EXPECT_EQ(e[k], f[k]);  // elitism consumes the same draws

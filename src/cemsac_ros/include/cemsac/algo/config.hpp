@@ -50,6 +50,10 @@ struct TrainerConfig {
 
   // --- networks and optimisers (actor and critics)
   std::vector<int> hidden{256, 256};
+  // hidden activations, relu | tanh | leaky_relu: ReLU for SAC and CEM-SAC (the only choice
+  // there), CEM-RL's for CEM and CEM-TD3 (tanh actor, leaky ReLU critics)
+  std::string actor_activation = "relu";
+  std::string critic_activation = "relu";
   double actor_lr = 1e-3;
   double critic_lr = 1e-3;
   double gamma = 0.99;
@@ -76,6 +80,7 @@ struct TrainerConfig {
   bool antithetic = true;
   bool elitism = true;
   std::string variance_rule = "paper";  // paper | cemrl_code
+  std::string eps_order = "add_then_decay";  // add_then_decay (paper) | decay_then_add (CEM-RL code)
 
   // --- replay buffer and warm-up
   int64_t replay_capacity = 1000000;
@@ -121,6 +126,8 @@ struct TrainerConfig {
   rl::SacConfig sacConfig() const;
   rl::Td3Config td3Config() const;
   es::CemConfig cemConfig() const;
+  nn::Activation actorActivation() const;
+  nn::Activation criticActivation() const;
   rl::ReplayConfig replayConfig() const;
 
   bool usesReplay() const { return algo != "cem"; }

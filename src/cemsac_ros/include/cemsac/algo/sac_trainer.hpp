@@ -1,8 +1,10 @@
 // The SAC baseline (Algorithm 1): warm-up with uniform random actions (warmup_steps, counted or
 // not: warmup_counted), then training episodes with updates_per_step updates per env step; a
 // learning-curve point (eval_episodes deterministic episodes) every eval_every counted steps.
-// One step() trains until the next evaluation point, finishing the episode in progress (so that
-// a checkpoint never holds half an episode), then evaluates. Each training episode's return is
+// One step() trains until the next multiple k * eval_every of the counted steps, finishing the
+// episode in progress (so that a checkpoint never holds half an episode), then evaluates: each
+// point is the first episode end at or after its multiple, and an overshoot does not delay the
+// next one. Each training episode's return is
 // reported as a fitness with origin "rl".
 #pragma once
 

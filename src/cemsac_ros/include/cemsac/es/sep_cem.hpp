@@ -5,22 +5,25 @@
 // Init: var = sigma_init (a VARIANCE; std = sqrt(1e-3) ~ 0.0316 by default), eps = eps_init.
 //
 // ask(rng, n): n genomes z = mu + sqrt(var) * e, e ~ N(0, I), computed in double and rounded
-//   to float. Antithetic (default): the first p = floor(n/2) draws e_1..e_p give genomes
-//   0..p-1 = mu + sqrt(var) e_k and genomes p..2p-1 = mu - sqrt(var) e_k (the CEM-RL layout:
-//   genome k mirrors genome k+p); for odd n the last genome is a plain draw (CEM-RL samples all
-//   plainly when n is odd; CEM-SAC asks for N/2 = 5, i.e. two pairs and one plain). RNG use:
+//   to float. Antithetic (default) applies only when n is even (the spec; CEM-RL's and the
+//   CEM-SAC authors' sepCEM.ask: `if antithetic and not pop_size % 2`): draws e_1..e_p,
+//   p = n/2, give genomes 0..p-1 = mu + sqrt(var) e_k and genomes p..2p-1 = mu - sqrt(var) e_k
+//   (genome k mirrors genome k+p). An odd n (CEM-SAC's N/2 = 5) gets n plain draws. RNG use:
 //   dim() normals per draw, draws in genome order, independent of elitism. Elitism (default):
 //   once a tell() has happened, the last genome is replaced by the previous generation's best
 //   (the random draw for it is still consumed); with an even antithetic n this leaves its
-//   mirror unpaired, with an odd n it replaces the plain sample.
+//   mirror unpaired.
 // tell(genomes, fitness): m >= Ne genomes, sorted best first (stable; NaN counts as worst); with
 //   weights w_i = log((Ne+1)/i) / sum_k log((Ne+1)/k), i = 1..Ne (Ne = parents, default
 //   population/2, independent of m so CEM-SAC can tell 10 merged individuals with Ne = 5):
 //     mu'  = sum_i w_i z_i
 //     var' = c * sum_i w_i (z_i - mu)^2 + eps,  c = 1 (paper) or 1/Ne (VarianceRule::kCemRlCode)
-//   (mu is the old mean), then eps <- eps_decay * eps + (1 - eps_decay) * eps_final, g += 1, and
-//   the best z becomes the elite. (The CEM-RL code decays eps before adding it; here the paper's
-//   order: eps_0 = 1e-3 is used in the first update.)
+//   (mu is the old mean), g += 1, and the best z becomes the elite. The extra variance follows
+//   eps <- eps_decay * eps + (1 - eps_decay) * eps_final once per tell(), either after it is
+//   added (EpsOrder::kAddThenDecay, the paper's eps_t: eps_0 = eps_init is used in the first
+//   update) or before (EpsOrder::kDecayThenAdd, the CEM-RL code's `self.damp = ...` before
+//   `self.cov = ... + self.damp`: the first update adds eps_1). eps() is the value held
+//   between updates (eps_init before the first) in both orders.
 #pragma once
 
 #include <cstddef>
@@ -39,6 +42,11 @@ const char* toString(VarianceRule r);
 // "paper" | "cemrl_code"; throws std::invalid_argument.
 VarianceRule varianceRuleFromString(const std::string& name);
 
+enum class EpsOrder { kAddThenDecay, kDecayThenAdd };
+const char* toString(EpsOrder o);
+// "add_then_decay" | "decay_then_add"; throws std::invalid_argument.
+EpsOrder epsOrderFromString(const std::string& name);
+
 // Defaults: paper Table II and the spec.
 struct CemConfig {
   int population = 10;         // genomes per ask() by default, >= 1
@@ -50,6 +58,7 @@ struct CemConfig {
   bool antithetic = true;      // mirrored pairs
   bool elitism = true;         // previous best replaces the last sample (paper: on)
   VarianceRule variance_rule = VarianceRule::kPaper;
+  EpsOrder eps_order = EpsOrder::kAddThenDecay;  // the paper's eps_t; the CEM-RL code decays first
 
   // Throws std::invalid_argument naming the field, the value and the allowed range.
   void validate() const;

@@ -1,4 +1,5 @@
-// Dense multi-layer perceptron: ReLU hidden layers, linear output, one flat parameter buffer.
+// Dense multi-layer perceptron: hidden layers with one activation (ReLU by default; tanh or
+// leaky ReLU for the CEM-RL networks), linear output, one flat parameter buffer.
 //
 // Split as MuJoCo splits mjModel/mjData: MlpT is the const architecture (sizes and where each
 // layer's parameters lie in the flat buffer); parameters are a caller-owned S array of
@@ -36,6 +37,18 @@ const char* toString(Init init);
 // Parses "torch_default" | "xavier_uniform" | "he_uniform"; throws std::invalid_argument.
 Init initFromString(const std::string& name);
 
+// Hidden-layer activations (the output layer is always linear):
+//   kRelu       max(z, 0) (SAC's and CEM-SAC's networks, Tianshou).
+//   kTanh       tanh(z) (CEM-RL's actors).
+//   kLeakyRelu  z > 0 ? z : kLeakyReluSlope * z (CEM-RL's critics, F.leaky_relu's default slope).
+// Backward takes the derivative from the post-activation value a (ReLU and leaky ReLU: a > 0
+// iff z > 0, 0 or the slope at the kink as in PyTorch; tanh: 1 - a^2).
+enum class Activation { kRelu, kTanh, kLeakyRelu };
+inline constexpr double kLeakyReluSlope = 0.01;
+const char* toString(Activation a);
+// Parses "relu" | "tanh" | "leaky_relu"; throws std::invalid_argument naming the valid ones.
+Activation activationFromString(const std::string& name);
+
 template <class S>
 class MlpWorkspace;
 
@@ -43,7 +56,7 @@ template <class S>
 class MlpT {
  public:
   // in > 0, out > 0, every hidden size > 0 (throws std::invalid_argument naming the bad size).
-  MlpT(int in, const std::vector<int>& hidden, int out);
+  MlpT(int in, const std::vector<int>& hidden, int out, Activation activation = Activation::kRelu);
 
   int inputSize() const { return sizes_.front(); }
   int outputSize() const { return sizes_.back(); }
@@ -55,6 +68,7 @@ class MlpT {
   size_t biasOffset(int l) const { return w_offset_[l] + static_cast<size_t>(sizes_[l]) * sizes_[l + 1]; }
   size_t paramCount() const { return param_count_; }
   int maxHiddenWidth() const { return max_hidden_; }
+  Activation activation() const { return activation_; }
   // Multiply-adds of one forward pass of one sample (sum of in*out).
   double forwardMacs() const;
 
@@ -83,6 +97,7 @@ class MlpT {
   std::vector<size_t> w_offset_;
   size_t param_count_ = 0;
   int max_hidden_ = 0;
+  Activation activation_ = Activation::kRelu;
 };
 
 template <class S>

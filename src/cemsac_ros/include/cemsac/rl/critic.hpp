@@ -1,6 +1,7 @@
 // Twin Q critics with Polyak-averaged targets, shared by SAC and TD3.
 //
-// Q_i(s, a) = net_i([s, a]), (obs + act) -> hidden (ReLU) -> 1, i = 1, 2, actions in env units.
+// Q_i(s, a) = net_i([s, a]), (obs + act) -> hidden -> 1, i = 1, 2, actions in env units. Hidden
+// activation: ReLU by default (SAC, Tianshou); TD3 passes leaky ReLU (CEM-RL's critics).
 // Both critics live in one flat buffer [Q1 | Q2] (likewise the targets and each thread's
 // gradient), with one Adam over both: Adam is elementwise, so this equals one optimiser per
 // critic (and PyTorch's single optimiser over both).
@@ -30,7 +31,7 @@ class TwinCriticT {
   static constexpr int kMaxSlots = 8;
   // max_rows: the largest batch; slots: threads that may hold separate gradients (1..kMaxSlots).
   TwinCriticT(int obs_dim, int act_dim, const std::vector<int>& hidden, int max_rows, int slots,
-              const nn::AdamConfig& adam);
+              const nn::AdamConfig& adam, nn::Activation activation = nn::Activation::kRelu);
 
   int obsDim() const { return obs_dim_; }
   int actDim() const { return act_dim_; }

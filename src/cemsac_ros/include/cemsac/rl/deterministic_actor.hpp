@@ -1,6 +1,7 @@
-// The deterministic (TD3) actor: obs -> hidden (ReLU) -> A, a = centre + h * tanh(y), scaled to
-// any action box (h = (high - low) / 2; the +-0.4 Humanoid box works, unlike the CEM-RL code's
-// integer max_action).
+// The deterministic (TD3) actor: obs -> hidden -> A, a = centre + h * tanh(y), scaled to any
+// action box (h = (high - low) / 2; the +-0.4 Humanoid box works, unlike the CEM-RL code's
+// integer max_action). Hidden activation: tanh by default, CEM-RL's actor (models.py: torch.tanh
+// after each hidden layer); any nn::Activation can be given.
 //
 // DeterministicActorT is the const architecture, parameters a caller-owned flat buffer (the CEM
 // genome), DeterministicActorWorkspace the per-row intermediates; DeterministicPolicy acts on
@@ -22,7 +23,8 @@ class DeterministicActorWorkspace;
 template <class S>
 class DeterministicActorT {
  public:
-  DeterministicActorT(int obs_dim, const ActionBox& box, const std::vector<int>& hidden);
+  DeterministicActorT(int obs_dim, const ActionBox& box, const std::vector<int>& hidden,
+                      nn::Activation activation = nn::Activation::kTanh);
 
   int obsDim() const { return net_.inputSize(); }
   int actDim() const { return net_.outputSize(); }

@@ -45,6 +45,10 @@ struct Td3Config {
   double noise_clip = 0.5;            // smoothing noise clip, fraction of the half-width, >= 0
   int threads = 1;                    // threads per update, 1..8
   nn::Init init = nn::Init::kTorchDefault;
+  // Hidden activations as in CEM-RL (the paper keeps its settings; models.py: tanh in the
+  // actor, F.leaky_relu with its default slope 0.01 in the critics).
+  nn::Activation actor_activation = nn::Activation::kTanh;
+  nn::Activation critic_activation = nn::Activation::kLeakyRelu;
 
   // Throws std::invalid_argument naming the field, the value and the allowed range.
   void validate() const;

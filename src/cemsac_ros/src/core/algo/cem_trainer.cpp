@@ -8,7 +8,8 @@
 namespace cemsac::algo {
 CemTrainer::CemTrainer(const TrainerConfig& config, Env& env)
     : Trainer(config, env),
-      actor_(spec_.obs_dim, rl::ActionBox{spec_.action_low, spec_.action_high}, config_.hidden),
+      actor_(spec_.obs_dim, rl::ActionBox{spec_.action_low, spec_.action_high}, config_.hidden,
+             config_.actorActivation()),
       policy_(actor_) {
   std::vector<float> mean0(actor_.paramCount());
   Rng init = Rng::stream(config_.seed, "init");

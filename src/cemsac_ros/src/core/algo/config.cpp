@@ -108,6 +108,10 @@ void TrainerConfig::visit(ParamVisitor& v) {
   v.real("env_timeout", env_timeout, 0.0, 86400.0, "seconds to wait for a vanished env server before giving up");
   v.flag("checkpoint_replay", checkpoint_replay, "store the replay buffer in checkpoints, for an exact resume");
   v.intList("hidden", hidden, 1, 4096, "hidden layer sizes of the actor and of each critic (paper: 256, 256)");
+  v.choice("actor_activation", actor_activation, {"relu", "tanh", "leaky_relu"},
+           "hidden activation of the actor (CEM, CEM-TD3: tanh as CEM-RL; SAC, CEM-SAC: relu only)");
+  v.choice("critic_activation", critic_activation, {"relu", "tanh", "leaky_relu"},
+           "hidden activation of the critics (CEM-TD3: leaky_relu, slope 0.01, as CEM-RL; SAC, CEM-SAC: relu only)");
   v.real("actor_lr", actor_lr, 1e-9, 1.0, "Adam learning rate of the actor");
   v.real("critic_lr", critic_lr, 1e-9, 1.0, "Adam learning rate of the critics");
   v.real("gamma", gamma, 0.0, 1.0, "discount factor");
@@ -129,6 +133,8 @@ void TrainerConfig::visit(ParamVisitor& v) {
   v.flag("elitism", elitism, "the previous generation's best replaces the last CEM sample");
   v.choice("variance_rule", variance_rule, {"paper", "cemrl_code"},
            "CEM variance update: the paper's, or the CEM-RL code's with an extra 1/Ne");
+  v.choice("eps_order", eps_order, {"add_then_decay", "decay_then_add"},
+           "CEM extra variance: added then decayed (paper: eps_init in the first update) or decayed first (CEM-RL code)");
   v.integer("replay_capacity", replay_capacity, 1, int64_t(1) << 31, "replay buffer capacity in transitions");
   v.integer("warmup_steps", warmup_steps, 0, big, "uniform random steps before learning starts");
   v.flag("warmup_counted", warmup_counted, "warm-up steps count towards the budget");
@@ -161,6 +167,18 @@ TrainerConfig TrainerConfig::defaults(const std::string& algo, const std::string
   TrainerConfig c;
   c.algo = algo;
   c.profile = profile;
+  // The published codes' CEM (CEM-RL's ES.py sepCEM.tell for CEM and CEM-TD3, the CEM-SAC
+  // authors' copy of it in esrl/ES.py): cov = 1/Ne * w @ (z * z) + damp, damp decayed first.
+  if (code && algo != "sac") {
+    c.variance_rule = "cemrl_code";
+    c.eps_order = "decay_then_add";
+  }
+  // CEM-RL's networks (models.py) for CEM and CEM-TD3 in both profiles: the paper keeps CEM-RL's
+  // settings except the sizes.
+  if (algo == "cem" || algo == "cem_td3") {
+    c.actor_activation = "tanh";
+    c.critic_activation = "leaky_relu";
+  }
   if (algo == "cem_sac") {
     c.alpha = code ? 0.2 : 0.05;
     c.elitism = !code;
@@ -204,6 +222,17 @@ void TrainerConfig::validate() const {
   if (algo == "cem_sac" && population % 2 != 0) {
     throw std::invalid_argument("parameter 'population' = " + std::to_string(population) +
                                 " must be even for cem_sac (N/2 CEM samples and N/2 trained clones)");
+  }
+  if (algo == "sac" || algo == "cem_sac") {
+    // the Gaussian actor and SAC's critics are the paper's (Tianshou's) ReLU networks
+    const auto reluOnly = [this](const char* key, const std::string& value) {
+      if (value == "relu") return;
+      throw std::invalid_argument("parameter '" + std::string(key) + "' = '" + value + "' is not allowed for " + algo +
+                                  ": SAC's actor and critics use relu (the paper's networks); set it to relu or "
+                                  "leave it out");
+    };
+    reluOnly("actor_activation", actor_activation);
+    reluOnly("critic_activation", critic_activation);
   }
   if (usesReplay() && learning_starts < 1) {
     throw std::invalid_argument("parameter 'learning_starts' must be >= 1");
@@ -348,8 +377,13 @@ rl::Td3Config TrainerConfig::td3Config() const {
   rl::Td3Config c = withNetworkFields<rl::Td3Config>(*this);
   c.policy_noise = policy_noise;
   c.noise_clip = noise_clip;
+  c.actor_activation = actorActivation();
+  c.critic_activation = criticActivation();
   return c;
 }
+
+nn::Activation TrainerConfig::actorActivation() const { return nn::activationFromString(actor_activation); }
+nn::Activation TrainerConfig::criticActivation() const { return nn::activationFromString(critic_activation); }
 
 es::CemConfig TrainerConfig::cemConfig() const {
   es::CemConfig c;
@@ -362,6 +396,7 @@ es::CemConfig TrainerConfig::cemConfig() const {
   c.antithetic = antithetic;
   c.elitism = elitism;
   c.variance_rule = es::varianceRuleFromString(variance_rule);
+  c.eps_order = es::epsOrderFromString(eps_order);
   return c;
 }
 

@@ -41,7 +41,11 @@ StepStats SacTrainer::step() {
   EpisodeOptions o;
   o.kind = "train";
   o.after_step = [this] { runUpdates(); };
-  const int64_t target = config_.eval_every > 0 ? total_steps_ + config_.eval_every : total_steps_ + 1;
+  // The next multiple of eval_every past the steps so far: points stay anchored to k * eval_every
+  // (the episode in progress still finishes first), the overshoot of one point does not shift
+  // the next. eval_every = 0: one training episode per point.
+  const int64_t every = config_.eval_every;
+  const int64_t target = every > 0 ? (total_steps_ / every + 1) * every : total_steps_ + 1;
   int index = 0;
   progress("train");
   while (total_steps_ < target && !done()) {
