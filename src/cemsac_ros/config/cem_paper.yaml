@@ -62,7 +62,7 @@ eps_init: 0.001
 eps_final: 1.0e-05
 # eps <- eps_decay * eps + (1 - eps_decay) * eps_final per generation ([0, 1])
 eps_decay: 0.95
-# CEM samples in mirrored pairs (true | false)
+# CEM samples in mirrored pairs when their number is even (an odd number: plain draws) (true | false)
 antithetic: true
 # the previous generation's best replaces the last CEM sample (true | false)
 elitism: false

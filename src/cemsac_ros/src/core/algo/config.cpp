@@ -129,7 +129,7 @@ void TrainerConfig::visit(ParamVisitor& v) {
   v.real("eps_init", eps_init, 0.0, 1e6, "initial extra variance added to the CEM variance");
   v.real("eps_final", eps_final, 0.0, 1e6, "limit of the extra variance");
   v.real("eps_decay", eps_decay, 0.0, 1.0, "eps <- eps_decay * eps + (1 - eps_decay) * eps_final per generation");
-  v.flag("antithetic", antithetic, "CEM samples in mirrored pairs");
+  v.flag("antithetic", antithetic, "CEM samples in mirrored pairs when their number is even (an odd number: plain draws)");
   v.flag("elitism", elitism, "the previous generation's best replaces the last CEM sample");
   v.choice("variance_rule", variance_rule, {"paper", "cemrl_code"},
            "CEM variance update: the paper's, or the CEM-RL code's with an extra 1/Ne");
