@@ -1,7 +1,7 @@
 // It really learns: SAC and CEM-SAC reach a mean evaluation return >= 900 on
 // InvertedPendulum-v2 (in-process MuJoCo, fixed seed, a budget that fits CI). The paper's
-// configurations unchanged except the budget (SAC 15k, CEM-SAC 25k; with seed 1 they reach
-// 1000 at about 9k and 19k steps) and, for SAC, a 1k-step random warm-up instead of 10k (10k
+// configurations unchanged except the budget (SAC 15k, CEM-SAC 40k; with seed 1 they reach
+// 1000 at about 9k and 25k steps) and, for SAC, a 1k-step random warm-up instead of 10k (10k
 // random steps would be most of the budget) with a curve point every 1k steps.
 #include <gtest/gtest.h>
 
@@ -43,6 +43,8 @@ TEST(Learning, SacSolvesInvertedPendulum) {
 TEST(Learning, CemSacSolvesInvertedPendulum) {
   TrainerConfig c = TrainerConfig::defaults("cem_sac", "paper");
   c.seed = 1;
-  c.budget = 25000;
+  // reaches 1000 at about 25k steps since odd CEM sample counts are plain draws (the spec);
+  // the budget leaves room, and the run stops as soon as it is solved
+  c.budget = 40000;
   EXPECT_GE(bestReturn(c), 900.0);
 }
