@@ -1,5 +1,6 @@
 ## Tools: the rospy analysis tools (plot_runs, summarize_runs, live_plot, make_test_bag), the
-## replay launch file, and their tests. Included by CMakeLists.txt after catkin_package();
+## sweep tools (sweep, run_one, run_outcome; src/cemsac_sweep), the replay launch file, and
+## their tests. Included by CMakeLists.txt after catkin_package();
 ## the Python library src/cemsac_analysis is installed by catkin_python_setup() (setup.py).
 
 ## Executables: wrappers with Debian's interpreter in devel and install space
@@ -8,6 +9,9 @@ catkin_install_python(PROGRAMS
   scripts/summarize_runs
   scripts/live_plot
   scripts/make_test_bag
+  scripts/sweep
+  scripts/run_one
+  scripts/run_outcome
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
 

@@ -1,0 +1,157 @@
+"""The command-line tools: sweep (run, status), run_one and run_outcome.
+
+Exit statuses (run_outcome, run_one; docs/sweeps.md):
+  0 finished (the budget was reached)      3 interrupted (SIGINT/SIGTERM; resumable)
+  1 failed (error, or failed to start)     4 incomplete: no run_end (killed) or an empty bag
+  2 bad usage                              5 no run: no bag, or not a readable run bag
+  6 refused (the bag has another configuration)   7 busy (another process runs it now)
+"""
+
+import argparse
+import json
+import os
+import sys
+
+import yaml
+
+from . import bagstate
+from .spec import Spec, SpecError, single_run
+
+
+def _err(msg):
+    sys.stderr.write('error: %s\n' % msg)
+
+
+# ---------------------------------------------------------------------------- run_outcome
+
+def outcome_main(argv=None):
+    p = argparse.ArgumentParser(
+        prog='run_outcome',
+        description='Print how a training run ended, from its bag\'s /cemsac/run_end, and exit '
+                    '0 only if it finished its budget: 1 failed, 3 interrupted, 4 no run_end '
+                    '(killed or still running), 5 no bag or unreadable. With several bags, '
+                    'the exit status is that of the first one that did not finish.')
+    p.add_argument('bags', nargs='+', metavar='BAG')
+    p.add_argument('--json', action='store_true', help='one JSON object per bag')
+    p.add_argument('-q', '--quiet', action='store_true', help='print nothing, exit status only')
+    args = p.parse_args(argv)
+    worst = 0
+    for path in args.bags:
+        st = bagstate.read_state(path)
+        if args.json:
+            print(json.dumps(bagstate.state_dict(st), sort_keys=True))
+        elif not args.quiet:
+            print('%s: %s' % (path, st.describe()))
+        if st.exit_code and worst == 0:
+            worst = st.exit_code
+    return worst
+
+
+# ---------------------------------------------------------------------------- run_one
+
+def run_one_parser():
+    p = argparse.ArgumentParser(
+        prog='run_one',
+        description='One isolated training run: its own ROS master on a free port, its own log '
+                    'folder, the env server and the trainer through train.launch. It resumes '
+                    'from the checkpoint beside --bag when the bag is unfinished, does nothing '
+                    'when it is finished, refuses a bag made with another configuration, and '
+                    'exits with the trainer\'s real outcome (0 finished, 1 failed, 3 '
+                    'interrupted, 4 killed, 5 no bag, 6 refused, 7 busy). SIGTERM or Ctrl-C '
+                    'stops the run cleanly (checkpoint kept).')
+    p.add_argument('--manifest', help='a sweep manifest (JSON) ...')
+    p.add_argument('--index', type=int, help='... and the index of the run in it')
+    p.add_argument('--env', help='task id (InvertedPendulum-v2, Hopper-v3, ...)')
+    p.add_argument('--algo', default='cem_sac', help='cem_sac, sac, cem or cem_td3')
+    p.add_argument('--profile', default='paper', help='paper or reference_code')
+    p.add_argument('--seed', type=int, default=0)
+    p.add_argument('--budget', type=int, help='interaction steps (default: the configuration\'s)')
+    p.add_argument('--threads', type=int, default=1)
+    p.add_argument('--num-envs', type=int, default=5, help='env server slots')
+    p.add_argument('--env-timeout', type=float, default=60.0)
+    p.add_argument('--contact-forces', default='benchmark')
+    p.add_argument('--config', help='a YAML file of hyperparameter overrides')
+    p.add_argument('--bag', help='the run\'s bag (its checkpoint .ckpt and folder .run beside it)')
+    p.add_argument('--quiet', action='store_true',
+                   help='do not echo roslaunch\'s output (it is always in BAG minus .bag + '
+                        '.run/run.log)')
+    return p
+
+
+def load_manifest_entry(path, index):
+    try:
+        with open(path) as f:
+            manifest = json.load(f)
+    except (OSError, ValueError) as e:
+        raise SpecError('cannot read the manifest %s: %s' % (path, e))
+    runs = manifest.get('runs', [])
+    if not 0 <= index < len(runs):
+        raise SpecError('--index %d is not in the manifest %s (it has %d runs)'
+                        % (index, path, len(runs)))
+    return runs[index]
+
+
+def run_one_main(argv=None):
+    p = run_one_parser()
+    args = p.parse_args(argv)
+    from .runner import Runner
+    try:
+        if args.manifest is not None or args.index is not None:
+            if args.manifest is None or args.index is None:
+                p.error('--manifest and --index go together')
+            run = load_manifest_entry(args.manifest, args.index)
+        else:
+            if not args.env or not args.bag:
+                p.error('name the run: --env ENV --bag PATH [--algo ...], or --manifest M '
+                        '--index I')
+            overrides = {}
+            if args.config:
+                try:
+                    with open(args.config) as f:
+                        overrides = yaml.safe_load(f) or {}
+                except (OSError, yaml.YAMLError) as e:
+                    raise SpecError('--config %s: %s' % (args.config, e))
+            if not args.bag.endswith('.bag'):
+                raise SpecError('--bag %s: the run bag\'s name must end in .bag' % args.bag)
+            run = single_run(args.env, args.algo, args.profile, args.seed, args.budget,
+                             args.threads, args.num_envs, args.env_timeout, args.contact_forces,
+                             overrides, args.bag)
+    except SpecError as e:
+        _err(str(e))
+        return bagstate.EXIT_USAGE
+    return Runner(run, echo=not args.quiet).execute()
+
+
+# ---------------------------------------------------------------------------- sweep
+
+def sweep_parser():
+    p = argparse.ArgumentParser(
+        prog='sweep',
+        description='Run a sweep (tasks x arms x seeds) of isolated training runs, resumably, '
+                    'on this machine or on Slurm; show its state. See docs/sweeps.md.')
+    sub = p.add_subparsers(dest='command', required=True)
+    r = sub.add_parser('run', help='start or continue the sweep of SPEC in DIR')
+    r.add_argument('spec', metavar='SPEC.yaml')
+    r.add_argument('--out', required=True, metavar='DIR',
+                   help='the sweep folder (bags in DIR/ENV/ARM/sSEED.bag); on Slurm it must '
+                        'be on storage every node sees')
+    r.add_argument('--engine', choices=('local', 'slurm'), default='local')
+    r.add_argument('--workers', type=int, metavar='K',
+                   help='local: runs at a time (default: cores / threads per run)')
+    r.add_argument('--check', action='store_true',
+                   help='validate the spec and the existing runs, print the plan, start nothing')
+    r.add_argument('--sbatch', default='sbatch', help=argparse.SUPPRESS)
+    s = sub.add_parser('status', help='the state of every run in DIR')
+    s.add_argument('dir', metavar='DIR')
+    s.add_argument('--json', action='store_true', help='machine-readable output')
+    s.add_argument('--no-squeue', action='store_true', help='do not ask squeue')
+    return p
+
+
+def sweep_main(argv=None):
+    args = sweep_parser().parse_args(argv)
+    if args.command == 'status':
+        from .status import status_main
+        return status_main(args)
+    from .engine import run_main
+    return run_main(args)

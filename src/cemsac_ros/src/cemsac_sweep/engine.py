@@ -1,0 +1,269 @@
+"""`sweep run`: plan the sweep (what is finished, what resumes, what starts), refuse runs whose
+stored configuration differs from the spec, then hand the rest to the local or slurm engine.
+
+The plan comes from the bags alone, so running the same spec into the same DIR again is
+idempotent: finished runs are skipped (their files are not opened for writing), unfinished ones
+resume from their checkpoints, missing ones start.
+"""
+
+import ctypes
+import json
+import math
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+from . import bagstate
+from .runner import is_running, run_dir
+from .spec import Spec, SpecError, config_differences
+
+RUN_ONE = ('import sys; from cemsac_sweep.cli import run_one_main; '
+           'sys.exit(run_one_main())')
+
+
+def run_one_command(manifest, index):
+    """The command line of the run entry point for one manifest entry (both engines)."""
+    return [sys.executable, '-c', RUN_ONE, '--manifest', manifest, '--index', str(index),
+            '--quiet']
+
+
+def write_json_atomic(path, data):
+    tmp = path + '.tmp'
+    with open(tmp, 'w') as f:
+        json.dump(data, f, indent=1, sort_keys=True)
+        f.write('\n')
+    os.replace(tmp, path)
+
+
+def plan(spec, out_dir, log=print):
+    """(runs, states, refused): every run of the spec with its current state."""
+    runs = spec.runs(out_dir)
+    states, refused = {}, []
+    for run in runs:
+        st = bagstate.read_state(run['bag'])
+        if st.state == bagstate.UNREADABLE:
+            refused.append((run, [st.reason + '; move the file away to rerun it']))
+        elif st.state not in (bagstate.MISSING, bagstate.EMPTY):
+            diffs = config_differences(run, st)
+            if diffs:
+                refused.append((run, diffs))
+        states[run['id']] = st
+    return runs, states, refused
+
+
+def run_main(args):
+    try:
+        spec = Spec.load(args.spec)
+    except SpecError as e:
+        sys.stderr.write('error: %s\n' % e)
+        return bagstate.EXIT_USAGE
+    out_dir = os.path.abspath(args.out)
+    if args.workers is not None and args.workers < 1:
+        sys.stderr.write('error: --workers must be at least 1\n')
+        return bagstate.EXIT_USAGE
+    os.makedirs(out_dir, exist_ok=True)
+    runs, states, refused = plan(spec, out_dir)
+    if refused:
+        sys.stderr.write('error: %d run(s) in %s were made with another configuration than %s '
+                         'asks for; nothing was started:\n' % (len(refused), out_dir, args.spec))
+        for run, diffs in refused:
+            sys.stderr.write('  %s:\n    %s\n' % (run['id'], '\n    '.join(diffs)))
+        sys.stderr.write('Use another --out, restore the spec, or move those runs away (bag, '
+                         '.ckpt, .run); runs are never mixed.\n')
+        return bagstate.EXIT_REFUSED
+    counts = {}
+    for run in runs:
+        st = states[run['id']]
+        key = 'finished' if st.done else 'running elsewhere' if is_running(run['bag']) else \
+            'to resume' if os.path.exists(run['bag'][:-4] + '.ckpt') and st.state not in (
+                bagstate.MISSING, bagstate.EMPTY) else 'to start'
+        counts[key] = counts.get(key, 0) + 1
+        run['plan'] = key
+    print('sweep %s: %d runs (%d tasks x %d arms x %d seeds) in %s: %s'
+          % (spec.name, len(runs), len(spec.tasks), len(spec.arms), len(spec.seeds), out_dir,
+             ', '.join('%d %s' % (n, k) for k, n in sorted(counts.items()))))
+    if args.check:
+        for run in runs:
+            print('  %-50s %s' % (run['id'], run['plan']))
+        return 0
+    # the spec and the full manifest, for `sweep status` and for people
+    shutil.copyfile(spec.path, os.path.join(out_dir, 'spec.yaml'))
+    manifest = {'spec': spec.path, 'name': spec.name, 'created': time.time(),
+                'runs': [{k: v for k, v in r.items() if k != 'plan'} for r in runs]}
+    write_json_atomic(os.path.join(out_dir, 'manifest.json'), manifest)
+    todo = [r for r in runs if r['plan'] in ('to resume', 'to start')]
+    if args.engine == 'slurm':
+        from .slurm import submit
+        return submit(spec, out_dir, todo, sbatch=args.sbatch)
+    return LocalEngine(spec, out_dir, runs, todo, args.workers).run()
+
+
+def _die_with_parent():
+    try:
+        ctypes.CDLL('libc.so.6', use_errno=True).prctl(1, signal.SIGTERM)
+    except OSError:
+        pass
+
+
+def _fmt_time(s):
+    if s is None or not math.isfinite(s):
+        return '?'
+    s = int(s)
+    if s >= 3600:
+        return '%dh%02dm' % (s // 3600, s % 3600 // 60)
+    if s >= 60:
+        return '%dm%02ds' % (s // 60, s % 60)
+    return '%ds' % s
+
+
+class LocalEngine:
+    """K runs at a time on this machine, each run_one in a process group of its own."""
+
+    POLL = 0.5          # seconds between checks of the children
+    PROGRESS = 5.0      # seconds between progress reads of the running bags
+
+    def __init__(self, spec, out_dir, runs, todo, workers):
+        self.spec, self.out_dir, self.runs, self.todo = spec, out_dir, runs, list(todo)
+        cores = os.cpu_count() or 1
+        self.workers = workers or max(1, cores // spec.threads)
+        self.manifest = os.path.join(out_dir, 'manifest.json')
+        self.active = {}     # run id -> (Popen, run, log file)
+        self.results = {}    # run id -> exit status
+        self.stopping = 0
+        self.steps = {r['id']: 0 for r in runs}
+        self.budget_total = sum(r['budget'] for r in runs)
+        self.tty = sys.stdout.isatty()
+
+    def _on_signal(self, signum, _frame):
+        self.stopping += 1
+        if self.stopping == 1:
+            sys.stdout.write('\nsweep: %s: stopping every run cleanly (checkpoints kept); '
+                             'run the same command again to continue. Again to kill them.\n'
+                             % signal.Signals(signum).name)
+            for proc, _, _ in self.active.values():
+                try:
+                    proc.send_signal(signal.SIGTERM)
+                except OSError:
+                    pass
+        else:
+            sys.stdout.write('\nsweep: killing every run now (the last checkpoints stay)\n')
+            for proc, _, _ in self.active.values():
+                try:
+                    os.killpg(proc.pid, signal.SIGKILL)
+                except OSError:
+                    pass
+        sys.stdout.flush()
+
+    def _start(self, run):
+        log = open(os.path.join(run_dir(run['bag']), 'runner.log'), 'a')
+        proc = subprocess.Popen(run_one_command(self.manifest, run['index']),
+                                stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
+                                start_new_session=True, preexec_fn=_die_with_parent)
+        self.active[run['id']] = (proc, run, log)
+
+    def _read_progress(self):
+        for rid, (_, run, _) in self.active.items():
+            st = bagstate.read_state(run['bag'])
+            self.steps[rid] = min(st.total_steps, run['budget'])
+
+    def _line(self, t0, steps0):
+        n_done = sum(1 for c in self.results.values() if c == 0) + self.already
+        n_failed = sum(1 for c in self.results.values() if c not in (0, 3, bagstate.EXIT_BUSY))
+        n_int = sum(1 for c in self.results.values() if c == 3)
+        pending = len(self.todo)
+        steps = sum(self.steps.values())
+        rate = (steps - steps0) / max(1e-9, time.time() - t0)
+        left = self.budget_total - steps
+        eta = left / rate if rate > 0 else None
+        text = ('runs: %d done, %d running, %d failed, %d pending%s | steps %d/%d (%.1f%%) | '
+                '%.0f steps/s | ETA %s' % (n_done, len(self.active), n_failed, pending,
+                                           ', %d interrupted' % n_int if n_int else '', steps,
+                                           self.budget_total,
+                                           100.0 * steps / max(1, self.budget_total), rate,
+                                           _fmt_time(eta)))
+        return text
+
+    def run(self):
+        old = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            return self._run()
+        finally:
+            for s, h in old.items():
+                signal.signal(s, h)
+
+    def _run(self):
+        todo_ids = {r['id'] for r in self.todo}
+        for r in self.runs:
+            if r['id'] not in todo_ids:
+                st = bagstate.read_state(r['bag'])
+                self.steps[r['id']] = min(st.total_steps, r['budget'])
+        self.already = sum(1 for r in self.runs if r['plan'] == 'finished')
+        print('sweep: %d run(s) to do, %d at a time (local engine); Ctrl-C stops them cleanly'
+              % (len(self.todo), self.workers))
+        for r in self.todo:
+            os.makedirs(run_dir(r['bag']), exist_ok=True)
+            self.steps[r['id']] = min(bagstate.read_state(r['bag']).total_steps, r['budget'])
+        t0, steps0 = time.time(), sum(self.steps.values())
+        last_progress, last_print = 0.0, 0.0
+        while self.todo or self.active:
+            while self.todo and len(self.active) < self.workers and not self.stopping:
+                self._start(self.todo.pop(0))
+            for rid, (proc, run, log) in list(self.active.items()):
+                code = proc.poll()
+                if code is None:
+                    continue
+                log.close()
+                del self.active[rid]
+                st = bagstate.read_state(run['bag'])
+                self.steps[rid] = min(st.total_steps, run['budget'])
+                if code < 0:  # the runner itself was killed
+                    code = bagstate.EXIT_INCOMPLETE
+                self.results[rid] = code
+                msg = '%s: %s' % (rid, st.describe())
+                if code not in (0, 3, bagstate.EXIT_BUSY):
+                    msg += ' [run_one exit %d; log %s]' % (
+                        code, os.path.join(run_dir(run['bag']), 'run.log'))
+                self._print(msg)
+            if self.stopping and not self.active:
+                break
+            now = time.time()
+            if now - last_progress >= self.PROGRESS:
+                self._read_progress()
+                last_progress = now
+            if self.tty or now - last_print >= 30:
+                if self.tty:
+                    sys.stdout.write('\r\x1b[K' + self._line(t0, steps0))
+                else:
+                    sys.stdout.write(self._line(t0, steps0) + '\n')
+                sys.stdout.flush()
+                last_print = now
+            time.sleep(self.POLL)
+        self._print(self._line(t0, steps0))
+        busy = [r['id'] for r in self.runs if r['plan'] == 'running elsewhere'] + \
+            [rid for rid, c in self.results.items() if c == bagstate.EXIT_BUSY]
+        failed = [rid for rid, c in self.results.items() if c not in (0, 3, bagstate.EXIT_BUSY)]
+        interrupted = [rid for rid, c in self.results.items() if c == 3] + \
+            [r['id'] for r in self.todo]
+        if failed:
+            self._print('sweep: %d run(s) failed: %s (a new `sweep run` resumes them)'
+                        % (len(failed), ', '.join(sorted(failed))))
+            return bagstate.EXIT_FAILED
+        if interrupted or self.stopping:
+            self._print('sweep: stopped; %d run(s) not finished; run the same command again to '
+                        'continue' % len(interrupted))
+            return bagstate.EXIT_INTERRUPTED
+        if busy:
+            self._print('sweep: %d run(s) are being run by another process (%s); `sweep status` '
+                        'shows them' % (len(busy), ', '.join(sorted(busy))))
+            return bagstate.EXIT_BUSY
+        self._print('sweep: all %d runs finished' % len(self.runs))
+        return 0
+
+    def _print(self, msg):
+        if self.tty:
+            sys.stdout.write('\r\x1b[K')
+        sys.stdout.write(msg + '\n')
+        sys.stdout.flush()
