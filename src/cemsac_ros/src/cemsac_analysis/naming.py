@@ -101,3 +101,23 @@ def profiles_to_show(pairs):
     for algo, profile in pairs:
         by_algo.setdefault(algo, set()).add(profile)
     return {(a, p) for a, p in pairs if p not in DEFAULT_PROFILES or len(by_algo[a]) > 1}
+
+
+# colours of the further variants (sweep arms) of one algorithm, when it has more than its two
+# profiles in one figure: line styles alone would repeat
+_VARIANT_COLOURS = ('#9467bd', '#8c564b', '#e377c2', '#7f7f7f', '#bcbd22', '#17becf',
+                    '#1f77b4', '#2ca02c', '#ff7f0e')
+
+
+def variant_style(algo, variant, variants):
+    """(colour, line style) of one line: the algorithm's colour and the profile's style, unless
+    the algorithm has more than two variants (a sweep's arms) in the figure; then the default
+    variant keeps the algorithm's colour and the others get distinct colours, in label order."""
+    if len(set(variants)) <= 2:
+        return algo_colour(algo), profile_linestyle(variant)
+    ordered = sorted(set(variants), key=profile_sort_key)
+    i = ordered.index(variant)
+    if i == 0:
+        return algo_colour(algo), '-'
+    return _VARIANT_COLOURS[(i - 1) % len(_VARIANT_COLOURS)], ('-', '--', '-.', ':')[
+        (i - 1) // len(_VARIANT_COLOURS) % 4]

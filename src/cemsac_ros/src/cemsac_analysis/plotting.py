@@ -83,8 +83,11 @@ def curves_figure(runs, figsize=None, title=None, x_max=None, interp='step', com
     Returns (figure, description) where description lists the panels and their lines.
     """
     tasks = sorted({r.env_id for r in runs}, key=naming.task_sort_key)
-    pairs = {(r.algo, r.profile) for r in runs}
+    pairs = {(r.algo, r.group_key[2]) for r in runs}
     shown = naming.profiles_to_show(pairs)
+    variants_of = {}
+    for algo, variant in pairs:
+        variants_of.setdefault(algo, []).append(variant)
     rows, cols = panel_layout(len(tasks), ncols)
     if figsize is None:
         figsize = default_figsize(len(tasks), ncols)
@@ -96,13 +99,12 @@ def curves_figure(runs, figsize=None, title=None, x_max=None, interp='step', com
         groups = {}
         for r in runs:
             if r.env_id == env_id:
-                groups.setdefault((r.algo, r.profile), []).append(r)
+                groups.setdefault((r.algo, r.group_key[2]), []).append(r)
         lines = []
         for algo, profile in sorted(groups, key=lambda c: naming.group_sort_key(*c)):
             members = groups[(algo, profile)]
             curve = group_curve(members, interp=interp, x_max=x_max, common_only=common_only)
-            colour = naming.algo_colour(algo)
-            style = naming.profile_linestyle(profile)
+            colour, style = naming.variant_style(algo, profile, variants_of[algo])
             label = naming.group_label(algo, profile, (algo, profile) in shown)
             unfinished = sum(1 for r in members if not r.finished)
             legend = '%s (n=%d%s)' % (label, curve.n,

@@ -54,6 +54,10 @@ RUN_TOPICS = {
     TOPIC_RUN_END: TYPE_RUN_END,
 }
 
+# stored configuration keys that differ between the seeds of one experiment, or change no
+# result: left out when runs are grouped by configuration
+RUN_ONLY_KEYS = frozenset(('seed', 'budget', 'threads', 'env_timeout', 'checkpoint_replay'))
+
 # run status values
 FINISHED = 'finished'        # RunEnd.finished == true: the budget was reached
 INTERRUPTED = 'interrupted'  # RunEnd.finished == false: SIGINT or an error
@@ -109,6 +113,8 @@ class Run:
     fitness_origins: Optional[List[str]] = None
     paths: List[str] = field(default_factory=list)
     warnings: List[str] = field(default_factory=list)
+    arm: str = ''        # the sweep arm, from the sweep folder's manifest.json (if any)
+    variant: str = ''    # the group label within (env_id, algo): set by assign_variants
 
     @property
     def status(self):
@@ -133,8 +139,19 @@ class Run:
 
     @property
     def group_key(self):
-        """(env_id, algo, profile): runs with the same key are seeds of one experiment."""
-        return (self.env_id, self.algo, self.profile)
+        """(env_id, algo, variant): runs with the same key are seeds of one experiment.
+
+        variant is the profile, unless runs of one algorithm and profile were made with
+        different configurations (a sweep's arms): then it names the arm (assign_variants).
+        """
+        return (self.env_id, self.algo, self.variant or self.profile)
+
+    @property
+    def config_fingerprint(self):
+        """The stored configuration without the keys that change no result (seed, budget,
+        threads, env_timeout, checkpoint_replay): runs with equal fingerprints are seeds of one
+        configuration."""
+        return tuple(sorted((k, v) for k, v in self.params.items() if k not in RUN_ONLY_KEYS))
 
     def status_text(self):
         """A short human description of how the run ended."""
@@ -504,6 +521,7 @@ def load_runs(args, reindex=False, with_fitness=False):
                 errors.append(e)
     order = {p: i for i, p in enumerate(paths)}
     merged.sort(key=lambda r: order.get(r.path, 0))
+    assign_variants(merged)
     for run in merged:
         notes.extend('%s: %s' % (run.path, w) for w in run.warnings)
     # two runs with one seed in one group: legal, but likely a copied bag
@@ -515,6 +533,63 @@ def load_runs(args, reindex=False, with_fitness=False):
             notes.append('%d runs of %s/%s/%s share seed %d (%s); each counts as a run'
                          % (len(files), key[0], key[1], key[2], key[3], ', '.join(files)))
     return merged, errors, notes
+
+
+def _sweep_arm(path, cache):
+    """The arm of a bag inside a sweep folder (DIR/ENV/ARM/sSEED.bag with DIR/manifest.json),
+    or ''."""
+    real = os.path.realpath(path)
+    top = os.path.dirname(os.path.dirname(os.path.dirname(real)))
+    if top not in cache:
+        arms = {}
+        try:
+            import json
+            with open(os.path.join(top, 'manifest.json')) as f:
+                for run in json.load(f).get('runs', []):
+                    arms[os.path.realpath(run['bag'])] = str(run.get('arm', ''))
+        except (OSError, ValueError, KeyError, TypeError, AttributeError):
+            pass
+        cache[top] = arms
+    return cache[top].get(real, '')
+
+
+def _differences(fingerprint, others):
+    """'alpha=0.2, stop_rule=blocks': the keys whose values set this configuration apart."""
+    mine = dict(fingerprint)
+    keys = set()
+    for other in others:
+        theirs = dict(other)
+        keys.update(k for k in set(mine) | set(theirs) if mine.get(k) != theirs.get(k))
+    return ', '.join('%s=%s' % (k, mine.get(k, '-')) for k in sorted(keys))
+
+
+def assign_variants(runs):
+    """Set Run.variant so that runs of one (env, algo) are grouped only when they share a
+    configuration, and labelled by their sweep arm.
+
+    A run's label is its sweep arm when it has one that is not the default ALGO_PROFILE name,
+    else its profile. Runs of one (env_id, algo) with the same label but different stored
+    configurations (arms with other overrides, runs of another sweep) are never pooled: each
+    configuration's label gets the parameters that set it apart ('paper [alpha=0.2]').
+    """
+    cache = {}
+    for r in runs:
+        r.arm = _sweep_arm(r.path, cache)
+        default_arm = '%s_%s' % (r.algo, r.profile)
+        r.variant = r.arm if r.arm and r.arm != default_arm else r.profile
+    by_label = {}
+    for r in runs:
+        by_label.setdefault((r.env_id, r.algo, r.variant), {}).setdefault(
+            r.config_fingerprint, []).append(r)
+    for configs in by_label.values():
+        if len(configs) < 2:
+            continue
+        fingerprints = list(configs)
+        for fp, members in configs.items():
+            diff = _differences(fp, [o for o in fingerprints if o != fp])
+            for r in members:
+                r.variant = '%s [%s]' % (r.variant, diff)
+    return runs
 
 
 def group_runs(runs):

@@ -4,7 +4,7 @@ Definitions (docs/analysis.md explains them for users):
   final score of a run: return_mean of its last /cemsac/learning_curve point (the point with
     the largest total_steps). The paper reports the score after the 1e6-step budget; a run
     that finished its budget has its last evaluation at (or just past) the budget.
-  cell (task, algorithm, profile): mean and sample SD (ddof=1) of the final scores of the
+  cell (task, algorithm, profile or sweep arm; runs/assign_variants): mean and sample SD (ddof=1) of the final scores of the
     runs that finished their budget (RunEnd.finished == true), and their number n. Runs that
     did not finish are listed apart and never enter a mean.
   p-value: Welch's t-test (scipy.stats.ttest_ind, equal_var=False) of a baseline's final
@@ -109,7 +109,7 @@ def summarize(runs, alpha=ALPHA):
     finished = [r for r in runs if r.status == FINISHED]
     unfinished = [r for r in runs if r.status != FINISHED]
     tasks = sorted({r.env_id for r in runs}, key=naming.task_sort_key)
-    columns = sorted({(r.algo, r.profile) for r in runs},
+    columns = sorted({(r.algo, r.group_key[2]) for r in runs},
                      key=lambda c: naming.group_sort_key(*c))
     shown = naming.profiles_to_show(columns)
     labels = {c: naming.group_label(c[0], c[1], c in shown) for c in columns}
@@ -117,8 +117,8 @@ def summarize(runs, alpha=ALPHA):
     for r in runs:
         key = r.group_key
         if key not in cells:
-            cells[key] = Cell(env_id=r.env_id, algo=r.algo, profile=r.profile,
-                              label=labels[(r.algo, r.profile)], runs=[], unfinished=[],
+            cells[key] = Cell(env_id=r.env_id, algo=r.algo, profile=r.group_key[2],
+                              label=labels[(r.algo, r.group_key[2])], runs=[], unfinished=[],
                               scores=np.zeros(0))
         (cells[key].runs if r.status == FINISHED else cells[key].unfinished).append(r)
     for cell in cells.values():
@@ -210,7 +210,7 @@ def format_markdown(summary):
         out.append('|---|---|---|---|---|---|---|---|')
         for r in sorted(summary.unfinished,
                         key=lambda r: (naming.task_sort_key(r.env_id),
-                                       naming.group_sort_key(r.algo, r.profile), r.seed,
+                                       naming.group_sort_key(r.algo, r.group_key[2]), r.seed,
                                        r.path)):
             out.append('| ' + ' | '.join(_md_escape(x) for x in (
                 ', '.join(r.paths), r.env_id, naming.algo_name(r.algo), r.profile, r.seed,

@@ -58,7 +58,8 @@ def write_run_bag(path, env_id='Hopper-v3', algo='cem_sac', profile='paper', see
                   end='finished', stop_fraction=0.5, population=10, run_id=None,
                   start_time=1700000000.0, steps_per_second=2000.0, contact_forces='benchmark',
                   with_learning_curve=True, with_episodes=True, with_status=True,
-                  truncate=None, reason=None, chunk_threshold=16 * 1024, lead_time=0.5):
+                  truncate=None, reason=None, chunk_threshold=16 * 1024, lead_time=0.5,
+                  extra_params=None):
     """Write one synthetic run bag and describe what was written.
 
     returns: the learning curve's return_mean values, one per evaluation point (default: a
@@ -72,6 +73,7 @@ def write_run_bag(path, env_id='Hopper-v3', algo='cem_sac', profile='paper', see
       (as a trainer's long recording does) and `rosbag reindex` recovers them.
     lead_time: seconds of bag time between the config and the first episode (the trainer's
       set-up); it also gives subscribers of a replay time to connect.
+    extra_params: more RunConfig keys -> values (a sweep arm's overrides, say).
     steps_per_second: sets the bag's time span (wall_time = total_steps / steps_per_second),
       which is how long `rosbag play -r 1` takes to replay it.
     Returns a dict: path, run_id, steps, returns (the learning-curve points), final_score,
@@ -111,6 +113,7 @@ def write_run_bag(path, env_id='Hopper-v3', algo='cem_sac', profile='paper', see
         'sac.batch_size': '256', 'sac.gamma': '0.99', 'eval.episodes': '1',
         'writer': 'cemsac_analysis.testing (synthetic)',
     }
+    params.update({str(k): str(v) for k, v in (extra_params or {}).items()})
     keys = sorted(params)
 
     bag = rosbag.Bag(path, 'w', chunk_threshold=int(chunk_threshold))

@@ -69,6 +69,7 @@ class Param:
 
     def check(self, where, value):
         """The value as the trainer will read it, or SpecError."""
+        orig = value
         if self.kind == 'real':
             if isinstance(value, bool):
                 self._fail(where, value, 'a number')
@@ -81,7 +82,7 @@ class Param:
                 self._fail(where, value, 'a number')
             value = float(value)
             if not (self.lo <= value <= self.hi) or math.isnan(value):
-                self._fail(where, value)
+                self._fail(where, orig)
             return value
         if self.kind == 'integer':
             if isinstance(value, float) and value.is_integer():
@@ -89,7 +90,7 @@ class Param:
             if isinstance(value, bool) or not isinstance(value, int):
                 self._fail(where, value, 'an integer')
             if not self.lo <= value <= self.hi:
-                self._fail(where, value)
+                self._fail(where, orig)
             return value
         if self.kind == 'flag':
             if not isinstance(value, bool):
@@ -420,6 +421,8 @@ class Spec:
                 raise SpecError('overrides.%s: not an algorithm%s; valid: %s'
                                 % (algo, _near(algo, ALGOS), ', '.join(ALGOS)))
             self.algo_overrides[algo] = self._file_overrides('overrides.%s' % algo, value)[0]
+            # checked here too, so that an override of an algorithm no arm uses is not ignored
+            check_overrides('overrides.%s' % algo, algo, 'paper', self.algo_overrides[algo])
 
         # arms
         self.arms = []

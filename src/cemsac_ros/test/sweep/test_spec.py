@@ -1,0 +1,215 @@
+"""Sweep specs: validation before anything starts (errors name the key), the cross product,
+arms, the shipped specs, and the analysis tools telling arms apart."""
+import os
+import shutil
+import tempfile
+import unittest
+
+import yaml
+
+import sweep_testlib as lib
+from cemsac_sweep import spec as specmod
+from cemsac_sweep.spec import Spec, SpecError
+
+SWEEPS_DIR = os.path.join(lib.PKG_DIR, 'config', 'sweeps')
+
+
+class SpecTest(unittest.TestCase):
+
+    def setUp(self):
+        self.tmp = tempfile.mkdtemp(prefix='cemsac_spec_')
+
+    def tearDown(self):
+        shutil.rmtree(self.tmp, ignore_errors=True)
+
+    def _spec(self, data, name='s.yaml'):
+        path = os.path.join(self.tmp, name)
+        with open(path, 'w') as f:
+            yaml.safe_dump(data, f)
+        return Spec.load(path)
+
+    def _refused(self, data, *texts):
+        with self.assertRaises(SpecError) as ctx:
+            self._spec(data)
+        for t in texts:
+            self.assertIn(t, str(ctx.exception))
+        return str(ctx.exception)
+
+    def base(self, **kw):
+        d = {'tasks': ['Hopper-v3'], 'algorithms': ['sac'], 'seeds': 2, 'budget': 1000}
+        d.update(kw)
+        return d
+
+    def test_cross_product_and_paths(self):
+        s = self._spec(self.base(tasks=['Hopper-v3', 'HalfCheetah-v3'],
+                                 algorithms=['cem_sac', 'sac'],
+                                 profiles=['paper', 'reference_code'], seeds=[3, 7]))
+        runs = s.runs(os.path.join(self.tmp, 'out'))
+        self.assertEqual(len(runs), 2 * 4 * 2)
+        ids = [r['id'] for r in runs]
+        self.assertEqual(len(set(ids)), len(ids))
+        self.assertIn('HalfCheetah-v3/cem_sac_reference_code/s7', ids)
+        self.assertEqual(runs[0]['bag'], os.path.join(self.tmp, 'out', 'Hopper-v3',
+                                                      'cem_sac_paper', 's3.bag'))
+        # the resolved configuration: profile defaults, the spec's budget and seed
+        r = next(r for r in runs if r['id'] == 'Hopper-v3/cem_sac_reference_code/s7')
+        self.assertEqual(r['expected']['alpha'], 0.2)
+        self.assertEqual(r['expected']['budget'], 1000)
+        self.assertEqual(r['expected']['seed'], 7)
+
+    def test_task_file_applies_without_a_budget(self):
+        s = self._spec({'tasks': ['InvertedPendulum-v2'], 'algorithms': ['cem'], 'seeds': 1})
+        self.assertEqual(s.runs(self.tmp)[0]['budget'], 25000)  # config/tasks/...yaml
+
+    def test_arms_and_overrides(self):
+        override = os.path.join(self.tmp, 'warm.yaml')
+        with open(override, 'w') as f:
+            f.write('warmup_steps: 10000\nwarmup_counted: false\n')
+        s = self._spec({'tasks': ['Hopper-v3'], 'seeds': 1, 'overrides': {'cem_sac': {
+            'eval_episodes': 3}}, 'arms': [
+                {'name': 'base', 'algo': 'cem_sac'},
+                {'name': 'alpha02', 'algo': 'cem_sac', 'overrides': {'alpha': 0.2}},
+                {'name': 'warm', 'algo': 'cem_sac', 'config': 'warm.yaml'}]})
+        runs = {r['arm']: r for r in s.runs(self.tmp)}
+        self.assertEqual(runs['alpha02']['expected']['alpha'], 0.2)
+        self.assertEqual(runs['base']['expected']['alpha'], 0.05)
+        self.assertEqual(runs['warm']['overrides'], {'eval_episodes': 3, 'warmup_steps': 10000,
+                                                     'warmup_counted': False})
+        self.assertTrue(runs['alpha02']['bag'].endswith('/Hopper-v3/alpha02/s0.bag'))
+
+    def test_errors_name_the_key(self):
+        self._refused(self.base(seed=3), 'seed: unknown key', "did you mean 'seeds'")
+        self._refused(self.base(tasks=['Hoper-v3']), 'tasks[0]', "did you mean 'Hopper-v3'")
+        self._refused(self.base(algorithms=['cem_sac', 'sacc']), 'algorithms[1]')
+        self._refused(self.base(seeds=0), 'seeds')
+        self._refused(self.base(seeds=[1, 1]), 'seeds: lists a seed twice')
+        self._refused(self.base(budget=-5), 'budget: must be an integer >= 1')
+        self._refused(self.base(overrides={'sac': {'alpha': -1}}),
+                      "overrides.sac.alpha: parameter 'alpha' = -1 is not allowed: it must be "
+                      "[1e-09, 1e+06]")
+        self._refused(self.base(overrides={'sac': {'alpah': 0.1}}),
+                      'overrides.sac.alpah: unknown trainer parameter', "'alpha'")
+        self._refused(self.base(overrides={'sac': {'budget': 5}}),
+                      "overrides.sac.budget: `budget` is set by the spec's `budget`")
+        self._refused(self.base(overrides={'sac': {'hidden': [0, 3]}}), 'hidden')
+        self._refused(self.base(overrides={'sac': {'checkpoint_replay': 'yes'}}),
+                      'true or false')
+        self._refused(self.base(overrides={'sac': {'late_trigger': 'sometimes'}}),
+                      'one of buffer_fraction, counted_steps, never')
+        self._refused({'tasks': ['Hopper-v3'], 'seeds': 1, 'arms': [
+            {'algo': 'sac'}, {'algo': 'sac'}]}, "the arm name 'sac_paper' is used twice")
+        self._refused({'tasks': ['Hopper-v3'], 'seeds': 1, 'arms': [
+            {'algo': 'sac', 'overrides': {'alpha': 0}}]}, 'arms[0].overrides.alpha')
+        self._refused({'tasks': ['Hopper-v3'], 'seeds': 1, 'arms': [
+            {'algo': 'cem_sac', 'config': 'missing.yaml'}]}, 'arms[0].config', 'missing.yaml')
+        self._refused({'tasks': ['Hopper-v3'], 'seeds': 1, 'arms': [
+            {'name': 'a/b', 'algo': 'sac'}]}, 'arms[0].name')
+        self._refused(self.base(slurm={'partiton': 'x'}), 'slurm.partiton', "'partition'")
+        self._refused(self.base(slurm={'time': 'soon'}), 'slurm.time')
+        self._refused(self.base(slurm={'extra_args': ['--array=1-3']}), 'set by the sweep tool')
+        # an override of an algorithm no arm uses is still checked
+        self._refused(self.base(overrides={'sac': {'alpha': 0}}, algorithms=['cem_sac']),
+                      'overrides.sac.alpha')
+        self._refused({'tasks': ['Hopper-v3'], 'seeds': 1}, 'no arms')
+
+    def test_cli_refuses_before_anything(self):
+        path = os.path.join(self.tmp, 'bad.yaml')
+        with open(path, 'w') as f:
+            yaml.safe_dump(self.base(threads=0), f)
+        out = os.path.join(self.tmp, 'out')
+        r = lib.run_tool('sweep', 'run', path, '--out', out)
+        self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
+        self.assertIn('threads: must be an integer >= 1', r.stderr)
+        self.assertFalse(os.path.exists(out))
+
+    def test_shipped_specs(self):
+        t3 = Spec.load(os.path.join(SWEEPS_DIR, 'table3.yaml'))
+        self.assertEqual((len(t3.tasks), len(t3.arms), len(t3.seeds)), (6, 4, 30))
+        self.assertEqual(len(t3.runs(self.tmp)), 720)
+        self.assertEqual({r['budget'] for r in t3.runs(self.tmp)}, {1000000})
+        red = Spec.load(os.path.join(SWEEPS_DIR, 'table3_reduced.yaml'))
+        self.assertEqual(sorted(red.tasks), ['HalfCheetah-v3', 'Hopper-v3'])
+        self.assertEqual(sorted(a['name'] for a in red.arms),
+                         ['cem_paper', 'cem_sac_paper', 'cem_sac_reference_code', 'cem_td3_paper',
+                          'sac_paper'])
+        self.assertEqual({r['budget'] for r in red.runs(self.tmp)}, {100000})
+        self.assertEqual(len(red.runs(self.tmp)), 2 * 5 * 3)
+        abl = Spec.load(os.path.join(SWEEPS_DIR, 'ablation.yaml'))
+        runs = abl.runs(self.tmp)
+        base = next(r['expected'] for r in runs if r['arm'] == 'paper')
+        ref = specmod.resolved_config('cem_sac', 'reference_code', 'Hopper-v3', {}, 0, 100000,
+                                      1, 60)
+        for arm in abl.arms:
+            self.assertEqual((arm['algo'], arm['profile']), ('cem_sac', 'paper'))
+            exp = next(r['expected'] for r in runs if r['arm'] == arm['name']
+                       and r['env'] == 'Hopper-v3' and r['seed'] == 0)
+            changed = {k for k in exp if exp[k] != base[k] and k != 'seed'}
+            # one change from paper, each towards the published code's values (except the
+            # variance rule, where the code differs from both profiles)
+            if arm['name'] == 'paper':
+                self.assertEqual(changed, set())
+                continue
+            self.assertTrue(changed, arm['name'])
+            for k in changed - {'variance_rule', 'block_episodes', 'block_factor'}:
+                self.assertEqual(exp[k], ref[k], '%s: %s' % (arm['name'], k))
+
+
+class ArmAnalysisTest(unittest.TestCase):
+    """summarize_runs/plot_runs on a sweep folder: arms with other overrides of one algorithm and
+    profile are separate groups, labelled by arm."""
+
+    def setUp(self):
+        self.tmp = tempfile.mkdtemp(prefix='cemsac_arms_')
+
+    def tearDown(self):
+        shutil.rmtree(self.tmp, ignore_errors=True)
+
+    def _write(self, folder, arm_params, with_manifest):
+        import json
+        from cemsac_analysis.testing import write_run_bag
+        runs = []
+        for arm, params, final in arm_params:
+            for seed in range(2):
+                bag = os.path.join(folder, 'Hopper-v3', arm, 's%d.bag' % seed)
+                os.makedirs(os.path.dirname(bag), exist_ok=True)
+                write_run_bag(bag, env_id='Hopper-v3', algo='cem_sac', seed=seed, budget=5000,
+                              final_return=final, extra_params=params)
+                runs.append({'bag': bag, 'arm': arm, 'id': 'Hopper-v3/%s/s%d' % (arm, seed)})
+        if with_manifest:
+            with open(os.path.join(folder, 'manifest.json'), 'w') as f:
+                json.dump({'runs': runs}, f)
+
+    def test_arms_are_separate_groups(self):
+        arms = [('paper', {'alpha': '0.05'}, 3000.0), ('alpha_0.2', {'alpha': '0.2'}, 1000.0)]
+        named = os.path.join(self.tmp, 'named')
+        self._write(named, arms, with_manifest=True)
+        r = lib.run_tool('summarize_runs', named)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        header = next(l for l in r.stdout.splitlines() if l.startswith('| Environment'))
+        self.assertIn('CEM-SAC (alpha_0.2)', header)
+        self.assertIn('CEM-SAC (paper)', header)
+        self.assertEqual(r.stdout.count('(n=2)'), 2, r.stdout)
+        # without a manifest (bags copied elsewhere): still apart, labelled by the difference
+        bare = os.path.join(self.tmp, 'bare')
+        self._write(bare, arms, with_manifest=False)
+        r = lib.run_tool('summarize_runs', bare)
+        header = next(l for l in r.stdout.splitlines() if l.startswith('| Environment'))
+        self.assertIn('alpha=0.2', header)
+        self.assertIn('alpha=0.05', header)
+        self.assertEqual(r.stdout.count('(n=2)'), 2, r.stdout)
+        # the negative control: the same configuration under two folder names is one group
+        same = os.path.join(self.tmp, 'same')
+        self._write(same, [('a', {'alpha': '0.05'}, 3000.0), ('b', {'alpha': '0.05'}, 3000.0)],
+                    with_manifest=False)
+        r = lib.run_tool('summarize_runs', same)
+        self.assertEqual(r.stdout.count('(n=4)'), 1, r.stdout)
+        png = os.path.join(self.tmp, 'arms.png')
+        r = lib.run_tool('plot_runs', named, '-o', png,
+                         env=lib.tool_env({'MPLBACKEND': 'Agg',
+                                           'MPLCONFIGDIR': os.path.join(self.tmp, 'mpl')}))
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn('2 line(s), 4 run(s)', r.stdout)
+
+
+if __name__ == '__main__':
+    unittest.main()

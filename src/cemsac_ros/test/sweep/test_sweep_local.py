@@ -1,0 +1,150 @@
+"""The local engine on the tiny sweep (InvertedPendulum-v2, CEM and SAC x 2 seeds, K=2):
+SIGKILL the sweep mid-way, run it again, and check that finished bags kept their bytes, partial
+runs resumed, every bag holds each generation once, no run used the environment's ROS master,
+and that a changed spec is refused without touching anything."""
+import os
+import shutil
+import signal
+import subprocess
+import tempfile
+import unittest
+from collections import Counter
+
+import yaml
+
+import sweep_testlib as lib
+from cemsac_sweep import bagstate
+from cemsac_sweep.runner import processes_of_run
+
+
+class LocalSweepTest(unittest.TestCase):
+
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix='cemsac_sweep_local_')
+        cls.out = os.path.join(cls.tmp, 'out')
+        cls.decoy = lib.DecoyMaster()
+        # a run that used the environment's master would show up on the decoy
+        cls.env = lib.tool_env({'ROS_MASTER_URI': cls.decoy.uri})
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.decoy.stop()
+        shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    def _bags(self):
+        with open(lib.TINY_SPEC) as f:
+            spec = yaml.safe_load(f)
+        bags = []
+        for arm in ('cem_paper', 'sac_paper'):
+            for seed in range(spec['seeds']):
+                bags.append(os.path.join(self.out, 'InvertedPendulum-v2', arm, 's%d.bag' % seed))
+        return bags
+
+    def test_kill_resume_refuse(self):
+        bags = self._bags()
+        self.assertEqual(len(bags), 4)
+        # 1. start the sweep, SIGKILL it once a run finished and another has a checkpoint
+        proc = subprocess.Popen(lib.tool_cmd('sweep', 'run', lib.TINY_SPEC, '--out', self.out,
+                                             '--workers', 2),
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                env=self.env, start_new_session=True)
+        states = {}
+
+        def mid_way():
+            for b in bags:
+                states[b] = bagstate.read_state(b).state if os.path.exists(b) else 'missing'
+            finished = [b for b in bags if states[b] == bagstate.FINISHED]
+            partial = [b for b in bags if states[b] != bagstate.FINISHED
+                       and os.path.exists(b[:-4] + '.ckpt')]
+            return finished and partial
+        try:
+            ok = lib.wait_for(mid_way, 240, period=0.1)
+            if not ok:
+                self.fail('no moment with a finished and a partial run within 240 s: %s' % states)
+            proc.kill()   # SIGKILL the sweep process only
+            proc.wait(30)
+        finally:
+            if proc.poll() is None:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait(30)
+        # its runs notice (parent-death signal) and stop cleanly
+        self.assertTrue(lib.wait_for(lambda: not any(processes_of_run(b) for b in bags), 120),
+                        'processes of the runs still alive 120 s after the sweep was killed')
+        after_kill = {b: bagstate.read_state(b) for b in bags}
+        finished = [b for b in bags if after_kill[b].state == bagstate.FINISHED]
+        partial = [b for b in bags if after_kill[b].state in (bagstate.INTERRUPTED,
+                                                              bagstate.KILLED)
+                   and os.path.exists(b[:-4] + '.ckpt')]
+        self.assertTrue(finished, 'no finished run after the kill: %s' % after_kill)
+        self.assertTrue(partial, 'no partial run with a checkpoint after the kill: %s'
+                        % {b: s.state for b, s in after_kill.items()})
+        hashes = {b: lib.sha256(b) for b in finished}
+        mtimes = {b: os.stat(b).st_mtime_ns for b in finished}
+        st = lib.run_tool('sweep', 'status', self.out, env=self.env)
+        self.assertEqual(st.returncode, 1, st.stdout + st.stderr)  # not all finished
+        self.assertIn('total: 4 runs', st.stdout)
+
+        # 2. the same command again completes the sweep
+        again = lib.run_tool('sweep', 'run', lib.TINY_SPEC, '--out', self.out, '--workers', 2,
+                             env=self.env, timeout=300)
+        self.assertEqual(again.returncode, 0, again.stdout + again.stderr)
+        self.assertIn('%d finished' % len(finished), again.stdout)
+        for b in finished:
+            self.assertEqual(lib.sha256(b), hashes[b], '%s changed after the rerun' % b)
+            self.assertEqual(os.stat(b).st_mtime_ns, mtimes[b])
+        for b in bags:
+            s = bagstate.read_state(b)
+            self.assertEqual(s.state, bagstate.FINISHED, '%s: %s' % (b, s.describe()))
+            fit, curve = lib.generations(b)
+            dup = [k for k, n in Counter(fit).items() if n > 1]
+            self.assertEqual(dup, [], '%s: fitness messages recorded twice: %s' % (b, dup[:5]))
+            self.assertEqual(curve, list(range(len(curve))),
+                             '%s: learning-curve generations not each once from 0: %s' % (b, curve))
+            self.assertEqual(sorted({g for g, _ in fit}), list(range(max(g for g, _ in fit) + 1)))
+        for b in partial:
+            sess = lib.sessions(b)
+            self.assertTrue(any(s['resume'] for s in sess), '%s did not resume: %s' % (b, sess))
+            self.assertEqual(sess[-1]['state'], 'finished')
+        ports = [s['port'] for b in bags for s in lib.sessions(b)]
+        self.assertNotIn(11311, ports)
+        self.assertEqual(self.decoy.nodes(), set(),
+                         'nodes registered on the environment\'s master')
+
+        # 3. a third run does nothing and touches nothing
+        hashes = {b: lib.sha256(b) for b in bags}
+        third = lib.run_tool('sweep', 'run', lib.TINY_SPEC, '--out', self.out, env=self.env,
+                             timeout=120)
+        self.assertEqual(third.returncode, 0, third.stdout + third.stderr)
+        self.assertIn('4 finished', third.stdout)
+        self.assertEqual({b: lib.sha256(b) for b in bags}, hashes)
+
+        # 4. a changed spec (another CEM population) is refused, naming the difference
+        with open(lib.TINY_SPEC) as f:
+            spec = yaml.safe_load(f)
+        spec['overrides']['cem']['population'] = 6
+        changed = os.path.join(self.tmp, 'changed.yaml')
+        with open(changed, 'w') as f:
+            yaml.safe_dump(spec, f)
+        refused = lib.run_tool('sweep', 'run', changed, '--out', self.out, env=self.env)
+        self.assertEqual(refused.returncode, bagstate.EXIT_REFUSED,
+                         refused.stdout + refused.stderr)
+        self.assertIn('population: the bag has 4, the spec asks for 6', refused.stderr)
+        self.assertIn('InvertedPendulum-v2/cem_paper/s0', refused.stderr)
+        self.assertNotIn('sac_paper', refused.stderr)
+        self.assertEqual({b: lib.sha256(b) for b in bags}, hashes)
+
+        # 5. status: every run finished, as a table and as JSON
+        st = lib.run_tool('sweep', 'status', self.out, env=self.env)
+        self.assertEqual(st.returncode, 0, st.stdout + st.stderr)
+        self.assertIn('total: 4 runs: 4 finished', st.stdout)
+        js = lib.run_tool('sweep', 'status', self.out, '--json', env=self.env)
+        import json
+        data = json.loads(js.stdout)
+        self.assertTrue(data['total']['all_finished'])
+        self.assertEqual(sorted(r['run'] for r in data['runs']),
+                         sorted(os.path.relpath(b, self.out)[:-4] for b in bags))
+
+
+if __name__ == '__main__':
+    unittest.main()
