@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages the workspace needs (only those missing). Safe to rerun.
 # Everything comes from Debian's own archive: ROS 1 (ros_comm 1.15, catkin), MuJoCo 2.2.2,
-# Eigen 3.4, OpenBLAS, GoogleTest, and Debian's matplotlib/numpy/scipy for the analysis tools.
+# Eigen 3.4, OpenBLAS, GoogleTest, Debian's matplotlib/numpy/scipy for the analysis tools, and
+# Slurm (slurm-wlm 22.05) + munge for the sweep tool's slurm engine test (the test writes its
+# own slurm.conf and munge key; the packages' system services are not used).
 set -euo pipefail
 
 packages=(
@@ -13,6 +15,8 @@ packages=(
   librosbag-dev python3-rosbag librostest-dev python3-rostest
   libmujoco-dev libeigen3-dev libopenblas-dev
   python3-numpy python3-matplotlib python3-scipy python3-yaml python3-rosunit procps
+  # the sweep tool's slurm engine test starts a throwaway single-node cluster of its own
+  slurmctld slurmd slurm-client munge
 )
 
 missing=()

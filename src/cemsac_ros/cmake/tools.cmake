@@ -33,4 +33,21 @@ if(CATKIN_ENABLE_TESTING)
   endforeach()
 
   add_rostest(test/tools/replay.test)
+
+  ## the sweep tools (test/sweep): each run starts its own private ROS master (what these tests
+  ## check), so they are plain unittest files, not rostests
+  ##   pyunit-sweep_spec: spec validation, the shipped specs, arm labels in the analysis tools
+  ##   pyunit-sweep_run_outcome: run_outcome / run_one report the trainer's real outcome
+  ##   pyunit-sweep_local: the local engine, SIGKILLed mid-way and rerun, a changed spec refused
+  ##   pyunit-sweep_slurm: the slurm engine on a throwaway single-node Slurm cluster (root)
+  set(_sweep_test_dir ${PROJECT_SOURCE_DIR}/test/sweep)
+  foreach(_sweep_test spec run_outcome sweep_local sweep_slurm)
+    string(REPLACE "sweep_" "" _sweep_name "${_sweep_test}")
+    set(_sweep_xml "pyunit-sweep_${_sweep_name}.xml")
+    catkin_run_tests_target("pyunit" "sweep_${_sweep_name}" "${_sweep_xml}"
+      COMMAND "${PYTHON_EXECUTABLE} ${_tools_test_dir}/run_unittest.py --xml ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/${_sweep_xml} ${_sweep_test_dir}/test_${_sweep_test}.py"
+      WORKING_DIRECTORY ${_sweep_test_dir}
+      DEPENDENCIES cemsac_trainer env_server
+    )
+  endforeach()
 endif()

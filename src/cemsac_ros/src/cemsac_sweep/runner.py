@@ -20,8 +20,9 @@ the trainer's exit code as roslaunch reports it.
 
 Stopping: SIGTERM, SIGINT or SIGHUP to the runner sends SIGINT to the trainer, which stops at
 the next episode boundary, closes the bag and keeps its last checkpoint; roslaunch then stops
-the env server because the trainer is a required node. A second signal, or stop_timeout seconds
-without an exit, kills what is left.
+the env server because the trainer is a required node. A second signal (more than 3 s after
+the first: copies of one stop request arrive together), or stop_timeout seconds without an
+exit, kills what is left.
 """
 
 import ctypes
@@ -157,6 +158,8 @@ def _file_id(path):
 class Runner:
     """Executes one manifest entry (see spec.Spec.runs) and returns the exit status."""
 
+    REPEAT_WINDOW = 3.0
+
     def __init__(self, run, echo=False, log=None, startup_timeout=180.0, stop_timeout=180.0):
         self.run = run
         self.bag = os.path.abspath(run['bag'])
@@ -193,6 +196,11 @@ class Runner:
         return env
 
     def _request_stop(self, signum, _frame):
+        # the same stop often arrives twice (Slurm signals the job step and the batch shell
+        # forwards its own copy; a terminal sends SIGINT to a whole group): a signal within
+        # REPEAT_WINDOW seconds of the first is the same request, a later one means "kill now"
+        if self.stop_time is not None and time.time() - self.stop_time < self.REPEAT_WINDOW:
+            return
         self.stop_requested += 1
         if self.stop_time is None:
             self.stop_time = time.time()
