@@ -147,6 +147,19 @@ def is_running(bag):
         os.close(fd)
 
 
+def process_start_time():
+    """When this process was started (exec), as time.time(): /proc's start time (clock ticks
+    since boot) against /proc/uptime, so that a run's start-up includes the interpreter's."""
+    try:
+        with open('/proc/self/stat') as f:
+            ticks = int(f.read().rsplit(')', 1)[1].split()[19])
+        with open('/proc/uptime') as f:
+            uptime = float(f.read().split()[0])
+        return time.time() - (uptime - ticks / os.sysconf('SC_CLK_TCK'))
+    except (OSError, ValueError, IndexError):
+        return time.time()
+
+
 def _file_id(path):
     try:
         st = os.stat(path)
@@ -340,7 +353,9 @@ class Runner:
 
     # ------------------------------------------------------------------ the run
     def execute(self):
-        t0 = time.time()
+        # start-up is counted from the process's exec: the interpreter and imports are part of
+        # every run's overhead
+        t0 = min(time.time(), process_start_time())
         old = {s: signal.signal(s, self._request_stop)
                for s in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP)}
         try:
