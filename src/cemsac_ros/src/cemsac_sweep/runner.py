@@ -20,8 +20,9 @@ the trainer's exit code as roslaunch reports it.
 
 Stopping: SIGTERM, SIGINT or SIGHUP to the runner sends SIGINT to the trainer, which stops at
 the next episode boundary, closes the bag and keeps its last checkpoint; roslaunch then stops
-the env server because the trainer is a required node. A second signal, or stop_timeout seconds
-without an exit, kills what is left.
+the env server because the trainer is a required node. A second signal (more than 3 s after
+the first: copies of one stop request arrive together), or stop_timeout seconds without an
+exit, kills what is left.
 """
 
 import ctypes
@@ -146,6 +147,19 @@ def is_running(bag):
         os.close(fd)
 
 
+def process_start_time():
+    """When this process was started (exec), as time.time(): /proc's start time (clock ticks
+    since boot) against /proc/uptime, so that a run's start-up includes the interpreter's."""
+    try:
+        with open('/proc/self/stat') as f:
+            ticks = int(f.read().rsplit(')', 1)[1].split()[19])
+        with open('/proc/uptime') as f:
+            uptime = float(f.read().split()[0])
+        return time.time() - (uptime - ticks / os.sysconf('SC_CLK_TCK'))
+    except (OSError, ValueError, IndexError):
+        return time.time()
+
+
 def _file_id(path):
     try:
         st = os.stat(path)
@@ -156,6 +170,8 @@ def _file_id(path):
 
 class Runner:
     """Executes one manifest entry (see spec.Spec.runs) and returns the exit status."""
+
+    REPEAT_WINDOW = 3.0
 
     def __init__(self, run, echo=False, log=None, startup_timeout=180.0, stop_timeout=180.0):
         self.run = run
@@ -193,6 +209,11 @@ class Runner:
         return env
 
     def _request_stop(self, signum, _frame):
+        # the same stop often arrives twice (Slurm signals the job step and the batch shell
+        # forwards its own copy; a terminal sends SIGINT to a whole group): a signal within
+        # REPEAT_WINDOW seconds of the first is the same request, a later one means "kill now"
+        if self.stop_time is not None and time.time() - self.stop_time < self.REPEAT_WINDOW:
+            return
         self.stop_requested += 1
         if self.stop_time is None:
             self.stop_time = time.time()
@@ -332,7 +353,9 @@ class Runner:
 
     # ------------------------------------------------------------------ the run
     def execute(self):
-        t0 = time.time()
+        # start-up is counted from the process's exec: the interpreter and imports are part of
+        # every run's overhead
+        t0 = min(time.time(), process_start_time())
         old = {s: signal.signal(s, self._request_stop)
                for s in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP)}
         try:
