@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages the workspace needs (only those missing). Safe to rerun.
 # Everything comes from Debian's own archive: ROS 1 (ros_comm 1.15, catkin), MuJoCo 2.2.2,
-# Eigen 3.4, OpenBLAS, GoogleTest, and Debian's matplotlib/numpy/scipy for the analysis tools.
+# Eigen 3.4, OpenBLAS, GoogleTest, Debian's matplotlib/numpy/scipy for the analysis tools, and
+# rviz, OSMesa, ffmpeg and Xvfb for seeing the robot.
 set -euo pipefail
 
 packages=(
@@ -13,6 +14,11 @@ packages=(
   librosbag-dev python3-rosbag librostest-dev python3-rostest
   libmujoco-dev libeigen3-dev libopenblas-dev
   python3-numpy python3-matplotlib python3-scipy python3-yaml python3-rosunit procps
+  # seeing the robot: rviz and its messages, MuJoCo's renderer off-screen (OSMesa), videos
+  # (ffmpeg), and for the tests a private X server, screenshots and window listing
+  rviz libtf2-ros-dev python3-tf2-ros libtf2-msgs-dev python3-tf2-msgs
+  libvisualization-msgs-dev python3-visualization-msgs libgeometry-msgs-dev python3-geometry-msgs
+  libosmesa6-dev ffmpeg xvfb xauth imagemagick x11-utils
 )
 
 missing=()

@@ -31,6 +31,9 @@ include_directories(include ${catkin_INCLUDE_DIRS})
 ##   trainer: the ROS-free algorithms (CEM-SAC, SAC, CEM, CEM-TD3), the cemsac_trainer node,
 ##            launch/config, rostests and the training benchmark
 ##   tools:   the rospy analysis tools (plot_runs, summarize_runs, live plot) and their tests
+##   render:  seeing the robot: videos of policies and bags (render_policy, render_bag), rviz
+##            (view.launch) and their tests
 include(cmake/core.cmake)
 include(cmake/trainer.cmake)
 include(cmake/tools.cmake)
+include(cmake/render.cmake)

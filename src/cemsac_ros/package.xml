@@ -23,6 +23,18 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>roslaunch</exec_depend>
+  <!-- seeing the robot: rviz (view.launch), MuJoCo's renderer off-screen and ffmpeg (videos) -->
+  <depend>geometry_msgs</depend>
+  <depend>tf2_msgs</depend>
+  <depend>visualization_msgs</depend>
+  <exec_depend>rviz</exec_depend>
+  <exec_depend>python3-tf2-ros</exec_depend>
+  <exec_depend>ffmpeg</exec_depend>
+  <build_depend>libosmesa6-dev</build_depend>
+  <exec_depend>libosmesa6</exec_depend>
+  <test_depend>xvfb</test_depend>
+  <test_depend>imagemagick</test_depend>
+  <test_depend>x11-utils</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
 </package>

@@ -11,7 +11,7 @@ endif()
 add_compile_options(-Wall -Wextra)
 
 ## Dependencies
-find_package(catkin REQUIRED COMPONENTS roscpp std_msgs cemsac_msgs)
+find_package(catkin REQUIRED COMPONENTS roscpp std_msgs cemsac_msgs rosbag geometry_msgs tf2_msgs visualization_msgs)
 find_package(Threads REQUIRED)
 # Debian's mujoco CMake config is broken (it names a missing qhull include dir and needs
 # OpenGL), so find the header and the library directly.
@@ -23,7 +23,7 @@ set(MUJOCO_LIBRARIES ${MUJOCO_LIBRARY})
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES mujoco_env_core
-  CATKIN_DEPENDS roscpp std_msgs cemsac_msgs
+  CATKIN_DEPENDS roscpp std_msgs cemsac_msgs geometry_msgs tf2_msgs visualization_msgs
   DEPENDS MUJOCO
 )
 
@@ -40,14 +40,20 @@ add_library(mujoco_env_core
   src/core/tasks.cpp
   src/core/env.cpp
   src/core/env_pool.cpp
+  src/core/scene.cpp
 )
 target_compile_definitions(mujoco_env_core PRIVATE MUJOCO_ENV_MODEL_DIR="${MODEL_DIR_SOURCE}")
 target_link_libraries(mujoco_env_core ${MUJOCO_LIBRARY} Threads::Threads)
 
 ## Node
-add_executable(env_server src/node/env_server_node.cpp src/node/env_server_main.cpp)
+add_executable(env_server src/node/env_server_node.cpp src/node/env_server_main.cpp src/node/view_publisher.cpp)
 add_dependencies(env_server ${catkin_EXPORTED_TARGETS})
 target_link_libraries(env_server mujoco_env_core ${catkin_LIBRARIES})
+
+## Replay of recorded states in rviz (replay.launch view:=true)
+add_executable(state_view src/node/state_view_main.cpp src/node/view_publisher.cpp)
+add_dependencies(state_view ${catkin_EXPORTED_TARGETS})
+target_link_libraries(state_view mujoco_env_core ${catkin_LIBRARIES})
 
 ## Benchmark (a command, not a test): rosrun mujoco_env_server bench_env
 add_executable(bench_env src/bench/bench_env.cpp)
@@ -55,7 +61,7 @@ add_dependencies(bench_env ${catkin_EXPORTED_TARGETS})
 target_link_libraries(bench_env mujoco_env_core ${catkin_LIBRARIES})
 
 ## Install
-install(TARGETS mujoco_env_core env_server bench_env
+install(TARGETS mujoco_env_core env_server state_view bench_env
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -81,6 +87,7 @@ if(CATKIN_ENABLE_TESTING)
   core_gtest(test_env)
   core_gtest(test_env_pool)
   core_gtest(test_model_conformance)
+  core_gtest(test_scene)
   target_compile_definitions(test_model_conformance PRIVATE
     MUJOCO_ENV_MODEL_DIR="${MODEL_DIR_SOURCE}" CEMSAC_SHARED_DIR="${CEMSAC_SHARED_DIR}")
 
@@ -88,4 +95,13 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(test_env_server_node env_server ${catkin_EXPORTED_TARGETS})
   target_link_libraries(test_env_server_node ${catkin_LIBRARIES})
   add_rostest(test/env_server_bad_env.test DEPENDENCIES env_server)
+
+  # the rviz view: TF of a known qpos against MuJoCo, markers against the model's geoms, off by
+  # default, strict parameters
+  add_rostest_gtest(test_view_publisher test/view.test test/test_view_publisher.cpp)
+  find_package(tf2_ros REQUIRED)
+  add_dependencies(test_view_publisher env_server ${catkin_EXPORTED_TARGETS})
+  target_include_directories(test_view_publisher PRIVATE ${tf2_ros_INCLUDE_DIRS})
+  target_link_libraries(test_view_publisher mujoco_env_core ${catkin_LIBRARIES} ${tf2_ros_LIBRARIES})
+  add_rostest(test/view_bad_param.test DEPENDENCIES env_server)
 endif()

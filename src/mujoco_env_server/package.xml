@@ -12,9 +12,14 @@
   <depend>roscpp</depend>
   <depend>cemsac_msgs</depend>
   <depend>std_msgs</depend>
+  <depend>geometry_msgs</depend>
+  <depend>tf2_msgs</depend>
+  <depend>visualization_msgs</depend>
+  <depend>rosbag</depend>
   <build_depend>libmujoco-dev</build_depend>
   <exec_depend>libmujoco2.2.2</exec_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>tf2_ros</test_depend>
   <test_depend>gtest</test_depend>
   <exec_depend>rosbash</exec_depend>
   <exec_depend>python3-rospy</exec_depend>

@@ -8,6 +8,8 @@
 # terminated: the task's own termination (unhealthy state) ended the episode.
 # truncated: the episode was cut without terminating: the 1000-step time limit, or a
 #   diverging simulation (the ~episode message gives the reason).
+# qpos, qvel: the slot's MuJoCo state after the step (nq and nv values, see ~get_spec): enough
+#   to replay the motion from a bag (forward kinematics of qpos: state_view, render_bag).
 Header header
 uint32 env_index
 uint32 episode          # episodes finished in this slot before this one (0-based)
@@ -17,3 +19,5 @@ float64[] action
 float64 reward
 bool terminated
 bool truncated
+float64[] qpos
+float64[] qvel

@@ -11,6 +11,7 @@
   <arg name="record" default="true" doc="record the bag"/>
   <arg name="contact_forces" default="benchmark" doc="benchmark or computed (see env_server.launch)"/>
   <arg name="num_envs" default="1" doc="env server slots: the episodes run concurrently over them"/>
+  <arg name="view" default="false" doc="show the episodes (env slot 0) in rviz, played in real time (view.launch)"/>
 
   <node pkg="mujoco_env_server" type="env_server" name="env" output="log">
     <param name="env" value="$(arg env)"/>
@@ -19,7 +20,10 @@
     <param name="seed" value="0"/>
     <param name="contact_forces" value="$(arg contact_forces)"/>
     <param name="publish_state" value="true"/>
+    <param name="view_slot" value="0" if="$(arg view)"/>
+    <param name="view_slot" value="-1" unless="$(arg view)"/>
   </node>
+  <include file="$(find cemsac_ros)/launch/view.launch" if="$(arg view)"><arg name="env" value="$(arg env)"/></include>
   <node pkg="cemsac_ros" type="cemsac_evaluate" name="cemsac_evaluate" output="screen" required="true">
     <param name="checkpoint" value="$(arg checkpoint)"/>
     <param name="env" value="$(arg env)"/>
@@ -28,5 +32,6 @@
     <param name="episodes" value="$(arg episodes)"/>
     <param name="bag" value="$(arg bag)"/>
     <param name="record" value="$(arg record)"/>
+    <param name="realtime" value="$(arg view)"/>
   </node>
 </launch>

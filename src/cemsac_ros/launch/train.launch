@@ -18,6 +18,7 @@
   <arg name="contact_forces" default="benchmark" doc="benchmark (cfrc_ext zero, as published) or computed (mj_rnePostConstraint)"/>
   <arg name="config" default="$(find cemsac_ros)/config/empty.yaml" doc="a YAML file of hyperparameter overrides, loaded last"/>
   <arg name="env_timeout" default="60" doc="seconds the trainer waits for a vanished env server"/>
+  <arg name="view" default="false" doc="show env slot 0 in rviz while training (view.launch; TF and markers at the task's real-time rate)"/>
 
   <node pkg="mujoco_env_server" type="env_server" name="env" output="log" respawn="false">
     <param name="env" value="$(arg env)"/>
@@ -25,7 +26,10 @@
     <param name="seed" value="$(arg seed)"/>
     <param name="contact_forces" value="$(arg contact_forces)"/>
     <param name="publish_state" value="true"/>
+    <param name="view_slot" value="0" if="$(arg view)"/>
+    <param name="view_slot" value="-1" unless="$(arg view)"/>
   </node>
+  <include file="$(find cemsac_ros)/launch/view.launch" if="$(arg view)"><arg name="env" value="$(arg env)"/></include>
 
   <node pkg="cemsac_ros" type="cemsac_trainer" name="cemsac_trainer" output="screen" required="true">
     <rosparam command="load" file="$(find cemsac_ros)/config/$(arg algo)_$(arg profile).yaml"/>

@@ -4,7 +4,8 @@
 //
 // Parameters (private): checkpoint (required), env_server (/env), env (expected task id),
 // policy (mean | elite | actor; default mean), episodes (10), bag (default: the checkpoint's
-// path with _eval_POLICY.bag), record (true), connect_timeout (60 s).
+// path with _eval_POLICY.bag), record (true), connect_timeout (60 s), realtime (false: step no
+// faster than the task's dt, for watching in rviz).
 // Exit codes: 0 done; 1 a bad parameter, a checkpoint that does not fit, or no env server.
 #include <ros/ros.h>
 #include <rosbag/bag.h>
@@ -16,10 +17,12 @@
 
 #include <cemsac_msgs/EnvState.h>
 #include <cemsac_msgs/EpisodeSummary.h>
+#include <cemsac_msgs/RunConfig.h>
 
 #include "bag_recorder.hpp"
 #include "cemsac/algo/trainer.hpp"
 #include "checkpoint_file.hpp"
+#include "realtime_env.hpp"
 #include "ros_env.hpp"
 
 namespace {
@@ -46,7 +49,7 @@ struct TopicRecorder {
 int run(ros::NodeHandle& pnh) {
   std::string checkpoint, server = "/env", expected_env, which = "mean", bag_path;
   int episodes = 10;
-  bool record = true;
+  bool record = true, realtime = false;
   double connect_timeout = 60;
   if (!pnh.getParam("checkpoint", checkpoint) || checkpoint.empty()) {
     throw std::invalid_argument("parameter ~checkpoint is required: the .ckpt file beside a run's bag "
@@ -58,6 +61,7 @@ int run(ros::NodeHandle& pnh) {
   pnh.getParam("episodes", episodes);
   pnh.getParam("record", record);
   pnh.getParam("connect_timeout", connect_timeout);
+  pnh.getParam("realtime", realtime);
   if (episodes < 1 || episodes > 100000) throw std::invalid_argument("parameter ~episodes must be in [1, 100000]");
   const std::string stem =
       checkpoint.size() > 5 && checkpoint.compare(checkpoint.size() - 5, 5, ".ckpt") == 0 ? checkpoint.substr(0, checkpoint.size() - 5) : checkpoint;
@@ -79,7 +83,8 @@ int run(ros::NodeHandle& pnh) {
     throw std::invalid_argument("parameter ~env is " + expected_env + " but the env server at " + server + " serves " +
                                 env.spec().env_id);
   }
-  auto trainer = algo::makeTrainer(config, env);
+  node::RealTimeEnv paced(env);
+  auto trainer = algo::makeTrainer(config, realtime ? static_cast<algo::Env&>(paced) : env);
   trainer->load(is);  // refuses a checkpoint of another task, with the reason
   reader.finish();
   const algo::Trainer::PolicyFn policy = trainer->evaluationPolicy(which);
@@ -91,6 +96,18 @@ int run(ros::NodeHandle& pnh) {
     node::makeParentDirectories(bag_path);
     bag.open(bag_path, rosbag::bagmode::Write);
     rec.bag = &bag;
+    // the bag names its task and run, so that state_view and render_bag replay it on their own
+    // (not /cemsac/config: the analysis tools would take the bag for a run)
+    cemsac_msgs::RunConfig rc;
+    rc.header.stamp = ros::Time::now();
+    rc.run_id = reader.header.run_id;
+    rc.env_id = env.spec().env_id;
+    rc.algo = config.algo;
+    rc.profile = config.profile;
+    rc.seed = config.seed;
+    rc.budget = static_cast<uint64_t>(config.budget);
+    rc.contact_forces = env.spec().contact_forces;
+    bag.write("/cemsac/evaluated_run", rc.header.stamp, rc);
   }
   ros::NodeHandle nh;
   const std::string state_topic = server + "/state", episode_topic = server + "/episode";

@@ -2,7 +2,7 @@
 // service and the ROS ~step_batch service, per task, all in one run.
 //
 //   rosrun mujoco_env_server bench_env [--tasks Hopper-v3,Ant-v3] [--seconds 2] [--reps 3]
-//                                      [--batch 10]
+//                                      [--batch 10] [--view]
 //
 // Modes (one line each, `env_bench task=... mode=... steps_per_s=... ratio_to_bare=...`):
 //   bare       mj_step x frame_skip on the same model, replaying the in-process run's episodes
@@ -10,14 +10,22 @@
 //   inprocess  Env::step (ctrl, physics, divergence checks, reward, observation) + resets
 //   service    ~step with a persistent roscpp client against an env_server child process
 //   batch10    ~step_batch with 10 slots (env steps counted over all slots)
+// With --view, also the cost of the rviz view (the `service` server has no ~view_slot, the default):
+//   service_view      ~step against a server with ~view_slot:=0 at its default rate (the task's
+//                     real time, 1/dt), with a /tf subscriber here, as rviz would be
+//   service_view_all  the same with ~view_rate:=1e6: TF of every step published and received
 // Every mode runs --reps times interleaved and reports the median, so that a noisy neighbour
 // on this shared machine hits every mode alike. If no ROS master runs, one is started on a free
 // port for the duration (rosmaster --core); the env servers are children that are stopped at
 // the end.
 #include <ros/ros.h>
 
+#include <tf2_msgs/TFMessage.h>
+
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <memory>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -49,6 +57,7 @@ struct Options {
   double seconds = 2.0;
   int reps = 3;
   int batch = 10;
+  bool view = false;
 };
 
 Options parse(int argc, char** argv) {
@@ -78,8 +87,10 @@ Options parse(int argc, char** argv) {
       o.reps = std::max(1, std::atoi(next().c_str()));
     } else if (a == "--batch") {
       o.batch = std::max(2, std::atoi(next().c_str()));
+    } else if (a == "--view") {
+      o.view = true;
     } else if (a == "--help" || a == "-h") {
-      std::printf("usage: bench_env [--tasks A,B] [--seconds S] [--reps R] [--batch N]\n");
+      std::printf("usage: bench_env [--tasks A,B] [--seconds S] [--reps R] [--batch N] [--view]\n");
       std::exit(0);
     } else if (a.rfind("__", 0) == 0 || a.find(":=") != std::string::npos) {
       // ROS remapping arguments
@@ -254,6 +265,16 @@ int main(int argc, char** argv) {
               env::mujocoVersionString().c_str(), std::thread::hardware_concurrency());
   std::fflush(stdout);
 
+  // --view: the TF messages the view servers publish reach a subscriber here, as they would rviz
+  std::atomic<long> tf_messages{0};
+  ros::Subscriber tf_sub;
+  ros::AsyncSpinner spinner(1);
+  if (opt.view) {
+    tf_sub = nh.subscribe<tf2_msgs::TFMessage>(
+        "/tf", 1000, [&tf_messages](const tf2_msgs::TFMessage::ConstPtr&) { ++tf_messages; });
+    spinner.start();
+  }
+
   int status = 0;
   for (const std::string& id : opt.tasks) {
     try {
@@ -267,7 +288,19 @@ int main(int argc, char** argv) {
       if (!waitForService(single + "/step", 30) || !waitForService(multi + "/step_batch", 30)) {
         throw std::runtime_error("the env_server children did not come up (" + server_bin + ")");
       }
-      std::vector<double> bare, inproc, service, batch;
+      const std::string viewed = "/bench_env_view_" + std::to_string(getpid());
+      const std::string viewed_all = "/bench_env_view_all_" + std::to_string(getpid());
+      std::unique_ptr<Child> sv, sa;
+      if (opt.view) {
+        sv.reset(new Child({server_bin, "__name:=" + viewed.substr(1), "_env:=" + id, "_view_slot:=0"}));
+        sa.reset(new Child({server_bin, "__name:=" + viewed_all.substr(1), "_env:=" + id, "_view_slot:=0",
+                            "_view_rate:=1000000.0"}));
+        if (!waitForService(viewed + "/step", 30) || !waitForService(viewed_all + "/step", 30)) {
+          throw std::runtime_error("the viewing env_server children did not come up (" + server_bin + ")");
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(500));  // their /tf reaches our subscriber
+      }
+      std::vector<double> bare, inproc, service, batch, service_view, service_view_all, tf_rate_view, tf_rate_all;
       for (int r = 0; r < opt.reps; ++r) {
         std::vector<int> episodes;
         long steps = 0;
@@ -275,6 +308,16 @@ int main(int argc, char** argv) {
         bare.push_back(runBare(e, actions, episodes));
         service.push_back(runService(single, actions, na, opt.seconds));
         batch.push_back(runBatch(multi, actions, na, opt.batch, opt.seconds));
+        if (opt.view) {
+          long n0 = tf_messages;
+          auto t0 = Clock::now();
+          service_view.push_back(runService(viewed, actions, na, opt.seconds));
+          tf_rate_view.push_back((tf_messages - n0) / seconds(t0, Clock::now()));
+          n0 = tf_messages;
+          t0 = Clock::now();
+          service_view_all.push_back(runService(viewed_all, actions, na, opt.seconds));
+          tf_rate_all.push_back((tf_messages - n0) / seconds(t0, Clock::now()));
+        }
       }
       const double b = median(bare);
       auto line = [&](const char* mode, double v) {
@@ -287,6 +330,14 @@ int main(int argc, char** argv) {
       line(bname.c_str(), median(batch));
       std::printf("env_bench task=%s %s_over_service=%.2f inprocess_over_bare=%.3f\n", id.c_str(), bname.c_str(),
                   median(batch) / median(service), median(inproc) / b);
+      if (opt.view) {
+        line("service_view", median(service_view));
+        line("service_view_all", median(service_view_all));
+        std::printf("env_bench task=%s view_over_service=%.3f view_all_over_service=%.3f tf_per_s_view=%.0f "
+                    "tf_per_s_view_all=%.0f\n",
+                    id.c_str(), median(service_view) / median(service), median(service_view_all) / median(service),
+                    median(tf_rate_view), median(tf_rate_all));
+      }
       std::fflush(stdout);
     } catch (const std::exception& ex) {
       std::fprintf(stderr, "bench_env: %s: %s\n", id.c_str(), ex.what());

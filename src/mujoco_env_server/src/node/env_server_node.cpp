@@ -77,6 +77,7 @@ EnvServerNode::EnvServerNode(const ros::NodeHandle& pnh, const EnvServerConfig& 
   step_batch_srv_ = pnh_.advertiseService("step_batch", &EnvServerNode::onStepBatch, this);
   get_state_srv_ = pnh_.advertiseService("get_state", &EnvServerNode::onGetState, this);
   set_state_srv_ = pnh_.advertiseService("set_state", &EnvServerNode::onSetState, this);
+  view_ = SlotView::create(pnh_, ViewConfig::fromParameters(pnh_, pool_->size()), pool_->env(0));
 
   const Env& e = pool_->env(0);
   ROS_INFO("env_server: serving %s (MuJoCo %s) with %d slot(s) on %d thread(s), seed %ld, contact_forces=%s, "
@@ -119,6 +120,7 @@ bool EnvServerNode::onReset(cemsac_msgs::Reset::Request& req, cemsac_msgs::Reset
   if (req.seed >= 0) e.reseed(static_cast<uint64_t>(req.seed));
   res.observation.resize(e.observationDim());
   e.reset(res.observation.data());
+  if (view_) view_->onNewState(req.env_index, e);
   res.success = true;
   return true;
 }
@@ -207,21 +209,27 @@ bool EnvServerNode::onSetState(cemsac_msgs::SetState::Request& req, cemsac_msgs:
   if (!res.message.empty()) return true;
   res.observation.resize(e.observationDim());
   e.setQposQvel(req.qpos.data(), req.qvel.data(), res.observation.data());
+  if (view_) view_->onNewState(req.env_index, e);
   res.success = true;
   return true;
 }
 
 void EnvServerNode::publishStep(int slot, const double* action, const double* observation, double reward,
                                 bool terminated, bool truncated, int episode_step) {
-  if (!config_.publish_state || state_pub_.getNumSubscribers() == 0) return;
   const Env& e = pool_->env(slot);
+  // one stamp for the state and its view: a bag's state replays to exactly this TF
+  const ros::Time stamp = ros::Time::now();
+  if (view_) view_->onStep(slot, e, stamp);
+  if (!config_.publish_state || state_pub_.getNumSubscribers() == 0) return;
   cemsac_msgs::EnvState msg;
-  msg.header.stamp = ros::Time::now();
+  msg.header.stamp = stamp;
   msg.env_index = slot;
   msg.episode = e.episodeIndex();
   msg.episode_step = episode_step;
   msg.observation.assign(observation, observation + e.observationDim());
   msg.action.assign(action, action + e.actionDim());
+  msg.qpos.assign(e.data()->qpos, e.data()->qpos + e.nq());
+  msg.qvel.assign(e.data()->qvel, e.data()->qvel + e.nv());
   msg.reward = reward;
   msg.terminated = terminated;
   msg.truncated = truncated;

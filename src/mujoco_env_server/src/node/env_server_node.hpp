@@ -16,6 +16,7 @@
 #include <cemsac_msgs/StepBatch.h>
 
 #include "mujoco_env_server/env_pool.hpp"
+#include "view_publisher.hpp"
 
 namespace cemsac::env {
 
@@ -63,6 +64,7 @@ class EnvServerNode {
   std::vector<double> info_;
 
   ros::Publisher state_pub_, episode_pub_;
+  std::unique_ptr<SlotView> view_;  // rviz view of ~view_slot; null when off
   ros::ServiceServer get_spec_srv_, reset_srv_, step_srv_, step_batch_srv_, get_state_srv_, set_state_srv_;
 };
 

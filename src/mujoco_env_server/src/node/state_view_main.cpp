@@ -1,0 +1,88 @@
+// state_view: replays recorded states in rviz. Subscribes to EnvState messages (a bag's
+// /env/state under `rosbag play`), places the task's model at each recorded qpos by forward
+// kinematics (no stepping) and publishes the same TF and markers as the env server's live view
+// (view_publisher.hpp), stamped with the recorded stamps.
+//
+// Parameters (private): env (task id; default: the env_id of the bag's /cemsac/config), bag (the
+// bag being played, to read that id from), state_topic (/env/state), slot (the env slot to show,
+// 0), world_frame (world). Topics: /tf, ~view_markers (latched).
+// Exit codes: 0 on shutdown; 1 when the task cannot be known or loaded.
+#include <ros/ros.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+
+#include <cemsac_msgs/EnvState.h>
+#include <cemsac_msgs/RunConfig.h>
+
+#include "mujoco_env_server/task.hpp"
+#include "view_publisher.hpp"
+
+namespace {
+
+using namespace cemsac::env;
+
+// The task a bag was recorded with: its /cemsac/config message (run bags and evaluate.launch's
+// bags start with one).
+std::string taskOfBag(const std::string& path) {
+  rosbag::Bag bag;
+  try {
+    bag.open(path, rosbag::bagmode::Read);
+  } catch (const std::exception& e) {
+    throw std::invalid_argument("bag " + path + " cannot be read (" + e.what() + "): give an existing bag");
+  }
+  rosbag::View view(bag, rosbag::TopicQuery(std::vector<std::string>{"/cemsac/evaluated_run", "/cemsac/config"}));
+  for (const rosbag::MessageInstance& m : view) {
+    auto c = m.instantiate<cemsac_msgs::RunConfig>();
+    if (c && !c->env_id.empty()) return c->env_id;
+  }
+  throw std::invalid_argument("bag " + path + " has no /cemsac/evaluated_run or /cemsac/config message naming its task: give the task, "
+                              "for example env:=Hopper-v3");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "state_view");
+  ros::NodeHandle pnh("~"), nh;
+  try {
+    setWarningSink([](const std::string& msg) { ROS_WARN_THROTTLE(1.0, "%s", msg.c_str()); });
+    std::string env_id, bag, topic = "/env/state", world = "world";
+    int slot = 0;
+    pnh.getParam("env", env_id);
+    pnh.getParam("bag", bag);
+    pnh.getParam("state_topic", topic);
+    pnh.getParam("slot", slot);
+    pnh.getParam("world_frame", world);
+    if (env_id.empty()) {
+      if (bag.empty()) throw std::invalid_argument("parameter ~env (a task id) or ~bag (a bag naming its task in /cemsac/evaluated_run or /cemsac/config) is required");
+      env_id = taskOfBag(bag);
+    }
+    const LoadedTask task = loadTask(env_id);  // throws with the list of valid ids
+    const mjModel* m = task.model.get();
+    ViewPublisher view(pnh, m, "view_markers", 0.0, world);
+    bool warned = false;
+    size_t shown = 0;
+    ros::Subscriber sub = nh.subscribe<cemsac_msgs::EnvState>(
+        topic, 1000, [&](const cemsac_msgs::EnvState::ConstPtr& s) {
+          if (static_cast<int>(s->env_index) != slot) return;
+          if (s->qpos.size() != static_cast<size_t>(m->nq)) {
+            if (!warned) {
+              ROS_ERROR("state_view: a state on %s has %zu qpos values but %s has nq=%d: the bag is of another task "
+                        "(give env:=) or was recorded before states carried qpos",
+                        topic.c_str(), s->qpos.size(), env_id.c_str(), m->nq);
+            }
+            warned = true;
+            return;
+          }
+          // publish() is not throttled here (rate 0) but skips the work while nobody listens
+          if (view.publish(s->qpos.data(), s->header.stamp)) ++shown;
+        });
+    ROS_INFO("state_view: %s, slot %d of %s: TF of %zu bodies, %zu geoms on %s", env_id.c_str(), slot, topic.c_str(),
+             view.scene().bodies().size(), view.scene().geoms().size(), pnh.resolveName("view_markers").c_str());
+    ros::spin();
+  } catch (const std::exception& e) {
+    ROS_FATAL("state_view: %s", e.what());
+    return 1;
+  }
+  return 0;
+}
