@@ -39,6 +39,9 @@
   <arg name="env" default="" doc="view:=true: the task of the bag; empty: read from the bag"/>
   <arg name="slot" default="0" doc="view:=true: the env slot to show"/>
   <arg name="rviz" default="true" doc="view:=true: start rviz (false: only publish TF and markers)"/>
+  <arg name="keep_alive" default="true" doc="view:=true: stay up after the bag ended, showing its last pose (Ctrl-C ends); false: end with the bag"/>
+  <arg name="_keep" value="-k" if="$(arg keep_alive)"/>
+  <arg name="_keep" value="" unless="$(arg keep_alive)"/>
 
   <group unless="$(arg view)">
     <node pkg="rosbag" type="play" name="player" required="true" output="screen"
@@ -56,7 +59,7 @@
     <!-- the bag's clock: rviz resets its TF buffer when a seek or a loop jumps back in time -->
     <param name="use_sim_time" value="true"/>
     <node pkg="rosbag" type="play" name="player" required="true" output="screen"
-          args="--clock --wait-for-subscribers -r $(arg rate) -d $(arg delay) $(arg play_args) $(arg bag) --topics /env/state"/>
+          args="--clock --wait-for-subscribers $(arg _keep) -r $(arg rate) -d $(arg delay) $(arg play_args) $(arg bag) --topics /env/state"/>
     <node pkg="mujoco_env_server" type="state_view" name="state_view" required="true" output="screen">
       <param name="bag" value="$(arg bag)"/>
       <param name="env" value="$(arg env)"/>

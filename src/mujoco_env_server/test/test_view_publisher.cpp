@@ -110,7 +110,9 @@ TEST(View, TfTreeHasOneFramePerBodyAtMujocosPoses) {
     const std::string name = frameOf(m, b);
     ASSERT_TRUE(children.count(name)) << "no frame for body " << name;
     for (const auto& t : tf.transforms) {
-      if (t.child_frame_id == name) EXPECT_EQ(t.header.frame_id, frameOf(m, m->body_parentid[b])) << name;
+      if (t.child_frame_id == name) {
+        EXPECT_EQ(t.header.frame_id, frameOf(m, m->body_parentid[b])) << name;
+      }
     }
     std::string err;
     ASSERT_TRUE(buffer.canTransform("world", name, stamp, ros::Duration(5), &err)) << name << ": " << err;

@@ -11,6 +11,7 @@ import json
 import os
 import random
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -71,6 +72,7 @@ class BagReplay(unittest.TestCase):
             if r.terminated or r.truncated:
                 break
         time.sleep(1.0)
+        states = list(states)  # the live ones (the replay publishes /env/state again)
         self.assertEqual(len(states), n)
         live = {}
         for m in tf_log.since(0):
@@ -93,12 +95,22 @@ class BagReplay(unittest.TestCase):
                     bag.write('/env/state', s, s.header.stamp)
 
             t0 = time.time()
-            p = subprocess.run(['roslaunch', 'cemsac_ros', 'replay.launch', 'bag:=' + bag_path, 'view:=true',
-                                'rviz:=false', 'rate:=5', 'delay:=1'], capture_output=True, text=True, timeout=90)
-            self.assertEqual(p.returncode, 0, p.stdout[-3000:] + p.stderr[-3000:])
-            time.sleep(0.5)
+            log = open(os.path.join(tmp, 'replay.log'), 'w')
+            p = subprocess.Popen(['roslaunch', 'cemsac_ros', 'replay.launch', 'bag:=' + bag_path, 'view:=true',
+                                  'rviz:=false', 'rate:=5', 'delay:=1'], stdout=log, stderr=subprocess.STDOUT)
+            try:
+                end = time.time() + 60  # the launch stays up after the bag (keep_alive): wait for the poses
+                while time.time() < end and len([m for m in tf_log.since(t0) if m.transforms]) < len(states):
+                    self.assertIsNone(p.poll(), 'replay.launch ended early')
+                    time.sleep(0.1)
+                time.sleep(0.5)
+            finally:
+                p.send_signal(signal.SIGINT)  # roslaunch by its pid
+                p.wait(timeout=30)
+                log.close()
             replayed = [m for m in tf_log.since(t0) if m.transforms]
-            self.assertEqual(len(replayed), len(states), 'one replayed TF per recorded state')
+            self.assertEqual(len(replayed), len(states), 'one replayed TF per recorded state: ' +
+                             open(os.path.join(tmp, 'replay.log')).read()[-2500:])
             for m in replayed:
                 stamp = m.transforms[0].header.stamp
                 self.assertIn(stamp, live)

@@ -62,6 +62,11 @@ int main(int argc, char** argv) {
     ViewPublisher view(pnh, m, "view_markers", 0.0, world);
     bool warned = false;
     size_t shown = 0;
+    // listen to the states only once someone (rviz) listens to the TF: rosbag play
+    // --wait-for-subscribers then starts when no replayed pose can be lost to a late connection
+    const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(30);
+    while (ros::ok() && view.tfSubscribers() == 0 && ros::WallTime::now() < give_up) ros::WallDuration(0.05).sleep();
+    ros::WallDuration(0.2).sleep();
     ros::Subscriber sub = nh.subscribe<cemsac_msgs::EnvState>(
         topic, 1000, [&](const cemsac_msgs::EnvState::ConstPtr& s) {
           if (static_cast<int>(s->env_index) != slot) return;

@@ -56,6 +56,7 @@ class ViewPublisher {
   bool publishNow(const double* qpos, const ros::Time& stamp);
 
   const Scene& scene() const { return scene_; }
+  uint32_t tfSubscribers() const { return tf_pub_.getNumSubscribers(); }
   size_t published() const { return published_; }
 
  private:
