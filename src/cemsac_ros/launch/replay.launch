@@ -16,10 +16,10 @@
 
        view:=true: rosbag play publishes the bag's /env/state with its clock (use_sim_time), state_view
        places the task's model at each recorded qpos (forward kinematics, no stepping) and publishes
-       TF and markers, and rviz shows them (view.launch). Timing is rosbag play's: rate:=0.5 plays at
+       TF and markers, and rviz shows them (view.launch); the launch stays up on the last pose after the
+       bag (keep_alive:=false ends it with the bag). Timing is rosbag play's: rate:=0.5 plays at
        half speed, play_args:='-s 5' starts 5 s in, play_args:='-l' loops, and
-       `rosservice call /player/pause_playback true|false` pauses and resumes (so does the space
-       key in the launch's terminal). The task is read from the bag (/cemsac/evaluated_run); give
+       `rosservice call /player/pause_playback true|false` pauses and resumes. The task is read from the bag (/cemsac/evaluated_run); give
        env:= for a bag without it. -->
 
   <arg name="bag" doc="the run bag to replay (required; give an absolute path: nodes run in ~/.ros)"/>

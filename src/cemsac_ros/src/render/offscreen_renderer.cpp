@@ -59,7 +59,8 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* m, int width, int height, co
   tracked_ = n ? n : "body" + std::to_string(body);
   cam_.type = mjCAMERA_TRACKING;
   cam_.trackbodyid = body;
-  cam_.distance = camera.distance > 0 ? camera.distance : 1.6 * m_->stat.extent;
+  // 3 m shows a 1-2 m robot whole with room to move (stat.extent would count the floor)
+  cam_.distance = camera.distance > 0 ? camera.distance : 3.0;
   cam_.azimuth = camera.azimuth;
   cam_.elevation = camera.elevation;
   flipped_.resize(static_cast<size_t>(width) * height * 3);

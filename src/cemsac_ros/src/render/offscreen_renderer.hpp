@@ -14,9 +14,9 @@ namespace cemsac::render {
 
 struct CameraOptions {
   std::string track_body;  // the body the camera follows; empty: "torso" if the model has one, else body 1
-  double distance = 0;     // metres; 0: from the model's extent
+  double distance = 0;     // metres; 0: 3 m
   double azimuth = 90;     // degrees; 90 looks along +y, at the x-z plane the planar robots move in
-  double elevation = -15;  // degrees
+  double elevation = -10;  // degrees
 };
 
 class OffscreenRenderer {

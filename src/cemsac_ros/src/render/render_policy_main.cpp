@@ -1,6 +1,6 @@
 // render_policy: a video of a trained policy. Loads a run's checkpoint, plays the chosen policy
 // for N deterministic episodes in the in-process MuJoCo task (the evaluation episodes of
-// evaluate.launch: the same reset seeds from the checkpoint, so the same returns), renders every
+// evaluate.launch, from the checkpoint's reset seeds), renders every
 // K-th state with MuJoCo's renderer off-screen (OSMesa: no display needed) from a tracking camera
 // with the task, policy, episode, step and return drawn on the frames, and encodes them with
 // ffmpeg (.mp4, .gif, or a .png frame strip).
