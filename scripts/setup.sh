@@ -3,7 +3,8 @@
 # Everything comes from Debian's own archive: ROS 1 (ros_comm 1.15, catkin), MuJoCo 2.2.2,
 # Eigen 3.4, OpenBLAS, GoogleTest, Debian's matplotlib/numpy/scipy for the analysis tools, and
 # Slurm (slurm-wlm 22.05) + munge for the sweep tool's slurm engine test (the test writes its
-# own slurm.conf and munge key; the packages' system services are not used).
+# own slurm.conf and munge key; the packages' system services are not used), and rviz, OSMesa,
+# ffmpeg and Xvfb for seeing the robot.
 set -euo pipefail
 
 packages=(
@@ -17,6 +18,11 @@ packages=(
   python3-numpy python3-matplotlib python3-scipy python3-yaml python3-rosunit procps
   # the sweep tool's slurm engine test starts a throwaway single-node cluster of its own
   slurmctld slurmd slurm-client munge
+  # seeing the robot: rviz and its messages, MuJoCo's renderer off-screen (OSMesa), videos
+  # (ffmpeg), and for the tests a private X server, screenshots and window listing
+  rviz libtf2-ros-dev python3-tf2-ros libtf2-msgs-dev python3-tf2-msgs
+  libvisualization-msgs-dev python3-visualization-msgs libgeometry-msgs-dev python3-geometry-msgs
+  libosmesa6-dev ffmpeg xvfb xauth imagemagick x11-utils
 )
 
 missing=()

@@ -12,6 +12,7 @@
   <arg name="record" default="true" doc="record the bag"/>
   <arg name="contact_forces" default="benchmark" doc="benchmark or computed (see env_server.launch)"/>
   <arg name="num_envs" default="1" doc="env server slots: the episodes run concurrently over them"/>
+  <arg name="view" default="false" doc="show the episodes (env slot 0) in rviz, played in real time (view.launch)"/>
 
   <!-- a typo in env stops roslaunch here with the valid task ids -->
   <param name="/cemsac/launch_arguments"
@@ -24,7 +25,10 @@
     <param name="seed" value="0"/>
     <param name="contact_forces" value="$(arg contact_forces)"/>
     <param name="publish_state" value="true"/>
+    <param name="view_slot" value="0" if="$(arg view)"/>
+    <param name="view_slot" value="-1" unless="$(arg view)"/>
   </node>
+  <include file="$(find cemsac_ros)/launch/view.launch" if="$(arg view)"><arg name="env" value="$(arg env)"/></include>
   <node pkg="cemsac_ros" type="cemsac_evaluate" name="cemsac_evaluate" output="screen" required="true">
     <param name="checkpoint" value="$(arg checkpoint)"/>
     <param name="env" value="$(arg env)"/>
@@ -33,5 +37,6 @@
     <param name="episodes" value="$(arg episodes)"/>
     <param name="bag" value="$(eval '' if arg('bag') in ('', 'auto') else arg('bag'))"/>
     <param name="record" value="$(arg record)"/>
+    <param name="realtime" value="$(arg view)"/>
   </node>
 </launch>

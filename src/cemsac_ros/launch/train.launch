@@ -19,6 +19,7 @@
   <arg name="contact_forces" default="benchmark" doc="benchmark (cfrc_ext zero, as published) or computed (mj_rnePostConstraint)"/>
   <arg name="config" default="$(find cemsac_ros)/config/empty.yaml" doc="a YAML file of hyperparameter overrides, loaded last"/>
   <arg name="env_timeout" default="60" doc="seconds the trainer waits for a vanished env server"/>
+  <arg name="view" default="false" doc="show env slot 0 in rviz while training (view.launch; TF and markers at the task's real-time rate)"/>
 
   <!-- Before anything uses them: a typo in algo, profile or env stops roslaunch here with a message
        naming the argument and the valid values (not later as a missing YAML file). -->
@@ -31,7 +32,10 @@
     <param name="seed" value="$(arg seed)"/>
     <param name="contact_forces" value="$(arg contact_forces)"/>
     <param name="publish_state" value="true"/>
+    <param name="view_slot" value="0" if="$(arg view)"/>
+    <param name="view_slot" value="-1" unless="$(arg view)"/>
   </node>
+  <include file="$(find cemsac_ros)/launch/view.launch" if="$(arg view)"><arg name="env" value="$(arg env)"/></include>
 
   <node pkg="cemsac_ros" type="cemsac_trainer" name="cemsac_trainer" output="screen" required="true">
     <rosparam command="load" file="$(find cemsac_ros)/config/$(arg algo)_$(arg profile).yaml"/>
