@@ -105,7 +105,9 @@ std::optional<bool> readBool(const ros::NodeHandle& pnh, const std::string& key,
 // Every private parameter must be one the server reads: a typo (_num_env:=4) would otherwise
 // be ignored and the server would run with the default.
 void rejectUnknownParameters(const ros::NodeHandle& pnh) {
-  static const char* const known[] = {"env", "num_envs", "seed", "contact_forces", "publish_state", "threads"};
+  // view_slot and view_rate are read (with their own type checks) by the view publisher
+  static const char* const known[] = {"env",     "num_envs", "seed",      "contact_forces",
+                                      "publish_state", "threads", "view_slot", "view_rate"};
   std::vector<std::string> names;
   if (!ros::param::getParamNames(names)) return;
   const std::string prefix = pnh.getNamespace() + "/";
@@ -115,8 +117,8 @@ void rejectUnknownParameters(const ros::NodeHandle& pnh) {
     const std::string top = key.substr(0, key.find('/'));
     if (std::find(std::begin(known), std::end(known), top) == std::end(known)) {
       throw std::invalid_argument("unknown parameter ~" + key +
-                                  ": the env server reads ~env, ~num_envs, ~seed, ~contact_forces, ~publish_state "
-                                  "and ~threads");
+                                  ": the env server reads ~env, ~num_envs, ~seed, ~contact_forces, ~publish_state, "
+                                  "~threads, ~view_slot and ~view_rate");
     }
   }
 }
