@@ -125,8 +125,9 @@ void TrainerNode::startFresh() {
 
 void TrainerNode::attachReplayLog() {
   // the replay buffer lives in an append-only log beside the checkpoint (RUN.replay), so that a
-  // checkpoint writes only the transitions added since the previous one
-  if (!config_.checkpoint_replay) return;
+  // checkpoint writes only the transitions added since the previous one. Attached on resume
+  // even when checkpoint_replay is now off: a checkpoint that names a log restores its buffer.
+  if (!config_.checkpoint_replay && !options_.resume) return;
   const std::string stem = checkpoint_path_.size() > 5 && checkpoint_path_.compare(checkpoint_path_.size() - 5, 5, ".ckpt") == 0
                                ? checkpoint_path_.substr(0, checkpoint_path_.size() - 5)
                                : checkpoint_path_;
