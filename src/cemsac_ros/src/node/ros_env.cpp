@@ -116,16 +116,20 @@ bool RosEnv::waitUntilAvailable(double timeout_seconds) {
   ROS_WARN("cemsac_trainer: waiting up to %.0f s for the env server %s to come back", timeout_seconds, server_.c_str());
   // poll rather than block, so that a SIGINT during the wait still stops the run at once
   const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout_seconds);
-  while (!ros::service::exists(server_ + "/step", false)) {
+  algo::EnvSpec s;
+  for (;;) {
     if (stop_ && stop_->load()) throw algo::Interrupted("stopped while waiting for the env server");
+    // the master may still list the services of a server that just died: only an answer
+    // from get_spec counts, and a failed one means waiting on, not giving up
+    if (ros::service::exists(server_ + "/step", false)) {
+      try {
+        s = fetchSpec();
+        break;
+      } catch (const algo::EnvUnavailable&) {
+      }
+    }
     if (ros::WallTime::now() > end) return false;
     ros::WallDuration(0.2).sleep();
-  }
-  algo::EnvSpec s;
-  try {
-    s = fetchSpec();
-  } catch (const algo::EnvUnavailable&) {
-    return false;
   }
   if (s.env_id != spec_.env_id || s.obs_dim != spec_.obs_dim || s.act_dim != spec_.act_dim ||
       s.num_slots != spec_.num_slots) {
