@@ -1,0 +1,19 @@
+# A reduced Table III: Hopper-v3 and HalfCheetah-v3, the four algorithms (paper profile) plus
+# CEM-SAC in the reference_code profile, 3 seeds, 100,000 steps: 30 runs.
+#   rosrun cemsac_ros sweep run config/sweeps/table3_reduced.yaml --out ~/cemsac/table3_reduced
+name: table3_reduced
+tasks: [Hopper-v3, HalfCheetah-v3]
+algorithms: [cem_sac, sac, cem, cem_td3]   # arms cem_sac_paper, sac_paper, cem_paper, cem_td3_paper
+profiles: [paper]
+arms:
+  - algo: cem_sac                           # arm cem_sac_reference_code
+    profile: reference_code
+seeds: [0]   # this session: one seed of each arm first; the shipped spec has 3
+budget: 100000
+threads: 1
+env_slots: 5
+slurm:
+  cpus_per_task: 2
+  mem: 4G
+  time: "08:00:00"
+  signal_seconds: 300
