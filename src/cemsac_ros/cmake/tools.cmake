@@ -1,12 +1,13 @@
-## Tools: the rospy analysis tools (plot_runs, summarize_runs, live_plot, make_test_bag), the
-## sweep tools (sweep, run_one, run_outcome; src/cemsac_sweep), the replay launch file, and
-## their tests. Included by CMakeLists.txt after catkin_package();
+## Tools: the rospy analysis tools (plot_runs, summarize_runs, run_generations, live_plot,
+## make_test_bag), the sweep tools (sweep, run_one, run_outcome; src/cemsac_sweep), the replay
+## launch file, and their tests. Included by CMakeLists.txt after catkin_package();
 ## the Python library src/cemsac_analysis is installed by catkin_python_setup() (setup.py).
 
 ## Executables: wrappers with Debian's interpreter in devel and install space
 catkin_install_python(PROGRAMS
   scripts/plot_runs
   scripts/summarize_runs
+  scripts/run_generations
   scripts/live_plot
   scripts/make_test_bag
   scripts/check_launch_args
@@ -25,7 +26,7 @@ if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
 
   set(_tools_test_dir ${PROJECT_SOURCE_DIR}/test/tools)
-  foreach(_tools_test summarize plot bad_input curves live_render)
+  foreach(_tools_test summarize plot bad_input curves live_render generations)
     set(_tools_xml "pyunit-tools_${_tools_test}.xml")
     catkin_run_tests_target("pyunit" "tools_${_tools_test}" "${_tools_xml}"
       COMMAND "${PYTHON_EXECUTABLE} ${_tools_test_dir}/run_unittest.py --xml ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/${_tools_xml} ${_tools_test_dir}/test_${_tools_test}.py"

@@ -1,4 +1,4 @@
-"""The command-line tools: plot_runs, summarize_runs, make_test_bag.
+"""The command-line tools: plot_runs, summarize_runs, run_generations, make_test_bag.
 
 Error behaviour, shared by the tools:
   - every unusable input file gives one line `error: <file>: <what is wrong and how to fix>`
@@ -227,6 +227,56 @@ def _summarize(args):
         _write_text(args.csv, csv_text)
     if args.runs_csv:
         _write_text(args.runs_csv, format_runs_csv(runs))
+    return EXIT_OK
+
+
+# ---------------------------------------------------------------------------- run_generations
+
+def generations_parser():
+    p = argparse.ArgumentParser(
+        prog='run_generations',
+        description='Per-generation anatomy of run bags: fitness of the CEM samples, the '
+                    'trained RL clones and the elite, the mean policy\'s return, the CEM '
+                    'standard deviation, counted steps by what they were spent on, and the '
+                    'gradient updates recomputed from the stored update schedule (CEM-SAC and '
+                    'SAC). See docs/analysis.md.')
+    p.add_argument('bags', nargs='+', metavar='BAG',
+                   help='run bags, or folders searched for *.bag (recursively)')
+    p.add_argument('--summary', action='store_true',
+                   help='only the summary line of each run (no per-generation table)')
+    p.add_argument('--json', action='store_true', help='print JSON instead of text')
+    p.add_argument('--debug', action='store_true',
+                   help='show Python tracebacks of internal errors')
+    return p
+
+
+def generations_main(argv=None):
+    return _run(_generations, argv, generations_parser())
+
+
+def _generations(args):
+    import json
+    from .generations import anatomy, anatomy_dict, format_anatomy
+    from .runs import BagError, expand_paths
+    paths, notes = expand_paths(args.bags)
+    for note in notes:
+        _warn(note)
+    results, bad = [], 0
+    for path in paths:
+        try:
+            results.append(anatomy(path))
+        except BagError as e:
+            _err(str(e))
+            bad += 1
+    if args.json:
+        sys.stdout.write(json.dumps([anatomy_dict(a) for a in results], indent=1) + '\n')
+    else:
+        sys.stdout.write('\n\n'.join(format_anatomy(a, per_generation=not args.summary)
+                                       for a in results) + '\n')
+    if bad or not results:
+        if not results and not bad:
+            _err('no run bag found in %s' % ' '.join(args.bags))
+        return EXIT_BAD_INPUT
     return EXIT_OK
 
 
