@@ -1,5 +1,5 @@
 // bench_train: training throughput of each algorithm through the real env server, and where the
-// wall time goes; projects the wall time of a 1e6-step CEM-SAC run.
+// wall time goes; projects the wall time of 1e6-step runs and the cost of the paper's Table III.
 //
 //   rosrun cemsac_ros bench_train [--env Hopper-v3] [--budget 20000] [--algos cem_sac,sac,cem,cem_td3]
 //                                 [--humanoid-budget 3000] [--num-envs 5] [--threads 1]
@@ -15,11 +15,26 @@
 // random actions); transport is the rest of the time spent inside env calls (service round
 // trips, serialisation); updates include minibatch sampling; policy is the actor's forward pass.
 //
-// The projection (one line per task run with cem_sac) assumes the measured costs per interaction
-// step and per update, and the paper's update schedule: 2 updates per training step until the
-// buffer holds 100k transitions, then 3, i.e. updates(1e6) = u * (1e5 + 9e5 * 3 / 2) with u the
-// measured updates per counted step (which is still in the 2-per-step phase at these budgets):
-//   train_projection task=... algo=cem_sac steps=1000000 hours=... (updates=... ms_per_update=...)
+// The projection (one line per run) assumes the measured costs per interaction step and per
+// update, and the algorithm's update schedule from its paper configuration. CEM-SAC and SAC
+// update after each training step: updates_per_step until late_trigger fires, then
+// updates_per_step_late (CEM-SAC: 2 until the buffer holds 10 % of its 1e6 capacity, then 3), so
+// updates(1e6) = u * (T + (1e6 - T) * late / early) with u the measured updates per counted step
+// (still in the early phase at these budgets) and T the counted step where the trigger fires
+// (the buffer fraction read as counted steps). CEM-TD3's updates follow the generation's steps
+// (u * 1e6); CEM makes none:
+//   train_projection task=... algo=... steps=1000000 hours=... updates=... ms_per_update=...
+//
+// With every algorithm measured on the first task and CEM-SAC on Humanoid-v3, the cost of the
+// paper's Table III (config/sweeps/table3.yaml: 6 tasks x 4 algorithms x 30 seeds x 1e6 steps)
+// is projected by a stated rule: Hopper-v3, Walker2d-v3 and HalfCheetah-v3 (11-17 observations,
+// 3-6 actions: the 256 x 256 hidden layer dominates every update) cost what the first task
+// measured; Ant-v3, Humanoid-v3 and HumanoidStandup-v2 (111-376 observations) cost that times
+// the measured Humanoid-v3 / first-task ratio of CEM-SAC (an upper bound for Ant-v3). A run keeps
+// one core busy (its update thread; the env server idles during updates), so busy core-hours
+// are run-hours; a Slurm allocation of cpus_per_task cores per run books that many times more:
+//   table3_projection algo=... runs=... hours_per_run_small=... hours_per_run_large=... core_hours=...
+//   table3_projection total runs=720 core_hours=... allocated_core_hours(cpus_per_task=2)=...
 #include <ros/ros.h>
 
 #include <algorithm>
@@ -115,6 +130,7 @@ double inprocessStepSeconds(const std::string& env_id) {
 
 struct Result {
   double wall = 0, updates_per_counted = 0, ms_per_update = 0, nonupdate_per_step = 0, eval_per_counted = 0;
+  double hours_1e6 = 0;  // the projected 1e6-step run (project())
 };
 
 Result runOne(const std::string& env_id, const std::string& server, const std::string& algo_name, int64_t budget,
@@ -150,13 +166,45 @@ Result runOne(const std::string& env_id, const std::string& server, const std::s
   return r;
 }
 
-void project(const std::string& env_id, const Result& r) {
+// Updates of a 1e6-step run from the measured updates per counted step (see the header).
+double projectedUpdates(const std::string& algo_name, double u) {
   const double steps = 1e6;
-  const double updates = r.updates_per_counted * (1e5 + 9e5 * 3.0 / 2.0);
+  if (algo_name != "cem_sac" && algo_name != "sac") return u * steps;
+  const algo::TrainerConfig c = algo::TrainerConfig::defaults(algo_name, "paper");
+  double trigger = steps;  // "never"
+  if (c.late_trigger == "counted_steps") trigger = std::min(steps, c.late_trigger_value);
+  if (c.late_trigger == "buffer_fraction") trigger = std::min(steps, c.late_trigger_value * c.replay_capacity);
+  const double late = c.updates_per_step > 0 ? static_cast<double>(c.updates_per_step_late) / c.updates_per_step : 1.0;
+  return u * (trigger + (steps - trigger) * late);
+}
+
+void project(const std::string& env_id, const std::string& algo_name, Result& r) {
+  const double steps = 1e6;
+  const double updates = projectedUpdates(algo_name, r.updates_per_counted);
   const double seconds = steps * (1 + r.eval_per_counted) * r.nonupdate_per_step + updates * r.ms_per_update * 1e-3;
-  std::printf("train_projection task=%s algo=cem_sac steps=1000000 hours=%.1f updates=%.0f ms_per_update=%.3f "
+  r.hours_1e6 = seconds / 3600.0;
+  std::printf("train_projection task=%s algo=%s steps=1000000 hours=%.2f updates=%.0f ms_per_update=%.3f "
               "seconds_per_interaction_without_updates=%.6f\n",
-              env_id.c_str(), seconds / 3600.0, updates, r.ms_per_update, r.nonupdate_per_step);
+              env_id.c_str(), algo_name.c_str(), r.hours_1e6, updates, r.ms_per_update, r.nonupdate_per_step);
+  std::fflush(stdout);
+}
+
+// Table III's cost by the rule in the header, from the 1e6-step projections of this run.
+void projectTable3(const std::vector<std::pair<std::string, double>>& small_hours, double large_ratio) {
+  const int seeds = 30, tasks_per_class = 3;
+  double total = 0;
+  int runs = 0;
+  for (const auto& [algo_name, hours] : small_hours) {
+    const int n = 2 * tasks_per_class * seeds;
+    const double core_hours = seeds * tasks_per_class * (hours + hours * large_ratio);
+    std::printf("table3_projection algo=%s runs=%d hours_per_run_small=%.2f hours_per_run_large=%.2f core_hours=%.0f\n",
+                algo_name.c_str(), n, hours, hours * large_ratio, core_hours);
+    total += core_hours;
+    runs += n;
+  }
+  std::printf("table3_projection total runs=%d core_hours=%.0f allocated_core_hours(cpus_per_task=2)=%.0f "
+              "large_task_ratio=%.2f\n",
+              runs, total, 2 * total, large_ratio);
   std::fflush(stdout);
 }
 
@@ -179,14 +227,23 @@ int main(int argc, char** argv) {
     const std::string server = "/bench_train_env_" + std::to_string(getpid());
     bench::Child child({server_bin, "__name:=" + server.substr(1), "_env:=" + env_id,
                         "_num_envs:=" + std::to_string(opt.num_envs)});
+    std::vector<std::pair<std::string, double>> hours;
     for (const auto& a : algos) {
-      const Result r = runOne(env_id, server, a, budget, opt.threads, step_seconds);
-      if (a == "cem_sac") project(env_id, r);
+      Result r = runOne(env_id, server, a, budget, opt.threads, step_seconds);
+      project(env_id, a, r);
+      hours.emplace_back(a, r.hours_1e6);
     }
+    return hours;
   };
   try {
-    runTask(opt.env, opt.budget, opt.algos);
-    if (opt.humanoid_budget > 0 && opt.env != "Humanoid-v3") runTask("Humanoid-v3", opt.humanoid_budget, {"cem_sac"});
+    const auto small = runTask(opt.env, opt.budget, opt.algos);
+    if (opt.humanoid_budget > 0 && opt.env != "Humanoid-v3") {
+      const auto large = runTask("Humanoid-v3", opt.humanoid_budget, {"cem_sac"});
+      const auto cem_sac = std::find_if(small.begin(), small.end(), [](const auto& p) { return p.first == "cem_sac"; });
+      if (small.size() == 4 && cem_sac != small.end() && cem_sac->second > 0) {
+        projectTable3(small, large.front().second / cem_sac->second);
+      }
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_train: %s\n", e.what());
     return 1;

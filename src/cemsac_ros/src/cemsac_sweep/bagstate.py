@@ -16,7 +16,7 @@ import math
 import os
 import shutil
 from dataclasses import dataclass, field
-from typing import Dict, Optional
+from typing import Dict
 
 try:
     import rosbag
@@ -99,15 +99,16 @@ class RunState:
         return text
 
 
-def _last(bag, topic):
-    last = None
-    for _, raw, _ in bag.read_messages(topics=[topic], raw=True):
-        last = raw
-    if last is None:
-        return None
-    msg = last[4]()
-    msg.deserialize(last[1])
-    return msg
+def format_duration(s, unknown='-'):
+    """Seconds as '1h05m', '3m07s' or '42s'; `unknown` for None or a non-finite value."""
+    if s is None or not math.isfinite(s):
+        return unknown
+    s = int(s)
+    if s >= 3600:
+        return '%dh%02dm' % (s // 3600, s % 3600 // 60)
+    if s >= 60:
+        return '%dm%02ds' % (s // 60, s % 60)
+    return '%ds' % s
 
 
 def _count(info, topic):
@@ -173,17 +174,17 @@ def _read(path, bag, reindexed):
 
     steps = 0
     end_topic = _runs._find_topic(info, _runs.TOPIC_RUN_END)
-    end = _last(bag, end_topic) if end_topic else None
+    end = _runs._last_message(bag, end_topic) if end_topic else None
     st.run_end_count = _count(info, end_topic) if end_topic else 0
     status_topic = _runs._find_topic(info, _runs.TOPIC_STATUS)
-    status = _last(bag, status_topic) if status_topic else None
+    status = _runs._last_message(bag, status_topic) if status_topic else None
     if status is not None:
         steps = max(steps, int(status.total_steps))
         st.generation = int(status.generation)
         st.steps_per_second = float(status.steps_per_second)
         st.eta_seconds = float(status.eta_seconds)
     curve_topic = _runs._find_topic(info, _runs.TOPIC_LEARNING_CURVE)
-    point = _last(bag, curve_topic) if curve_topic else None
+    point = _runs._last_message(bag, curve_topic) if curve_topic else None
     if point is not None:
         st.last_return = float(point.return_mean)
         st.last_return_steps = int(point.total_steps)

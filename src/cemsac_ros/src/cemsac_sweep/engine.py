@@ -8,7 +8,6 @@ resume from their checkpoints, missing ones start.
 
 import ctypes
 import json
-import math
 import os
 import shutil
 import signal
@@ -108,17 +107,6 @@ def _die_with_parent():
         pass
 
 
-def _fmt_time(s):
-    if s is None or not math.isfinite(s):
-        return '?'
-    s = int(s)
-    if s >= 3600:
-        return '%dh%02dm' % (s // 3600, s % 3600 // 60)
-    if s >= 60:
-        return '%dm%02ds' % (s // 60, s % 60)
-    return '%ds' % s
-
-
 class LocalEngine:
     """K runs at a time on this machine, each run_one in a process group of its own."""
 
@@ -183,7 +171,7 @@ class LocalEngine:
                                            ', %d interrupted' % n_int if n_int else '', steps,
                                            self.budget_total,
                                            100.0 * steps / max(1, self.budget_total), rate,
-                                           _fmt_time(eta)))
+                                           bagstate.format_duration(eta, unknown='?')))
         return text
 
     def run(self):

@@ -16,17 +16,6 @@ from . import bagstate
 from .runner import is_running
 
 
-def _fmt_time(s):
-    if s is None or not math.isfinite(s):
-        return '-'
-    s = int(s)
-    if s >= 3600:
-        return '%dh%02dm' % (s // 3600, s % 3600 // 60)
-    if s >= 60:
-        return '%dm%02ds' % (s // 60, s % 60)
-    return '%ds' % s
-
-
 def squeue_states(out_dir):
     """{run id: squeue state} for the array tasks of this sweep's submissions; {} if squeue
     does not answer (no Slurm here, or the jobs are gone)."""
@@ -147,12 +136,12 @@ def status_main(args):
                                   else '')
             print('%-*s  %-11s  %21s  %11s  %7s' % (width, r['run'], state,
                                                     '%d/%d' % (r['steps'], r['budget']), ret,
-                                                    _fmt_time(r['eta_seconds'])))
+                                                    bagstate.format_duration(r['eta_seconds'])))
         parts = ', '.join('%d %s' % (n, s) for s, n in sorted(total['states'].items()))
         print('total: %d runs: %s; steps %d/%d (%.1f%%); ETA %s'
               % (total['runs'], parts, total['steps'], total['budget'],
                  100.0 * total['steps'] / max(1, total['budget']),
-                 _fmt_time(total['eta_seconds'])))
+                 bagstate.format_duration(total['eta_seconds'])))
         failed = [r for r in rows if r['state'] == 'failed']
         for r in failed:
             print('failed: %s: %s' % (r['run'], r['reason']))
