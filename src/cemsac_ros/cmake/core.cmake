@@ -17,6 +17,15 @@ if(NOT CEMSAC_CBLAS_INCLUDE_DIR OR NOT CEMSAC_OPENBLAS_LIBRARY)
   message(FATAL_ERROR "cemsac_core needs OpenBLAS: apt-get install libopenblas-dev")
 endif()
 
+# oneDNN (Debian libdnnl-dev 2.6, OpenMP runtime): the second GEMM backend (nn/gemm_backend.hpp).
+# libgomp is linked for omp_set_num_threads (each calling thread runs oneDNN on one OpenMP thread).
+find_path(CEMSAC_DNNL_INCLUDE_DIR oneapi/dnnl/dnnl.hpp)
+find_library(CEMSAC_DNNL_LIBRARY NAMES dnnl)
+find_library(CEMSAC_GOMP_LIBRARY NAMES gomp libgomp.so.1 HINTS /usr/lib/gcc/x86_64-linux-gnu/12)
+if(NOT CEMSAC_DNNL_INCLUDE_DIR OR NOT CEMSAC_DNNL_LIBRARY OR NOT CEMSAC_GOMP_LIBRARY)
+  message(FATAL_ERROR "cemsac_core needs oneDNN and libgomp: apt-get install libdnnl-dev")
+endif()
+
 ## Library (the trainer adds its sources with target_sources(cemsac_core PRIVATE ...))
 add_library(cemsac_core
   ${CEMSAC_PKG_DIR}/src/core/blas.cpp
@@ -24,6 +33,8 @@ add_library(cemsac_core
   ${CEMSAC_PKG_DIR}/src/core/checksum.cpp
   ${CEMSAC_PKG_DIR}/src/core/thread_team.cpp
   ${CEMSAC_PKG_DIR}/src/core/mlp.cpp
+  ${CEMSAC_PKG_DIR}/src/core/gemm_backend.cpp
+  ${CEMSAC_PKG_DIR}/src/core/gemm_onednn.cpp
   ${CEMSAC_PKG_DIR}/src/core/adam.cpp
   ${CEMSAC_PKG_DIR}/src/core/action_box.cpp
   ${CEMSAC_PKG_DIR}/src/core/gaussian_actor.cpp
@@ -42,8 +53,9 @@ set_target_properties(cemsac_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # -ffast-math: results stay IEEE, NaNs and infinities propagate as before.
 target_compile_options(cemsac_core PRIVATE -fno-math-errno -fno-trapping-math)
 target_include_directories(cemsac_core PUBLIC ${CEMSAC_PKG_DIR}/include)
-target_include_directories(cemsac_core PRIVATE ${CEMSAC_CBLAS_INCLUDE_DIR})
-target_link_libraries(cemsac_core PUBLIC Eigen3::Eigen Threads::Threads ${CEMSAC_OPENBLAS_LIBRARY})
+target_include_directories(cemsac_core PRIVATE ${CEMSAC_CBLAS_INCLUDE_DIR} ${CEMSAC_DNNL_INCLUDE_DIR})
+target_link_libraries(cemsac_core PUBLIC Eigen3::Eigen Threads::Threads ${CEMSAC_OPENBLAS_LIBRARY} ${CEMSAC_DNNL_LIBRARY}
+                      ${CEMSAC_GOMP_LIBRARY})
 
 ## Benchmark (a command, not a test): rosrun cemsac_ros bench_update [--torch]
 add_executable(bench_update ${CEMSAC_PKG_DIR}/bench/bench_update.cpp)
@@ -68,6 +80,7 @@ if(CATKIN_ENABLE_TESTING)
     ${CEMSAC_PKG_DIR}/test/core/test_checksum.cpp
     ${CEMSAC_PKG_DIR}/test/core/test_thread_team.cpp
     ${CEMSAC_PKG_DIR}/test/core/test_mlp.cpp
+    ${CEMSAC_PKG_DIR}/test/core/test_gemm_backend.cpp
     ${CEMSAC_PKG_DIR}/test/core/test_adam.cpp
     ${CEMSAC_PKG_DIR}/test/core/test_action_box.cpp
     ${CEMSAC_PKG_DIR}/test/core/test_gaussian_actor.cpp

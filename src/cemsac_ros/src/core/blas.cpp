@@ -47,7 +47,7 @@ void gemv<double>(Trans ta, int m, int n, double alpha, const double* a, int lda
   cblas_dgemv(CblasRowMajor, cblasTrans(ta), m, n, alpha, a, lda, x, 1, beta, y, 1);
 }
 
-std::string checkSgemm(SgemmFn fn) {
+std::string checkSgemm(SgemmFn fn, double tol, double tol_per_term, const char* what) {
   struct Case {
     Trans ta, tb;
     int m, n, k;
@@ -98,12 +98,14 @@ std::string checkSgemm(SgemmFn fn) {
         }
       }
     }
-    if (!(worst <= 1e-4)) {
-      char line[320];
+    const double limit = tol + c.k * tol_per_term;
+    if (!(worst <= limit)) {
+      char line[360];
       std::snprintf(line, sizeof(line),
-                    "sgemm %s%s %dx%dx%d gives C[%d][%d] = %.6g where the exact product is %.6g (relative error %.2g)",
-                    c.ta == Trans::kNo ? "N" : "T", c.tb == Trans::kNo ? "N" : "T", c.m, c.n, c.k, wi, wj, got_w,
-                    want_w, worst);
+                    "%s %s%s %dx%dx%d gives C[%d][%d] = %.6g where the exact product is %.6g (relative error %.2g, "
+                    "allowed %.2g)",
+                    what, c.ta == Trans::kNo ? "N" : "T", c.tb == Trans::kNo ? "N" : "T", c.m, c.n, c.k, wi, wj, got_w,
+                    want_w, worst, limit);
       return line;
     }
   }

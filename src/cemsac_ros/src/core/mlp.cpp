@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
+#include <type_traits>
 
 #include "cemsac/util/binary_io.hpp"
 #include "cemsac/util/blas.hpp"
@@ -234,6 +235,8 @@ void MlpT<S>::forward(const S* params, const S* x, int ldx, int r0, int r1, MlpW
   const int rows = r1 - r0;
   if (rows <= 0) return;
   const int L = numLayers();
+  // oneDNN: the planned primitives of this row range (-1: this call runs on OpenBLAS)
+  const int e = ws.kernels_ && rows > 1 ? ws.kernels_->entry(r0, r1, ldx) : -1;
   for (int l = 0; l < L; ++l) {
     const int in = layerIn(l), out = layerOut(l);
     const S* xin = l == 0 ? x + static_cast<size_t>(r0) * ldx : ws.act_[l - 1].data() + static_cast<size_t>(r0) * in;
@@ -241,6 +244,13 @@ void MlpT<S>::forward(const S* params, const S* x, int ldx, int r0, int r1, MlpW
     S* y = ws.act_[l].data() + static_cast<size_t>(r0) * out;
     const S* w = params + weightOffset(l);
     const S* b = params + biasOffset(l);
+    if constexpr (std::is_same_v<S, float>) {
+      if (e >= 0 && out > 1) {
+        // bias and activation fused into the matmul
+        ws.kernels_->forwardLayer(e, l, xin, w, b, y);
+        continue;
+      }
+    }
     // y starts as the bias and the product is added (beta = 1): this saves BLAS's zeroing pass
     // for beta = 0 and a separate bias pass
     for (int r = 0; r < rows; ++r) std::memcpy(y + static_cast<size_t>(r) * out, b, sizeof(S) * out);
@@ -266,11 +276,37 @@ void MlpT<S>::backward(const S* params, const S* x, int ldx, int r0, int r1, Mlp
   // delta = dL/d(pre-activation) of layer l, rows x out_l
   const S* delta = ws.out_grad_.data() + static_cast<size_t>(r0) * outputSize();
   if (grad) colSum(delta, rows, outputSize(), grad + biasOffset(L - 1));
+  const int e = ws.kernels_ && rows > 1 ? ws.kernels_->entry(r0, r1, ldx) : -1;
   for (int l = L - 1; l >= 0; --l) {
     const int in = layerIn(l), out = layerOut(l);
     const S* xin = l == 0 ? x + static_cast<size_t>(r0) * ldx : ws.act_[l - 1].data() + static_cast<size_t>(r0) * in;
     const int ldin = l == 0 ? ldx : in;
     const S* w = params + weightOffset(l);
+    if constexpr (std::is_same_v<S, float>) {
+      if (e >= 0 && out > 1) {
+        // oneDNN: dW = delta^T X and delta W in one call (bf16 converts delta once for both)
+        S* gw = grad ? grad + weightOffset(l) : nullptr;
+        if (l > 0) {
+          std::vector<S>& buf = ((L - 1 - l) % 2 == 0) ? ws.delta_a_ : ws.delta_b_;
+          S* next = buf.data() + static_cast<size_t>(r0) * in;
+          ws.kernels_->backwardLayer(e, l, delta, xin, w, gw, next);
+          gradMask(activation_, next, ws.act_[l - 1].data() + static_cast<size_t>(r0) * in, rows, in,
+                   grad ? grad + biasOffset(l - 1) : nullptr);
+          delta = next;
+        } else {
+          const bool want_dx = dx && nxc > 0;
+          S* full = want_dx ? ws.dx_full_.data() + static_cast<size_t>(r0) * in : nullptr;
+          ws.kernels_->backwardLayer(e, l, delta, xin, w, gw, full);
+          if (want_dx) {
+            S* d = dx + static_cast<size_t>(r0) * lddx;
+            for (int r = 0; r < rows; ++r) {
+              std::memcpy(d + static_cast<size_t>(r) * lddx, full + static_cast<size_t>(r) * in + xc0, sizeof(S) * nxc);
+            }
+          }
+        }
+        continue;
+      }
+    }
     // weight gradient: dW = delta^T X (the bias gradient was summed when delta was formed)
     if (grad) {
       S* gw = grad + weightOffset(l);
@@ -309,7 +345,21 @@ void MlpT<S>::backward(const S* params, const S* x, int ldx, int r0, int r1, Mlp
 }
 
 template <class S>
-MlpWorkspace<S>::MlpWorkspace(const MlpT<S>& net, int max_rows) : max_rows_(max_rows) {
+MlpWorkspace<S>::MlpWorkspace(const MlpT<S>& net, int max_rows) : MlpWorkspace(net, max_rows, currentGemm()) {}
+
+template <class S>
+MlpWorkspace<S>::MlpWorkspace(const MlpWorkspace& o)
+    : max_rows_(o.max_rows_), act_(o.act_), out_grad_(o.out_grad_), delta_a_(o.delta_a_), delta_b_(o.delta_b_),
+      kernels_(o.kernels_ ? o.kernels_->clone() : nullptr), dx_full_(o.dx_full_) {}
+
+template <class S>
+MlpWorkspace<S>& MlpWorkspace<S>::operator=(const MlpWorkspace& o) {
+  if (this != &o) *this = MlpWorkspace(o);
+  return *this;
+}
+
+template <class S>
+MlpWorkspace<S>::MlpWorkspace(const MlpT<S>& net, int max_rows, const GemmConfig& gemm) : max_rows_(max_rows) {
   if (max_rows <= 0) {
     throw std::invalid_argument("MlpWorkspace: max_rows = " + std::to_string(max_rows) + " must be > 0");
   }
@@ -320,6 +370,18 @@ MlpWorkspace<S>::MlpWorkspace(const MlpT<S>& net, int max_rows) : max_rows_(max_
   const size_t hid = static_cast<size_t>(max_rows) * net.maxHiddenWidth();
   delta_a_.assign(hid, S(0));
   delta_b_.assign(hid, S(0));
+  (void)gemm;  // double: always OpenBLAS
+  if constexpr (std::is_same_v<S, float>) {
+    const GemmConfig r = resolve(gemm);
+    if (r.backend == GemmBackend::kOneDnn) {
+      MlpShape shape;
+      shape.sizes.push_back(net.inputSize());
+      for (int l = 0; l < net.numLayers(); ++l) shape.sizes.push_back(net.layerOut(l));
+      shape.activation = static_cast<int>(net.activation());
+      kernels_ = makeMlpKernels(shape, max_rows, r);
+      dx_full_.assign(static_cast<size_t>(max_rows) * net.inputSize(), S(0));
+    }
+  }
 }
 
 template class MlpT<float>;

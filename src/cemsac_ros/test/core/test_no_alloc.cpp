@@ -2,12 +2,17 @@
 // policy action, counted by replacing malloc & co for this whole process (so operator new,
 // Eigen, libstdc++ and OpenBLAS are all seen), with the counter armed only around the calls.
 // Its own executable: the replacement must not leak into the other tests.
+// oneDNN path: oneDNN 2.6's primitive execute builds a small argument map of its own per call
+// (nn/gemm_backend.hpp, "Allocation"); those blocks are counted apart (nn::inLibraryCall()), so
+// the test still proves that our code allocates nothing and that the update did run oneDNN.
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstdio>
 #include <cstddef>
 #include <vector>
 
+#include "cemsac/nn/gemm_backend.hpp"
 #include "cemsac/nn/mlp.hpp"
 #include "cemsac/rl/deterministic_actor.hpp"
 #include "cemsac/rl/gaussian_actor.hpp"
@@ -25,9 +30,15 @@ void* __libc_memalign(size_t, size_t);
 
 namespace {
 std::atomic<long> g_allocations{0};
+std::atomic<long> g_library_allocations{0};
 std::atomic<bool> g_armed{false};
 inline void count() {
-  if (g_armed.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (!g_armed.load(std::memory_order_relaxed)) return;
+  if (cemsac::nn::inLibraryCall()) {
+    g_library_allocations.fetch_add(1, std::memory_order_relaxed);
+  } else {
+    g_allocations.fetch_add(1, std::memory_order_relaxed);
+  }
 }
 }  // namespace
 
@@ -69,6 +80,7 @@ namespace {
 template <class F>
 long allocationsDuring(F&& f) {
   g_allocations.store(0);
+  g_library_allocations.store(0);
   g_armed.store(true);
   f();
   g_armed.store(false);
@@ -108,6 +120,42 @@ TEST(NoAllocation, SacUpdateFromTheFirstCall) {
               }),
               0)
         << threads << " threads";
+  }
+}
+
+// The same update on oneDNN, fp32 and bf16, 1 and 2 threads (primitives for the 2-thread
+// split built with the networks): nothing allocated by our code; oneDNN itself ran (its
+// argument maps were counted) and allocated at most its few blocks per matmul.
+TEST(NoAllocation, SacUpdateOnOneDnnFromTheFirstCall) {
+  for (nn::Precision p : {nn::Precision::kFp32, nn::Precision::kBf16}) {
+    for (int threads : {1, 2}) {
+      nn::GemmConfig g;
+      g.backend = nn::GemmBackend::kOneDnn;
+      g.precision = p;
+      g.threads = threads;
+      nn::ScopedGemm scope(g);
+      SacConfig c;
+      c.hidden = {64, 64};
+      c.batch_size = 64;
+      c.threads = threads;
+      c.alpha_strategy = AlphaStrategy::kAuto;
+      Rng init(1), rng(2);
+      Sac sac(17, ActionBox::symmetric(6, 0.4), c, init);
+      const Batch b = randomBatch(64, 17, 6);
+      const Batch small = randomBatch(10, 17, 6);  // an unplanned row count: OpenBLAS for that update
+      const long ours = allocationsDuring([&] {
+        for (int u = 0; u < 5; ++u) sac.update(b.view(), rng);
+        sac.update(small.view(), rng);
+      });
+      const long library = g_library_allocations.load();
+      EXPECT_EQ(ours, 0) << nn::toString(p) << " " << threads << " threads";
+      // one update runs about 30 matmuls (actor 8 per pass, critics 6); oneDNN 2.6 allocates
+      // 6 to 8 blocks in each execute
+      EXPECT_GT(library, 0) << "oneDNN did not run";
+      EXPECT_LE(library, 5 * 40 * 10) << library;
+      std::printf("%s, %d threads: oneDNN's own per-execute blocks over 5 updates: %ld\n", nn::toString(p), threads,
+                  library);
+    }
   }
 }
 

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include <cemsac/es/sep_cem.hpp>
+#include <cemsac/nn/gemm_backend.hpp>
 #include <cemsac/rl/replay_buffer.hpp>
 #include <cemsac/rl/sac.hpp>
 #include <cemsac/rl/td3.hpp>
@@ -45,6 +46,10 @@ struct TrainerConfig {
   int64_t eval_every = 0;         // counted steps between evaluations; 0 = after every generation
   int64_t max_generations = 0;    // 0 = no limit (reference code: 200)
   int64_t threads = 1;            // threads per gradient update
+  // GEMM kernels of the float networks (nn/gemm_backend.hpp): auto | openblas | onednn, and
+  // fp32 | bf16 (bf16 matmul inputs, fp32 accumulation and master weights; oneDNN only)
+  std::string gemm_backend = "auto";
+  std::string precision = "fp32";
   double env_timeout = 60.0;      // seconds to wait for a vanished env server before giving up
   bool checkpoint_replay = true;  // store the replay buffer in checkpoints (exact resume)
 
@@ -129,6 +134,8 @@ struct TrainerConfig {
   nn::Activation actorActivation() const;
   nn::Activation criticActivation() const;
   rl::ReplayConfig replayConfig() const;
+  // gemm_backend, precision and threads (the row split the oneDNN plans are built for).
+  nn::GemmConfig gemmConfig() const;
 
   bool usesReplay() const { return algo != "cem"; }
 };

@@ -15,15 +15,22 @@
 // the workspace, so that threads can split a batch over one shared workspace. Parameter
 // gradients are written (not accumulated) for the rows given: threads write to separate
 // gradient buffers and the optimiser sums them.
+//
+// GEMM backend (nn/gemm_backend.hpp): a float workspace takes the configuration in effect when
+// it is built (currentGemm(), or the one given) and, for oneDNN, owns the primitives of its
+// network's layers for its planned row ranges. double always runs on OpenBLAS.
 #pragma once
 
 #include <cstddef>
 #include <istream>
+#include <memory>
 #include <ostream>
 #include <string>
 #include <vector>
 
 #include <mujoco_env_server/rng.hpp>
+
+#include "cemsac/nn/gemm_backend.hpp"
 
 namespace cemsac::nn {
 
@@ -103,8 +110,19 @@ class MlpT {
 template <class S>
 class MlpWorkspace {
  public:
+  // The backend of currentGemm() (float), OpenBLAS (double).
   MlpWorkspace(const MlpT<S>& net, int max_rows);
+  // The given backend (resolved here; float only, double ignores it).
+  MlpWorkspace(const MlpT<S>& net, int max_rows, const GemmConfig& gemm);
+  // Copies get their own primitives and buffers (nothing mutable is shared).
+  MlpWorkspace(const MlpWorkspace& o);
+  MlpWorkspace& operator=(const MlpWorkspace& o);
+  MlpWorkspace(MlpWorkspace&&) noexcept = default;
+  MlpWorkspace& operator=(MlpWorkspace&&) noexcept = default;
+  ~MlpWorkspace() = default;
   int maxRows() const { return max_rows_; }
+  // The oneDNN kernels, or nullptr when the networks' OpenBLAS code runs.
+  const MlpKernels* kernels() const { return kernels_.get(); }
   S* output() { return act_.back().data(); }
   const S* output() const { return act_.back().data(); }
   S* outputGrad() { return out_grad_.data(); }
@@ -118,6 +136,8 @@ class MlpWorkspace {
   std::vector<std::vector<S>> act_;
   std::vector<S> out_grad_;
   std::vector<S> delta_a_, delta_b_;
+  std::unique_ptr<MlpKernels> kernels_;
+  std::vector<S> dx_full_;  // oneDNN: the full input gradient of layer 0 (its columns are then copied)
 };
 
 using Mlp = MlpT<float>;

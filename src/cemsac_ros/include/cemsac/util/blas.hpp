@@ -39,9 +39,17 @@ using SgemmFn = void (*)(Trans ta, Trans tb, int m, int n, int k, float alpha, c
 
 // Compares fn with a naive double-precision product on small cases of every transpose
 // combination, shapes that exercise the kernels' edge handling (odd sizes, a 256-wide layer),
-// and alpha/beta != 1/0. Returns "" when every element is within 1e-4 relative error (float's
-// rounding over these reductions is below 1e-5), else what differed, and by how much.
-std::string checkSgemm(SgemmFn fn);
+// and alpha/beta != 1/0. The error of an element is measured relative to the size of the terms
+// summed (|alpha| sum_p |a_ip b_pj| + |beta|). Returns "" when every element is within
+// tol + k * tol_per_term for a reduction of length k, else what differed, and by how much.
+// fp32 (the defaults): 1e-4 (float's rounding over these reductions is below 1e-5).
+// bf16 inputs (kBf16Tolerance): rounding a and b to bf16 (8 significant bits) costs at most
+// 2^-8 relative each, so a product is off by at most 2^-7 + 2^-16; summing k products in fp32
+// adds at most k * 2^-24 (plus alpha and beta's two roundings): tol = 2^-7 + 2^-16 + 2 * 2^-24,
+// tol_per_term = 2^-24.
+inline constexpr double kBf16Tolerance = 1.0 / 128 + 1.0 / 65536 + 2.0 / 16777216;
+inline constexpr double kBf16TolerancePerTerm = 1.0 / 16777216;
+std::string checkSgemm(SgemmFn fn, double tol = 1e-4, double tol_per_term = 0, const char* what = "sgemm");
 // checkSgemm(gemm<float>), with the fix in the message: "" when OpenBLAS computes correctly.
 std::string selfCheck();
 

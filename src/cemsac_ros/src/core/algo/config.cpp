@@ -105,6 +105,10 @@ void TrainerConfig::visit(ParamVisitor& v) {
   v.integer("eval_every", eval_every, 0, big, "counted steps between learning-curve points; 0 = after every generation");
   v.integer("max_generations", max_generations, 0, big, "stop after this many generations; 0 = no limit");
   v.integer("threads", threads, 1, 8, "threads per gradient update (2 on a 2-core machine)");
+  v.choice("gemm_backend", gemm_backend, {"auto", "openblas", "onednn"},
+           "GEMM kernels of the networks; auto: onednn where oneDNN runs AVX-512 kernels, else openblas");
+  v.choice("precision", precision, {"fp32", "bf16"},
+           "matmul inputs of the networks: fp32, or bf16 with fp32 accumulation and fp32 master weights (onednn or auto)");
   v.real("env_timeout", env_timeout, 0.0, 86400.0, "seconds to wait for a vanished env server before giving up");
   v.flag("checkpoint_replay", checkpoint_replay, "store the replay buffer in checkpoints, for an exact resume");
   v.intList("hidden", hidden, 1, 4096, "hidden layer sizes of the actor and of each critic (paper: 256, 256)");
@@ -233,6 +237,10 @@ void TrainerConfig::validate() const {
     };
     reluOnly("actor_activation", actor_activation);
     reluOnly("critic_activation", critic_activation);
+  }
+  if (precision == "bf16" && gemm_backend == "openblas") {
+    throw std::invalid_argument("parameter 'precision' = 'bf16' needs gemm_backend onednn or auto (OpenBLAS has no bf16 "
+                                "GEMM here); set gemm_backend: onednn, or precision: fp32");
   }
   if (usesReplay() && learning_starts < 1) {
     throw std::invalid_argument("parameter 'learning_starts' must be >= 1");
@@ -397,6 +405,14 @@ es::CemConfig TrainerConfig::cemConfig() const {
   c.elitism = elitism;
   c.variance_rule = es::varianceRuleFromString(variance_rule);
   c.eps_order = es::epsOrderFromString(eps_order);
+  return c;
+}
+
+nn::GemmConfig TrainerConfig::gemmConfig() const {
+  nn::GemmConfig c;
+  c.backend = nn::gemmBackendFromString(gemm_backend);
+  c.precision = nn::precisionFromString(precision);
+  c.threads = static_cast<int>(threads);
   return c;
 }
 

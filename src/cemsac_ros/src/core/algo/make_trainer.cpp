@@ -3,6 +3,9 @@
 #include "cemsac/algo/cem_trainer.hpp"
 #include "cemsac/algo/policies.hpp"
 #include "cemsac/algo/sac_trainer.hpp"
+#include "cemsac/nn/gemm_backend.hpp"
+
+#include <stdexcept>
 
 namespace cemsac::algo {
 
@@ -12,6 +15,11 @@ void unknownPolicy(const std::string& which, const std::string& algo, const char
 
 std::unique_ptr<Trainer> makeTrainer(const TrainerConfig& config, Env& env) {
   config.validate();
+  // the networks are built with the configured GEMM backend, checked first: refuse to train on
+  // kernels that compute wrong results
+  const std::string gemm_problem = nn::gemmSelfCheck(config.gemmConfig());
+  if (!gemm_problem.empty()) throw std::runtime_error(gemm_problem);
+  const nn::ScopedGemm gemm(config.gemmConfig());
   if (config.algo == "cem_sac") return std::make_unique<CemSacTrainer>(config, env);
   if (config.algo == "sac") return std::make_unique<SacTrainer>(config, env);
   if (config.algo == "cem") return std::make_unique<CemTrainer>(config, env);

@@ -1,0 +1,132 @@
+// Which GEMM kernels the float networks run on: OpenBLAS (cblas_sgemm, util/blas.hpp) or
+// oneDNN (Debian's libdnnl 2.6 matmul primitives), in fp32 or bf16.
+//
+// The interface is per network layer (MlpKernels): forward (x W^T + b, then the hidden
+// activation), backward (dW = delta^T X and delta W). OpenBLAS runs each as one sgemm/sgemv,
+// exactly the calls the networks made before backends existed (so that path is bit-identical).
+// oneDNN runs each as one matmul primitive created when the workspace is built (MlpWorkspace
+// owns a plan): bias and activation fused into the forward matmul, user-managed scratchpads,
+// one primitive per (layer, operation, row count), so an update creates no primitive.
+//
+// Row counts: oneDNN primitives have fixed shapes (2.6's fast brgemm kernels refuse runtime
+// dimensions; runtime dims fall back to its reference kernel, measured 50x slower), so a plan
+// holds primitives for the row ranges [r0, r1) the update actually uses: the whole workspace
+// [0, max_rows) and the ThreadTeam::share() split of it into GemmConfig::threads blocks. Any
+// other range (a short batch, one row when acting, a leading dimension other than the layer's
+// width) runs on OpenBLAS fp32 for that call: always correct, deterministic (the path depends
+// only on the shape), counted in MlpWorkspace::fallbackCalls().
+//
+// bf16: the matmul inputs (activations, weights, deltas) are rounded to bf16, products are
+// accumulated and written in fp32. Parameters, gradients and Adam state stay fp32; each forward
+// converts the layer's weights (into buffers sized at construction), so the master weights are
+// never rounded. Width-1 layers (a critic's output) stay fp32 GEMV on OpenBLAS. double always
+// runs on OpenBLAS (dgemm): the gradient checks are unchanged.
+//
+// Threads: every kernel is single-threaded; the core's ThreadTeam supplies the parallelism.
+// Debian's oneDNN uses OpenMP, so each calling thread is pinned to one OpenMP thread before a
+// primitive runs (no OpenMP team is ever started).
+//
+// Allocation: our code allocates nothing per call. oneDNN 2.6's primitive execute itself builds
+// a small std::unordered_map of its arguments (6 to 8 blocks of a few dozen bytes, freed before
+// it returns); that is inside the library and cannot be avoided through its public API.
+// inLibraryCall() is true on a thread while it is inside oneDNN (the allocation test uses it to
+// tell the library's bookkeeping from ours, and counts both).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace cemsac::nn {
+
+enum class GemmBackend { kAuto, kOpenBlas, kOneDnn };
+enum class Precision { kFp32, kBf16 };
+const char* toString(GemmBackend b);
+const char* toString(Precision p);
+// Parse "auto" | "openblas" | "onednn" and "fp32" | "bf16"; throw std::invalid_argument.
+GemmBackend gemmBackendFromString(const std::string& name);
+Precision precisionFromString(const std::string& name);
+
+struct GemmConfig {
+  GemmBackend backend = GemmBackend::kOpenBlas;
+  Precision precision = Precision::kFp32;
+  // The team size whose row split of a batch the plans hold primitives for (SacConfig::threads).
+  int threads = 1;
+};
+
+// The CPU's `cpu family` (/proc/cpuinfo; 25 = AMD Zen 4, 26 = Zen 5; 6 = most Intel), -1 unknown.
+int cpuFamily();
+// oneDNN's kernel ISA on this CPU as oneDNN names it, e.g. "avx512_core_bf16".
+std::string oneDnnIsa();
+
+// The backend actually used. auto's rule: oneDNN when oneDNN dispatches AVX-512 (avx512_core or
+// better: Zen 4, Zen 5, Intel since Skylake-SP), where its brgemm kernels run at about twice
+// OpenBLAS's forced Haswell kernels (the issue 12 table, bench_update's peaks); OpenBLAS
+// otherwise. bf16 always resolves to oneDNN. Throws std::invalid_argument for openblas + bf16
+// (OpenBLAS has no bf16 GEMM here) and for threads outside 1..8.
+GemmConfig resolve(const GemmConfig& c);
+
+// The configuration newly built float workspaces take (resolved). Process-wide; the default is
+// OpenBLAS fp32 with threads = 1, i.e. the behaviour before backends existed. Set it before the
+// networks are built (makeTrainer does, from the trainer configuration); a ScopedGemm restores
+// the previous one when it ends. Not for concurrent use with network construction.
+const GemmConfig& currentGemm();
+class ScopedGemm {
+ public:
+  explicit ScopedGemm(const GemmConfig& c);
+  ~ScopedGemm();
+  ScopedGemm(const ScopedGemm&) = delete;
+  ScopedGemm& operator=(const ScopedGemm&) = delete;
+
+ private:
+  GemmConfig previous_;
+};
+
+// Start-up check of a backend and precision (OpenBLAS: blas::selfCheck(); oneDNN: the same
+// small cases through oneDNN matmul, fp32 within 1e-4 and bf16 within the bound stated in
+// blas::checkSgemm's bf16 tolerance). "" when it computes correctly, else what went wrong and
+// the fix. The trainer refuses to train otherwise.
+std::string gemmSelfCheck(const GemmConfig& c);
+
+// A GEMM with blas::gemm<float>'s signature, computed by one oneDNN matmul created for the call
+// (for the check and the benchmark's peak, not for the networks). bf16 = true rounds A and B to
+// bf16 first (into temporaries).
+void oneDnnSgemm(bool bf16, bool ta, bool tb, int m, int n, int k, float alpha, const float* a, int lda,
+                 const float* b, int ldb, float beta, float* c, int ldc);
+
+// GFLOP/s of one n x n x n oneDNN matmul (fp32 or bf16 inputs, fp32 out) on this thread, the
+// primitive created once and run `reps` times after a warm-up (bench_update's yardstick).
+double oneDnnPeakGflops(bool bf16, int n, int reps);
+
+// True on a thread while it executes a oneDNN primitive (see "Allocation" above).
+bool inLibraryCall();
+
+// --- the per-layer kernels a float workspace uses --------------------------------------------
+// One object per MlpWorkspace (created from the network's layer sizes and activation); calls for
+// disjoint row ranges may run concurrently. entry(r0, r1, ldx) returns a handle for a planned
+// range, or -1: the caller then uses its OpenBLAS code (unplanned shape).
+struct MlpShape {
+  std::vector<int> sizes;  // in, hidden..., out
+  int activation = 0;      // nn::Activation as int (0 relu, 1 tanh, 2 leaky relu)
+};
+
+class MlpKernels {
+ public:
+  virtual ~MlpKernels() = default;
+  virtual int entry(int r0, int r1, int ldx) const = 0;
+  // Layer l (out > 1) on the rows of entry e: y (rows x out, contiguous) = act(x W^T + b),
+  // activation for hidden layers only. x: the rows' input (leading dimension = layer width).
+  virtual void forwardLayer(int e, int l, const float* x, const float* w, const float* b, float* y) = 0;
+  // Layer l (out > 1) after forwardLayer of the same entry and rows: gw = delta^T X (if gw),
+  // next = delta W (rows x in, if next). delta: rows x out, contiguous.
+  virtual void backwardLayer(int e, int l, const float* delta, const float* x, const float* w, float* gw,
+                             float* next) = 0;
+  // A copy for another workspace (its own buffers; shares nothing mutable).
+  virtual std::unique_ptr<MlpKernels> clone() const = 0;
+  virtual std::string describe() const = 0;
+};
+
+// The kernels for a resolved oneDNN config, nullptr for OpenBLAS (the networks' own code).
+std::unique_ptr<MlpKernels> makeMlpKernels(const MlpShape& shape, int max_rows, const GemmConfig& resolved);
+
+}  // namespace cemsac::nn
