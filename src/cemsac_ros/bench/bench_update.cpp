@@ -21,6 +21,11 @@
 // repetition of ours; every figure is the median over the rounds. The machine is shared: pairing
 // the two sides round by round keeps a change of load from favouring either. --torch-runsh
 // instead runs run.sh once after our pass (ROUNDS/SECS as run.sh reads them).
+// Backends (nn/gemm_backend.hpp): every SAC case runs on openblas fp32, onednn fp32 and onednn
+// bf16, one line each (backend=, precision=); the oneDNN f32 and bf16 1024^3 matmul peaks of the
+// same run are printed as yardsticks next to OpenBLAS's. --torch also runs the peer with bf16
+// autocast (its --bf16, as run.sh with BF16=1), the fair peer of our bf16. Every line names the
+// CPU family (/proc/cpuinfo: 25 = Zen 4, 26 = Zen 5). --tasks Hopper,Ant limits the sizes.
 // The BLAS kernel family is printed; OPENBLAS_CORETYPE (set before the process starts) selects
 // it and the peer inherits it, so both sides always run the same kernels.
 #include <algorithm>
@@ -29,8 +34,12 @@
 #include <cstdlib>
 #include <cstring>
 #include <map>
+#include <memory>
 #include <string>
+#include <thread>
 #include <vector>
+
+#include "cemsac/nn/gemm_backend.hpp"
 
 #include "cemsac/rl/replay_buffer.hpp"
 #include "cemsac/rl/sac.hpp"
@@ -57,6 +66,7 @@ const Task kTasks[] = {{"Hopper", 11, 3, 1.0}, {"HalfCheetah", 17, 6, 1.0}, {"An
 
 struct Options {
   bool torch = false, torch_runsh = false, td3 = true, replay = true;
+  std::string tasks;  // comma-separated names; empty = all four
   int reps = 5;
   double seconds = 0.5;
   long replay_capacity = 1000000;
@@ -136,11 +146,40 @@ double peakGflops(int threads, int runs = 7) {
   return best;
 }
 
-// Times SAC updates at one size and thread count; appends the repetitions to reps.
-void sacTime(const Task& t, int threads, const Options& o, std::vector<double>& reps) {
+// The backends every SAC case runs on.
+struct Backend {
+  const char* backend;
+  const char* precision;
+};
+const Backend kBackends[] = {{"openblas", "fp32"}, {"onednn", "fp32"}, {"onednn", "bf16"}};
+int g_cpu_family = -1;
+
+cemsac::nn::GemmConfig gemmOf(const Backend& b, int threads) {
+  cemsac::nn::GemmConfig g;
+  g.backend = cemsac::nn::gemmBackendFromString(b.backend);
+  g.precision = cemsac::nn::precisionFromString(b.precision);
+  g.threads = threads;
+  return g;
+}
+
+// oneDNN's 1024^3 matmul peak on `threads` threads, each running its own single-threaded matmul
+// (as the update's threads do); the sum of their rates.
+double oneDnnPeak(bool bf16, int threads) {
+  std::vector<double> r(threads);
+  std::vector<std::thread> ts;
+  for (int i = 0; i < threads; ++i) ts.emplace_back([&, i] { r[i] = cemsac::nn::oneDnnPeakGflops(bf16, 1024, 10); });
+  for (auto& t : ts) t.join();
+  double sum = 0;
+  for (double v : r) sum += v;
+  return sum;
+}
+
+// Times SAC updates at one size, thread count and backend; appends the repetitions to reps.
+void sacTime(const Task& t, int threads, const Backend& be, const Options& o, std::vector<double>& reps) {
   rl::SacConfig c;
   c.threads = threads;
   Rng init = Rng::stream(1, "bench_init");
+  const cemsac::nn::ScopedGemm scope(gemmOf(be, threads));
   rl::Sac sac(t.obs, rl::ActionBox::symmetric(t.act, t.bound), c, init);
   std::vector<rl::Batch> batches;
   for (int i = 0; i < 8; ++i) batches.push_back(randomBatch(c.batch_size, t, 100 + i));
@@ -148,8 +187,9 @@ void sacTime(const Task& t, int threads, const Options& o, std::vector<double>& 
   int k = 0;
   const Timing tm = timeIt([&] { sac.update(batches[k++ % 8].view(), noise); }, o);
   reps.insert(reps.end(), tm.reps_ms.begin(), tm.reps_ms.end());
-  std::printf("# sac_update obs=%d act=%d threads=%d pass_median_ms=%.3f pass_min_ms=%.3f load=%.2f\n", t.obs, t.act,
-              threads, tm.median_ms, tm.min_ms, loadAverage());
+  std::printf("# sac_update obs=%d act=%d threads=%d backend=%s precision=%s pass_median_ms=%.3f pass_min_ms=%.3f "
+              "load=%.2f\n",
+              t.obs, t.act, threads, be.backend, be.precision, tm.median_ms, tm.min_ms, loadAverage());
   std::fflush(stdout);
 }
 
@@ -207,12 +247,13 @@ std::string dirOf(const std::string& path) {
 
 // One fresh process of the peer for one task and thread setting, as run.sh runs it; returns its
 // ms per update, or a negative value on failure.
-double torchOnce(const Options& o, const Task& t, int threads) {
+double torchOnce(const Options& o, const Task& t, int threads, bool bf16 = false) {
   const char* secs = std::getenv("SECS") ? std::getenv("SECS") : "1.0";
   const std::string env = threads == 1 ? "OPENBLAS_NUM_THREADS=1" : "OMP_WAIT_POLICY=PASSIVE OPENBLAS_NUM_THREADS=2";
   const std::string cmd = "cd '" + dirOf(o.torch_script) + "' && " + env + " /usr/bin/python3 sac_update.py --threads " +
                           std::to_string(threads) + " --seconds " + secs + " --envs " + t.name +
-                          " --tag torch-threads" + std::to_string(threads) + " 2>/dev/null";
+                          (bf16 ? " --bf16 --tag torch-bf16-threads" : " --tag torch-threads") + std::to_string(threads) +
+                          " 2>/dev/null";
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return -1;
   char line[512];
@@ -259,7 +300,7 @@ std::map<std::string, double> runTorch(const Options& o) {
 void usage() {
   std::printf(
       "usage: bench_update [--torch | --torch-runsh] [--torch-script PATH] [--reps R] [--seconds S]\n"
-      "                    [--replay-capacity N] [--no-td3] [--no-replay]\n");
+      "                    [--replay-capacity N] [--no-td3] [--no-replay] [--tasks Hopper,HalfCheetah,Ant,Humanoid]\n");
 }
 
 }  // namespace
@@ -284,112 +325,167 @@ int main(int argc, char** argv) {
     else if (a == "--replay-capacity") o.replay_capacity = std::max(1L, std::atol(next()));
     else if (a == "--no-td3") o.td3 = false;
     else if (a == "--no-replay") o.replay = false;
+    else if (a == "--tasks") o.tasks = next();
     else {
       usage();
       return a == "--help" || a == "-h" ? 0 : 2;
     }
   }
-  std::printf("# bench_update: openblas_core=%s (OPENBLAS_CORETYPE=%s) reps=%d seconds=%.2f load=%.2f\n",
+  g_cpu_family = cemsac::nn::cpuFamily();
+  const int F = g_cpu_family;
+  std::printf("# bench_update: openblas_core=%s (OPENBLAS_CORETYPE=%s) onednn_isa=%s cpu_family=%d reps=%d seconds=%.2f "
+              "load=%.2f\n",
               cemsac::blas::coreName(), std::getenv("OPENBLAS_CORETYPE") ? std::getenv("OPENBLAS_CORETYPE") : "unset",
-              o.reps, o.seconds, loadAverage());
+              cemsac::nn::oneDnnIsa().c_str(), F, o.reps, o.seconds, loadAverage());
+  for (const Backend& be : kBackends) {
+    const std::string problem = cemsac::nn::gemmSelfCheck(gemmOf(be, 1));
+    if (!problem.empty()) {
+      std::printf("# %s %s fails its start-up check: %s\n", be.backend, be.precision, problem.c_str());
+      return 1;
+    }
+  }
+  std::vector<Task> tasks;
+  for (const Task& t : kTasks) {
+    if (o.tasks.empty() || ("," + o.tasks + ",").find("," + std::string(t.name) + ",") != std::string::npos) {
+      tasks.push_back(t);
+    }
+  }
+  if (tasks.empty()) {
+    std::printf("# --tasks %s names none of Hopper, HalfCheetah, Ant, Humanoid\n", o.tasks.c_str());
+    return 2;
+  }
   const double peak1 = peakGflops(1), peak2 = peakGflops(2);
-  std::printf("peak_sgemm n=1024 threads=1 gflops=%.1f\n", peak1);
-  std::printf("peak_sgemm n=1024 threads=2 gflops=%.1f\n", peak2);
+  std::printf("peak_sgemm n=1024 threads=1 gflops=%.1f cpu_family=%d\n", peak1, F);
+  std::printf("peak_sgemm n=1024 threads=2 gflops=%.1f cpu_family=%d\n", peak2, F);
+  for (int threads : {1, 2}) {
+    std::printf("peak_onednn precision=fp32 n=1024 threads=%d gflops=%.1f cpu_family=%d\n", threads,
+                oneDnnPeak(false, threads), F);
+    std::printf("peak_onednn precision=bf16 n=1024 threads=%d gflops=%.1f cpu_family=%d\n", threads,
+                oneDnnPeak(true, threads), F);
+  }
   std::fflush(stdout);
 
   std::map<std::string, std::vector<double>> reps;
   std::map<std::string, double> torch, peak;
-  auto key = [](const Task& t, int threads) { return std::string(t.name) + "/" + std::to_string(threads); };
+  auto key = [](const Task& t, int threads, const Backend& b) {
+    return std::string(t.name) + "/" + std::to_string(threads) + "/" + b.backend + "/" + b.precision;
+  };
+  const Backend& blas = kBackends[0];
   if (o.torch) {
-    // interleaved, round by round: ours, the peer, the peak
-    for (const Task& t : kTasks) {
+    // interleaved, round by round: the peak, the peer (fp32, bf16), ours on each backend
+    for (const Task& t : tasks) {
       for (int threads : {1, 2}) {
+        std::vector<std::unique_ptr<rl::Sac>> sacs;
         rl::SacConfig c;
         c.threads = threads;
-        Rng init = Rng::stream(1, "bench_init");
-        rl::Sac sac(t.obs, rl::ActionBox::symmetric(t.act, t.bound), c, init);
+        for (const Backend& be : kBackends) {
+          Rng init = Rng::stream(1, "bench_init");
+          const cemsac::nn::ScopedGemm scope(gemmOf(be, threads));
+          sacs.push_back(std::make_unique<rl::Sac>(t.obs, rl::ActionBox::symmetric(t.act, t.bound), c, init));
+        }
         std::vector<rl::Batch> batches;
         for (int i = 0; i < 8; ++i) batches.push_back(randomBatch(c.batch_size, t, 100 + i));
         Rng noise = Rng::stream(1, "bench_noise");
         int k = 0;
-        auto one = [&] { sac.update(batches[k++ % 8].view(), noise); };
-        std::vector<double> tms, pk;
+        std::vector<double> tms, tbs, pk;
         Options single = o;
         single.reps = 1;
         for (int r = 0; r < o.reps; ++r) {
           // the peak first: OpenBLAS's own threads spin for a while after it, and the peer's
           // interpreter start-up, not our timing, absorbs that
           pk.push_back(peakGflops(threads, 3));
-          const double tt = torchOnce(o, t, threads);
+          const double tt = torchOnce(o, t, threads), tb = torchOnce(o, t, threads, true);
           if (tt > 0) tms.push_back(tt);
-          const Timing tm = timeIt(one, single, r == 0 ? 30 : 10);
-          reps[key(t, threads)].push_back(tm.median_ms);
-          std::printf("# round %d %s threads=%d ours_ms=%.3f torch_ms=%.3f peak_gflops=%.1f load=%.2f\n", r, t.name,
-                      threads, tm.median_ms, tt, pk.back(), loadAverage());
-          std::fflush(stdout);
+          if (tb > 0) tbs.push_back(tb);
+          for (size_t b = 0; b < sacs.size(); ++b) {
+            rl::Sac& sac = *sacs[b];
+            const Timing tm = timeIt([&] { sac.update(batches[k++ % 8].view(), noise); }, single, r == 0 ? 30 : 10);
+            reps[key(t, threads, kBackends[b])].push_back(tm.median_ms);
+            std::printf("# round %d %s threads=%d backend=%s precision=%s ours_ms=%.3f torch_ms=%.3f torch_bf16_ms=%.3f "
+                        "peak_gflops=%.1f load=%.2f\n",
+                        r, t.name, threads, kBackends[b].backend, kBackends[b].precision, tm.median_ms, tt, tb, pk.back(),
+                        loadAverage());
+            std::fflush(stdout);
+          }
         }
         if (!tms.empty()) torch["torch-threads" + std::to_string(threads) + " " + t.name] = median(tms);
-        peak[key(t, threads)] = median(pk);
+        if (!tbs.empty()) torch["torch-bf16-threads" + std::to_string(threads) + " " + t.name] = median(tbs);
+        peak[std::string(t.name) + "/" + std::to_string(threads)] = median(pk);
       }
     }
   } else {
-    for (const Task& t : kTasks) {
+    for (const Task& t : tasks) {
       for (int threads : {1, 2}) {
-        sacTime(t, threads, o, reps[key(t, threads)]);
-        peak[key(t, threads)] = threads == 1 ? peak1 : peak2;
+        for (const Backend& be : kBackends) sacTime(t, threads, be, o, reps[key(t, threads, be)]);
+        peak[std::string(t.name) + "/" + std::to_string(threads)] = threads == 1 ? peak1 : peak2;
       }
     }
     if (o.torch_runsh) torch = runTorch(o);
   }
   std::map<std::string, double> ours;
-  for (const Task& t : kTasks) {
+  for (const Task& t : tasks) {
     for (int threads : {1, 2}) {
-      const Timing tm = summarize(reps[key(t, threads)]);
-      const double flops = cemsac::bench::sacUpdateFlops(t.obs, t.act, {256, 256}, 256);
-      std::printf("sac_update obs=%d act=%d batch=256 threads=%d ms=%.3f gflops=%.1f peak_gflops=%.1f\n", t.obs, t.act,
-                  threads, tm.median_ms, flops / (tm.median_ms * 1e6), peak[key(t, threads)]);
-      ours[key(t, threads)] = tm.median_ms;
+      for (const Backend& be : kBackends) {
+        const Timing tm = summarize(reps[key(t, threads, be)]);
+        const double flops = cemsac::bench::sacUpdateFlops(t.obs, t.act, {256, 256}, 256);
+        std::printf("sac_update obs=%d act=%d batch=256 threads=%d backend=%s precision=%s ms=%.3f gflops=%.1f "
+                    "peak_gflops=%.1f cpu_family=%d\n",
+                    t.obs, t.act, threads, be.backend, be.precision, tm.median_ms, flops / (tm.median_ms * 1e6),
+                    peak[std::string(t.name) + "/" + std::to_string(threads)], F);
+        ours[key(t, threads, be)] = tm.median_ms;
+      }
     }
   }
   std::fflush(stdout);
   if (o.td3) {
-    for (const Task& t : kTasks) {
+    for (const Task& t : tasks) {
       for (int threads : {1, 2}) td3Ms(t, threads, o);
     }
   }
   if (o.replay) {
-    for (const Task& t : kTasks) replayUs(t, o, ours[key(t, 1)], ours[key(t, 2)]);
+    for (const Task& t : tasks) replayUs(t, o, ours[key(t, 1, blas)], ours[key(t, 2, blas)]);
   }
   std::printf("# load average at the end: %.2f\n", loadAverage());
   if (!o.torch && !o.torch_runsh) return 0;
-  for (const auto& kv : torch) std::printf("torch %s median_ms=%.4f\n", kv.first.c_str(), kv.second);
+  for (const auto& kv : torch) std::printf("torch %s median_ms=%.4f cpu_family=%d\n", kv.first.c_str(), kv.second, F);
 
+  // issue 12's goals (Zen 5), for every size: 1 thread onednn fp32 >= 2.4x the peer's fp32;
+  // 1 thread bf16 >= 3.8x the peer's fp32 and >= 3x its bf16; 2 threads onednn fp32 >= 4.2x the
+  // peer's best 2-thread setting. On Zen 4 (family 25) the goal is bf16 >= 2.5x the peer's fp32.
   bool all = !torch.empty();
-  for (const Task& t : kTasks) {
-    const double flops = cemsac::bench::sacUpdateFlops(t.obs, t.act, {256, 256}, 256);
+  auto goal = [&](const Task& t, int threads, const Backend& be, const char* peer, double need) {
+    const auto it = torch.find(std::string(peer) + std::to_string(threads) + " " + t.name);
+    if (it == torch.end()) {
+      std::printf("# no %s figure for %s threads=%d\n", peer, t.name, threads);
+      all = false;
+      return;
+    }
+    const double mine = ours[key(t, threads, be)], speedup = it->second / mine;
+    const bool met = speedup >= need;
+    all = all && met;
+    std::printf("goal obs=%d act=%d threads=%d backend=%s precision=%s vs=%s%d torch_ms=%.3f ours_ms=%.3f need=%.1fx "
+                "got=%.2fx met=%s cpu_family=%d\n",
+                t.obs, t.act, threads, be.backend, be.precision, peer, threads, it->second, mine, need, speedup,
+                met ? "yes" : "no", F);
+  };
+  for (const Task& t : tasks) {
     for (int threads : {1, 2}) {
-      const auto it = torch.find("torch-threads" + std::to_string(threads) + " " + t.name);
-      const double mine = ours[key(t, threads)];
-      if (it == torch.end()) {
-        std::printf("# no torch figure for %s threads=%d\n", t.name, threads);
-        all = false;
-        continue;
+      for (const Backend& be : kBackends) {
+        const auto it = torch.find("torch-threads" + std::to_string(threads) + " " + t.name);
+        if (it != torch.end()) {
+          std::printf("ratio obs=%d act=%d threads=%d backend=%s precision=%s torch_ms=%.3f ours_ms=%.3f speedup=%.2f\n",
+                      t.obs, t.act, threads, be.backend, be.precision, it->second, ours[key(t, threads, be)],
+                      it->second / ours[key(t, threads, be)]);
+        }
       }
-      const double speedup = it->second / mine;
-      std::printf("ratio obs=%d act=%d threads=%d torch_ms=%.3f ours_ms=%.3f speedup=%.2f\n", t.obs, t.act, threads,
-                  it->second, mine, speedup);
-      const double need = threads == 1 ? 1.4 : 2.0;
-      const bool met = speedup >= need;
-      all = all && met;
-      std::printf("goal speedup_vs_torch obs=%d act=%d threads=%d need=%.1fx got=%.2fx met=%s\n", t.obs, t.act, threads,
-                  need, speedup, met ? "yes" : "no");
-      if (threads == 1) {
-        const double frac = flops / (mine * 1e6) / peak[key(t, 1)];
-        const bool ok = frac >= 0.75;
-        all = all && ok;
-        std::printf("goal fraction_of_peak obs=%d act=%d threads=1 need=0.75 got=%.2f met=%s\n", t.obs, t.act, frac,
-                    ok ? "yes" : "no");
-      }
+    }
+    if (F == 25) {
+      goal(t, 1, kBackends[2], "torch-threads", 2.5);
+    } else {
+      goal(t, 1, kBackends[1], "torch-threads", 2.4);
+      goal(t, 1, kBackends[2], "torch-threads", 3.8);
+      goal(t, 1, kBackends[2], "torch-bf16-threads", 3.0);
+      goal(t, 2, kBackends[1], "torch-threads", 4.2);
     }
   }
   std::printf("goals %s\n", all ? "all_met" : "not_all_met");

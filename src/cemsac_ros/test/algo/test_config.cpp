@@ -192,3 +192,40 @@ TEST(TrainerConfig, CemVarianceRuleAndEpsOrderPerProfile) {
         << e.what();
   }
 }
+
+TEST(TrainerConfig, GemmBackendAndPrecisionAreValidatedAndRecorded) {
+  TrainerConfig c = TrainerConfig::defaults("sac", "paper");
+  EXPECT_EQ(c.gemm_backend, "auto");
+  EXPECT_EQ(c.precision, "fp32");
+  bool listed_backend = false, listed_precision = false;
+  for (const auto& [k, v] : c.entries()) {
+    listed_backend = listed_backend || (k == "gemm_backend" && v == "auto");
+    listed_precision = listed_precision || (k == "precision" && v == "fp32");
+  }
+  EXPECT_TRUE(listed_backend && listed_precision);
+  c.gemm_backend = "mkl";
+  try {
+    c.validate();
+    ADD_FAILURE() << "gemm_backend = mkl accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("gemm_backend"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("onednn"), std::string::npos) << e.what();
+  }
+  c.gemm_backend = "openblas";
+  c.precision = "bf16";
+  try {
+    c.validate();
+    ADD_FAILURE() << "openblas + bf16 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("precision"), std::string::npos) << e.what();
+  }
+  c.gemm_backend = "onednn";
+  EXPECT_NO_THROW(c.validate());
+  const auto g = c.gemmConfig();
+  EXPECT_EQ(g.backend, cemsac::nn::GemmBackend::kOneDnn);
+  EXPECT_EQ(g.precision, cemsac::nn::Precision::kBf16);
+  // a checkpoint's entries give back the same choice
+  const TrainerConfig back = TrainerConfig::fromEntries(c.entries());
+  EXPECT_EQ(back.gemm_backend, "onednn");
+  EXPECT_EQ(back.precision, "bf16");
+}

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <string>
 
 #include "cemsac/algo/mujoco_env.hpp"
 #include "cemsac/algo/trainer.hpp"
@@ -31,20 +32,35 @@ double bestReturn(TrainerConfig c) {
 
 }  // namespace
 
-TEST(Learning, SacSolvesInvertedPendulum) {
+// The step counts above were measured on OpenBLAS fp32, pinned here (gemm_backend: auto picks
+// oneDNN on AVX-512 CPUs, whose fp32 sums in another order); the bf16 variants below check that
+// bf16 matmuls (oneDNN, fp32 master weights) learn too, with the same budgets.
+TrainerConfig sacConfig(const char* precision) {
   TrainerConfig c = TrainerConfig::defaults("sac", "paper");
   c.seed = 1;
   c.budget = 15000;
   c.warmup_steps = 1000;
   c.eval_every = 1000;
-  EXPECT_GE(bestReturn(c), 900.0);
+  c.precision = precision;
+  c.gemm_backend = std::string(precision) == "bf16" ? "onednn" : "openblas";
+  return c;
 }
 
-TEST(Learning, CemSacSolvesInvertedPendulum) {
+TrainerConfig cemSacConfig(const char* precision) {
   TrainerConfig c = TrainerConfig::defaults("cem_sac", "paper");
   c.seed = 1;
   // reaches 1000 at about 25k steps since odd CEM sample counts are plain draws (the spec);
   // the budget leaves room, and the run stops as soon as it is solved
   c.budget = 40000;
-  EXPECT_GE(bestReturn(c), 900.0);
+  c.precision = precision;
+  c.gemm_backend = std::string(precision) == "bf16" ? "onednn" : "openblas";
+  return c;
 }
+
+TEST(Learning, SacSolvesInvertedPendulum) { EXPECT_GE(bestReturn(sacConfig("fp32")), 900.0); }
+
+TEST(Learning, CemSacSolvesInvertedPendulum) { EXPECT_GE(bestReturn(cemSacConfig("fp32")), 900.0); }
+
+TEST(Learning, SacSolvesInvertedPendulumInBf16) { EXPECT_GE(bestReturn(sacConfig("bf16")), 900.0); }
+
+TEST(Learning, CemSacSolvesInvertedPendulumInBf16) { EXPECT_GE(bestReturn(cemSacConfig("bf16")), 900.0); }
