@@ -18,6 +18,10 @@ eval_every: 5000
 max_generations: 0
 # threads per gradient update (2 on a 2-core machine) ([1, 8])
 threads: 1
+# GEMM kernels of the networks; auto: onednn where oneDNN runs AVX-512 kernels, else openblas (auto | openblas | onednn)
+gemm_backend: "auto"
+# matmul inputs of the networks: fp32, or bf16 with fp32 accumulation and fp32 master weights (onednn or auto) (fp32 | bf16)
+precision: "fp32"
 # seconds to wait for a vanished env server before giving up ([0, 86400])
 env_timeout: 60.0
 # store the replay buffer in checkpoints, for an exact resume (true | false)
