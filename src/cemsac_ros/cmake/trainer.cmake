@@ -64,6 +64,12 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_cemsac_learning cemsac_core gtest_main)
   set_tests_properties(_ctest_cemsac_ros_gtest_test_cemsac_learning PROPERTIES LABELS "learning")
 
+  # the env client against a real env server: it decides on the services' status codes
+  add_rostest_gtest(test_ros_env test/node/ros_env.test test/node/test_ros_env.cpp)
+  add_dependencies(test_ros_env env_server)
+  target_include_directories(test_ros_env PRIVATE src/node)
+  target_link_libraries(test_ros_env cemsac_node)
+
   # the node through train.launch: topics, bag, exit status; kill and resume; env server death
   add_rostest(test/node/train_launch.test DEPENDENCIES cemsac_trainer env_server)
   add_rostest(test/node/resume.test DEPENDENCIES cemsac_trainer env_server)

@@ -1,6 +1,7 @@
 // rostest of the env server node: the services, the topics, the batch step, and every kind of
-// bad input answered with success=false and a message while the node keeps serving.
-// Servers (see env_server.test): /env (Hopper-v3, 1 slot), /envb (Hopper-v3, 4 slots).
+// bad input answered with success=false, the status code of its kind and a message while the
+// node keeps serving. Servers (see env_server.test): /env (Hopper-v3, 1 slot), /envb (Hopper-v3,
+// 4 slots), /envp (InvertedPendulum-v2), /envn (Hopper-v3, 2 slots, for never-reset slots).
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
@@ -23,6 +24,10 @@
 namespace {
 
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
+using StepRes = cemsac_msgs::Step::Response;
+using BatchRes = cemsac_msgs::StepBatch::Response;
+// status codes as numbers, so that a failure prints them readably (uint8_t prints as a char)
+int code(uint8_t status) { return status; }
 
 template <class S>
 S call(const std::string& name, S srv) {
@@ -52,6 +57,7 @@ void expectStillServing(const std::string& server) {
   ASSERT_TRUE(r.response.success) << r.response.message;
   const auto s = step(server, 0, {0.0, 0.0, 0.0});
   EXPECT_TRUE(s.response.success) << s.response.message;
+  EXPECT_EQ(code(s.response.status), StepRes::OK) << s.response.message;
 }
 
 }  // namespace
@@ -63,7 +69,31 @@ TEST(EnvServer, StepBeforeAnyResetIsRejected) {
   s.request.action = {0, 0, 0};
   s = call("/envb/step", s);
   EXPECT_FALSE(s.response.success);
+  EXPECT_EQ(code(s.response.status), StepRes::NEVER_RESET) << s.response.message;
   EXPECT_NE(s.response.message.find("never reset"), std::string::npos) << s.response.message;
+}
+
+TEST(EnvServer, NeverResetSlotsAreRefusedWithTheirOwnCode) {
+  // /envn is used by this test only: its slot 1 is never reset
+  ASSERT_TRUE(reset("/envn", 0, 4).response.success);
+  auto s = step("/envn", 1, {0, 0, 0});
+  EXPECT_FALSE(s.response.success);
+  EXPECT_EQ(code(s.response.status), StepRes::NEVER_RESET) << s.response.message;
+  cemsac_msgs::StepBatch b;
+  b.request.actions.assign(6, 0.0);
+  b = call("/envn/step_batch", b);
+  EXPECT_FALSE(b.response.success);
+  EXPECT_EQ(code(b.response.status), BatchRes::NEVER_RESET) << b.response.message;
+  EXPECT_NE(b.response.message.find("env slot 1"), std::string::npos) << b.response.message;
+  // the control: the same batch without the never-reset slot steps
+  b.request.active = {1, 0};
+  b = call("/envn/step_batch", b);
+  EXPECT_TRUE(b.response.success) << b.response.message;
+  EXPECT_EQ(code(b.response.status), BatchRes::OK) << b.response.message;
+  EXPECT_EQ(b.response.diverged, std::vector<uint8_t>({0, 0}));
+  s = step("/envn", 0, {0, 0, 0});
+  EXPECT_EQ(code(s.response.status), StepRes::OK) << s.response.message;
+  EXPECT_EQ(s.response.episode_step, 2u);
 }
 
 TEST(EnvServer, SpecMatchesHopper) {
@@ -89,6 +119,8 @@ TEST(EnvServer, ResetAndStepWithInfo) {
   ASSERT_EQ(r.response.observation.size(), 11u);
   const auto s = step("/env", 0, {0.1, -0.2, 0.3});
   ASSERT_TRUE(s.response.success) << s.response.message;
+  EXPECT_EQ(code(s.response.status), StepRes::OK);
+  EXPECT_EQ(s.response.message, "");
   EXPECT_EQ(s.response.observation.size(), 11u);
   EXPECT_EQ(s.response.episode_step, 1u);
   const auto& keys = s.response.info_keys;
@@ -115,21 +147,26 @@ TEST(EnvServer, BadActionsAreRejectedAndTheNodeKeepsServing) {
   ASSERT_TRUE(reset("/env", 0, 1).response.success);
   auto s = step("/env", 0, {0.1, 0.2});
   EXPECT_FALSE(s.response.success);
+  EXPECT_EQ(code(s.response.status), StepRes::BAD_REQUEST) << s.response.message;
   EXPECT_NE(s.response.message.find("2 values but Hopper-v3 takes 3"), std::string::npos) << s.response.message;
   s = step("/env", 0, {0.1, kNaN, 0.0});
   EXPECT_FALSE(s.response.success);
+  EXPECT_EQ(code(s.response.status), StepRes::BAD_REQUEST) << s.response.message;
   EXPECT_NE(s.response.message.find("NaN"), std::string::npos) << s.response.message;
   s = step("/env", 0, {std::numeric_limits<double>::infinity(), 0.0, 0.0});
   EXPECT_FALSE(s.response.success);
+  EXPECT_EQ(code(s.response.status), StepRes::BAD_REQUEST) << s.response.message;
   EXPECT_NE(s.response.message.find("infinite"), std::string::npos) << s.response.message;
   // a huge action is named in a short form, not in 300 digits
   s = step("/env", 0, {0.0, 1e300, 0.0});
   EXPECT_FALSE(s.response.success);
+  EXPECT_EQ(code(s.response.status), StepRes::BAD_REQUEST) << s.response.message;
   EXPECT_NE(s.response.message.find("action[1] = 1e+300 is beyond"), std::string::npos) << s.response.message;
   EXPECT_LT(s.response.message.size(), 120u) << s.response.message;
   // a rejected step leaves the episode where it was
   s = step("/env", 0, {0.0, 0.0, 0.0});
   EXPECT_TRUE(s.response.success);
+  EXPECT_EQ(code(s.response.status), StepRes::OK) << s.response.message;
   EXPECT_EQ(s.response.episode_step, 1u);
   expectStillServing("/env");
 }
@@ -139,6 +176,7 @@ TEST(EnvServer, UnknownIndexIsRejectedEverywhere) {
     EXPECT_FALSE(reset("/env", index, 0).response.success);
     const auto s = step("/env", index, {0, 0, 0});
     EXPECT_FALSE(s.response.success);
+    EXPECT_EQ(code(s.response.status), StepRes::BAD_REQUEST) << s.response.message;
     EXPECT_NE(s.response.message.find("valid indices are 0..0"), std::string::npos) << s.response.message;
     cemsac_msgs::GetState g;
     g.request.env_index = index;
@@ -157,13 +195,68 @@ TEST(EnvServer, StepAfterTheEpisodeEndedNeedsAReset) {
   do {
     s = step("/env", 0, {1.0, -1.0, 1.0});
     ASSERT_TRUE(s.response.success) << s.response.message;
+    ASSERT_EQ(code(s.response.status), StepRes::OK) << s.response.message;
     ++steps;
   } while (!s.response.terminated && !s.response.truncated && steps < 1000);
   ASSERT_TRUE(s.response.terminated) << "a bang-bang hopper falls";
   s = step("/env", 0, {0, 0, 0});
   EXPECT_FALSE(s.response.success);
+  EXPECT_EQ(code(s.response.status), StepRes::EPISODE_OVER) << s.response.message;
   EXPECT_NE(s.response.message.find("call reset"), std::string::npos) << s.response.message;
   expectStillServing("/env");
+}
+
+// A state MuJoCo cannot integrate (finite, but beyond its limits: see test_env's
+// DivergingSimulationEndsTheEpisodeAsTruncatedWithAReason) set into a slot of `server`.
+void setDivergingState(const std::string& server, int slot) {
+  cemsac_msgs::GetState g;
+  g.request.env_index = slot;
+  g = call(server + "/get_state", g);
+  ASSERT_TRUE(g.response.success) << g.response.message;
+  cemsac_msgs::SetState st;
+  st.request.env_index = slot;
+  st.request.qpos = g.response.qpos;
+  st.request.qvel.assign(g.response.qvel.size(), 0.0);
+  st.request.qvel[2] = 1e11;
+  st = call(server + "/set_state", st);
+  ASSERT_TRUE(st.response.success) << st.response.message;
+}
+
+TEST(EnvServer, ADivergedStepIsAnsweredWithItsCodeAndEndsTheEpisode) {
+  ASSERT_TRUE(reset("/env", 0, 6).response.success);
+  setDivergingState("/env", 0);
+  auto s = step("/env", 0, {0, 0, 0});
+  EXPECT_TRUE(s.response.success) << s.response.message;
+  EXPECT_EQ(code(s.response.status), StepRes::DIVERGED) << s.response.message;
+  EXPECT_TRUE(s.response.truncated);
+  EXPECT_FALSE(s.response.terminated);
+  EXPECT_EQ(s.response.message.rfind("diverged: ", 0), 0u) << s.response.message;
+  s = step("/env", 0, {0, 0, 0});
+  EXPECT_FALSE(s.response.success);
+  EXPECT_EQ(code(s.response.status), StepRes::EPISODE_OVER) << s.response.message;
+  expectStillServing("/env");
+}
+
+TEST(EnvServer, ADivergedSlotOfABatchIsFlaggedAndTheOthersAreNot) {
+  for (int i = 0; i < 4; ++i) ASSERT_TRUE(reset("/envb", i, 20 + i).response.success);
+  setDivergingState("/envb", 1);
+  cemsac_msgs::StepBatch b;
+  b.request.actions.assign(12, 0.0);
+  b = call("/envb/step_batch", b);
+  EXPECT_TRUE(b.response.success) << b.response.message;
+  EXPECT_EQ(code(b.response.status), BatchRes::DIVERGED) << b.response.message;
+  EXPECT_EQ(b.response.diverged, std::vector<uint8_t>({0, 1, 0, 0}));
+  EXPECT_EQ(b.response.truncated, std::vector<uint8_t>({0, 1, 0, 0}));
+  // slot 1's episode is over: a batch that includes it is refused, one without it is not
+  b = call("/envb/step_batch", b);
+  EXPECT_FALSE(b.response.success);
+  EXPECT_EQ(code(b.response.status), BatchRes::EPISODE_OVER) << b.response.message;
+  EXPECT_NE(b.response.message.find("env slot 1"), std::string::npos) << b.response.message;
+  b.request.active = {1, 0, 1, 1};
+  b = call("/envb/step_batch", b);
+  EXPECT_TRUE(b.response.success) << b.response.message;
+  EXPECT_EQ(code(b.response.status), BatchRes::OK) << b.response.message;
+  EXPECT_EQ(b.response.diverged, std::vector<uint8_t>({0, 0, 0, 0}));
 }
 
 TEST(EnvServer, GetAndSetStateRoundTrip) {
@@ -324,6 +417,8 @@ TEST(EnvServer, BatchStepMatchesSingleSlotsAndPublishesEverySlot) {
     for (int j = 0; j < 3; ++j) b.request.actions.push_back(0.1 * (i + 1) * (j % 2 ? -1 : 1));
   b = call("/envb/step_batch", b);
   ASSERT_TRUE(b.response.success) << b.response.message;
+  EXPECT_EQ(code(b.response.status), BatchRes::OK) << b.response.message;
+  EXPECT_EQ(b.response.diverged, std::vector<uint8_t>(4, 0));
   ASSERT_EQ(b.response.observations.size(), 4u * 11u);
   ASSERT_EQ(b.response.rewards.size(), 4u);
   ASSERT_EQ(b.response.terminated.size(), 4u);
@@ -359,16 +454,19 @@ TEST(EnvServer, BadBatchesAreRejectedWholeAndNothingMoves) {
   b.request.actions.assign(11, 0.0);
   b = call("/envb/step_batch", b);
   EXPECT_FALSE(b.response.success);
+  EXPECT_EQ(code(b.response.status), BatchRes::BAD_REQUEST) << b.response.message;
   EXPECT_NE(b.response.message.find("4 x 3 = 12"), std::string::npos) << b.response.message;
   b.request.actions.assign(12, 0.0);
   b.request.actions[10] = kNaN;
   b = call("/envb/step_batch", b);
   EXPECT_FALSE(b.response.success);
+  EXPECT_EQ(code(b.response.status), BatchRes::BAD_REQUEST) << b.response.message;
   EXPECT_NE(b.response.message.find("env slot 3"), std::string::npos) << b.response.message;
   b.request.actions[10] = 0.0;
   b.request.active = {1, 1};
   b = call("/envb/step_batch", b);
   EXPECT_FALSE(b.response.success);
+  EXPECT_EQ(code(b.response.status), BatchRes::BAD_REQUEST) << b.response.message;
   EXPECT_NE(b.response.message.find("one flag per slot"), std::string::npos) << b.response.message;
   // nothing was stepped: each slot's next step is its first
   for (int i = 0; i < 4; ++i) {

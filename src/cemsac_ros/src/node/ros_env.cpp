@@ -52,13 +52,23 @@ void RosEnv::call(ros::ServiceClient& client, S& srv, const char* what) {
   if (!client.isValid() || !client.call(srv)) {
     throw algo::EnvUnavailable(server_ + "/" + what + " call failed (the env server is gone)");
   }
-  if (!srv.response.success) {
-    // a restarted server has fresh slots: a step on one of them means the server came back
-    // between two calls of an episode
-    if (srv.response.message.find("never reset") != std::string::npos) {
+}
+
+template <class S>
+void RosEnv::callStep(ros::ServiceClient& client, S& srv, const char* what) {
+  call(client, srv, what);
+  using Res = typename S::Response;
+  switch (srv.response.status) {
+    case Res::OK:
+    case Res::DIVERGED:
+      return;
+    case Res::NEVER_RESET:
+      // a restarted server has fresh slots: a step on one of them means the server came back
+      // between two calls of an episode
       throw algo::EnvUnavailable(server_ + " restarted during an episode (" + srv.response.message + ")");
-    }
-    throw std::runtime_error(server_ + "/" + what + " refused the request: " + srv.response.message);
+    default:  // BAD_REQUEST, EPISODE_OVER, or a code this client does not know
+      throw std::runtime_error(server_ + "/" + what + " refused the request (status " +
+                               std::to_string(srv.response.status) + "): " + srv.response.message);
   }
 }
 
@@ -67,6 +77,7 @@ void RosEnv::reset(int slot, uint64_t seed, double* obs) {
   r.request.env_index = slot;
   r.request.seed = static_cast<int64_t>(seed & 0x7fffffffffffffffULL);
   call(reset_, r, "reset");
+  if (!r.response.success) throw std::runtime_error(server_ + "/reset refused the request: " + r.response.message);
   std::copy(r.response.observation.begin(), r.response.observation.end(), obs);
 }
 
@@ -74,13 +85,13 @@ algo::StepOutcome RosEnv::step(int slot, const double* action, double* obs) {
   cemsac_msgs::Step s;
   s.request.env_index = slot;
   s.request.action.assign(action, action + spec_.act_dim);
-  call(step_, s, "step");
+  callStep(step_, s, "step");
   std::copy(s.response.observation.begin(), s.response.observation.end(), obs);
   algo::StepOutcome out;
   out.reward = s.response.reward;
   out.terminated = s.response.terminated;
   out.truncated = s.response.truncated;
-  out.message = s.response.message;
+  if (s.response.status == cemsac_msgs::Step::Response::DIVERGED) out.message = s.response.message;
   return out;
 }
 
@@ -90,7 +101,7 @@ void RosEnv::stepBatch(const double* actions, const std::vector<uint8_t>& active
   auto& req = batch_srv_.request;
   req.actions.assign(actions, actions + static_cast<size_t>(n) * spec_.act_dim);
   req.active.assign(active.begin(), active.end());
-  call(batch_, batch_srv_, "step_batch");
+  callStep(batch_, batch_srv_, "step_batch");
   const auto& res = batch_srv_.response;
   out.resize(n);
   for (int i = 0; i < n; ++i) {
@@ -100,15 +111,8 @@ void RosEnv::stepBatch(const double* actions, const std::vector<uint8_t>& active
     out[i].reward = res.rewards[i];
     out[i].terminated = res.terminated[i];
     out[i].truncated = res.truncated[i];
-    out[i].message.clear();
-  }
-  if (!res.message.empty()) {
-    // the diverged slots are named in the message; mark them (their episodes are truncated)
-    for (int i = 0; i < n; ++i) {
-      if (active[i] && res.truncated[i] && res.message.find("env slot " + std::to_string(i) + ":") != std::string::npos) {
-        out[i].message = "diverged (see the env server's ~episode topic)";
-      }
-    }
+    // a diverged slot's episode is truncated; the reason is on the env server's ~episode topic
+    out[i].message = res.diverged[i] ? "diverged (see the env server's ~episode topic)" : "";
   }
 }
 

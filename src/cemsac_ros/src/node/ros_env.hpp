@@ -37,8 +37,14 @@ class RosEnv : public algo::Env {
  private:
   algo::EnvSpec fetchSpec();
   void connect();
+  // Throws EnvUnavailable when the call itself fails (the server is gone).
   template <class S>
   void call(ros::ServiceClient& client, S& srv, const char* what);
+  // call() for ~step and ~step_batch, deciding on the answer's status: returns on OK and
+  // DIVERGED, throws EnvUnavailable on NEVER_RESET (a server that restarted mid-episode),
+  // std::runtime_error on the other refusals (a bug in the trainer).
+  template <class S>
+  void callStep(ros::ServiceClient& client, S& srv, const char* what);
 
   std::string server_;
   ros::NodeHandle nh_;

@@ -77,8 +77,10 @@ class EnvPool {
 
   // Why a batch of actions (num_envs x action_dim, row-major) would be refused; "" if none.
   // active: nullptr (every slot) or num_envs flags (inactive slots are neither checked nor
-  // stepped).
-  std::string checkBatch(const double* actions, size_t size, const uint8_t* active = nullptr) const;
+  // stepped). refused_slot (if not null) is set to the slot the answer names, -1 when it names
+  // none (a wrong size, or nothing refused).
+  std::string checkBatch(const double* actions, size_t size, const uint8_t* active = nullptr,
+                         int* refused_slot = nullptr) const;
   // Steps every active slot once, in parallel. Precondition: checkBatch() is "". Fills `out`
   // (zeros for inactive slots; resized once, then reused without allocation).
   void stepBatch(const double* actions, BatchResult& out, const uint8_t* active = nullptr);

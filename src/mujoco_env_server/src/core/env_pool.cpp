@@ -84,7 +84,8 @@ EnvPool::EnvPool(const LoadedTask& task, int num_envs, EnvOptions options, uint6
   for (int i = 0; i < num_envs; ++i) envs_.emplace_back(task, options, deriveSeed(root_seed, "env_slot", i));
 }
 
-std::string EnvPool::checkBatch(const double* actions, size_t size, const uint8_t* active) const {
+std::string EnvPool::checkBatch(const double* actions, size_t size, const uint8_t* active, int* refused_slot) const {
+  if (refused_slot) *refused_slot = -1;
   const size_t na = static_cast<size_t>(envs_.front().actionDim());
   if (size != envs_.size() * na) {
     return "actions has " + std::to_string(size) + " values but the batch needs num_envs x action_dim = " +
@@ -95,7 +96,10 @@ std::string EnvPool::checkBatch(const double* actions, size_t size, const uint8_
     if (active && !active[i]) continue;
     std::string why = envs_[i].checkCanStep();
     if (why.empty()) why = envs_[i].checkAction(actions + i * na, na);
-    if (!why.empty()) return "env slot " + std::to_string(i) + ": " + why;
+    if (!why.empty()) {
+      if (refused_slot) *refused_slot = static_cast<int>(i);
+      return "env slot " + std::to_string(i) + ": " + why;
+    }
   }
   return "";
 }

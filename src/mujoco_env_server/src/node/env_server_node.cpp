@@ -209,6 +209,23 @@ std::string EnvServerNode::checkIndex(int env_index) const {
   return "";
 }
 
+// Step.srv and StepBatch.srv give their status constants the same values (one meaning each)
+#define CEMSAC_SAME_STATUS(name) \
+  static_assert(static_cast<int>(cemsac_msgs::Step::Response::name) == \
+                    static_cast<int>(cemsac_msgs::StepBatch::Response::name), \
+                "Step.srv and StepBatch.srv must give " #name " the same value")
+CEMSAC_SAME_STATUS(OK);
+CEMSAC_SAME_STATUS(DIVERGED);
+CEMSAC_SAME_STATUS(BAD_REQUEST);
+CEMSAC_SAME_STATUS(NEVER_RESET);
+CEMSAC_SAME_STATUS(EPISODE_OVER);
+#undef CEMSAC_SAME_STATUS
+
+uint8_t EnvServerNode::refusalStatus(const Env& e) {
+  return e.episodeEnd() == EpisodeEnd::kNone ? cemsac_msgs::Step::Response::NEVER_RESET
+                                             : cemsac_msgs::Step::Response::EPISODE_OVER;
+}
+
 bool EnvServerNode::onGetSpec(cemsac_msgs::GetSpec::Request&, cemsac_msgs::GetSpec::Response& res) {
   const Env& e = pool_->env(0);
   res.env_id = config_.env_id;
@@ -240,16 +257,23 @@ bool EnvServerNode::onReset(cemsac_msgs::Reset::Request& req, cemsac_msgs::Reset
 }
 
 bool EnvServerNode::onStep(cemsac_msgs::Step::Request& req, cemsac_msgs::Step::Response& res) {
+  using Res = cemsac_msgs::Step::Response;
+  res.status = Res::BAD_REQUEST;
   res.message = checkIndex(req.env_index);
   if (!res.message.empty()) return true;
   Env& e = pool_->env(req.env_index);
   res.message = e.checkCanStep();
-  if (res.message.empty()) res.message = e.checkAction(req.action.data(), req.action.size());
+  if (!res.message.empty()) {
+    res.status = refusalStatus(e);
+    return true;
+  }
+  res.message = e.checkAction(req.action.data(), req.action.size());
   if (!res.message.empty()) return true;
 
   res.observation.resize(e.observationDim());
   const StepResult r = e.step(req.action.data(), res.observation.data(), info_.data());
   res.success = true;
+  res.status = r.end == EpisodeEnd::kDiverged ? Res::DIVERGED : Res::OK;
   res.reward = r.reward;
   res.terminated = r.terminated;
   res.truncated = r.truncated;
@@ -264,19 +288,28 @@ bool EnvServerNode::onStep(cemsac_msgs::Step::Request& req, cemsac_msgs::Step::R
 }
 
 bool EnvServerNode::onStepBatch(cemsac_msgs::StepBatch::Request& req, cemsac_msgs::StepBatch::Response& res) {
+  using Res = cemsac_msgs::StepBatch::Response;
   const int n = pool_->size();
+  res.status = Res::BAD_REQUEST;
   if (!req.active.empty() && req.active.size() != static_cast<size_t>(n)) {
     res.message = "active has " + std::to_string(req.active.size()) + " flags but this server has " +
                   std::to_string(n) + " slots: send one flag per slot, or none to step every slot";
     return true;
   }
   const uint8_t* active = req.active.empty() ? nullptr : req.active.data();
-  res.message = pool_->checkBatch(req.actions.data(), req.actions.size(), active);
-  if (!res.message.empty()) return true;
+  int refused = -1;
+  res.message = pool_->checkBatch(req.actions.data(), req.actions.size(), active, &refused);
+  if (!res.message.empty()) {
+    // a slot that cannot step at all, or one whose action is bad (BAD_REQUEST)
+    if (refused >= 0 && !pool_->env(refused).running()) res.status = refusalStatus(pool_->env(refused));
+    return true;
+  }
   pool_->stepBatch(req.actions.data(), batch_, active);
   const int na = pool_->env(0).actionDim();
   const int no = pool_->env(0).observationDim();
   res.success = true;
+  res.status = Res::OK;
+  res.diverged.assign(n, 0);
   res.observations = batch_.observations;
   res.rewards = batch_.rewards;
   res.terminated.assign(batch_.terminated.begin(), batch_.terminated.end());
@@ -290,6 +323,8 @@ bool EnvServerNode::onStepBatch(cemsac_msgs::StepBatch::Request& req, cemsac_msg
     if (e.episodeEnd() != EpisodeEnd::kNone) {
       publishEpisodeEnd(i);
       if (e.episodeEnd() == EpisodeEnd::kDiverged) {
+        res.status = Res::DIVERGED;
+        res.diverged[i] = 1;
         res.message += (res.message.empty() ? "" : "; ") + ("env slot " + std::to_string(i) + ": " + e.endReason());
       }
     }

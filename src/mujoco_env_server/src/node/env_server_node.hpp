@@ -1,6 +1,7 @@
 // The env server node: the ROS services and topics over an EnvPool (see cemsac_msgs/srv/*.srv
 // for the contract). Service callbacks never throw on a client's mistake: they answer
-// success=false with a message saying what was wrong, and the slot is left unchanged.
+// success=false with a message saying what was wrong (and for ~step and ~step_batch a status
+// code saying which kind of wrong), and the slot is left unchanged.
 #pragma once
 
 #include <ros/ros.h>
@@ -53,6 +54,9 @@ class EnvServerNode {
 
   // "" when env_index names a slot, else the message to answer with.
   std::string checkIndex(int env_index) const;
+  // The status of a step refused because the slot cannot step (checkCanStep() is not ""):
+  // NEVER_RESET or EPISODE_OVER.
+  static uint8_t refusalStatus(const Env& e);
   void publishStep(int slot, const double* action, const double* observation, double reward, bool terminated,
                    bool truncated, int episode_step);
   void publishEpisodeEnd(int slot);
