@@ -49,8 +49,8 @@ double mtime(const std::string& p) {
 // --- options ------------------------------------------------------------------------------------
 
 const std::set<std::string>& NodeOptions::keys() {
-  static const std::set<std::string> k = {"env",        "env_server", "bag",          "record",
-                                          "resume",     "checkpoint", "status_period", "num_envs"};
+  static const std::set<std::string> k = {"env",    "env_server", "bag",          "record",
+                                          "resume", "checkpoint", "status_period"};
   return k;
 }
 

@@ -43,7 +43,6 @@ struct TaskSpec {
   ResetNoise reset_noise = ResetNoise::kUniform;
   double reset_noise_scale = 0.0;
   int observation_dim = 0;      // checked against the compiled model when the task binds
-  bool observes_contact = false;  // observation/reward read cfrc_ext
 };
 
 // Reward and termination of one env step.

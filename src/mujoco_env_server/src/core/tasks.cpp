@@ -319,14 +319,14 @@ class InvertedDoublePendulumTask : public Task {
 const std::vector<TaskSpec>& allSpecs() {
   using R = ResetNoise;
   static const std::vector<TaskSpec> specs = {
-      {"Hopper-v3", "hopper.xml", 4, 1000, R::kUniform, 5e-3, 11, false},
-      {"Walker2d-v3", "walker2d.xml", 4, 1000, R::kUniform, 5e-3, 17, false},
-      {"HalfCheetah-v3", "half_cheetah.xml", 5, 1000, R::kUniformNormal, 0.1, 17, false},
-      {"Ant-v3", "ant.xml", 5, 1000, R::kUniformNormal, 0.1, 111, true},
-      {"Humanoid-v3", "humanoid.xml", 5, 1000, R::kUniform, 1e-2, 376, true},
-      {"HumanoidStandup-v2", "humanoidstandup.xml", 5, 1000, R::kUniform, 1e-2, 376, true},
-      {"InvertedPendulum-v2", "inverted_pendulum.xml", 2, 1000, R::kUniform, 0.01, 4, false},
-      {"InvertedDoublePendulum-v2", "inverted_double_pendulum.xml", 5, 1000, R::kUniformNormal, 0.1, 11, false},
+      {"Hopper-v3", "hopper.xml", 4, 1000, R::kUniform, 5e-3, 11},
+      {"Walker2d-v3", "walker2d.xml", 4, 1000, R::kUniform, 5e-3, 17},
+      {"HalfCheetah-v3", "half_cheetah.xml", 5, 1000, R::kUniformNormal, 0.1, 17},
+      {"Ant-v3", "ant.xml", 5, 1000, R::kUniformNormal, 0.1, 111},
+      {"Humanoid-v3", "humanoid.xml", 5, 1000, R::kUniform, 1e-2, 376},
+      {"HumanoidStandup-v2", "humanoidstandup.xml", 5, 1000, R::kUniform, 1e-2, 376},
+      {"InvertedPendulum-v2", "inverted_pendulum.xml", 2, 1000, R::kUniform, 0.01, 4},
+      {"InvertedDoublePendulum-v2", "inverted_double_pendulum.xml", 5, 1000, R::kUniformNormal, 0.1, 11},
   };
   return specs;
 }

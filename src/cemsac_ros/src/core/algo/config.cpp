@@ -234,9 +234,6 @@ void TrainerConfig::validate() const {
     reluOnly("actor_activation", actor_activation);
     reluOnly("critic_activation", critic_activation);
   }
-  if (usesReplay() && learning_starts < 1) {
-    throw std::invalid_argument("parameter 'learning_starts' must be >= 1");
-  }
 }
 
 std::vector<std::pair<std::string, std::string>> TrainerConfig::entries() const {

@@ -435,11 +435,11 @@ void Trainer::finishStats(StepStats& s, const CurvePoint* curve) {
     s.curve = *curve;
   }
   char line[512];
-  std::snprintf(line, sizeof(line), "%s %s gen %ld: steps %ld/%ld (%.1f%%), +%ld steps %ld updates in %.1f s%s",
+  std::snprintf(line, sizeof(line), "%s %s gen %ld: steps %ld/%ld (%.1f%%), +%ld steps %ld updates in %.1f s",
                 config_.algo.c_str(), spec_.env_id.c_str(), static_cast<long>(generation_),
                 static_cast<long>(total_steps_), static_cast<long>(config_.budget),
                 100.0 * static_cast<double>(total_steps_) / static_cast<double>(config_.budget),
-                static_cast<long>(s.steps), static_cast<long>(s.updates), s.seconds, "");
+                static_cast<long>(s.steps), static_cast<long>(s.updates), s.seconds);
   s.summary = line;
   if (curve) {
     std::snprintf(line, sizeof(line), ", eval return %.1f +- %.1f", curve->return_mean, curve->return_std);
