@@ -10,6 +10,7 @@ target_sources(cemsac_core PRIVATE
   ${CEMSAC_PKG_DIR}/src/core/algo/trainer.cpp
   ${CEMSAC_PKG_DIR}/src/core/algo/cem_sac.cpp
   ${CEMSAC_PKG_DIR}/src/core/algo/sac_trainer.cpp
+  ${CEMSAC_PKG_DIR}/src/core/algo/sac_updater.cpp
   ${CEMSAC_PKG_DIR}/src/core/algo/cem_trainer.cpp
   ${CEMSAC_PKG_DIR}/src/core/algo/cem_td3.cpp
   ${CEMSAC_PKG_DIR}/src/core/algo/make_trainer.cpp
@@ -56,6 +57,7 @@ if(CATKIN_ENABLE_TESTING)
     test/algo/test_fake_env.cpp
     test/algo/test_trainers.cpp
     test/algo/test_sac_schedule.cpp
+    test/algo/test_sac_updater.cpp
     test/algo/test_trainer_networks.cpp
   )
   target_link_libraries(test_cemsac_algo cemsac_core gtest_main)

@@ -20,6 +20,7 @@
 #include <cemsac/rl/gaussian_actor.hpp>
 #include <cemsac/rl/sac.hpp>
 
+#include "cemsac/algo/sac_updater.hpp"
 #include "cemsac/algo/trainer.hpp"
 
 namespace cemsac::algo {
@@ -53,7 +54,7 @@ class CemSacTrainer : public Trainer {
   std::unique_ptr<rl::Sac> sac_;
   std::unique_ptr<es::SepCem> cem_;
   rl::GaussianPolicy policy_;
-  rl::Batch batch_;
+  SacUpdater updater_;
   std::vector<std::vector<float>> last_population_;
   std::vector<double> last_fitness_;
 };

@@ -13,6 +13,7 @@
 #include <cemsac/rl/gaussian_actor.hpp>
 #include <cemsac/rl/sac.hpp>
 
+#include "cemsac/algo/sac_updater.hpp"
 #include "cemsac/algo/trainer.hpp"
 
 namespace cemsac::algo {
@@ -33,7 +34,7 @@ class SacTrainer : public Trainer {
 
   std::unique_ptr<rl::Sac> sac_;
   rl::GaussianPolicy policy_;
-  rl::Batch batch_;
+  SacUpdater updater_;
 };
 
 }  // namespace cemsac::algo

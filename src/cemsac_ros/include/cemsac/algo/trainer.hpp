@@ -293,6 +293,10 @@ class Trainer {
  private:
   EpisodeResult runEpisodeOnce(const PolicyFn& policy, const EpisodeOptions& options, uint64_t reset_seed,
                                uint64_t noise_seed);
+  // runEpisodeOnce, repeated from the episode's start (its partial steps and transitions
+  // forgotten) each time the env vanishes, once it is back; then accounted and emitted.
+  EpisodeResult runEpisodeRetrying(const PolicyFn& policy, const EpisodeOptions& options, uint64_t reset_seed,
+                                   uint64_t noise_seed);
   void runGroup(const std::vector<PolicyFn>& policies, size_t first, size_t count, const EpisodeOptions& options,
                 const std::vector<uint64_t>& reset_seeds, const std::vector<uint64_t>& noise_seeds,
                 std::vector<EpisodeResult>& results);

@@ -24,28 +24,12 @@ CemSacTrainer::CemSacTrainer(const TrainerConfig& config, Env& env)
       sac_(makeSac(config_, spec_)),
       cem_(std::make_unique<es::SepCem>(config_.cemConfig(), sac_->actorParameters(), sac_->actorParamCount())),
       policy_(sac_->actor()),
-      batch_(static_cast<int>(config_.batch_size), spec_.obs_dim, spec_.act_dim) {}
+      updater_(config_, spec_.obs_dim, spec_.act_dim) {}
 
-int CemSacTrainer::updatesPerStep() const {
-  bool late = false;
-  if (config_.late_trigger == "buffer_fraction") {
-    late = static_cast<double>(replay_->size()) >= config_.late_trigger_value * static_cast<double>(replay_->capacity());
-  } else if (config_.late_trigger == "counted_steps") {
-    late = static_cast<double>(total_steps_) >= config_.late_trigger_value;
-  }
-  return static_cast<int>(late ? config_.updates_per_step_late : config_.updates_per_step);
-}
+int CemSacTrainer::updatesPerStep() const { return updater_.updatesPerStep(total_steps_, *replay_); }
 
 void CemSacTrainer::sacUpdates() {
-  if (replay_->size() < config_.learning_starts) return;
-  const int n = updatesPerStep();
-  ScopedTimer t(timing_.updates);
-  for (int u = 0; u < n; ++u) {
-    replay_->sample(sample_rng_, static_cast<int>(config_.batch_size), batch_);
-    const rl::SacUpdateStats s = sac_->update(batch_.view(), update_rng_);
-    last_update_ = {s.critic_loss, s.actor_loss, s.alpha, s.entropy};
-    ++updates_;
-  }
+  updates_ += updater_.afterStep(*sac_, *replay_, total_steps_, sample_rng_, update_rng_, last_update_, timing_.updates);
 }
 
 Trainer::PolicyFn CemSacTrainer::actingPolicy(const float* params, bool stochastic) {

@@ -13,23 +13,10 @@ SacTrainer::SacTrainer(const TrainerConfig& config, Env& env)
                                          config_.sacConfig(), init);
       }()),
       policy_(sac_->actor()),
-      batch_(static_cast<int>(config_.batch_size), spec_.obs_dim, spec_.act_dim) {}
+      updater_(config_, spec_.obs_dim, spec_.act_dim) {}
 
 void SacTrainer::runUpdates() {
-  if (replay_->size() < config_.learning_starts) return;
-  const bool late = config_.late_trigger == "counted_steps"
-                        ? static_cast<double>(total_steps_) >= config_.late_trigger_value
-                        : config_.late_trigger == "buffer_fraction" &&
-                              static_cast<double>(replay_->size()) >=
-                                  config_.late_trigger_value * static_cast<double>(replay_->capacity());
-  const int64_t n = late ? config_.updates_per_step_late : config_.updates_per_step;
-  ScopedTimer t(timing_.updates);
-  for (int64_t u = 0; u < n; ++u) {
-    replay_->sample(sample_rng_, static_cast<int>(config_.batch_size), batch_);
-    const rl::SacUpdateStats s = sac_->update(batch_.view(), update_rng_);
-    last_update_ = {s.critic_loss, s.actor_loss, s.alpha, s.entropy};
-    ++updates_;
-  }
+  updates_ += updater_.afterStep(*sac_, *replay_, total_steps_, sample_rng_, update_rng_, last_update_, timing_.updates);
 }
 
 StepStats SacTrainer::step() {

@@ -176,6 +176,11 @@ Trainer::EpisodeResult Trainer::runEpisode(const PolicyFn& policy, const Episode
   checkStop();
   const uint64_t reset_seed = drawResetSeed(o);
   const uint64_t noise_seed = noise_rng_.nextU64();
+  return runEpisodeRetrying(policy, o, reset_seed, noise_seed);
+}
+
+Trainer::EpisodeResult Trainer::runEpisodeRetrying(const PolicyFn& policy, const EpisodeOptions& o,
+                                                   uint64_t reset_seed, uint64_t noise_seed) {
   for (;;) {
     const int64_t steps_before = total_steps_, uncounted_before = uncounted_steps_;
     const int64_t size_before = replay_ ? replay_->size() : 0, pos_before = replay_ ? replay_->position() : 0;
@@ -286,24 +291,10 @@ std::vector<Trainer::EpisodeResult> Trainer::runEpisodes(const std::vector<Polic
   const size_t slots = static_cast<size_t>(spec_.num_slots);
   if (slots == 1) {
     // one slot: plain episodes, same seeds and order, same result
+    EpisodeOptions plain = o;
+    plain.after_step = nullptr;
     for (size_t i = 0; i < m; ++i) {
-      for (;;) {
-        const int64_t steps_before = total_steps_, uncounted_before = uncounted_steps_;
-        const int64_t size_before = replay_ ? replay_->size() : 0, pos_before = replay_ ? replay_->position() : 0;
-        try {
-          EpisodeOptions plain = o;
-          plain.after_step = nullptr;
-          results[i] = runEpisodeOnce(policies[i], plain, reset_seeds[i], noise_seeds[i]);
-          dropped_transitions_ += results[i].dropped;
-          emitEpisode(0, results[i], o.kind);
-          break;
-        } catch (const EnvUnavailable& e) {
-          waitForEnv(e);
-          total_steps_ = steps_before;
-          uncounted_steps_ = uncounted_before;
-          if (replay_ && o.store) replay_->rewind(size_before, pos_before);
-        }
-      }
+      results[i] = runEpisodeRetrying(policies[i], plain, reset_seeds[i], noise_seeds[i]);
       checkStop();
     }
     return results;
