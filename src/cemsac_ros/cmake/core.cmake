@@ -29,6 +29,7 @@ add_library(cemsac_core
   ${CEMSAC_PKG_DIR}/src/core/gaussian_actor.cpp
   ${CEMSAC_PKG_DIR}/src/core/deterministic_actor.cpp
   ${CEMSAC_PKG_DIR}/src/core/critic.cpp
+  ${CEMSAC_PKG_DIR}/src/core/critic_ensemble.cpp
   ${CEMSAC_PKG_DIR}/src/core/temperature.cpp
   ${CEMSAC_PKG_DIR}/src/core/sac.cpp
   ${CEMSAC_PKG_DIR}/src/core/td3.cpp
@@ -73,6 +74,7 @@ if(CATKIN_ENABLE_TESTING)
     ${CEMSAC_PKG_DIR}/test/core/test_gaussian_actor.cpp
     ${CEMSAC_PKG_DIR}/test/core/test_deterministic_actor.cpp
     ${CEMSAC_PKG_DIR}/test/core/test_critic.cpp
+    ${CEMSAC_PKG_DIR}/test/core/test_critic_ensemble.cpp
     ${CEMSAC_PKG_DIR}/test/core/test_temperature.cpp
     ${CEMSAC_PKG_DIR}/test/core/test_sac.cpp
     ${CEMSAC_PKG_DIR}/test/core/test_td3.cpp

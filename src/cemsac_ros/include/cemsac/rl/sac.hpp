@@ -38,6 +38,7 @@
 #include "cemsac/rl/action_box.hpp"
 #include "cemsac/rl/batch.hpp"
 #include "cemsac/rl/critic.hpp"
+#include "cemsac/rl/critic_ensemble.hpp"
 #include "cemsac/rl/gaussian_actor.hpp"
 #include "cemsac/rl/temperature.hpp"
 #include "cemsac/util/thread_team.hpp"
@@ -100,8 +101,8 @@ class SacT {
   void resetActorOptimizer() { actor_adam_.reset(); }
   const nn::AdamT<S>& actorOptimizer() const { return actor_adam_; }
 
-  TwinCriticT<S>& critics() { return critic_; }
-  const TwinCriticT<S>& critics() const { return critic_; }
+  TwinCriticT<S>& critics() { return critic_.twin(); }
+  const TwinCriticT<S>& critics() const { return critic_.twin(); }
   const Temperature& temperature() const { return temperature_; }
   double alpha() const { return temperature_.alpha(); }
 
@@ -121,14 +122,13 @@ class SacT {
 
  private:
   struct alignas(64) Partial {
-    double critic_loss = 0, q_sum = 0, actor_loss = 0, logp_sum = 0;
+    double actor_loss = 0, logp_sum = 0;
   };
   void checkBatch(const BatchView<S>& b) const;
-  void criticRows(const BatchView<S>& b, S alpha, int r0, int r1, int slot);
+  // a' ~ pi(.|s') of rows [r0, r1) into the critics' target input, log pi into logp_next_
+  void targetActions(const BatchView<S>& b, int r0, int r1);
   void actorRows(const BatchView<S>& b, S alpha, int r0, int r1, int slot, bool obs_ready);
-  void updateTwoThreads(const BatchView<S>& b, S alpha);
-  template <class F>
-  void parallel(F& f);
+  void actorTwoThreads(const BatchView<S>& b, S alpha);
 
   int obs_dim_, act_dim_;
   SacConfig config_;
@@ -136,14 +136,12 @@ class SacT {
   std::vector<S> actor_params_;
   std::vector<std::vector<S>> actor_grads_;
   nn::AdamT<S> actor_adam_;
-  TwinCriticT<S> critic_;
+  CriticEnsembleT<S> critic_;  // with the thread team; its input [s | a] becomes [s | a~] in the actor step
   Temperature temperature_;
   GaussianActorWorkspace<S> ws_next_, ws_pi_;
   std::vector<S> eps_next_, eps_pi_;
-  std::vector<S> xc_, xn_;  // critic inputs [s | a] (then [s | a~] in the actor step), [s' | a']
-  std::vector<S> logp_next_, logp_pi_, q1t_, q2t_, y_, q1_, q2_, dq1_, dq2_, dact_, dact2_;
+  std::vector<S> logp_next_, logp_pi_, dact_, dact2_;
   std::vector<Partial> partial_;
-  std::unique_ptr<util::ThreadTeam> team_;
 };
 
 using Sac = SacT<float>;

@@ -28,6 +28,7 @@
 #include "cemsac/rl/action_box.hpp"
 #include "cemsac/rl/batch.hpp"
 #include "cemsac/rl/critic.hpp"
+#include "cemsac/rl/critic_ensemble.hpp"
 #include "cemsac/rl/deterministic_actor.hpp"
 #include "cemsac/util/thread_team.hpp"
 
@@ -86,8 +87,8 @@ class Td3T {
   void setActorParameters(const S* genome);
   void resetActorOptimizer() { actor_adam_.reset(); }
   const nn::AdamT<S>& actorOptimizer() const { return actor_adam_; }
-  TwinCriticT<S>& critics() { return critic_; }
-  const TwinCriticT<S>& critics() const { return critic_; }
+  TwinCriticT<S>& critics() { return critic_.twin(); }
+  const TwinCriticT<S>& critics() const { return critic_.twin(); }
 
   // Pieces of the updates, single-threaded, same code paths, no parameter change (tests).
   // noise: batch.size x act_dim standard normals (before scaling and clipping).
@@ -100,15 +101,12 @@ class Td3T {
 
  private:
   struct alignas(64) Partial {
-    double critic_loss = 0, q_sum = 0, actor_loss = 0;
+    double actor_loss = 0;
   };
   void checkBatch(const BatchView<S>& b) const;
+  // the smoothed target actions of rows [r0, r1) into the critics' target input
   void targetActions(const BatchView<S>& b, int r0, int r1);
-  void criticRows(const BatchView<S>& b, int r0, int r1, int slot);
-  void criticTwoThreads(const BatchView<S>& b);
   void actorRows(const BatchView<S>& b, int r0, int r1, int slot);
-  template <class F>
-  void parallel(F& f);
 
   int obs_dim_, act_dim_;
   Td3Config config_;
@@ -116,13 +114,12 @@ class Td3T {
   std::vector<S> actor_params_, actor_target_;
   std::vector<std::vector<S>> actor_grads_;
   nn::AdamT<S> actor_adam_;
-  TwinCriticT<S> critic_;
+  CriticEnsembleT<S> critic_;  // with the thread team
   DeterministicActorWorkspace<S> ws_target_, ws_actor_;
   std::vector<S> noise_, low_, high_, half_;
-  std::vector<S> xc_, xn_, xp_;
-  std::vector<S> q1t_, q2t_, y_, q1_, q2_, dq1_, dq2_, dact_;
+  std::vector<S> xp_;  // the actor step's critic input [s | pi(s)]
+  std::vector<S> dact_;
   std::vector<Partial> partial_;
-  std::unique_ptr<util::ThreadTeam> team_;
 };
 
 using Td3 = Td3T<float>;
