@@ -10,6 +10,7 @@ target_sources(cemsac_core PRIVATE
   ${CEMSAC_PKG_DIR}/src/core/algo/trainer.cpp
   ${CEMSAC_PKG_DIR}/src/core/algo/cem_sac.cpp
   ${CEMSAC_PKG_DIR}/src/core/algo/sac_trainer.cpp
+  ${CEMSAC_PKG_DIR}/src/core/algo/sac_updater.cpp
   ${CEMSAC_PKG_DIR}/src/core/algo/cem_trainer.cpp
   ${CEMSAC_PKG_DIR}/src/core/algo/cem_td3.cpp
   ${CEMSAC_PKG_DIR}/src/core/algo/make_trainer.cpp
@@ -56,6 +57,7 @@ if(CATKIN_ENABLE_TESTING)
     test/algo/test_fake_env.cpp
     test/algo/test_trainers.cpp
     test/algo/test_sac_schedule.cpp
+    test/algo/test_sac_updater.cpp
     test/algo/test_trainer_networks.cpp
   )
   target_link_libraries(test_cemsac_algo cemsac_core gtest_main)
@@ -63,6 +65,12 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_cemsac_learning test/algo/test_learning.cpp TIMEOUT 1200)
   target_link_libraries(test_cemsac_learning cemsac_core gtest_main)
   set_tests_properties(_ctest_cemsac_ros_gtest_test_cemsac_learning PROPERTIES LABELS "learning")
+
+  # the env client against a real env server: it decides on the services' status codes
+  add_rostest_gtest(test_ros_env test/node/ros_env.test test/node/test_ros_env.cpp)
+  add_dependencies(test_ros_env env_server)
+  target_include_directories(test_ros_env PRIVATE src/node)
+  target_link_libraries(test_ros_env cemsac_node)
 
   # the node through train.launch: topics, bag, exit status; kill and resume; env server death
   add_rostest(test/node/train_launch.test DEPENDENCIES cemsac_trainer env_server)

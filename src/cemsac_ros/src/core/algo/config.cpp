@@ -242,9 +242,6 @@ void TrainerConfig::validate() const {
     throw std::invalid_argument("parameter 'precision' = 'bf16' needs gemm_backend onednn or auto (OpenBLAS has no bf16 "
                                 "GEMM here); set gemm_backend: onednn, or precision: fp32");
   }
-  if (usesReplay() && learning_starts < 1) {
-    throw std::invalid_argument("parameter 'learning_starts' must be >= 1");
-  }
 }
 
 std::vector<std::pair<std::string, std::string>> TrainerConfig::entries() const {

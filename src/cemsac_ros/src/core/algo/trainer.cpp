@@ -176,6 +176,11 @@ Trainer::EpisodeResult Trainer::runEpisode(const PolicyFn& policy, const Episode
   checkStop();
   const uint64_t reset_seed = drawResetSeed(o);
   const uint64_t noise_seed = noise_rng_.nextU64();
+  return runEpisodeRetrying(policy, o, reset_seed, noise_seed);
+}
+
+Trainer::EpisodeResult Trainer::runEpisodeRetrying(const PolicyFn& policy, const EpisodeOptions& o,
+                                                   uint64_t reset_seed, uint64_t noise_seed) {
   for (;;) {
     const int64_t steps_before = total_steps_, uncounted_before = uncounted_steps_;
     const int64_t size_before = replay_ ? replay_->size() : 0, pos_before = replay_ ? replay_->position() : 0;
@@ -286,24 +291,10 @@ std::vector<Trainer::EpisodeResult> Trainer::runEpisodes(const std::vector<Polic
   const size_t slots = static_cast<size_t>(spec_.num_slots);
   if (slots == 1) {
     // one slot: plain episodes, same seeds and order, same result
+    EpisodeOptions plain = o;
+    plain.after_step = nullptr;
     for (size_t i = 0; i < m; ++i) {
-      for (;;) {
-        const int64_t steps_before = total_steps_, uncounted_before = uncounted_steps_;
-        const int64_t size_before = replay_ ? replay_->size() : 0, pos_before = replay_ ? replay_->position() : 0;
-        try {
-          EpisodeOptions plain = o;
-          plain.after_step = nullptr;
-          results[i] = runEpisodeOnce(policies[i], plain, reset_seeds[i], noise_seeds[i]);
-          dropped_transitions_ += results[i].dropped;
-          emitEpisode(0, results[i], o.kind);
-          break;
-        } catch (const EnvUnavailable& e) {
-          waitForEnv(e);
-          total_steps_ = steps_before;
-          uncounted_steps_ = uncounted_before;
-          if (replay_ && o.store) replay_->rewind(size_before, pos_before);
-        }
-      }
+      results[i] = runEpisodeRetrying(policies[i], plain, reset_seeds[i], noise_seeds[i]);
       checkStop();
     }
     return results;
@@ -435,11 +426,11 @@ void Trainer::finishStats(StepStats& s, const CurvePoint* curve) {
     s.curve = *curve;
   }
   char line[512];
-  std::snprintf(line, sizeof(line), "%s %s gen %ld: steps %ld/%ld (%.1f%%), +%ld steps %ld updates in %.1f s%s",
+  std::snprintf(line, sizeof(line), "%s %s gen %ld: steps %ld/%ld (%.1f%%), +%ld steps %ld updates in %.1f s",
                 config_.algo.c_str(), spec_.env_id.c_str(), static_cast<long>(generation_),
                 static_cast<long>(total_steps_), static_cast<long>(config_.budget),
                 100.0 * static_cast<double>(total_steps_) / static_cast<double>(config_.budget),
-                static_cast<long>(s.steps), static_cast<long>(s.updates), s.seconds, "");
+                static_cast<long>(s.steps), static_cast<long>(s.updates), s.seconds);
   s.summary = line;
   if (curve) {
     std::snprintf(line, sizeof(line), ", eval return %.1f +- %.1f", curve->return_mean, curve->return_std);
