@@ -4,7 +4,7 @@
 # Eigen 3.4, OpenBLAS, GoogleTest, Debian's matplotlib/numpy/scipy for the analysis tools, and
 # Slurm (slurm-wlm 22.05) + munge for the sweep tool's slurm engine test (the test writes its
 # own slurm.conf and munge key; the packages' system services are not used), and rviz, OSMesa,
-# ffmpeg and Xvfb for seeing the robot.
+# ffmpeg and Xvfb for seeing the robot, and clang-format and catkin_lint for scripts/lint.sh.
 set -euo pipefail
 
 packages=(
@@ -23,6 +23,8 @@ packages=(
   rviz libtf2-ros-dev python3-tf2-ros libtf2-msgs-dev python3-tf2-msgs
   libvisualization-msgs-dev python3-visualization-msgs libgeometry-msgs-dev python3-geometry-msgs
   libosmesa6-dev ffmpeg xvfb xauth imagemagick x11-utils
+  # style and build-file checks (scripts/lint.sh)
+  clang-format catkin-lint
 )
 
 missing=()

@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds, and runs every test (gtests and rostests) through ctest.
+# Installs what is missing, checks style and build files (scripts/lint.sh), builds, and runs
+# every test (gtests and rostests) through ctest.
 # Exits non-zero if any test fails. This is exactly what CI runs (.ci/run).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
+bash scripts/lint.sh
 bash scripts/build.sh
 source scripts/env.sh
 cd build
