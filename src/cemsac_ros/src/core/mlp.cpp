@@ -1,12 +1,12 @@
 #include "cemsac/nn/mlp.hpp"
 
 #include <cmath>
-#include <cstring>
 #include <stdexcept>
 #include <type_traits>
 
 #include "cemsac/util/binary_io.hpp"
 #include "cemsac/util/blas.hpp"
+#include "cemsac/util/eigen_maps.hpp"
 
 namespace cemsac::nn {
 
@@ -47,95 +47,90 @@ Activation activationFromString(const std::string& name) {
 
 namespace {
 
-// The hidden activation in place over n values; one switch per layer, none per element. ReLU and
-// leaky ReLU are NaN-preserving on purpose (v < 0 ? . : v keeps a NaN), so a diverging network
-// shows NaNs at its output instead of having them masked.
+// The hidden activation in place over the values y; one switch per layer, none per element. ReLU
+// and leaky ReLU are NaN-preserving on purpose (select(v < 0, ., v) keeps a NaN), so a diverging
+// network shows NaNs at its output instead of having them masked.
 template <class S>
-void activate(Activation act, S* __restrict y, size_t n) {
+void activate(Activation act, maps::Vec<S> y) {
   switch (act) {
     case Activation::kRelu:
-      for (size_t i = 0; i < n; ++i) y[i] = y[i] < S(0) ? S(0) : y[i];
+      y = (y < S(0)).select(S(0), y);
       break;
     case Activation::kTanh:
-      for (size_t i = 0; i < n; ++i) y[i] = std::tanh(y[i]);
+      y = y.unaryExpr(maps::StdTanh());
       break;
-    case Activation::kLeakyRelu: {
-      const S slope = static_cast<S>(kLeakyReluSlope);
-      for (size_t i = 0; i < n; ++i) y[i] = y[i] < S(0) ? slope * y[i] : y[i];
+    case Activation::kLeakyRelu:
+      y = (y < S(0)).select(static_cast<S>(kLeakyReluSlope) * y, y);
       break;
-    }
   }
 }
 
-// dL/dz from dL/da and the post-activation a, one type per activation so that the loops below
-// are compiled once per activation, without a branch on it inside (the ReLU loops are the ones
-// this file had before activations were configurable).
+// dL/dz from dL/da and the post-activation a, as array expressions, one type per activation so
+// that the loops below are compiled once per activation, without a branch on it inside.
 struct ReluGrad {
-  template <class S>
-  static S apply(S a, S d) { return a > S(0) ? d : S(0); }  // 0 at the kink, as PyTorch
+  template <class A, class D>
+  static auto apply(const A& a, const D& d) {  // 0 at the kink, as PyTorch
+    using S = typename D::Scalar;
+    return (a > S(0)).select(d, S(0));
+  }
 };
 struct TanhGrad {
-  template <class S>
-  static S apply(S a, S d) { return d * (S(1) - a * a); }
+  template <class A, class D>
+  static auto apply(const A& a, const D& d) {
+    using S = typename D::Scalar;
+    return d * (S(1) - a.square());
+  }
 };
 struct LeakyReluGrad {
-  template <class S>
-  static S apply(S a, S d) { return a > S(0) ? d : static_cast<S>(kLeakyReluSlope) * d; }  // slope at 0, as PyTorch
+  template <class A, class D>
+  static auto apply(const A& a, const D& d) {  // the slope at 0, as PyTorch
+    using S = typename D::Scalar;
+    return (a > S(0)).select(d, static_cast<S>(kLeakyReluSlope) * d);
+  }
 };
 
-// gb[j] = sum_r d[r, j]
+// gb = the column sums of d (rows x n), added row by row in row order: the summation order of
+// the loop this replaced (Eigen's colwise().sum() adds in a tree, which would change the bits).
 template <class S>
-void colSum(const S* d, int rows, int n, S* __restrict gb) {
-  for (int j = 0; j < n; ++j) gb[j] = S(0);
-  for (int r = 0; r < rows; ++r) {
-    const S* __restrict dr = d + static_cast<size_t>(r) * n;
-    for (int j = 0; j < n; ++j) gb[j] += dr[j];
-  }
+void colSum(const S* d, int rows, int n, S* gb) {
+  const maps::ConstRows<S> D = maps::rows(d, rows, n, n);
+  maps::RowVec<S> g = maps::rowVec(gb, n);
+  g.setZero();
+  for (int r = 0; r < rows; ++r) g += D.row(r);
 }
 
 // d = G::apply(a, d) (the activation's derivative), fused with the bias gradient of the layer
-// below when gb is given.
+// below (its column sums, row by row as colSum) when gb is given.
 template <class G, class S>
-void gradMaskT(S* d, const S* a, int rows, int n, S* __restrict gb) {
-  if (gb) {
-    for (int j = 0; j < n; ++j) gb[j] = S(0);
+void gradMaskT(S* d, const S* a, int rows, int n, S* gb) {
+  if (!gb) {
+    maps::Vec<S> dv = maps::vec(d, static_cast<Eigen::Index>(rows) * n);
+    dv = G::apply(maps::vec(a, dv.size()), dv);
+    return;
   }
+  maps::Rows<S> D = maps::rows(d, rows, n, n);
+  const maps::ConstRows<S> A = maps::rows(a, rows, n, n);
+  maps::RowVec<S> g = maps::rowVec(gb, n);
+  g.setZero();
   for (int r = 0; r < rows; ++r) {
-    S* __restrict dr = d + static_cast<size_t>(r) * n;
-    const S* __restrict ar = a + static_cast<size_t>(r) * n;
-    if (gb) {
-      for (int j = 0; j < n; ++j) {
-        const S v = G::apply(ar[j], dr[j]);
-        dr[j] = v;
-        gb[j] += v;
-      }
-    } else {
-      for (int j = 0; j < n; ++j) dr[j] = G::apply(ar[j], dr[j]);
-    }
+    auto dr = D.row(r);
+    dr = G::apply(A.row(r), dr);
+    g += dr;
   }
 }
 
-// next[r, j] = G::apply(a[r, j], delta[r] * w[j]), the backward of a width-1 layer (no GEMM),
+// next = G::apply(a, delta w^T), the backward of a width-1 layer (an outer product, no GEMM),
 // fused with the bias gradient of the layer below when gb is given.
 template <class G, class S>
-void outerMaskT(const S* __restrict delta, const S* __restrict w, const S* a, int rows, int n, S* next,
-                S* __restrict gb) {
-  if (gb) {
-    for (int j = 0; j < n; ++j) gb[j] = S(0);
-  }
+void outerMaskT(const S* delta, const S* w, const S* a, int rows, int n, S* next, S* gb) {
+  const maps::ConstRowVec<S> wr = maps::rowVec(w, n);
+  const maps::ConstRows<S> A = maps::rows(a, rows, n, n);
+  maps::Rows<S> N = maps::rows(next, rows, n, n);
+  if (gb) maps::rowVec(gb, n).setZero();
   for (int r = 0; r < rows; ++r) {
-    const S d = delta[r];
-    S* __restrict nr = next + static_cast<size_t>(r) * n;
-    const S* __restrict ar = a + static_cast<size_t>(r) * n;
-    if (gb) {
-      for (int j = 0; j < n; ++j) {
-        const S v = G::apply(ar[j], d * w[j]);
-        nr[j] = v;
-        gb[j] += v;
-      }
-    } else {
-      for (int j = 0; j < n; ++j) nr[j] = G::apply(ar[j], d * w[j]);
-    }
+    auto nr = N.row(r);
+    nr = G::apply(A.row(r), delta[r] * wr);
+    if (gb) maps::rowVec(gb, n) += nr;
   }
 }
 
@@ -251,9 +246,9 @@ void MlpT<S>::forward(const S* params, const S* x, int ldx, int r0, int r1, MlpW
         continue;
       }
     }
-    // y starts as the bias and the product is added (beta = 1): this saves BLAS's zeroing pass
-    // for beta = 0 and a separate bias pass
-    for (int r = 0; r < rows; ++r) std::memcpy(y + static_cast<size_t>(r) * out, b, sizeof(S) * out);
+    // y starts as the bias in every row and the product is added (beta = 1): this saves BLAS's
+    // zeroing pass for beta = 0 and a separate bias pass
+    maps::rows(y, rows, out, out).rowwise() = maps::rowVec(b, out);
     if (rows == 1) {
       // acting on one observation: y = W x + b
       blas::gemv<S>(Trans::kNo, out, in, S(1), w, in, xin, S(1), y);
@@ -263,7 +258,7 @@ void MlpT<S>::forward(const S* params, const S* x, int ldx, int r0, int r1, MlpW
     } else {
       blas::gemm<S>(Trans::kNo, Trans::kYes, rows, out, in, S(1), xin, ldin, w, in, S(1), y, out);
     }
-    if (l + 1 < L) activate(activation_, y, static_cast<size_t>(rows) * out);
+    if (l + 1 < L) activate(activation_, maps::vec(y, static_cast<Eigen::Index>(rows) * out));
   }
 }
 
@@ -298,10 +293,8 @@ void MlpT<S>::backward(const S* params, const S* x, int ldx, int r0, int r1, Mlp
           S* full = want_dx ? ws.dx_full_.data() + static_cast<size_t>(r0) * in : nullptr;
           ws.kernels_->backwardLayer(e, l, delta, xin, w, gw, full);
           if (want_dx) {
-            S* d = dx + static_cast<size_t>(r0) * lddx;
-            for (int r = 0; r < rows; ++r) {
-              std::memcpy(d + static_cast<size_t>(r) * lddx, full + static_cast<size_t>(r) * in + xc0, sizeof(S) * nxc);
-            }
+            maps::rows(dx + static_cast<size_t>(r0) * lddx, rows, nxc, lddx) =
+                maps::rows(static_cast<const S*>(full), rows, in, in).middleCols(xc0, nxc);
           }
         }
         continue;
@@ -334,9 +327,9 @@ void MlpT<S>::backward(const S* params, const S* x, int ldx, int r0, int r1, Mlp
       // input gradient for the requested columns only: dx = delta W[:, xc0 .. xc0+nxc)
       S* d = dx + static_cast<size_t>(r0) * lddx;
       if (out == 1) {
-        for (int r = 0; r < rows; ++r) {
-          for (int c = 0; c < nxc; ++c) d[static_cast<size_t>(r) * lddx + c] = delta[r] * w[xc0 + c];
-        }
+        // the outer product delta w[xc0 .. xc0+nxc)
+        maps::rows(d, rows, nxc, lddx).matrix().noalias() =
+            maps::vec(delta, rows).matrix() * maps::rowVec(w + xc0, nxc).matrix();
       } else {
         blas::gemm<S>(Trans::kNo, Trans::kNo, rows, nxc, out, S(1), delta, out, w + xc0, in, S(0), d, lddx);
       }

@@ -171,6 +171,95 @@ TEST(Mlp, BackwardMatchesFiniteDifferences) {
     checkBackward({4, 1, 6, 0, 6, {8, 5}}, act);       // width-1 output (critic): GEMV paths
     checkBackward({3, 4, 1, 0, 1, {6}}, act);          // one row (acting): GEMV forward
     checkBackward({5, 3, 9, 2, 7, {4, 4, 3}}, act);    // a row range inside the batch, three hidden layers
+    checkBackward({4, 1, 6, 1, 5, {}}, act);           // one linear layer of width 1: outer-product input gradient
+    checkBackward({4, 3, 6, 1, 5, {}}, act);           // one linear layer: GEMM input gradient, row range
+  }
+}
+
+// The derivative at the kink, a = 0 exactly, on a row range r0 > 0 whose neighbouring rows hold
+// NaN (the bias rows, masks and column sums must touch rows [r0, r1) only), against a scalar
+// evaluation of the formulas: ReLU passes 0 at the kink, leaky ReLU its slope (PyTorch's
+// convention: the derivative is read from a > 0). And NaN is not masked by ReLU/leaky ReLU.
+TEST(Mlp, DerivativeAtTheKinkOnARowRange) {
+  const double nan = std::nan("");
+  for (Activation act : {Activation::kRelu, Activation::kLeakyRelu, Activation::kTanh}) {
+    SCOPED_TRACE(toString(act));
+    MlpT<double> net(2, {3}, 2, act);
+    std::vector<double> p(net.paramCount(), 0.0);
+    double* w0 = p.data() + net.weightOffset(0);  // 3 x 2
+    double* b0 = p.data() + net.biasOffset(0);
+    double* w1 = p.data() + net.weightOffset(1);  // 2 x 3
+    double* b1 = p.data() + net.biasOffset(1);
+    // hidden unit 0: z = 0 exactly (zero weights and bias); unit 1: z = x0 + 1 > 0; unit 2: z = -2
+    w0[1 * 2 + 0] = 1.0;
+    b0[1] = 1.0;
+    b0[2] = -2.0;
+    const double w1v[6] = {0.5, -1.5, 2.0, -0.25, 0.75, 1.25};
+    std::copy(w1v, w1v + 6, w1);
+    b1[0] = 0.1;
+    b1[1] = -0.2;
+    const int n = 6, r0 = 2, r1 = 5;
+    std::vector<double> x(n * 2, nan);
+    const double x0[3] = {-0.5, 0.0, 0.5}, dyv[3][2] = {{1.0, -2.0}, {0.5, 0.25}, {-1.0, 3.0}};
+    for (int r = r0; r < r1; ++r) {
+      x[r * 2 + 0] = x0[r - r0];
+      x[r * 2 + 1] = 0.3;
+    }
+    MlpWorkspace<double> ws(net, n);
+    net.forward(p.data(), x.data(), 2, r0, r1, ws);
+    for (int i = 0; i < n * 2; ++i) ws.outputGrad()[i] = nan;
+    for (int r = r0; r < r1; ++r) {
+      for (int k = 0; k < 2; ++k) ws.outputGrad()[r * 2 + k] = dyv[r - r0][k];
+    }
+    std::vector<double> g(net.paramCount(), nan), dx(n * 2, nan);
+    net.backward(p.data(), x.data(), 2, r0, r1, ws, g.data(), dx.data(), 2, 0, 2);
+
+    auto f = [&](double z) {
+      if (act == Activation::kTanh) return std::tanh(z);
+      return z > 0 ? z : (act == Activation::kRelu ? 0.0 : kLeakyReluSlope * z);
+    };
+    auto fprime = [&](double a) {
+      if (act == Activation::kTanh) return 1 - a * a;
+      return a > 0 ? 1.0 : (act == Activation::kRelu ? 0.0 : kLeakyReluSlope);
+    };
+    std::vector<double> want(net.paramCount(), 0.0);
+    for (int r = r0; r < r1; ++r) {
+      const double xi[2] = {x[r * 2], x[r * 2 + 1]};
+      double a[3], dz[3];
+      for (int j = 0; j < 3; ++j) a[j] = f(w0[j * 2] * xi[0] + w0[j * 2 + 1] * xi[1] + b0[j]);
+      for (int k = 0; k < 2; ++k) {
+        double y = b1[k];
+        for (int j = 0; j < 3; ++j) y += w1[k * 3 + j] * a[j];
+        EXPECT_NEAR(ws.output()[r * 2 + k], y, 1e-12);
+        want[net.biasOffset(1) + k] += dyv[r - r0][k];
+        for (int j = 0; j < 3; ++j) want[net.weightOffset(1) + k * 3 + j] += dyv[r - r0][k] * a[j];
+      }
+      for (int j = 0; j < 3; ++j) {
+        dz[j] = fprime(a[j]) * (dyv[r - r0][0] * w1[j] + dyv[r - r0][1] * w1[3 + j]);
+        want[net.biasOffset(0) + j] += dz[j];
+        for (int i = 0; i < 2; ++i) want[net.weightOffset(0) + j * 2 + i] += dz[j] * xi[i];
+      }
+      for (int i = 0; i < 2; ++i) {
+        double d = 0;
+        for (int j = 0; j < 3; ++j) d += dz[j] * w0[j * 2 + i];
+        EXPECT_NEAR(dx[r * 2 + i], d, 1e-12) << "row " << r;
+      }
+    }
+    for (size_t i = 0; i < g.size(); ++i) EXPECT_NEAR(g[i], want[i], 1e-12) << i;
+    // unit 0 sits exactly at the kink: no gradient through ReLU, the slope through leaky ReLU
+    const double delta0 = dyv[0][0] * w1[0] + dyv[0][1] * w1[3] + dyv[1][0] * w1[0] + dyv[1][1] * w1[3] +
+                          dyv[2][0] * w1[0] + dyv[2][1] * w1[3];
+    if (act == Activation::kRelu) {
+      EXPECT_EQ(g[net.biasOffset(0)], 0.0);
+    } else {
+      EXPECT_NEAR(g[net.biasOffset(0)], (act == Activation::kLeakyRelu ? kLeakyReluSlope : 1.0) * delta0, 1e-15);
+    }
+    // rows outside [r0, r1) were not written
+    for (int r : {0, 1, 5}) EXPECT_TRUE(std::isnan(dx[r * 2])) << "row " << r;
+
+    // a NaN input reaches the output (the activations do not mask it)
+    net.forward(p.data(), x.data(), 2, 5, 6, ws);
+    EXPECT_TRUE(std::isnan(ws.output()[5 * 2])) << "a NaN input was masked";
   }
 }
 
