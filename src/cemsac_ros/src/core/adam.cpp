@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "cemsac/util/binary_io.hpp"
+#include "cemsac/util/eigen_maps.hpp"
 #include "core_support.hpp"
 
 namespace cemsac::nn {
@@ -57,19 +58,18 @@ void AdamT<S>::beginStep() {
 }
 
 namespace {
-// The elementwise Adam update over [begin, end) with g = g0 (+ g1); restrict-qualified and
-// branch-free so that it vectorises.
-template <class S, bool kTwo>
-void adamLoop(S* __restrict p, S* __restrict m, S* __restrict v, const S* __restrict g0, const S* __restrict g1,
-              size_t begin, size_t end, S b1, S c1, S b2, S c2, S ss, S bc2, S eps) {
-  for (size_t i = begin; i < end; ++i) {
-    const S g = kTwo ? g0[i] + g1[i] : g0[i];
-    const S mi = m[i] * b1 + g * c1;
-    const S vi = v[i] * b2 + c2 * g * g;
-    m[i] = mi;
-    v[i] = vi;
-    p[i] -= ss * mi / (std::sqrt(vi) / bc2 + eps);
-  }
+// Elements per block: the update is three array assignments (m, v, then p), so the range is
+// walked in blocks whose p, m, v and g stay in L1 between them; elementwise, so the block size
+// does not change a bit of the result.
+constexpr size_t kAdamBlock = 512;
+
+// The Adam update of one block with the gradient expression g (a map, or a sum of maps).
+template <class S, class G>
+void adamBlock(maps::Vec<S> p, maps::Vec<S> m, maps::Vec<S> v, const G& g, S b1, S c1, S b2, S c2, S ss, S bc2,
+               S eps) {
+  m = m * b1 + g * c1;
+  v = v * b2 + c2 * g * g;
+  p -= ss * m / (v.unaryExpr(maps::StdSqrt()) / bc2 + eps);
 }
 }  // namespace
 
@@ -77,20 +77,21 @@ template <class S>
 void AdamT<S>::applyRange(S* params, const S* const* grads, int num_grads, size_t begin, size_t end) {
   const S b1 = beta1_, c1 = one_minus_beta1_, b2 = beta2_, c2 = one_minus_beta2_;
   const S ss = step_size_, bc2 = bc2_sqrt_, eps = eps_;
-  if (num_grads == 1) {
-    adamLoop<S, false>(params, m_.data(), v_.data(), grads[0], grads[0], begin, end, b1, c1, b2, c2, ss, bc2, eps);
-  } else if (num_grads == 2) {
-    adamLoop<S, true>(params, m_.data(), v_.data(), grads[0], grads[1], begin, end, b1, c1, b2, c2, ss, bc2, eps);
-  } else {
-    // more than two thread slots: sum in slot order, one element at a time
-    S* __restrict m = m_.data();
-    S* __restrict v = v_.data();
-    for (size_t i = begin; i < end; ++i) {
-      S g = grads[0][i];
-      for (int k = 1; k < num_grads; ++k) g += grads[k][i];
-      m[i] = m[i] * b1 + g * c1;
-      v[i] = v[i] * b2 + c2 * g * g;
-      params[i] -= ss * m[i] / (std::sqrt(v[i]) / bc2 + eps);
+  // more than two thread slots: the gradients summed in slot order into a block on the stack
+  Eigen::Array<S, static_cast<int>(kAdamBlock), 1> gsum;
+  for (size_t i = begin; i < end; i += kAdamBlock) {
+    const Eigen::Index n = static_cast<Eigen::Index>(std::min(kAdamBlock, end - i));
+    maps::Vec<S> p = maps::vec(params + i, n), m = maps::vec(m_.data() + i, n), v = maps::vec(v_.data() + i, n);
+    const maps::ConstVec<S> g0 = maps::vec(grads[0] + i, n);
+    if (num_grads == 1) {
+      adamBlock<S>(p, m, v, g0, b1, c1, b2, c2, ss, bc2, eps);
+    } else if (num_grads == 2) {
+      adamBlock<S>(p, m, v, g0 + maps::vec(grads[1] + i, n), b1, c1, b2, c2, ss, bc2, eps);
+    } else {
+      auto g = gsum.head(n);
+      g = g0;
+      for (int k = 1; k < num_grads; ++k) g += maps::vec(grads[k] + i, n);
+      adamBlock<S>(p, m, v, g, b1, c1, b2, c2, ss, bc2, eps);
     }
   }
 }

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <sstream>
 #include <vector>
 
@@ -61,6 +62,42 @@ TEST(Adam, SplitFormSumsGradientBuffersAndEqualsOneStep) {
     split.applyRange(p2.data(), gs, 2, 20, n);
   }
   EXPECT_EQ(p1, p2);  // bit-identical: same elementwise arithmetic
+}
+
+// A range longer than the update's blocks, split off the block grid, with three gradient buffers
+// (the slot-order sum): bit-identical to one step on the summed gradient, and within float
+// rounding of the formula evaluated in double.
+TEST(Adam, ThreeGradientBuffersOverManyBlocks) {
+  const size_t n = 1300;
+  std::vector<float> p1(n), p2(n), g(n), ga(n), gb(n), gc(n);
+  std::vector<double> pd(n), md(n, 0.0), vd(n, 0.0);
+  for (size_t i = 0; i < n; ++i) {
+    p1[i] = p2[i] = 0.001f * i - 0.5f;
+    pd[i] = p1[i];
+  }
+  Adam whole(n, AdamConfig()), split(n, AdamConfig());
+  for (int step = 1; step <= 3; ++step) {
+    for (size_t i = 0; i < n; ++i) {
+      ga[i] = std::sin(0.01f * i + step);
+      gb[i] = 0.25f * std::cos(0.03f * i);
+      gc[i] = -0.125f * step;
+      g[i] = (ga[i] + gb[i]) + gc[i];
+    }
+    whole.step(p1.data(), g.data());
+    split.beginStep();
+    const float* gs[3] = {ga.data(), gb.data(), gc.data()};
+    split.applyRange(p2.data(), gs, 3, 0, 700);
+    split.applyRange(p2.data(), gs, 3, 700, n);
+    const double bc1 = 1 - std::pow(0.9, step), bc2 = 1 - std::pow(0.999, step);
+    for (size_t i = 0; i < n; ++i) {
+      const double gi = g[i];
+      md[i] = 0.9 * md[i] + 0.1 * gi;
+      vd[i] = 0.999 * vd[i] + 0.001 * gi * gi;
+      pd[i] -= 1e-3 / bc1 * md[i] / (std::sqrt(vd[i] / bc2) + 1e-8);
+    }
+  }
+  EXPECT_EQ(p1, p2);
+  for (size_t i = 0; i < n; ++i) ASSERT_NEAR(p2[i], pd[i], 2e-6) << i;
 }
 
 TEST(Adam, ResetStartsAFreshOptimiser) {
