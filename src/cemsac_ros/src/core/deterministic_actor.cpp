@@ -3,6 +3,8 @@
 #include <cassert>
 #include <cmath>
 
+#include "cemsac/util/eigen_maps.hpp"
+
 namespace cemsac::rl {
 
 namespace {
@@ -32,30 +34,27 @@ void DeterministicActorT<S>::forward(const S* params, const S* obs, int ld_obs, 
                                      DeterministicActorWorkspace<S>& ws, S* act, int ld_act) const {
   assert(r1 <= ws.maxRows());
   net_.forward(params, obs, ld_obs, r0, r1, ws.mlp);
-  const int A = actDim();
-  const S* y = ws.mlp.output();
-  for (int r = r0; r < r1; ++r) {
-    const size_t o = static_cast<size_t>(r) * A;
-    for (int j = 0; j < A; ++j) {
-      const S t = std::tanh(y[o + j]);
-      ws.tanh_y[o + j] = t;
-      act[static_cast<size_t>(r) * ld_act + j] = centre_[j] + half_[j] * t;
-    }
-  }
+  const int A = actDim(), n = r1 - r0;
+  if (n <= 0) return;
+  const size_t o = static_cast<size_t>(r0) * A;
+  maps::Rows<S> t = maps::rows(ws.tanh_y.data() + o, n, A, A);
+  t = maps::rows(static_cast<const S*>(ws.mlp.output()) + o, n, A, A).unaryExpr(maps::StdTanh());
+  maps::rows(act + static_cast<size_t>(r0) * ld_act, n, A, ld_act) =
+      (t.rowwise() * maps::rowVec(half_.data(), A)).rowwise() + maps::rowVec(centre_.data(), A);
 }
 
 template <class S>
 void DeterministicActorT<S>::backward(const S* params, const S* obs, int ld_obs, int r0, int r1,
                                       DeterministicActorWorkspace<S>& ws, const S* dact, int ld_dact,
                                       S* grad) const {
-  const int A = actDim();
-  S* dy = ws.mlp.outputGrad();
-  for (int r = r0; r < r1; ++r) {
-    const size_t o = static_cast<size_t>(r) * A;
-    for (int j = 0; j < A; ++j) {
-      const S t = ws.tanh_y[o + j];
-      dy[o + j] = dact[static_cast<size_t>(r) * ld_dact + j] * half_[j] * (S(1) - t * t);
-    }
+  const int A = actDim(), n = r1 - r0;
+  if (n > 0) {
+    const size_t o = static_cast<size_t>(r0) * A;
+    const maps::ConstRows<S> t = maps::rows(static_cast<const S*>(ws.tanh_y.data()) + o, n, A, A);
+    // dL/dy = dL/da * h * (1 - tanh(y)^2)
+    maps::rows(ws.mlp.outputGrad() + o, n, A, A) =
+        (maps::rows(dact + static_cast<size_t>(r0) * ld_dact, n, A, ld_dact).rowwise() * maps::rowVec(half_.data(), A)) *
+        (S(1) - t.square());
   }
   net_.backward(params, obs, ld_obs, r0, r1, ws.mlp, grad, nullptr, 0, 0, 0);
 }

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "cemsac/util/eigen_maps.hpp"
+
 namespace cemsac::rl {
 
 namespace {
@@ -35,29 +37,32 @@ void GaussianActorT<S>::sample(const S* params, const S* obs, int ld_obs, int r0
                                GaussianActorWorkspace<S>& ws, S* act, int ld_act, S* logp) const {
   assert(r1 <= ws.maxRows());
   net_.forward(params, obs, ld_obs, r0, r1, ws.mlp);
-  const int A = act_dim_;
-  const S* head = ws.mlp.output();
+  const int A = act_dim_, n = r1 - r0;
+  if (n <= 0) return;
+  const size_t o = static_cast<size_t>(r0) * A;
+  // the two heads: columns 0..A-1 of the output rows are mu, A..2A-1 the raw log-std
+  const maps::ConstRows<S> head = maps::rows(static_cast<const S*>(ws.mlp.output()) + 2 * o, n, 2 * A, 2 * A);
+  const auto mu = head.leftCols(A);
+  const auto l = head.rightCols(A);
+  maps::Rows<S> t = maps::rows(ws.tanh_u.data() + o, n, A, A), sd = maps::rows(ws.std_dev.data() + o, n, A, A),
+                e = maps::rows(ws.eps.data() + o, n, A, A), inside = maps::rows(ws.inside.data() + o, n, A, A);
   const S lo = static_cast<S>(kLogStdMin), hi = static_cast<S>(kLogStdMax);
+  // the clamp keeps a NaN (comparisons are false), so divergence stays visible
+  const auto log_std = (l < lo).select(lo, (l > hi).select(hi, l));
+  e = maps::rows(eps + o, n, A, A);
+  sd = log_std.unaryExpr(maps::StdExp());
+  t = (mu + sd * e).unaryExpr(maps::StdTanh());
+  inside = (l >= lo && l <= hi).template cast<S>();
+  maps::rows(act + static_cast<size_t>(r0) * ld_act, n, A, ld_act) =
+      (t.rowwise() * maps::rowVec(half_.data(), A)).rowwise() + maps::rowVec(centre_.data(), A);
+  if (!logp) return;
+  // log pi, summed dimension by dimension (the order of the per-row loop this replaced)
   const S half_log_2pi = static_cast<S>(kHalfLog2Pi), sq_eps = static_cast<S>(kSquashEpsilon);
-  for (int r = r0; r < r1; ++r) {
-    const S* mu = head + static_cast<size_t>(r) * 2 * A;
-    const S* l = mu + A;
-    const size_t o = static_cast<size_t>(r) * A;
-    S lp = 0;
-    for (int j = 0; j < A; ++j) {
-      // the clamp keeps a NaN (comparisons are false), so divergence stays visible
-      const S ls = l[j] < lo ? lo : (l[j] > hi ? hi : l[j]);
-      const S sd = std::exp(ls);
-      const S e = eps[o + j];
-      const S t = std::tanh(mu[j] + sd * e);
-      ws.tanh_u[o + j] = t;
-      ws.std_dev[o + j] = sd;
-      ws.eps[o + j] = e;
-      ws.inside[o + j] = (l[j] >= lo && l[j] <= hi) ? S(1) : S(0);
-      act[static_cast<size_t>(r) * ld_act + j] = centre_[j] + half_[j] * t;
-      lp += -S(0.5) * e * e - ls - half_log_2pi - std::log(half_[j] * (S(1) - t * t) + sq_eps);
-    }
-    if (logp) logp[r] = lp;
+  maps::Vec<S> lp = maps::vec(logp + r0, n);
+  lp.setZero();
+  for (int j = 0; j < A; ++j) {
+    lp += S(-0.5) * e.col(j) * e.col(j) - log_std.col(j) - half_log_2pi -
+          (half_[j] * (S(1) - t.col(j).square()) + sq_eps).unaryExpr(maps::StdLog());
   }
 }
 
@@ -65,37 +70,42 @@ template <class S>
 void GaussianActorT<S>::meanAction(const S* params, const S* obs, int ld_obs, int r0, int r1,
                                    GaussianActorWorkspace<S>& ws, S* act, int ld_act) const {
   net_.forward(params, obs, ld_obs, r0, r1, ws.mlp);
-  const int A = act_dim_;
-  const S* head = ws.mlp.output();
-  for (int r = r0; r < r1; ++r) {
-    const S* mu = head + static_cast<size_t>(r) * 2 * A;
-    for (int j = 0; j < A; ++j) act[static_cast<size_t>(r) * ld_act + j] = centre_[j] + half_[j] * std::tanh(mu[j]);
-  }
+  const int A = act_dim_, n = r1 - r0;
+  if (n <= 0) return;
+  const maps::ConstRows<S> head =
+      maps::rows(static_cast<const S*>(ws.mlp.output()) + static_cast<size_t>(r0) * 2 * A, n, 2 * A, 2 * A);
+  maps::rows(act + static_cast<size_t>(r0) * ld_act, n, A, ld_act) =
+      (head.leftCols(A).unaryExpr(maps::StdTanh()).rowwise() * maps::rowVec(half_.data(), A)).rowwise() +
+      maps::rowVec(centre_.data(), A);
 }
 
 template <class S>
 void GaussianActorT<S>::backward(const S* params, const S* obs, int ld_obs, int r0, int r1,
                                  GaussianActorWorkspace<S>& ws, const S* dact, int ld_dact, S dlogp,
                                  S* grad) const {
-  const int A = act_dim_;
-  S* dhead = ws.mlp.outputGrad();
-  const S sq_eps = static_cast<S>(kSquashEpsilon);
-  for (int r = r0; r < r1; ++r) {
-    const size_t o = static_cast<size_t>(r) * A;
-    S* dmu = dhead + static_cast<size_t>(r) * 2 * A;
-    S* dl = dmu + A;
+  const int A = act_dim_, n = r1 - r0;
+  if (n > 0) {
+    const size_t o = static_cast<size_t>(r0) * A;
+    const maps::ConstRows<S> t = maps::rows(static_cast<const S*>(ws.tanh_u.data()) + o, n, A, A),
+                             sd = maps::rows(static_cast<const S*>(ws.std_dev.data()) + o, n, A, A),
+                             e = maps::rows(static_cast<const S*>(ws.eps.data()) + o, n, A, A),
+                             inside = maps::rows(static_cast<const S*>(ws.inside.data()) + o, n, A, A),
+                             da = maps::rows(dact + static_cast<size_t>(r0) * ld_dact, n, A, ld_dact);
+    maps::Rows<S> dhead = maps::rows(ws.mlp.outputGrad() + 2 * o, n, 2 * A, 2 * A);
+    auto dmu = dhead.leftCols(A);
+    auto dl = dhead.rightCols(A);
+    const S sq_eps = static_cast<S>(kSquashEpsilon);
+    // dimension by dimension, so that h is a scalar in each expression
     for (int j = 0; j < A; ++j) {
-      const S t = ws.tanh_u[o + j];
       const S h = half_[j];
-      const S one_m_t2 = S(1) - t * t;
+      const auto tj = t.col(j);
+      const auto one_m_t2 = S(1) - tj.square();
       // dL/du: through the action (da/du = h (1 - t^2)) and through the squash correction,
       // d/du [-log(h (1 - t^2) + 1e-6)] = 2 h t (1 - t^2) / (h (1 - t^2) + 1e-6)
-      const S gu = dact[static_cast<size_t>(r) * ld_dact + j] * h * one_m_t2 +
-                   dlogp * S(2) * h * t * one_m_t2 / (h * one_m_t2 + sq_eps);
-      dmu[j] = gu;
+      dmu.col(j) = da.col(j) * h * one_m_t2 + dlogp * S(2) * h * tj * one_m_t2 / (h * one_m_t2 + sq_eps);
       // dL/dlog_std: u depends on it through std * eps; the Gaussian term adds -1 per log-prob
       // (its eps^2 part is constant under reparameterisation)
-      dl[j] = ws.inside[o + j] != S(0) ? gu * ws.std_dev[o + j] * ws.eps[o + j] - dlogp : S(0);
+      dl.col(j) = (inside.col(j) != S(0)).select(dmu.col(j) * sd.col(j) * e.col(j) - dlogp, S(0));
     }
   }
   net_.backward(params, obs, ld_obs, r0, r1, ws.mlp, grad, nullptr, 0, 0, 0);
