@@ -4,12 +4,12 @@
 
 #include <algorithm>
 #include <cstdlib>
-#include <cstring>
 #include <fstream>
 #include <new>
 #include <stdexcept>
 
 #include "cemsac/util/binary_io.hpp"
+#include "cemsac/util/eigen_maps.hpp"
 
 namespace cemsac::rl {
 
@@ -105,10 +105,15 @@ void ReplayBuffer::sample(Rng& rng, int batch_size, Batch& out) const {
                                 std::to_string(obs_dim_) + ", act " + std::to_string(act_dim_));
   }
   const size_t ob = sizeof(float) * obs_dim_, ab = sizeof(float) * act_dim_;
-  // all indices first (the RNG order is one draw per row, in row order), then the copies with
+  // all indices first (the RNG order is one draw per row, in row order), then the row copies with
   // the rows kPrefetchAhead ahead already in flight
   int64_t* idx = out.index.data();
   for (int k = 0; k < batch_size; ++k) idx[k] = static_cast<int64_t>(rng.uniformInt(static_cast<uint64_t>(size_)));
+  const maps::ConstRows<float> obs = maps::rows(static_cast<const float*>(obs_.get()), size_, obs_dim_, obs_dim_);
+  const maps::ConstRows<float> next_obs = maps::rows(static_cast<const float*>(next_obs_.get()), size_, obs_dim_, obs_dim_);
+  const maps::ConstRows<float> act = maps::rows(static_cast<const float*>(act_.get()), size_, act_dim_, act_dim_);
+  maps::Rows<float> out_obs = out.obsRows(batch_size), out_next_obs = out.nextObsRows(batch_size),
+                    out_act = out.actRows(batch_size);
   for (int k = 0; k < batch_size; ++k) {
     if (k + kPrefetchAhead < batch_size) {
       const int64_t j = idx[k + kPrefetchAhead];
@@ -117,13 +122,17 @@ void ReplayBuffer::sample(Rng& rng, int batch_size, Batch& out) const {
       prefetchBytes(act_.get() + j * act_dim_, ab);
     }
     const int64_t i = idx[k];
-    std::memcpy(out.obs.data() + static_cast<size_t>(k) * obs_dim_, obs_.get() + i * obs_dim_, ob);
-    std::memcpy(out.next_obs.data() + static_cast<size_t>(k) * obs_dim_, next_obs_.get() + i * obs_dim_, ob);
-    std::memcpy(out.act.data() + static_cast<size_t>(k) * act_dim_, act_.get() + i * act_dim_, ab);
-    out.reward[k] = reward_[i];
-    out.terminated[k] = terminated_[i] ? 1.0f : 0.0f;
-    out.truncated[k] = truncated_[i] ? 1.0f : 0.0f;
+    out_obs.row(k) = obs.row(i);
+    out_next_obs.row(k) = next_obs.row(i);
+    out_act.row(k) = act.row(i);
   }
+  // the per-row scalars gathered by index (Eigen's indexed views)
+  const auto rows = maps::vec(static_cast<const int64_t*>(idx), batch_size);
+  maps::vec(out.reward.data(), batch_size) = maps::vec(static_cast<const float*>(reward_.get()), size_)(rows);
+  maps::vec(out.terminated.data(), batch_size) =
+      (maps::vec(static_cast<const uint8_t*>(terminated_.get()), size_)(rows) != 0).cast<float>();
+  maps::vec(out.truncated.data(), batch_size) =
+      (maps::vec(static_cast<const uint8_t*>(truncated_.get()), size_)(rows) != 0).cast<float>();
   out.size = batch_size;
 }
 

@@ -84,6 +84,31 @@ TEST(ReplayBuffer, SamplingIsUniformWithReplacementAndReproducible) {
   for (int c : counts) EXPECT_NEAR(c, 1024, 125);
 }
 
+// The batch's Eigen views show the sampled rows: row k of each view is transition index[k].
+TEST(ReplayBuffer, BatchViewsAreTheSampledRows) {
+  ReplayBuffer buf(2, 1, ReplayConfig{20});
+  for (int i = 0; i < 12; ++i) addNumbered(buf, i);
+  Batch b(16, 2, 1);
+  Rng rng(8);
+  buf.sample(rng, 9, b);
+  const BatchView<float> v = b.view();
+  ASSERT_EQ(v.obsRows().rows(), 9);
+  ASSERT_EQ(v.obsRows().cols(), 2);
+  for (int k = 0; k < 9; ++k) {
+    const int64_t i = b.index[k];
+    EXPECT_EQ(v.obsRows()(k, 0), buf.obs(i)[0]);
+    EXPECT_EQ(v.obsRows()(k, 1), buf.obs(i)[1]);
+    EXPECT_EQ(v.nextObsRows()(k, 1), buf.nextObs(i)[1]);
+    EXPECT_EQ(v.actRows()(k, 0), buf.act(i)[0]);
+    EXPECT_EQ(v.rewards()(k), buf.reward(i));
+    EXPECT_EQ(v.terminations()(k), buf.terminated(i) ? 1.0f : 0.0f);
+    EXPECT_EQ(v.truncations()(k), buf.truncated(i) ? 1.0f : 0.0f);
+  }
+  // both flags occur among the rows (the check above saw ones and zeros)
+  EXPECT_GT(v.terminations().sum() + v.truncations().sum(), 0.0f);
+  EXPECT_LT(v.terminations().sum() + v.truncations().sum(), 9.0f);
+}
+
 TEST(ReplayBuffer, SampleChecks) {
   ReplayBuffer buf(2, 1, ReplayConfig{5});
   Batch b(4, 2, 1);

@@ -4,10 +4,14 @@
 // bootstrap by `terminated` only; a time-limit truncation is bootstrapped through.
 // BatchView is the non-owning form the updates take (any scalar, so that gradient checks run in
 // double); BatchT owns storage sized once (ReplayBuffer::sample fills it without allocating).
+// Both give Eigen views of their rows (util/eigen_maps.hpp): obsRows().row(k) is transition k's
+// observation, rewards()(k) its reward, without a copy.
 #pragma once
 
 #include <cstdint>
 #include <vector>
+
+#include "cemsac/util/eigen_maps.hpp"
 
 namespace cemsac::rl {
 
@@ -22,6 +26,14 @@ struct BatchView {
   const S* next_obs = nullptr;    // size x obs_dim
   const S* terminated = nullptr;  // size, 1 = true termination (no bootstrap)
   const S* truncated = nullptr;   // size, 1 = time-limit cut (bootstrapped; informative only)
+
+  // Eigen views of the `size` rows (terminations(), truncations(): the 0/1 flags).
+  maps::ConstRows<S> obsRows() const { return maps::rows(obs, size, obs_dim, obs_dim); }
+  maps::ConstRows<S> actRows() const { return maps::rows(act, size, act_dim, act_dim); }
+  maps::ConstRows<S> nextObsRows() const { return maps::rows(next_obs, size, obs_dim, obs_dim); }
+  maps::ConstVec<S> rewards() const { return maps::vec(reward, size); }
+  maps::ConstVec<S> terminations() const { return maps::vec(terminated, size); }
+  maps::ConstVec<S> truncations() const { return maps::vec(truncated, size); }
 };
 
 template <class S>
@@ -39,6 +51,11 @@ struct BatchT {
   int act_dim = 0;
   std::vector<S> obs, act, reward, next_obs, terminated, truncated;
   std::vector<int64_t> index;  // the replay-buffer slot of each row (set by ReplayBuffer::sample)
+
+  // Eigen views of the first `rows` rows of the storage (rows <= capacity), for filling it.
+  maps::Rows<S> obsRows(int rows) { return maps::rows(obs.data(), rows, obs_dim, obs_dim); }
+  maps::Rows<S> actRows(int rows) { return maps::rows(act.data(), rows, act_dim, act_dim); }
+  maps::Rows<S> nextObsRows(int rows) { return maps::rows(next_obs.data(), rows, obs_dim, obs_dim); }
 
   BatchView<S> view() const {
     BatchView<S> v;
