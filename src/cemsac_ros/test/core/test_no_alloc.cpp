@@ -7,11 +7,13 @@
 // the test still proves that our code allocates nothing and that the update did run oneDNN.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <cstddef>
 #include <vector>
 
+#include "cemsac/nn/adam.hpp"
 #include "cemsac/nn/gemm_backend.hpp"
 #include "cemsac/nn/mlp.hpp"
 #include "cemsac/rl/deterministic_actor.hpp"
@@ -179,6 +181,35 @@ TEST(NoAllocation, Td3Updates) {
               0)
         << threads << " threads";
   }
+}
+
+// The network paths the agents above do not all take: tanh and leaky ReLU masks, a single
+// width-1 layer (the outer-product input gradient), row ranges, Adam with three gradient slots.
+TEST(NoAllocation, NetworkPathsAndAdamSlots) {
+  for (nn::Activation act : {nn::Activation::kTanh, nn::Activation::kLeakyRelu}) {
+    for (const std::vector<int>& hidden : {std::vector<int>{32, 1, 16}, std::vector<int>{}}) {
+      nn::Mlp net(5, hidden, 1, act);
+      std::vector<float> p(net.paramCount()), g(net.paramCount()), x(8 * 5, 0.5f), dx(8 * 5);
+      Rng init(6);
+      net.initialize(p.data(), nn::Init::kTorchDefault, init);
+      nn::MlpWorkspace<float> ws(net, 8);
+      std::fill(ws.outputGrad(), ws.outputGrad() + 8, 1.0f);
+      EXPECT_EQ(allocationsDuring([&] {
+                  net.forward(p.data(), x.data(), 5, 2, 8, ws);
+                  net.backward(p.data(), x.data(), 5, 2, 8, ws, g.data(), dx.data(), 5, 1, 3);
+                }),
+                0)
+          << nn::toString(act) << ", " << hidden.size() << " hidden layers";
+    }
+  }
+  nn::Adam adam(2000, nn::AdamConfig());
+  std::vector<float> p(2000), ga(2000, 0.1f), gb(2000, 0.2f), gc(2000, -0.3f);
+  const float* gs[3] = {ga.data(), gb.data(), gc.data()};
+  EXPECT_EQ(allocationsDuring([&] {
+              adam.beginStep();
+              adam.applyRange(p.data(), gs, 3, 0, 2000);
+            }),
+            0);
 }
 
 TEST(NoAllocation, ReplaySampleAndPolicies) {
