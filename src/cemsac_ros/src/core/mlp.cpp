@@ -129,7 +129,10 @@ void outerMaskT(const S* delta, const S* w, const S* a, int rows, int n, S* next
   if (gb) maps::rowVec(gb, n).setZero();
   for (int r = 0; r < rows; ++r) {
     auto nr = N.row(r);
-    nr = G::apply(A.row(r), delta[r] * wr);
+    // the product first, then the mask over it: as one expression g++ compiles the select over
+    // a product into a branch per element (not vectorised, mispredicted on ReLU's random signs)
+    nr = delta[r] * wr;
+    nr = G::apply(A.row(r), nr);
     if (gb) maps::rowVec(gb, n) += nr;
   }
 }
