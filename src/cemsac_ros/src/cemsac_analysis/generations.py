@@ -59,6 +59,18 @@ class Anatomy:
     updates: Optional[int]
     counted_steps: int
     steps_by_kind: Dict[str, int]
+    wall_time: float = math.nan       # seconds, at the last curve point (LearningCurve.wall_time)
+
+    @property
+    def best(self):
+        """(return, steps) of the best curve point; (nan, 0) without one."""
+        pts = [(g.mean_return, g.total_steps) for g in self.generations if not math.isnan(g.mean_return)]
+        return max(pts) if pts else (math.nan, 0)
+
+    @property
+    def last(self):
+        g = self.generations[-1] if self.generations else None
+        return (g.mean_return, g.total_steps) if g else (math.nan, 0)
 
     @property
     def updates_per_counted_step(self):
@@ -132,6 +144,7 @@ def anatomy(path):
         pending = Generation(0, 0, math.nan, math.nan)
         stored = counted = 0
         total_updates = 0 if schedule else None
+        wall = math.nan
         by_kind = collections.Counter()
         for topic, msg, _ in bag.read_messages(topics=list(topics)):
             canonical = topics[topic]
@@ -159,13 +172,14 @@ def anatomy(path):
                 pending.total_steps = int(msg.total_steps)
                 pending.mean_return = float(msg.return_mean)
                 pending.cem_std_mean = float(msg.cem_std_mean)
+                wall = float(msg.wall_time)
                 if schedule and pending.updates is None:
                     pending.updates = 0
                 gens.append(pending)
                 pending = Generation(len(gens), 0, math.nan, math.nan)
     return Anatomy(path=path, env_id=run.env_id, algo=run.algo, profile=run.profile,
                    seed=run.seed, generations=gens, updates=total_updates,
-                   counted_steps=counted, steps_by_kind=dict(by_kind))
+                   counted_steps=counted, steps_by_kind=dict(by_kind), wall_time=wall)
 
 
 def _fmt(x, spec='%.0f'):
@@ -197,6 +211,9 @@ def format_anatomy(a, per_generation=True):
     upc = a.updates_per_counted_step
     lines.append('counted steps %d: %s; updates %s (%s per counted step)'
                  % (a.counted_steps, kinds, _fmt(a.updates, '%d'), _fmt(upc, '%.3f')))
+    (last, last_at), (best, best_at) = a.last, a.best
+    lines.append('curve: last %s at %d, best %s at %d; wall time %s s'
+                 % (_fmt(last, '%.1f'), last_at, _fmt(best, '%.1f'), best_at, _fmt(a.wall_time)))
     return '\n'.join(lines)
 
 
@@ -208,6 +225,9 @@ def anatomy_dict(a):
         'path': a.path, 'env_id': a.env_id, 'algo': a.algo, 'profile': a.profile,
         'seed': a.seed, 'counted_steps': a.counted_steps, 'steps_by_kind': a.steps_by_kind,
         'updates': a.updates, 'updates_per_counted_step': a.updates_per_counted_step,
+        'wall_time': clean(a.wall_time),
+        'last': {'return': clean(a.last[0]), 'steps': a.last[1]},
+        'best': {'return': clean(a.best[0]), 'steps': a.best[1]},
         'generations': [{
             'generation': g.generation, 'total_steps': g.total_steps,
             'mean_return': clean(g.mean_return), 'cem_std_mean': clean(g.cem_std_mean),

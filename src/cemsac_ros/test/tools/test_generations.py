@@ -45,7 +45,8 @@ def _write_bag(path, algo, params, events):
             else:
                 bag.write('/cemsac/learning_curve',
                           LearningCurve(total_steps=total, generation=gen, return_mean=e[1],
-                                        cem_std_mean=e[2], num_episodes=1), stamp())
+                                        cem_std_mean=e[2], num_episodes=1,
+                                        wall_time=2.5 + 5.0 * gen), stamp())
                 gen += 1
 
 
@@ -100,6 +101,10 @@ class GenerationsTest(unittest.TestCase):
         self.assertEqual(g1['rl'], [70.0, 60.0])
         self.assertEqual(g1['mean_return'], 65.0)
         self.assertEqual(g0['train_episodes'], 1)
+        # the curve points: 40 at 3000 counted steps, then 65 at 4500 (the best and the last)
+        self.assertEqual(a['last'], {'return': 65.0, 'steps': 4500})
+        self.assertEqual(a['best'], {'return': 65.0, 'steps': 4500})
+        self.assertEqual(a['wall_time'], 7.5)
 
     def test_learning_starts_and_buffer_fraction(self):
         path = os.path.join(self.tmp, 'cem_sac_lf.bag')
@@ -146,6 +151,7 @@ class GenerationsTest(unittest.TestCase):
         self.assertEqual(out.returncode, 0, out.stderr)
         self.assertIn('updates 3500 (0.778 per counted step)', out.stdout)
         self.assertIn('rl_train 1500 (33%)', out.stdout)
+        self.assertIn('curve: last 65.0 at 4500, best 65.0 at 4500; wall time 8 s', out.stdout)
         junk = os.path.join(self.tmp, 'junk.bag')
         with open(junk, 'w') as f:
             f.write('not a bag')
