@@ -45,15 +45,15 @@ void DeterministicActorT<S>::forward(const S* params, const S* obs, int ld_obs, 
 
 template <class S>
 void DeterministicActorT<S>::backward(const S* params, const S* obs, int ld_obs, int r0, int r1,
-                                      DeterministicActorWorkspace<S>& ws, const S* dact, int ld_dact,
-                                      S* grad) const {
+                                      DeterministicActorWorkspace<S>& ws, const S* dact, int ld_dact, S* grad) const {
   const int A = actDim(), n = r1 - r0;
   if (n > 0) {
     const size_t o = static_cast<size_t>(r0) * A;
     const maps::ConstRows<S> t = maps::rows(static_cast<const S*>(ws.tanh_y.data()) + o, n, A, A);
     // dL/dy = dL/da * h * (1 - tanh(y)^2)
     maps::rows(ws.mlp.outputGrad() + o, n, A, A) =
-        (maps::rows(dact + static_cast<size_t>(r0) * ld_dact, n, A, ld_dact).rowwise() * maps::rowVec(half_.data(), A)) *
+        (maps::rows(dact + static_cast<size_t>(r0) * ld_dact, n, A, ld_dact).rowwise() *
+         maps::rowVec(half_.data(), A)) *
         (S(1) - t.square());
   }
   net_.backward(params, obs, ld_obs, r0, r1, ws.mlp, grad, nullptr, 0, 0, 0);

@@ -139,8 +139,9 @@ TEST(TrainerConfig, HiddenActivationsPerAlgorithm) {
     FAIL();
   } catch (const std::invalid_argument& e) {
     const std::string m = e.what();
-    EXPECT_NE(m.find("parameter 'critic_activation' = 'sigmoid' is not allowed: it must be one of relu, tanh, leaky_relu"),
-              std::string::npos)
+    EXPECT_NE(
+        m.find("parameter 'critic_activation' = 'sigmoid' is not allowed: it must be one of relu, tanh, leaky_relu"),
+        std::string::npos)
         << m;
   }
   c = TrainerConfig::defaults("cem_td3", "paper");
@@ -186,9 +187,10 @@ TEST(TrainerConfig, CemVarianceRuleAndEpsOrderPerProfile) {
     c.validate();
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("'eps_order' = 'decay_first' is not allowed: it must be one of add_then_decay, "
-                                         "decay_then_add"),
-              std::string::npos)
+    EXPECT_NE(
+        std::string(e.what()).find("'eps_order' = 'decay_first' is not allowed: it must be one of add_then_decay, "
+                                   "decay_then_add"),
+        std::string::npos)
         << e.what();
   }
 }

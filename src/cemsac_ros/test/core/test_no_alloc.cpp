@@ -9,8 +9,8 @@
 
 #include <algorithm>
 #include <atomic>
-#include <cstdio>
 #include <cstddef>
+#include <cstdio>
 #include <vector>
 
 #include "cemsac/nn/adam.hpp"

@@ -84,14 +84,14 @@ struct TrainerConfig {
   double eps_decay = 0.95;
   bool antithetic = true;
   bool elitism = true;
-  std::string variance_rule = "paper";  // paper | cemrl_code
+  std::string variance_rule = "paper";       // paper | cemrl_code
   std::string eps_order = "add_then_decay";  // add_then_decay (paper) | decay_then_add (CEM-RL code)
 
   // --- replay buffer and warm-up
   int64_t replay_capacity = 1000000;
-  int64_t warmup_steps = 0;      // uniform random steps before learning
-  bool warmup_counted = false;   // whether warm-up steps count towards the budget
-  int64_t learning_starts = 256; // stored transitions needed before the first update
+  int64_t warmup_steps = 0;       // uniform random steps before learning
+  bool warmup_counted = false;    // whether warm-up steps count towards the budget
+  int64_t learning_starts = 256;  // stored transitions needed before the first update
 
   // --- gradient updates per env step (SAC training)
   int64_t updates_per_step = 2;

@@ -67,19 +67,27 @@ ConstRowVec<S> rowVec(const S* data, Eigen::Index n) {
 // The C library's functions as Eigen functors: x.unaryExpr(maps::StdTanh()).
 struct StdTanh {
   template <class S>
-  S operator()(S v) const { return std::tanh(v); }
+  S operator()(S v) const {
+    return std::tanh(v);
+  }
 };
 struct StdExp {
   template <class S>
-  S operator()(S v) const { return std::exp(v); }
+  S operator()(S v) const {
+    return std::exp(v);
+  }
 };
 struct StdLog {
   template <class S>
-  S operator()(S v) const { return std::log(v); }
+  S operator()(S v) const {
+    return std::log(v);
+  }
 };
 struct StdSqrt {
   template <class S>
-  S operator()(S v) const { return std::sqrt(v); }
+  S operator()(S v) const {
+    return std::sqrt(v);
+  }
 };
 
 }  // namespace cemsac::maps

@@ -58,16 +58,20 @@ class Validator : public ParamVisitor {
   }
   void flag(const char*, bool&, const char*) override {}
   void choice(const char* key, std::string& v, const std::vector<std::string>& choices, const char* doc) override {
-    if (std::find(choices.begin(), choices.end(), v) == choices.end()) fail(key, "'" + v + "'", "one of " + join(choices), doc);
+    if (std::find(choices.begin(), choices.end(), v) == choices.end())
+      fail(key, "'" + v + "'", "one of " + join(choices), doc);
   }
   void intList(const char* key, std::vector<int>& v, int lo, int hi, const char* doc) override {
-    if (v.empty()) fail(key, "[]", "a non-empty list of sizes in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", doc);
+    if (v.empty())
+      fail(key, "[]", "a non-empty list of sizes in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", doc);
     for (int x : v)
-      if (x < lo || x > hi) fail(key, listText(v), "sizes in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", doc);
+      if (x < lo || x > hi)
+        fail(key, listText(v), "sizes in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", doc);
   }
 
  private:
-  [[noreturn]] static void fail(const char* key, const std::string& value, const std::string& allowed, const char* doc) {
+  [[noreturn]] static void fail(const char* key, const std::string& value, const std::string& allowed,
+                                const char* doc) {
     throw std::invalid_argument("parameter '" + std::string(key) + "' = " + value + " is not allowed: it must be " +
                                 allowed + " (" + doc + ")");
   }
@@ -102,13 +106,15 @@ void TrainerConfig::visit(ParamVisitor& v) {
   v.integer("seed", seed, 0, big, "root seed of every random stream of the run");
   v.integer("budget", budget, 1, big, "interaction steps counted towards the stopping rule (paper: 1e6)");
   v.integer("eval_episodes", eval_episodes, 1, 1000, "deterministic, uncounted episodes per learning-curve point");
-  v.integer("eval_every", eval_every, 0, big, "counted steps between learning-curve points; 0 = after every generation");
+  v.integer("eval_every", eval_every, 0, big,
+            "counted steps between learning-curve points; 0 = after every generation");
   v.integer("max_generations", max_generations, 0, big, "stop after this many generations; 0 = no limit");
   v.integer("threads", threads, 1, 8, "threads per gradient update (2 on a 2-core machine)");
   v.choice("gemm_backend", gemm_backend, {"auto", "openblas", "onednn"},
            "GEMM kernels of the networks; auto: onednn where oneDNN runs AVX-512 kernels, else openblas");
-  v.choice("precision", precision, {"fp32", "bf16"},
-           "matmul inputs of the networks: fp32, or bf16 with fp32 accumulation and fp32 master weights (onednn or auto)");
+  v.choice(
+      "precision", precision, {"fp32", "bf16"},
+      "matmul inputs of the networks: fp32, or bf16 with fp32 accumulation and fp32 master weights (onednn or auto)");
   v.real("env_timeout", env_timeout, 0.0, 86400.0, "seconds to wait for a vanished env server before giving up");
   v.flag("checkpoint_replay", checkpoint_replay, "store the replay buffer in checkpoints, for an exact resume");
   v.intList("hidden", hidden, 1, 4096, "hidden layer sizes of the actor and of each critic (paper: 256, 256)");
@@ -133,12 +139,14 @@ void TrainerConfig::visit(ParamVisitor& v) {
   v.real("eps_init", eps_init, 0.0, 1e6, "initial extra variance added to the CEM variance");
   v.real("eps_final", eps_final, 0.0, 1e6, "limit of the extra variance");
   v.real("eps_decay", eps_decay, 0.0, 1.0, "eps <- eps_decay * eps + (1 - eps_decay) * eps_final per generation");
-  v.flag("antithetic", antithetic, "CEM samples in mirrored pairs when their number is even (an odd number: plain draws)");
+  v.flag("antithetic", antithetic,
+         "CEM samples in mirrored pairs when their number is even (an odd number: plain draws)");
   v.flag("elitism", elitism, "the previous generation's best replaces the last CEM sample");
   v.choice("variance_rule", variance_rule, {"paper", "cemrl_code"},
            "CEM variance update: the paper's, or the CEM-RL code's with an extra 1/Ne");
-  v.choice("eps_order", eps_order, {"add_then_decay", "decay_then_add"},
-           "CEM extra variance: added then decayed (paper: eps_init in the first update) or decayed first (CEM-RL code)");
+  v.choice(
+      "eps_order", eps_order, {"add_then_decay", "decay_then_add"},
+      "CEM extra variance: added then decayed (paper: eps_init in the first update) or decayed first (CEM-RL code)");
   v.integer("replay_capacity", replay_capacity, 1, int64_t(1) << 31, "replay buffer capacity in transitions");
   v.integer("warmup_steps", warmup_steps, 0, big, "uniform random steps before learning starts");
   v.flag("warmup_counted", warmup_counted, "warm-up steps count towards the budget");
@@ -239,8 +247,9 @@ void TrainerConfig::validate() const {
     reluOnly("critic_activation", critic_activation);
   }
   if (precision == "bf16" && gemm_backend == "openblas") {
-    throw std::invalid_argument("parameter 'precision' = 'bf16' needs gemm_backend onednn or auto (OpenBLAS has no bf16 "
-                                "GEMM here); set gemm_backend: onednn, or precision: fp32");
+    throw std::invalid_argument(
+        "parameter 'precision' = 'bf16' needs gemm_backend onednn or auto (OpenBLAS has no bf16 "
+        "GEMM here); set gemm_backend: onednn, or precision: fp32");
   }
 }
 
@@ -282,7 +291,8 @@ class DocPrinter : public ParamVisitor {
 
  private:
   void line(const char* k, const std::string& v, const char* doc, const std::string& range) {
-    out += std::string("# ") + doc + " (" + range + ")\n" + k + ": " + (v == "-inf" || v == "inf" ? "\"" + v + "\"" : v) + "\n";
+    out += std::string("# ") + doc + " (" + range + ")\n" + k + ": " +
+           (v == "-inf" || v == "inf" ? "\"" + v + "\"" : v) + "\n";
   }
 };
 }  // namespace
