@@ -172,8 +172,8 @@ double projectedUpdates(const std::string& algo_name, double u) {
   if (algo_name != "cem_sac" && algo_name != "sac") return u * steps;
   const algo::TrainerConfig c = algo::TrainerConfig::defaults(algo_name, "paper");
   double trigger = steps;  // "never"
-  if (c.late_trigger == "counted_steps") trigger = std::min(steps, c.late_trigger_value);
-  if (c.late_trigger == "buffer_fraction") trigger = std::min(steps, c.late_trigger_value * c.replay_capacity);
+  if (c.late_trigger == algo::LateTrigger::kCountedSteps) trigger = std::min(steps, c.late_trigger_value);
+  if (c.late_trigger == algo::LateTrigger::kBufferFraction) trigger = std::min(steps, c.late_trigger_value * c.replay_capacity);
   const double late = c.updates_per_step > 0 ? static_cast<double>(c.updates_per_step_late) / c.updates_per_step : 1.0;
   return u * (trigger + (steps - trigger) * late);
 }

@@ -75,12 +75,12 @@ class RosReader : public algo::ParamVisitor {
     if (v.getType() != XmlRpc::XmlRpcValue::TypeBoolean) wrongType(key, v, "true or false", doc);
     value = static_cast<bool>(v);
   }
-  void choice(const char* key, std::string& value, const std::vector<std::string>&, const char* doc) override {
+  void choice(const char* key, algo::ChoiceRef value, const char* doc) override {
     keys.insert(key);
     XmlRpc::XmlRpcValue v;
     if (!pnh_.getParam(key, v)) return;
     if (v.getType() != XmlRpc::XmlRpcValue::TypeString) wrongType(key, v, "a string", doc);
-    value = static_cast<std::string>(v);
+    value.set(key, static_cast<std::string>(v), doc);  // an unknown name throws, naming the valid ones
   }
   void intList(const char* key, std::vector<int>& value, int, int, const char* doc) override {
     keys.insert(key);
@@ -101,7 +101,8 @@ class RosReader : public algo::ParamVisitor {
 }  // namespace
 
 algo::TrainerConfig loadTrainerConfig(const ros::NodeHandle& pnh, const std::set<std::string>& node_keys) {
-  std::string algo = "cem_sac", profile = "paper";
+  const algo::TrainerConfig fallback;  // algo and profile when the parameters are not set
+  std::string algo = toString(fallback.algo), profile = toString(fallback.profile);
   pnh.getParam("algo", algo);
   pnh.getParam("profile", profile);
   algo::TrainerConfig config = algo::TrainerConfig::defaults(algo, profile);

@@ -113,7 +113,7 @@ void TrainerNode::startFresh() {
   const std::time_t now = std::time(nullptr);
   std::strftime(stamp, sizeof(stamp), "%Y%m%d-%H%M%S", std::localtime(&now));
   const std::string& id = env_->spec().env_id;
-  run_id_ = id + "_" + config_.algo + "_s" + std::to_string(config_.seed) + "_" + stamp;
+  run_id_ = id + "_" + toString(config_.algo) + "_s" + std::to_string(config_.seed) + "_" + stamp;
   bag_path_ = options_.bag.empty() ? rosHome() + "/cemsac/" + run_id_ + ".bag" : options_.bag;
   checkpoint_path_ = options_.checkpoint.empty() ? stripBag(bag_path_) + ".ckpt" : options_.checkpoint;
   makeParentDirectories(checkpoint_path_);
@@ -142,7 +142,7 @@ void TrainerNode::resumeRun() {
   if (path.empty() && !options_.bag.empty()) path = stripBag(options_.bag) + ".ckpt";
   if (path.empty()) {
     const std::string dir = rosHome() + "/cemsac";
-    const std::string prefix = env_->spec().env_id + "_" + config_.algo + "_s" + std::to_string(config_.seed) + "_";
+    const std::string prefix = env_->spec().env_id + "_" + toString(config_.algo) + "_s" + std::to_string(config_.seed) + "_";
     if (DIR* d = opendir(dir.c_str())) {
       while (dirent* e = readdir(d)) {
         const std::string name = e->d_name;
@@ -188,8 +188,8 @@ void TrainerNode::publishConfig() {
   m.header.stamp = ros::Time::now();
   m.run_id = run_id_;
   m.env_id = env_->spec().env_id;
-  m.algo = config_.algo;
-  m.profile = config_.profile;
+  m.algo = toString(config_.algo);
+  m.profile = toString(config_.profile);
   m.seed = config_.seed;
   m.budget = config_.budget;
   m.contact_forces = env_->spec().contact_forces;
@@ -205,7 +205,7 @@ void TrainerNode::publishConfig() {
   if (bag_) bag_->add("/cemsac/config", m.header.stamp, m);
   ROS_INFO("cemsac_trainer: %s on %s (%s profile, seed %ld, budget %ld steps, %d env slot(s), contact_forces=%s)\n"
            "  bag: %s\n  checkpoint: %s",
-           config_.algo.c_str(), m.env_id.c_str(), config_.profile.c_str(), static_cast<long>(config_.seed),
+           toString(config_.algo), m.env_id.c_str(), toString(config_.profile), static_cast<long>(config_.seed),
            static_cast<long>(config_.budget), env_->spec().num_slots, m.contact_forces.c_str(),
            bag_ ? bag_path_.c_str() : "(not recording)", checkpoint_path_.c_str());
 }
@@ -283,7 +283,7 @@ void TrainerNode::publishStatus(const std::string& phase, bool force) {
   last_status_updates_ = trainer_->updates();
   cemsac_msgs::TrainerStatus m;
   m.header.stamp = ros::Time::now();
-  m.algo = config_.algo;
+  m.algo = toString(config_.algo);
   m.env_id = env_->spec().env_id;
   m.generation = static_cast<uint32_t>(trainer_->generation());
   m.total_steps = trainer_->totalSteps();

@@ -41,8 +41,8 @@ TrainerConfig sacConfig(const char* precision) {
   c.budget = 15000;
   c.warmup_steps = 1000;
   c.eval_every = 1000;
-  c.precision = precision;
-  c.gemm_backend = std::string(precision) == "bf16" ? "onednn" : "openblas";
+  c.precision = cemsac::nn::precisionFromString(precision);
+  c.gemm_backend = c.precision == cemsac::nn::Precision::kBf16 ? cemsac::nn::GemmBackend::kOneDnn : cemsac::nn::GemmBackend::kOpenBlas;
   return c;
 }
 
@@ -52,8 +52,8 @@ TrainerConfig cemSacConfig(const char* precision) {
   // reaches 1000 at about 25k steps since odd CEM sample counts are plain draws (the spec);
   // the budget leaves room, and the run stops as soon as it is solved
   c.budget = 40000;
-  c.precision = precision;
-  c.gemm_backend = std::string(precision) == "bf16" ? "onednn" : "openblas";
+  c.precision = cemsac::nn::precisionFromString(precision);
+  c.gemm_backend = c.precision == cemsac::nn::Precision::kBf16 ? cemsac::nn::GemmBackend::kOneDnn : cemsac::nn::GemmBackend::kOpenBlas;
   return c;
 }
 

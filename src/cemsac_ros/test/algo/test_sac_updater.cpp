@@ -14,7 +14,7 @@ namespace {
 
 constexpr int kObs = 3, kAct = 2;
 
-TrainerConfig schedule(const char* trigger, double value) {
+TrainerConfig schedule(LateTrigger trigger, double value) {
   TrainerConfig c = TrainerConfig::defaults("cem_sac", "paper");
   c.hidden = {8};
   c.batch_size = 4;
@@ -42,7 +42,7 @@ std::unique_ptr<rl::Sac> makeSac(const TrainerConfig& c) {
 }  // namespace
 
 TEST(SacUpdater, BufferFractionSwitchesAtItsShareOfTheCapacity) {
-  const TrainerConfig c = schedule("buffer_fraction", 0.1);
+  const TrainerConfig c = schedule(LateTrigger::kBufferFraction, 0.1);
   SacUpdater u(c, kObs, kAct);
   rl::ReplayBuffer replay(kObs, kAct, c.replayConfig());
   fill(replay, 9);
@@ -56,7 +56,7 @@ TEST(SacUpdater, BufferFractionSwitchesAtItsShareOfTheCapacity) {
 }
 
 TEST(SacUpdater, CountedStepsSwitchAtTheirValueWhateverTheBuffer) {
-  const TrainerConfig c = schedule("counted_steps", 500);
+  const TrainerConfig c = schedule(LateTrigger::kCountedSteps, 500);
   SacUpdater u(c, kObs, kAct);
   rl::ReplayBuffer replay(kObs, kAct, c.replayConfig());
   fill(replay, 60);
@@ -65,7 +65,7 @@ TEST(SacUpdater, CountedStepsSwitchAtTheirValueWhateverTheBuffer) {
 }
 
 TEST(SacUpdater, NeverKeepsTheEarlyRate) {
-  const TrainerConfig c = schedule("never", 0);
+  const TrainerConfig c = schedule(LateTrigger::kNever, 0);
   SacUpdater u(c, kObs, kAct);
   rl::ReplayBuffer replay(kObs, kAct, c.replayConfig());
   fill(replay, 100);
@@ -73,7 +73,7 @@ TEST(SacUpdater, NeverKeepsTheEarlyRate) {
 }
 
 TEST(SacUpdater, UpdatesAreThoseOfTheSameLoopByHand) {
-  const TrainerConfig c = schedule("never", 0);
+  const TrainerConfig c = schedule(LateTrigger::kNever, 0);
   rl::ReplayBuffer replay(kObs, kAct, c.replayConfig());
   fill(replay, 20);
   auto sac = makeSac(c), by_hand = makeSac(c);
@@ -98,7 +98,7 @@ TEST(SacUpdater, UpdatesAreThoseOfTheSameLoopByHand) {
 }
 
 TEST(SacUpdater, NothingMovesBeforeLearningStarts) {
-  const TrainerConfig c = schedule("never", 0);
+  const TrainerConfig c = schedule(LateTrigger::kNever, 0);
   rl::ReplayBuffer replay(kObs, kAct, c.replayConfig());
   fill(replay, 9);
   auto sac = makeSac(c);

@@ -41,8 +41,8 @@ TEST(TrainerNetworks, CemTd3HasCemRlActivationsInBothProfiles) {
   }
   // the option reaches the networks (not a constant of the trainer)
   TrainerConfig c = small("cem_td3", "paper");
-  c.actor_activation = "relu";
-  c.critic_activation = "tanh";
+  c.actor_activation = nn::Activation::kRelu;
+  c.critic_activation = nn::Activation::kTanh;
   FakeEnv env;
   CemTd3Trainer t(c, env);
   EXPECT_EQ(t.td3().actor().net().activation(), nn::Activation::kRelu);

@@ -9,6 +9,7 @@
 // difference and every choice made where both are silent.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -22,6 +23,44 @@
 
 namespace cemsac::algo {
 
+// The choices of a run that only the trainer knows; the learning core's own choices
+// (nn::Activation, nn::GemmBackend, nn::Precision, rl::AlphaStrategy, es::VarianceRule,
+// es::EpsOrder) are enums of their headers. The parameter text of each value is its toString().
+enum class Algo { kCemSac, kSac, kCem, kCemTd3 };
+enum class Profile { kPaper, kReferenceCode };
+enum class StopRule { kBeatCem, kBlocks };
+enum class LateTrigger { kBufferFraction, kCountedSteps, kNever };
+const char* toString(Algo a);
+const char* toString(Profile p);
+const char* toString(StopRule r);
+const char* toString(LateTrigger t);
+
+// A choice field as a visitor sees it: an enum whose values are 0 .. n-1 in the order of its
+// names (the names are the enum's toString() texts), read and written as text. The text is
+// parsed once, where a configuration is loaded (ROS parameters, a checkpoint's entries); the
+// code that uses a configuration compares enums.
+class ChoiceRef {
+ public:
+  template <class E>
+  ChoiceRef(E& value, const std::vector<std::string>& names)
+      : names_(names), object_(&value),
+        get_([](const void* p) { return static_cast<size_t>(*static_cast<const E*>(p)); }),
+        set_([](void* p, size_t i) { *static_cast<E*>(p) = static_cast<E>(i); }) {}
+
+  const std::vector<std::string>& names() const { return names_; }
+  size_t index() const { return get_(object_); }
+  const std::string& text() const { return names_.at(index()); }
+  // Sets the value named `name`; throws std::invalid_argument naming the parameter `key`, the
+  // value and the valid names (the wording of TrainerConfig::validate()) when it is none of them.
+  void set(const char* key, const std::string& name, const char* doc);
+
+ private:
+  const std::vector<std::string>& names_;
+  void* object_;
+  size_t (*get_)(const void*);
+  void (*set_)(void*, size_t);
+};
+
 // Visits every field of a TrainerConfig with its key, range and documentation.
 class ParamVisitor {
  public:
@@ -29,8 +68,7 @@ class ParamVisitor {
   virtual void real(const char* key, double& value, double lo, double hi, const char* doc) = 0;
   virtual void integer(const char* key, int64_t& value, int64_t lo, int64_t hi, const char* doc) = 0;
   virtual void flag(const char* key, bool& value, const char* doc) = 0;
-  virtual void choice(const char* key, std::string& value, const std::vector<std::string>& choices,
-                      const char* doc) = 0;
+  virtual void choice(const char* key, ChoiceRef value, const char* doc) = 0;
   virtual void intList(const char* key, std::vector<int>& value, int lo, int hi, const char* doc) = 0;
 };
 
@@ -38,54 +76,54 @@ struct TrainerConfig {
   static constexpr double kInf = std::numeric_limits<double>::infinity();
 
   // --- the run
-  std::string algo = "cem_sac";   // cem_sac | sac | cem | cem_td3
-  std::string profile = "paper";  // paper | reference_code
+  Algo algo = Algo::kCemSac;
+  Profile profile = Profile::kPaper;
   int64_t seed = 0;               // root of every random stream of the run
   int64_t budget = 1000000;       // interaction steps counted towards the stopping rule
   int64_t eval_episodes = 10;     // deterministic episodes per learning-curve point (not counted)
   int64_t eval_every = 0;         // counted steps between evaluations; 0 = after every generation
   int64_t max_generations = 0;    // 0 = no limit (reference code: 200)
-  int64_t threads = 1;            // threads per gradient update
+  int64_t threads = rl::SacConfig{}.threads;  // threads per gradient update
   // GEMM kernels of the float networks (nn/gemm_backend.hpp): auto | openblas | onednn, and
   // fp32 | bf16 (bf16 matmul inputs, fp32 accumulation and master weights; oneDNN only)
-  std::string gemm_backend = "auto";
-  std::string precision = "fp32";
+  nn::GemmBackend gemm_backend = nn::GemmBackend::kAuto;
+  nn::Precision precision = nn::GemmConfig{}.precision;
   double env_timeout = 60.0;      // seconds to wait for a vanished env server before giving up
   bool checkpoint_replay = true;  // store the replay buffer in checkpoints (exact resume)
 
-  // --- networks and optimisers (actor and critics)
-  std::vector<int> hidden{256, 256};
+  // --- networks and optimisers (actor and critics): SacConfig's defaults, which Td3Config shares
+  std::vector<int> hidden = rl::SacConfig{}.hidden;
   // hidden activations, relu | tanh | leaky_relu: ReLU for SAC and CEM-SAC (the only choice
   // there), CEM-RL's for CEM and CEM-TD3 (tanh actor, leaky ReLU critics)
-  std::string actor_activation = "relu";
-  std::string critic_activation = "relu";
-  double actor_lr = 1e-3;
-  double critic_lr = 1e-3;
-  double gamma = 0.99;
-  double tau = 0.005;
-  int64_t batch_size = 256;
+  nn::Activation actor_activation = nn::Activation::kRelu;
+  nn::Activation critic_activation = nn::Activation::kRelu;
+  double actor_lr = rl::SacConfig{}.actor_lr;
+  double critic_lr = rl::SacConfig{}.critic_lr;
+  double gamma = rl::SacConfig{}.gamma;
+  double tau = rl::SacConfig{}.tau;
+  int64_t batch_size = rl::SacConfig{}.batch_size;  // CEM-TD3: Td3Config's
 
   // --- SAC
-  double alpha = 0.05;
-  std::string alpha_strategy = "fixed";  // fixed | auto
+  double alpha = rl::SacConfig{}.alpha;  // the paper's; the reference_code profile: 0.2
+  rl::AlphaStrategy alpha_strategy = rl::SacConfig{}.alpha_strategy;
   double target_entropy = -kInf;         // auto: target entropy; -inf = -action_dim
-  double alpha_lr = 3e-4;
+  double alpha_lr = rl::SacConfig{}.alpha_lr;
 
   // --- TD3 (CEM-TD3)
-  double policy_noise = 0.2;
-  double noise_clip = 0.5;
+  double policy_noise = rl::Td3Config{}.policy_noise;
+  double noise_clip = rl::Td3Config{}.noise_clip;
   int64_t td3_start_steps = 10000;  // counted steps before the first gradient step
 
   // --- CEM
-  int64_t population = 10;
-  double sigma_init = 1e-3;  // a variance
-  double eps_init = 1e-3;
-  double eps_final = 1e-5;
-  double eps_decay = 0.95;
-  bool antithetic = true;
-  bool elitism = true;
-  std::string variance_rule = "paper";  // paper | cemrl_code
-  std::string eps_order = "add_then_decay";  // add_then_decay (paper) | decay_then_add (CEM-RL code)
+  int64_t population = es::CemConfig{}.population;
+  double sigma_init = es::CemConfig{}.sigma_init;  // a variance
+  double eps_init = es::CemConfig{}.eps_init;
+  double eps_final = es::CemConfig{}.eps_final;
+  double eps_decay = es::CemConfig{}.eps_decay;
+  bool antithetic = es::CemConfig{}.antithetic;
+  bool elitism = es::CemConfig{}.elitism;
+  es::VarianceRule variance_rule = es::CemConfig{}.variance_rule;
+  es::EpsOrder eps_order = es::CemConfig{}.eps_order;  // the paper's; the CEM-RL code decays first
 
   // --- replay buffer and warm-up
   int64_t replay_capacity = 1000000;
@@ -96,11 +134,11 @@ struct TrainerConfig {
   // --- gradient updates per env step (SAC training)
   int64_t updates_per_step = 2;
   int64_t updates_per_step_late = 3;
-  std::string late_trigger = "buffer_fraction";  // buffer_fraction | counted_steps | never
+  LateTrigger late_trigger = LateTrigger::kBufferFraction;
   double late_trigger_value = 0.1;
 
   // --- CEM-SAC: SAC training of each cloned actor
-  std::string stop_rule = "beat_cem";  // beat_cem | blocks
+  StopRule stop_rule = StopRule::kBeatCem;
   int64_t max_training_episodes = 5;   // beat_cem: at most this many training episodes; 0 = no limit
   int64_t actor_step_budget = 5000;    // training steps per actor (both rules)
   int64_t block_episodes = 3;          // blocks: training episodes per block
@@ -108,6 +146,8 @@ struct TrainerConfig {
   bool cem_eval_stochastic = false;    // CEM and scoring episodes act stochastically (code) or with tanh(mean)
 
   // Defaults of an algorithm and profile; throws std::invalid_argument naming the valid ones.
+  static TrainerConfig defaults(Algo algo, Profile profile);
+  // The same from their names; throws std::invalid_argument naming the valid ones.
   static TrainerConfig defaults(const std::string& algo, const std::string& profile);
   static const std::vector<std::string>& algos();
   static const std::vector<std::string>& profiles();
@@ -137,7 +177,7 @@ struct TrainerConfig {
   // gemm_backend, precision and threads (the row split the oneDNN plans are built for).
   nn::GemmConfig gemmConfig() const;
 
-  bool usesReplay() const { return algo != "cem"; }
+  bool usesReplay() const { return algo != Algo::kCem; }
 };
 
 }  // namespace cemsac::algo

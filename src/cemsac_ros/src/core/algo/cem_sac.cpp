@@ -57,7 +57,7 @@ double CemSacTrainer::trainClone(std::vector<float>& genome, double f_cem, int& 
   int64_t trained_steps = 0;
   int episodes = 0;
   trained = false;
-  const bool blocks = config_.stop_rule == "blocks";
+  const bool blocks = config_.stop_rule == StopRule::kBlocks;
   while (!done()) {
     progress("rl_train");
     const int block = blocks ? static_cast<int>(config_.block_episodes) : 1;
@@ -145,7 +145,7 @@ Trainer::PolicyFn CemSacTrainer::evaluationPolicy(const std::string& which) cons
     return ownedPolicy<rl::GaussianPolicy>(sac_->actor(), cem_->elite().data(), cem_->elite().size());
   }
   if (which == "actor") return ownedPolicy<rl::GaussianPolicy>(sac_->actor(), sac_->actorParameters(), sac_->actorParamCount());
-  unknownPolicy(which, config_.algo, "mean, elite (after the first generation), actor");
+  unknownPolicy(which, toString(config_.algo), "mean, elite (after the first generation), actor");
 }
 
 }  // namespace cemsac::algo

@@ -93,7 +93,7 @@ Trainer::PolicyFn CemTd3Trainer::evaluationPolicy(const std::string& which) cons
   if (which == "actor") {
     return ownedPolicy<rl::DeterministicPolicy>(td3_->actor(), td3_->actorParameters(), td3_->actorParamCount());
   }
-  unknownPolicy(which, config_.algo, "mean, elite (after the first generation), actor");
+  unknownPolicy(which, toString(config_.algo), "mean, elite (after the first generation), actor");
 }
 
 }  // namespace cemsac::algo

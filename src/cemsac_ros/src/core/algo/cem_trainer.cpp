@@ -55,7 +55,7 @@ Trainer::PolicyFn CemTrainer::evaluationPolicy(const std::string& which) const {
   if (which == "elite" && cem_->hasElite()) {
     return ownedPolicy<rl::DeterministicPolicy>(actor_, cem_->elite().data(), cem_->elite().size());
   }
-  unknownPolicy(which, config_.algo, "mean, elite (after the first generation)");
+  unknownPolicy(which, toString(config_.algo), "mean, elite (after the first generation)");
 }
 
 }  // namespace cemsac::algo

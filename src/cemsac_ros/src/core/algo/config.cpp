@@ -45,6 +45,22 @@ std::string listText(const std::vector<int>& v) {
   return s + "]";
 }
 
+[[noreturn]] void notAllowed(const char* key, const std::string& value, const std::string& allowed, const char* doc) {
+  throw std::invalid_argument("parameter '" + std::string(key) + "' = " + value + " is not allowed: it must be " +
+                              allowed + " (" + doc + ")");
+}
+
+// The names of an enum with values 0 .. N-1: their toString() texts, built once.
+template <class E, size_t N>
+const std::vector<std::string>& namesOf() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> v;
+    for (size_t i = 0; i < N; ++i) v.emplace_back(toString(static_cast<E>(i)));
+    return v;
+  }();
+  return names;
+}
+
 // Throws on the first field outside its range.
 class Validator : public ParamVisitor {
  public:
@@ -57,8 +73,9 @@ class Validator : public ParamVisitor {
     if (v < lo || v > hi) fail(key, std::to_string(v), "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]", doc);
   }
   void flag(const char*, bool&, const char*) override {}
-  void choice(const char* key, std::string& v, const std::vector<std::string>& choices, const char* doc) override {
-    if (std::find(choices.begin(), choices.end(), v) == choices.end()) fail(key, "'" + v + "'", "one of " + join(choices), doc);
+  void choice(const char* key, ChoiceRef v, const char* doc) override {
+    // an enum holds one of its names unless something cast a number into it
+    if (v.index() >= v.names().size()) fail(key, std::to_string(v.index()), "one of " + join(v.names()), doc);
   }
   void intList(const char* key, std::vector<int>& v, int lo, int hi, const char* doc) override {
     if (v.empty()) fail(key, "[]", "a non-empty list of sizes in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", doc);
@@ -68,8 +85,7 @@ class Validator : public ParamVisitor {
 
  private:
   [[noreturn]] static void fail(const char* key, const std::string& value, const std::string& allowed, const char* doc) {
-    throw std::invalid_argument("parameter '" + std::string(key) + "' = " + value + " is not allowed: it must be " +
-                                allowed + " (" + doc + ")");
+    notAllowed(key, value, allowed, doc);
   }
 };
 
@@ -79,42 +95,65 @@ class Lister : public ParamVisitor {
   void real(const char* k, double& v, double, double, const char*) override { out[k] = numberText(v); }
   void integer(const char* k, int64_t& v, int64_t, int64_t, const char*) override { out[k] = std::to_string(v); }
   void flag(const char* k, bool& v, const char*) override { out[k] = v ? "true" : "false"; }
-  void choice(const char* k, std::string& v, const std::vector<std::string>&, const char*) override { out[k] = v; }
+  void choice(const char* k, ChoiceRef v, const char*) override { out[k] = v.text(); }
   void intList(const char* k, std::vector<int>& v, int, int, const char*) override { out[k] = listText(v); }
 };
 
 }  // namespace
 
-const std::vector<std::string>& TrainerConfig::algos() {
-  static const std::vector<std::string> a = {"cem_sac", "sac", "cem", "cem_td3"};
-  return a;
+const char* toString(Algo a) {
+  switch (a) {
+    case Algo::kCemSac: return "cem_sac";
+    case Algo::kSac: return "sac";
+    case Algo::kCem: return "cem";
+    case Algo::kCemTd3: return "cem_td3";
+  }
+  return "?";
 }
 
-const std::vector<std::string>& TrainerConfig::profiles() {
-  static const std::vector<std::string> p = {"paper", "reference_code"};
-  return p;
+const char* toString(Profile p) { return p == Profile::kReferenceCode ? "reference_code" : "paper"; }
+
+const char* toString(StopRule r) { return r == StopRule::kBlocks ? "blocks" : "beat_cem"; }
+
+const char* toString(LateTrigger t) {
+  switch (t) {
+    case LateTrigger::kBufferFraction: return "buffer_fraction";
+    case LateTrigger::kCountedSteps: return "counted_steps";
+    case LateTrigger::kNever: return "never";
+  }
+  return "?";
 }
+
+void ChoiceRef::set(const char* key, const std::string& name, const char* doc) {
+  const auto it = std::find(names_.begin(), names_.end(), name);
+  if (it == names_.end()) notAllowed(key, "'" + name + "'", "one of " + join(names_), doc);
+  set_(object_, static_cast<size_t>(it - names_.begin()));
+}
+
+const std::vector<std::string>& TrainerConfig::algos() { return namesOf<Algo, 4>(); }
+
+const std::vector<std::string>& TrainerConfig::profiles() { return namesOf<Profile, 2>(); }
 
 void TrainerConfig::visit(ParamVisitor& v) {
   const int64_t big = int64_t(1) << 40;
-  v.choice("algo", algo, algos(), "the algorithm: CEM-SAC (Algorithm 4) or a baseline");
-  v.choice("profile", profile, profiles(), "paper: the paper's text and Table II; reference_code: the published code");
+  v.choice("algo", {algo, algos()}, "the algorithm: CEM-SAC (Algorithm 4) or a baseline");
+  v.choice("profile", {profile, profiles()}, "paper: the paper's text and Table II; reference_code: the published code");
   v.integer("seed", seed, 0, big, "root seed of every random stream of the run");
   v.integer("budget", budget, 1, big, "interaction steps counted towards the stopping rule (paper: 1e6)");
   v.integer("eval_episodes", eval_episodes, 1, 1000, "deterministic, uncounted episodes per learning-curve point");
   v.integer("eval_every", eval_every, 0, big, "counted steps between learning-curve points; 0 = after every generation");
   v.integer("max_generations", max_generations, 0, big, "stop after this many generations; 0 = no limit");
   v.integer("threads", threads, 1, 8, "threads per gradient update (2 on a 2-core machine)");
-  v.choice("gemm_backend", gemm_backend, {"auto", "openblas", "onednn"},
+  v.choice("gemm_backend", {gemm_backend, namesOf<nn::GemmBackend, 3>()},
            "GEMM kernels of the networks; auto: onednn where oneDNN runs AVX-512 kernels, else openblas");
-  v.choice("precision", precision, {"fp32", "bf16"},
+  v.choice("precision", {precision, namesOf<nn::Precision, 2>()},
            "matmul inputs of the networks: fp32, or bf16 with fp32 accumulation and fp32 master weights (onednn or auto)");
   v.real("env_timeout", env_timeout, 0.0, 86400.0, "seconds to wait for a vanished env server before giving up");
   v.flag("checkpoint_replay", checkpoint_replay, "store the replay buffer in checkpoints, for an exact resume");
   v.intList("hidden", hidden, 1, 4096, "hidden layer sizes of the actor and of each critic (paper: 256, 256)");
-  v.choice("actor_activation", actor_activation, {"relu", "tanh", "leaky_relu"},
+  v.choice("actor_activation", {actor_activation, namesOf<nn::Activation, 3>()},
            "hidden activation of the actor (CEM, CEM-TD3: tanh as CEM-RL; SAC, CEM-SAC: relu only)");
-  v.choice("critic_activation", critic_activation, {"relu", "tanh", "leaky_relu"},
+  v.choice("critic_activation", {critic_activation, namesOf<nn::Activation, 3>()},
            "hidden activation of the critics (CEM-TD3: leaky_relu, slope 0.01, as CEM-RL; SAC, CEM-SAC: relu only)");
   v.real("actor_lr", actor_lr, 1e-9, 1.0, "Adam learning rate of the actor");
   v.real("critic_lr", critic_lr, 1e-9, 1.0, "Adam learning rate of the critics");
@@ -122,7 +161,7 @@ void TrainerConfig::visit(ParamVisitor& v) {
   v.real("tau", tau, 1e-9, 1.0, "Polyak factor of the target networks");
   v.integer("batch_size", batch_size, 1, 65536, "minibatch size (SAC 256, TD3 100)");
   v.real("alpha", alpha, 1e-9, 1e6, "SAC entropy coefficient (paper 0.05; code 0.2); initial value when automatic");
-  v.choice("alpha_strategy", alpha_strategy, {"fixed", "auto"}, "fixed alpha, or automatic entropy tuning");
+  v.choice("alpha_strategy", {alpha_strategy, namesOf<rl::AlphaStrategy, 2>()}, "fixed alpha, or automatic entropy tuning");
   v.real("target_entropy", target_entropy, -kInf, 1e6, "automatic alpha: target entropy; -inf means -action_dim");
   v.real("alpha_lr", alpha_lr, 1e-9, 1.0, "Adam learning rate of log alpha (automatic tuning)");
   v.real("policy_noise", policy_noise, 0.0, 10.0, "TD3 target smoothing noise std, fraction of the box half-width");
@@ -135,9 +174,9 @@ void TrainerConfig::visit(ParamVisitor& v) {
   v.real("eps_decay", eps_decay, 0.0, 1.0, "eps <- eps_decay * eps + (1 - eps_decay) * eps_final per generation");
   v.flag("antithetic", antithetic, "CEM samples in mirrored pairs when their number is even (an odd number: plain draws)");
   v.flag("elitism", elitism, "the previous generation's best replaces the last CEM sample");
-  v.choice("variance_rule", variance_rule, {"paper", "cemrl_code"},
+  v.choice("variance_rule", {variance_rule, namesOf<es::VarianceRule, 2>()},
            "CEM variance update: the paper's, or the CEM-RL code's with an extra 1/Ne");
-  v.choice("eps_order", eps_order, {"add_then_decay", "decay_then_add"},
+  v.choice("eps_order", {eps_order, namesOf<es::EpsOrder, 2>()},
            "CEM extra variance: added then decayed (paper: eps_init in the first update) or decayed first (CEM-RL code)");
   v.integer("replay_capacity", replay_capacity, 1, int64_t(1) << 31, "replay buffer capacity in transitions");
   v.integer("warmup_steps", warmup_steps, 0, big, "uniform random steps before learning starts");
@@ -145,11 +184,11 @@ void TrainerConfig::visit(ParamVisitor& v) {
   v.integer("learning_starts", learning_starts, 1, big, "stored transitions needed before the first update");
   v.integer("updates_per_step", updates_per_step, 0, 1000, "gradient updates per SAC training step");
   v.integer("updates_per_step_late", updates_per_step_late, 0, 1000, "updates per step once late_trigger fires");
-  v.choice("late_trigger", late_trigger, {"buffer_fraction", "counted_steps", "never"},
+  v.choice("late_trigger", {late_trigger, namesOf<LateTrigger, 3>()},
            "when updates_per_step_late takes over");
   v.real("late_trigger_value", late_trigger_value, 0.0, 1e12,
          "buffer fraction (paper: 0.1) or counted steps (code: 100000) of the late trigger");
-  v.choice("stop_rule", stop_rule, {"beat_cem", "blocks"},
+  v.choice("stop_rule", {stop_rule, namesOf<StopRule, 2>()},
            "CEM-SAC: stop training an actor when f_RL > f_CEM after an episode (paper), or per block (code)");
   v.integer("max_training_episodes", max_training_episodes, 0, 1000000,
             "CEM-SAC beat_cem: at most this many training episodes per actor; 0 = no limit");
@@ -161,29 +200,35 @@ void TrainerConfig::visit(ParamVisitor& v) {
 }
 
 TrainerConfig TrainerConfig::defaults(const std::string& algo, const std::string& profile) {
-  if (std::find(algos().begin(), algos().end(), algo) == algos().end()) {
+  const auto a = std::find(algos().begin(), algos().end(), algo);
+  if (a == algos().end()) {
     throw std::invalid_argument("unknown algo '" + algo + "': valid algos are " + join(algos()));
   }
-  if (std::find(profiles().begin(), profiles().end(), profile) == profiles().end()) {
+  const auto p = std::find(profiles().begin(), profiles().end(), profile);
+  if (p == profiles().end()) {
     throw std::invalid_argument("unknown profile '" + profile + "': valid profiles are " + join(profiles()));
   }
-  const bool code = profile == "reference_code";
+  return defaults(static_cast<Algo>(a - algos().begin()), static_cast<Profile>(p - profiles().begin()));
+}
+
+TrainerConfig TrainerConfig::defaults(Algo algo, Profile profile) {
+  const bool code = profile == Profile::kReferenceCode;
   TrainerConfig c;
   c.algo = algo;
   c.profile = profile;
   // The published codes' CEM (CEM-RL's ES.py sepCEM.tell for CEM and CEM-TD3, the CEM-SAC
   // authors' copy of it in esrl/ES.py): cov = 1/Ne * w @ (z * z) + damp, damp decayed first.
-  if (code && algo != "sac") {
-    c.variance_rule = "cemrl_code";
-    c.eps_order = "decay_then_add";
+  if (code && algo != Algo::kSac) {
+    c.variance_rule = es::VarianceRule::kCemRlCode;
+    c.eps_order = es::EpsOrder::kDecayThenAdd;
   }
   // CEM-RL's networks (models.py) for CEM and CEM-TD3 in both profiles: the paper keeps CEM-RL's
   // settings except the sizes.
-  if (algo == "cem" || algo == "cem_td3") {
-    c.actor_activation = "tanh";
-    c.critic_activation = "leaky_relu";
+  if (algo == Algo::kCem || algo == Algo::kCemTd3) {
+    c.actor_activation = rl::Td3Config{}.actor_activation;
+    c.critic_activation = rl::Td3Config{}.critic_activation;
   }
-  if (algo == "cem_sac") {
+  if (algo == Algo::kCemSac) {
     c.alpha = code ? 0.2 : 0.05;
     c.elitism = !code;
     if (code) {
@@ -191,28 +236,28 @@ TrainerConfig TrainerConfig::defaults(const std::string& algo, const std::string
       c.warmup_counted = false;
       c.updates_per_step = 1;
       c.updates_per_step_late = 2;
-      c.late_trigger = "counted_steps";
+      c.late_trigger = LateTrigger::kCountedSteps;
       c.late_trigger_value = 100000;
-      c.stop_rule = "blocks";
+      c.stop_rule = StopRule::kBlocks;
       c.max_training_episodes = 0;
       c.cem_eval_stochastic = true;
       c.max_generations = 200;
     }
-  } else if (algo == "sac") {
+  } else if (algo == Algo::kSac) {
     // Tianshou's mujoco_sac: 10k random steps first (not counted), one update per step,
     // evaluation every 5000 steps
     c.alpha = code ? 0.2 : 0.05;
     c.warmup_steps = 10000;
     c.updates_per_step = 1;
     c.updates_per_step_late = 1;
-    c.late_trigger = "never";
+    c.late_trigger = LateTrigger::kNever;
     c.eval_every = 5000;
     c.elitism = false;
-  } else if (algo == "cem") {
+  } else if (algo == Algo::kCem) {
     c.elitism = false;
     c.eval_every = code ? 5000 : 0;
   } else {  // cem_td3
-    c.batch_size = 100;
+    c.batch_size = rl::Td3Config{}.batch_size;
     c.elitism = false;
     c.eval_every = code ? 5000 : 0;
   }
@@ -223,22 +268,23 @@ void TrainerConfig::validate() const {
   TrainerConfig copy = *this;
   Validator v;
   copy.visit(v);
-  if (algo == "cem_sac" && population % 2 != 0) {
+  if (algo == Algo::kCemSac && population % 2 != 0) {
     throw std::invalid_argument("parameter 'population' = " + std::to_string(population) +
                                 " must be even for cem_sac (N/2 CEM samples and N/2 trained clones)");
   }
-  if (algo == "sac" || algo == "cem_sac") {
+  if (algo == Algo::kSac || algo == Algo::kCemSac) {
     // the Gaussian actor and SAC's critics are the paper's (Tianshou's) ReLU networks
-    const auto reluOnly = [this](const char* key, const std::string& value) {
-      if (value == "relu") return;
-      throw std::invalid_argument("parameter '" + std::string(key) + "' = '" + value + "' is not allowed for " + algo +
+    const auto reluOnly = [this](const char* key, nn::Activation value) {
+      if (value == nn::Activation::kRelu) return;
+      throw std::invalid_argument("parameter '" + std::string(key) + "' = '" + nn::toString(value) +
+                                  "' is not allowed for " + toString(algo) +
                                   ": SAC's actor and critics use relu (the paper's networks); set it to relu or "
                                   "leave it out");
     };
     reluOnly("actor_activation", actor_activation);
     reluOnly("critic_activation", critic_activation);
   }
-  if (precision == "bf16" && gemm_backend == "openblas") {
+  if (precision == nn::Precision::kBf16 && gemm_backend == nn::GemmBackend::kOpenBlas) {
     throw std::invalid_argument("parameter 'precision' = 'bf16' needs gemm_backend onednn or auto (OpenBLAS has no bf16 "
                                 "GEMM here); set gemm_backend: onednn, or precision: fp32");
   }
@@ -271,10 +317,10 @@ class DocPrinter : public ParamVisitor {
     line(k, std::to_string(v), doc, "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
   }
   void flag(const char* k, bool& v, const char* doc) override { line(k, v ? "true" : "false", doc, "true | false"); }
-  void choice(const char* k, std::string& v, const std::vector<std::string>& c, const char* doc) override {
+  void choice(const char* k, ChoiceRef v, const char* doc) override {
     std::string all;
-    for (const auto& x : c) all += (all.empty() ? "" : " | ") + x;
-    line(k, "\"" + v + "\"", doc, all);
+    for (const auto& x : v.names()) all += (all.empty() ? "" : " | ") + x;
+    line(k, "\"" + v.text() + "\"", doc, all);
   }
   void intList(const char* k, std::vector<int>& v, int lo, int hi, const char* doc) override {
     line(k, listText(v), doc, "sizes in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
@@ -308,8 +354,8 @@ class Setter : public ParamVisitor {
   void flag(const char* k, bool& v, const char*) override {
     if (auto* t = find(k)) v = *t == "true";
   }
-  void choice(const char* k, std::string& v, const std::vector<std::string>&, const char*) override {
-    if (auto* t = find(k)) v = *t;
+  void choice(const char* k, ChoiceRef v, const char* doc) override {
+    if (auto* t = find(k)) v.set(k, *t, doc);
   }
   void intList(const char* k, std::vector<int>& v, int, int, const char*) override {
     if (auto* t = find(k)) {
@@ -341,7 +387,8 @@ TrainerConfig TrainerConfig::fromEntries(const std::vector<std::pair<std::string
     auto it = m.find(k);
     return it == m.end() ? std::string(fallback) : it->second;
   };
-  TrainerConfig c = defaults(get("algo", "cem_sac"), get("profile", "paper"));
+  const TrainerConfig fallback;
+  TrainerConfig c = defaults(get("algo", toString(fallback.algo)), get("profile", toString(fallback.profile)));
   Setter s(m);
   try {
     c.visit(s);
@@ -371,7 +418,7 @@ C withNetworkFields(const TrainerConfig& t) {
 
 rl::SacConfig TrainerConfig::sacConfig() const {
   rl::SacConfig c = withNetworkFields<rl::SacConfig>(*this);
-  c.alpha_strategy = alpha_strategy == "auto" ? rl::AlphaStrategy::kAuto : rl::AlphaStrategy::kFixed;
+  c.alpha_strategy = alpha_strategy;
   c.alpha = alpha;
   if (!std::isinf(target_entropy)) c.target_entropy = target_entropy;
   c.alpha_lr = alpha_lr;
@@ -387,8 +434,8 @@ rl::Td3Config TrainerConfig::td3Config() const {
   return c;
 }
 
-nn::Activation TrainerConfig::actorActivation() const { return nn::activationFromString(actor_activation); }
-nn::Activation TrainerConfig::criticActivation() const { return nn::activationFromString(critic_activation); }
+nn::Activation TrainerConfig::actorActivation() const { return actor_activation; }
+nn::Activation TrainerConfig::criticActivation() const { return critic_activation; }
 
 es::CemConfig TrainerConfig::cemConfig() const {
   es::CemConfig c;
@@ -400,15 +447,15 @@ es::CemConfig TrainerConfig::cemConfig() const {
   c.eps_decay = eps_decay;
   c.antithetic = antithetic;
   c.elitism = elitism;
-  c.variance_rule = es::varianceRuleFromString(variance_rule);
-  c.eps_order = es::epsOrderFromString(eps_order);
+  c.variance_rule = variance_rule;
+  c.eps_order = eps_order;
   return c;
 }
 
 nn::GemmConfig TrainerConfig::gemmConfig() const {
   nn::GemmConfig c;
-  c.backend = nn::gemmBackendFromString(gemm_backend);
-  c.precision = nn::precisionFromString(precision);
+  c.backend = gemm_backend;
+  c.precision = precision;
   c.threads = static_cast<int>(threads);
   return c;
 }

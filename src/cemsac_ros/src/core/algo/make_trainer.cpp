@@ -20,9 +20,9 @@ std::unique_ptr<Trainer> makeTrainer(const TrainerConfig& config, Env& env) {
   const std::string gemm_problem = nn::gemmSelfCheck(config.gemmConfig());
   if (!gemm_problem.empty()) throw std::runtime_error(gemm_problem);
   const nn::ScopedGemm gemm(config.gemmConfig());
-  if (config.algo == "cem_sac") return std::make_unique<CemSacTrainer>(config, env);
-  if (config.algo == "sac") return std::make_unique<SacTrainer>(config, env);
-  if (config.algo == "cem") return std::make_unique<CemTrainer>(config, env);
+  if (config.algo == Algo::kCemSac) return std::make_unique<CemSacTrainer>(config, env);
+  if (config.algo == Algo::kSac) return std::make_unique<SacTrainer>(config, env);
+  if (config.algo == Algo::kCem) return std::make_unique<CemTrainer>(config, env);
   return std::make_unique<CemTd3Trainer>(config, env);
 }
 

@@ -61,7 +61,7 @@ Trainer::PolicyFn SacTrainer::evaluationPolicy(const std::string& which) const {
   if (which == "actor" || which == "mean") {
     return ownedPolicy<rl::GaussianPolicy>(sac_->actor(), sac_->actorParameters(), sac_->actorParamCount());
   }
-  unknownPolicy(which, config_.algo, "actor (SAC has no population; mean is accepted as a synonym)");
+  unknownPolicy(which, toString(config_.algo), "actor (SAC has no population; mean is accepted as a synonym)");
 }
 
 }  // namespace cemsac::algo

@@ -7,9 +7,9 @@ SacUpdater::SacUpdater(const TrainerConfig& config, int obs_dim, int act_dim)
 
 int SacUpdater::updatesPerStep(int64_t counted_steps, const rl::ReplayBuffer& replay) const {
   bool late = false;
-  if (config_.late_trigger == "buffer_fraction") {
+  if (config_.late_trigger == LateTrigger::kBufferFraction) {
     late = static_cast<double>(replay.size()) >= config_.late_trigger_value * static_cast<double>(replay.capacity());
-  } else if (config_.late_trigger == "counted_steps") {
+  } else if (config_.late_trigger == LateTrigger::kCountedSteps) {
     late = static_cast<double>(counted_steps) >= config_.late_trigger_value;
   }
   return static_cast<int>(late ? config_.updates_per_step_late : config_.updates_per_step);
