@@ -24,7 +24,12 @@ catkin_package(
   CATKIN_DEPENDS roscpp rosbag std_msgs cemsac_msgs mujoco_env_server
 )
 
-include_directories(include ${catkin_INCLUDE_DIRS})
+# Include directories are per target: the learning core (cemsac_core, its gtests and benchmarks)
+# sees its own headers, Eigen, OpenBLAS, oneDNN and mujoco_env_server's ROS-free core, never
+# catkin's include directories; the nodes and rostests add ${catkin_INCLUDE_DIRS} themselves.
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+endif()
 
 ## The sections of this package, one file each:
 ##   core:    the ROS-free learning library (nn, rl, es) with its tests and bench_update

@@ -24,9 +24,10 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>roslaunch</exec_depend>
   <!-- seeing the robot: rviz (view.launch), MuJoCo's renderer off-screen and ffmpeg (videos) -->
-  <depend>geometry_msgs</depend>
-  <depend>tf2_msgs</depend>
-  <depend>visualization_msgs</depend>
+  <!-- the view's messages: rviz shows them, test_bag_replay.py reads TF; no C++ here uses them -->
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>tf2_msgs</exec_depend>
+  <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>rviz</exec_depend>
   <exec_depend>python3-tf2-ros</exec_depend>
   <exec_depend>ffmpeg</exec_depend>

@@ -27,7 +27,9 @@ catkin_package(
   DEPENDS MUJOCO
 )
 
-include_directories(include ${catkin_INCLUDE_DIRS} ${MUJOCO_INCLUDE_DIR})
+# Include directories are per target: the core library and its gtests see this package's headers
+# and MuJoCo's, not catkin's; the nodes and rostests add ${catkin_INCLUDE_DIRS}. (cemsac_ros's
+# learning core links mujoco_env_core for rng.hpp and the in-process env and stays ROS-free.)
 
 # Models are found through this directory at run time (overridable with the environment
 # variable CEMSAC_MODEL_DIR, for an installed or relocated package).
@@ -43,21 +45,31 @@ add_library(mujoco_env_core
   src/core/scene.cpp
 )
 target_compile_definitions(mujoco_env_core PRIVATE MUJOCO_ENV_MODEL_DIR="${MODEL_DIR_SOURCE}")
+target_include_directories(mujoco_env_core PUBLIC include)
+# PUBLIC: MuJoCo's headers are part of the core's interface (mujoco_runtime.hpp), for targets of
+# this workspace that link mujoco_env_core (cemsac_ros's core). catkin_lint warns about exporting
+# an outside path because an installed CMake export would freeze it; catkin installs no target
+# exports, and installed dependents get MuJoCo's path from catkin_package(DEPENDS MUJOCO).
+#catkin_lint: ignore_once external_interface_path
+target_include_directories(mujoco_env_core PUBLIC ${MUJOCO_INCLUDE_DIR})
 target_link_libraries(mujoco_env_core ${MUJOCO_LIBRARY} Threads::Threads)
 
 ## Node
 add_executable(env_server src/node/env_server_node.cpp src/node/env_server_main.cpp src/node/view_publisher.cpp)
 add_dependencies(env_server ${catkin_EXPORTED_TARGETS})
+target_include_directories(env_server PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(env_server mujoco_env_core ${catkin_LIBRARIES})
 
 ## Replay of recorded states in rviz (replay.launch view:=true)
 add_executable(state_view src/node/state_view_main.cpp src/node/view_publisher.cpp)
 add_dependencies(state_view ${catkin_EXPORTED_TARGETS})
+target_include_directories(state_view PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(state_view mujoco_env_core ${catkin_LIBRARIES})
 
 ## Benchmark (a command, not a test): rosrun mujoco_env_server bench_env
 add_executable(bench_env src/bench/bench_env.cpp)
 add_dependencies(bench_env ${catkin_EXPORTED_TARGETS})
+target_include_directories(bench_env PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(bench_env mujoco_env_core ${catkin_LIBRARIES})
 
 ## Install
@@ -93,6 +105,7 @@ if(CATKIN_ENABLE_TESTING)
 
   add_rostest_gtest(test_env_server_node test/env_server.test test/test_env_server_node.cpp)
   add_dependencies(test_env_server_node env_server ${catkin_EXPORTED_TARGETS})
+  target_include_directories(test_env_server_node PRIVATE include ${catkin_INCLUDE_DIRS})
   target_link_libraries(test_env_server_node ${catkin_LIBRARIES})
   add_rostest(test/env_server_bad_env.test DEPENDENCIES env_server)
 
@@ -101,7 +114,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest_gtest(test_view_publisher test/view.test test/test_view_publisher.cpp)
   find_package(tf2_ros REQUIRED)
   add_dependencies(test_view_publisher env_server ${catkin_EXPORTED_TARGETS})
-  target_include_directories(test_view_publisher PRIVATE ${tf2_ros_INCLUDE_DIRS})
+  target_include_directories(test_view_publisher PRIVATE ${catkin_INCLUDE_DIRS} ${tf2_ros_INCLUDE_DIRS})
   target_link_libraries(test_view_publisher mujoco_env_core ${catkin_LIBRARIES} ${tf2_ros_LIBRARIES})
   add_rostest(test/view_bad_param.test DEPENDENCIES env_server)
 endif()

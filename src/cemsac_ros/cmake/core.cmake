@@ -4,9 +4,16 @@
 ## same file builds inside catkin (included from ../CMakeLists.txt) and in a standalone developer
 ## build that provides a catkin_add_gtest shim and CATKIN_* destinations. Expects the including
 ## scope to have set C++17/Release/-Wall -Wextra, found Eigen3 and Threads, and made
-## mujoco_env_server's include directory visible (rng.hpp, header-only).
+## the mujoco_env_core target (mujoco_env_server's ROS-free core: rng.hpp, the in-process env)
+## available.
+##
+## ROS-free by construction: no target here gets catkin's include directories, and every target
+## of the core gets cmake/ros_free_include first on its include path, whose ros/ros.h (and the
+## other ROS entry headers) stop the compile with an error naming the rule. (Debian installs
+## ROS's headers in /usr/include, where the compiler finds them without any -I.)
 
-get_filename_component(CEMSAC_PKG_DIR "${CMAKE_CURRENT_LIST_DIR}/.." ABSOLUTE)
+set(CEMSAC_PKG_DIR "${CMAKE_CURRENT_LIST_DIR}/..")
+set(CEMSAC_ROS_FREE_INCLUDE_DIR "${CEMSAC_PKG_DIR}/cmake/ros_free_include")
 
 # OpenBLAS (Debian libopenblas-dev, pthread variant): the networks call cblas_sgemm/dgemm on
 # their flat buffers. Only src/core/blas.cpp includes <cblas.h>.
@@ -54,12 +61,14 @@ set_target_properties(cemsac_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # -ffast-math: results stay IEEE, NaNs and infinities propagate as before.
 target_compile_options(cemsac_core PRIVATE -fno-math-errno -fno-trapping-math)
 target_include_directories(cemsac_core PUBLIC ${CEMSAC_PKG_DIR}/include)
-target_include_directories(cemsac_core PRIVATE ${CEMSAC_CBLAS_INCLUDE_DIR} ${CEMSAC_DNNL_INCLUDE_DIR})
+target_include_directories(cemsac_core PRIVATE ${CEMSAC_ROS_FREE_INCLUDE_DIR} ${CEMSAC_CBLAS_INCLUDE_DIR}
+                           ${CEMSAC_DNNL_INCLUDE_DIR})
 target_link_libraries(cemsac_core PUBLIC Eigen3::Eigen Threads::Threads ${CEMSAC_OPENBLAS_LIBRARY} ${CEMSAC_DNNL_LIBRARY}
                       ${CEMSAC_GOMP_LIBRARY})
 
 ## Benchmark (a command, not a test): rosrun cemsac_ros bench_update [--torch]
 add_executable(bench_update ${CEMSAC_PKG_DIR}/bench/bench_update.cpp)
+target_include_directories(bench_update PRIVATE ${CEMSAC_ROS_FREE_INCLUDE_DIR})
 target_link_libraries(bench_update cemsac_core)
 # the PyTorch peer that --torch runs (override at run time with --torch-script or CEMSAC_TORCH_SCRIPT)
 get_filename_component(CEMSAC_TORCH_SCRIPT "${CEMSAC_PKG_DIR}/../../../shared/bench/sac_torch/run.sh" ABSOLUTE)
@@ -70,6 +79,8 @@ install(TARGETS cemsac_core
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
 install(TARGETS bench_update RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# the headers are included as <cemsac/...> (catkin_package(INCLUDE_DIRS include))
+install(DIRECTORY ${CEMSAC_PKG_DIR}/include/cemsac/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION}/cemsac)
 install(PROGRAMS ${CEMSAC_PKG_DIR}/bench/bench_update_vs_torch.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 ## Tests: plain gtest, no ROS master; one file per header, one executable (links once).
@@ -96,10 +107,12 @@ if(CATKIN_ENABLE_TESTING)
     ${CEMSAC_PKG_DIR}/test/core/test_sep_cem.cpp
   )
   if(TARGET test_cemsac_core)
+    target_include_directories(test_cemsac_core PRIVATE ${CEMSAC_ROS_FREE_INCLUDE_DIR})
     target_link_libraries(test_cemsac_core cemsac_core gtest_main)
   endif()
   catkin_add_gtest(test_cemsac_core_no_alloc ${CEMSAC_PKG_DIR}/test/core/test_no_alloc.cpp)
   if(TARGET test_cemsac_core_no_alloc)
+    target_include_directories(test_cemsac_core_no_alloc PRIVATE ${CEMSAC_ROS_FREE_INCLUDE_DIR})
     target_link_libraries(test_cemsac_core_no_alloc cemsac_core gtest_main)
   endif()
 endif()

@@ -6,14 +6,16 @@ if(NOT OSMESA_LIBRARY)
   message(FATAL_ERROR "libOSMesa not found: apt-get install libosmesa6-dev (scripts/setup.sh installs it)")
 endif()
 add_library(cemsac_render STATIC src/render/offscreen_renderer.cpp src/render/video_writer.cpp)
-target_link_libraries(cemsac_render ${mujoco_env_server_LIBRARIES} ${OSMESA_LIBRARY})
+target_link_libraries(cemsac_render mujoco_env_core ${OSMESA_LIBRARY})
 
 add_executable(render_policy src/render/render_policy_main.cpp)
 add_dependencies(render_policy ${catkin_EXPORTED_TARGETS})
+target_include_directories(render_policy PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(render_policy cemsac_render cemsac_node)
 
 add_executable(render_bag src/render/render_bag_main.cpp)
 add_dependencies(render_bag ${catkin_EXPORTED_TARGETS})
+target_include_directories(render_bag PRIVATE ${CEMSAC_PKG_DIR}/include ${catkin_INCLUDE_DIRS})
 target_link_libraries(render_bag cemsac_render ${catkin_LIBRARIES})
 
 install(TARGETS render_policy render_bag RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -21,6 +23,7 @@ install(TARGETS render_policy render_bag RUNTIME DESTINATION ${CATKIN_PACKAGE_BI
 if(CATKIN_ENABLE_TESTING)
   # a small checkpoint for the tests: a short in-process training run written as the node does
   add_executable(make_test_checkpoint test/render/make_test_checkpoint.cpp)
+  target_include_directories(make_test_checkpoint PRIVATE ${catkin_INCLUDE_DIRS})
   target_link_libraries(make_test_checkpoint cemsac_node)
   add_dependencies(tests make_test_checkpoint)
   # videos of a policy: frames, size, motion, overlay, refusals (no master needed)

@@ -23,8 +23,6 @@ catkin_install_python(PROGRAMS
 ##   pyunit-tools_<name>: the tools on generated bags (unittest; results as JUnit XML)
 ##   rostest replay.test: rosbag play of a generated bag through replay.launch and live_plot
 if(CATKIN_ENABLE_TESTING)
-  find_package(rostest REQUIRED)
-
   set(_tools_test_dir ${PROJECT_SOURCE_DIR}/test/tools)
   foreach(_tools_test summarize plot bad_input curves live_render generations)
     set(_tools_xml "pyunit-tools_${_tools_test}.xml")

@@ -15,9 +15,14 @@ target_sources(cemsac_core PRIVATE
   ${CEMSAC_PKG_DIR}/src/core/algo/cem_td3.cpp
   ${CEMSAC_PKG_DIR}/src/core/algo/make_trainer.cpp
 )
-# the in-process env uses the env server's core library (no ROS in either)
-target_include_directories(cemsac_core PUBLIC ${mujoco_env_server_INCLUDE_DIRS})
-target_link_libraries(cemsac_core PUBLIC ${mujoco_env_server_LIBRARIES})
+# the in-process env and rng.hpp: the env server's core library (no ROS in either), as its
+# target, which carries its own include directory and nothing else (catkin's
+# ${mujoco_env_server_INCLUDE_DIRS} would bring every ROS include directory along)
+if(NOT TARGET mujoco_env_core)
+  message(FATAL_ERROR "cemsac_ros needs mujoco_env_server's mujoco_env_core target: build both packages in one "
+                      "catkin_make workspace (src/mujoco_env_server beside src/cemsac_ros)")
+endif()
+target_link_libraries(cemsac_core PUBLIC mujoco_env_core)
 
 ## Node: the ROS side (env client, parameters, bag, checkpoints) in one library, the executables
 ## around it a few lines each
@@ -29,28 +34,32 @@ add_library(cemsac_node STATIC
   src/node/trainer_node.cpp
 )
 add_dependencies(cemsac_node ${catkin_EXPORTED_TARGETS})
+target_include_directories(cemsac_node PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(cemsac_node cemsac_core ${catkin_LIBRARIES})
 
 add_executable(cemsac_trainer src/node/trainer_main.cpp)
+target_include_directories(cemsac_trainer PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(cemsac_trainer cemsac_node)
 
 # policy replay: evaluate.launch runs a trained policy from a checkpoint in the env server
 add_executable(cemsac_evaluate src/node/evaluate_main.cpp)
+target_include_directories(cemsac_evaluate PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(cemsac_evaluate cemsac_node)
 
 ## Training benchmark (a command, not a test): rosrun cemsac_ros bench_train
 add_executable(bench_train bench/bench_train.cpp)
+target_include_directories(bench_train PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(bench_train cemsac_node)
 
 ## Checkpoint cost with a full replay buffer, before and after the replay log (a command)
 add_executable(bench_checkpoint bench/bench_checkpoint.cpp)
+target_include_directories(bench_checkpoint PRIVATE ${CEMSAC_ROS_FREE_INCLUDE_DIR})
 target_link_libraries(bench_checkpoint cemsac_core)
 
 install(TARGETS cemsac_trainer cemsac_evaluate bench_train bench_checkpoint RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
-  find_package(rostest REQUIRED)
   # fast trainer logic on the fake env, and the config
   catkin_add_gtest(test_cemsac_algo
     test/algo/test_config.cpp
@@ -60,16 +69,18 @@ if(CATKIN_ENABLE_TESTING)
     test/algo/test_sac_updater.cpp
     test/algo/test_trainer_networks.cpp
   )
+  target_include_directories(test_cemsac_algo PRIVATE ${CEMSAC_ROS_FREE_INCLUDE_DIR})
   target_link_libraries(test_cemsac_algo cemsac_core gtest_main)
   # it really learns: SAC and CEM-SAC on InvertedPendulum-v2, in-process (a minute or two each)
   catkin_add_gtest(test_cemsac_learning test/algo/test_learning.cpp TIMEOUT 1200)
+  target_include_directories(test_cemsac_learning PRIVATE ${CEMSAC_ROS_FREE_INCLUDE_DIR})
   target_link_libraries(test_cemsac_learning cemsac_core gtest_main)
   set_tests_properties(_ctest_cemsac_ros_gtest_test_cemsac_learning PROPERTIES LABELS "learning")
 
   # the env client against a real env server: it decides on the services' status codes
   add_rostest_gtest(test_ros_env test/node/ros_env.test test/node/test_ros_env.cpp)
   add_dependencies(test_ros_env env_server)
-  target_include_directories(test_ros_env PRIVATE src/node)
+  target_include_directories(test_ros_env PRIVATE src/node ${catkin_INCLUDE_DIRS})
   target_link_libraries(test_ros_env cemsac_node)
 
   # the node through train.launch: topics, bag, exit status; kill and resume; env server death
