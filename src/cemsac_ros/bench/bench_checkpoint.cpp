@@ -69,11 +69,16 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--tasks") tasks = value();
-    else if (a == "--capacity") capacity = std::atoll(value().c_str());
-    else if (a == "--new") fresh = std::atoll(value().c_str());
-    else if (a == "--reps") reps = std::atoi(value().c_str());
-    else if (a == "--dir") dir = value();
+    if (a == "--tasks")
+      tasks = value();
+    else if (a == "--capacity")
+      capacity = std::atoll(value().c_str());
+    else if (a == "--new")
+      fresh = std::atoll(value().c_str());
+    else if (a == "--reps")
+      reps = std::atoi(value().c_str());
+    else if (a == "--dir")
+      dir = value();
     else {
       std::fprintf(stderr, "usage: bench_checkpoint [--tasks A,B] [--capacity N] [--new N] [--reps N] [--dir D]\n");
       return 2;
@@ -84,8 +89,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::map<std::string, std::pair<int, int>> dims = {
-      {"Hopper-v3", {11, 3}},       {"Walker2d-v3", {17, 6}},         {"HalfCheetah-v3", {17, 6}},
-      {"Ant-v3", {111, 8}},         {"Humanoid-v3", {376, 17}},       {"HumanoidStandup-v2", {376, 17}},
+      {"Hopper-v3", {11, 3}},         {"Walker2d-v3", {17, 6}},   {"HalfCheetah-v3", {17, 6}},
+      {"Ant-v3", {111, 8}},           {"Humanoid-v3", {376, 17}}, {"HumanoidStandup-v2", {376, 17}},
       {"InvertedPendulum-v2", {4, 1}}};
   std::printf("# bench_checkpoint: capacity %ld (full), %ld new transitions per checkpoint, %d reps, median; dir %s\n",
               static_cast<long>(capacity), static_cast<long>(fresh), reps, dir.c_str());
@@ -156,15 +161,15 @@ int main(int argc, char** argv) {
     std::remove((stem + ".ckpt").c_str());
 
     const double rest = median(rest_s), before = median(before_s) + rest, after = median(after_s) + rest;
-    std::printf("checkpoint task=%s obs=%d act=%d buffer=%ld new=%ld before_bytes=%lu before_s=%.3f after_bytes=%lu "
-                "after_s=%.4f bytes_ratio=%.1f time_ratio=%.1f (rest of checkpoint %lu bytes %.4f s; resume: log %lu "
-                "bytes restored in %.2f s)\n",
-                task.c_str(), obs, act, static_cast<long>(capacity), static_cast<long>(fresh),
-                static_cast<unsigned long>(before_bytes + rest_bytes), before,
-                static_cast<unsigned long>(after_bytes + rest_bytes), after,
-                static_cast<double>(before_bytes + rest_bytes) / static_cast<double>(after_bytes + rest_bytes),
-                before / after, static_cast<unsigned long>(rest_bytes), rest, static_cast<unsigned long>(log_bytes),
-                restore_s);
+    std::printf(
+        "checkpoint task=%s obs=%d act=%d buffer=%ld new=%ld before_bytes=%lu before_s=%.3f after_bytes=%lu "
+        "after_s=%.4f bytes_ratio=%.1f time_ratio=%.1f (rest of checkpoint %lu bytes %.4f s; resume: log %lu "
+        "bytes restored in %.2f s)\n",
+        task.c_str(), obs, act, static_cast<long>(capacity), static_cast<long>(fresh),
+        static_cast<unsigned long>(before_bytes + rest_bytes), before,
+        static_cast<unsigned long>(after_bytes + rest_bytes), after,
+        static_cast<double>(before_bytes + rest_bytes) / static_cast<double>(after_bytes + rest_bytes), before / after,
+        static_cast<unsigned long>(rest_bytes), rest, static_cast<unsigned long>(log_bytes), restore_s);
     std::fflush(stdout);
   }
   return 0;

@@ -87,15 +87,22 @@ Options parse(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--env") o.env = next();
-    else if (a == "--budget") o.budget = std::atoll(next().c_str());
-    else if (a == "--algos") o.algos = split(next());
-    else if (a == "--humanoid-budget") o.humanoid_budget = std::atoll(next().c_str());
-    else if (a == "--num-envs") o.num_envs = std::atoi(next().c_str());
-    else if (a == "--threads") o.threads = std::atoi(next().c_str());
+    if (a == "--env")
+      o.env = next();
+    else if (a == "--budget")
+      o.budget = std::atoll(next().c_str());
+    else if (a == "--algos")
+      o.algos = split(next());
+    else if (a == "--humanoid-budget")
+      o.humanoid_budget = std::atoll(next().c_str());
+    else if (a == "--num-envs")
+      o.num_envs = std::atoi(next().c_str());
+    else if (a == "--threads")
+      o.threads = std::atoi(next().c_str());
     else if (a == "--help" || a == "-h") {
-      std::printf("usage: bench_train [--env ID] [--budget N] [--algos a,b] [--humanoid-budget N] [--num-envs N] "
-                  "[--threads N]\n");
+      std::printf(
+          "usage: bench_train [--env ID] [--budget N] [--algos a,b] [--humanoid-budget N] [--num-envs N] "
+          "[--threads N]\n");
       std::exit(0);
     } else if (a.rfind("__", 0) != 0) {
       std::fprintf(stderr, "bench_train: unknown argument %s (see --help)\n", a.c_str());
@@ -151,13 +158,13 @@ Result runOne(const std::string& env_id, const std::string& server, const std::s
   const double transport = std::max(0.0, t.env - env_server);
   const double other = std::max(0.0, r.wall - t.env - t.updates - t.policy);
   const int64_t updates = trainer->updates();
-  std::printf("train_bench task=%s algo=%s counted_steps=%ld env_steps=%ld wall_s=%.1f env_steps_per_s=%.0f "
-              "updates=%ld updates_per_s=%.1f ms_per_update=%.3f share_env_server=%.3f share_transport=%.3f "
-              "share_updates=%.3f share_policy=%.3f share_other=%.3f\n",
-              env_id.c_str(), algo_name.c_str(), static_cast<long>(trainer->totalSteps()), static_cast<long>(all_steps),
-              r.wall, all_steps / r.wall, static_cast<long>(updates), updates / r.wall,
-              updates ? 1e3 * t.updates / updates : 0.0, env_server / r.wall, transport / r.wall, t.updates / r.wall,
-              t.policy / r.wall, other / r.wall);
+  std::printf(
+      "train_bench task=%s algo=%s counted_steps=%ld env_steps=%ld wall_s=%.1f env_steps_per_s=%.0f "
+      "updates=%ld updates_per_s=%.1f ms_per_update=%.3f share_env_server=%.3f share_transport=%.3f "
+      "share_updates=%.3f share_policy=%.3f share_other=%.3f\n",
+      env_id.c_str(), algo_name.c_str(), static_cast<long>(trainer->totalSteps()), static_cast<long>(all_steps), r.wall,
+      all_steps / r.wall, static_cast<long>(updates), updates / r.wall, updates ? 1e3 * t.updates / updates : 0.0,
+      env_server / r.wall, transport / r.wall, t.updates / r.wall, t.policy / r.wall, other / r.wall);
   std::fflush(stdout);
   r.updates_per_counted = static_cast<double>(updates) / trainer->totalSteps();
   r.ms_per_update = updates ? 1e3 * t.updates / updates : 0.0;
@@ -173,7 +180,8 @@ double projectedUpdates(const std::string& algo_name, double u) {
   const algo::TrainerConfig c = algo::TrainerConfig::defaults(algo_name, "paper");
   double trigger = steps;  // "never"
   if (c.late_trigger == algo::LateTrigger::kCountedSteps) trigger = std::min(steps, c.late_trigger_value);
-  if (c.late_trigger == algo::LateTrigger::kBufferFraction) trigger = std::min(steps, c.late_trigger_value * c.replay_capacity);
+  if (c.late_trigger == algo::LateTrigger::kBufferFraction)
+    trigger = std::min(steps, c.late_trigger_value * c.replay_capacity);
   const double late = c.updates_per_step > 0 ? static_cast<double>(c.updates_per_step_late) / c.updates_per_step : 1.0;
   return u * (trigger + (steps - trigger) * late);
 }
@@ -183,9 +191,10 @@ void project(const std::string& env_id, const std::string& algo_name, Result& r)
   const double updates = projectedUpdates(algo_name, r.updates_per_counted);
   const double seconds = steps * (1 + r.eval_per_counted) * r.nonupdate_per_step + updates * r.ms_per_update * 1e-3;
   r.hours_1e6 = seconds / 3600.0;
-  std::printf("train_projection task=%s algo=%s steps=1000000 hours=%.2f updates=%.0f ms_per_update=%.3f "
-              "seconds_per_interaction_without_updates=%.6f\n",
-              env_id.c_str(), algo_name.c_str(), r.hours_1e6, updates, r.ms_per_update, r.nonupdate_per_step);
+  std::printf(
+      "train_projection task=%s algo=%s steps=1000000 hours=%.2f updates=%.0f ms_per_update=%.3f "
+      "seconds_per_interaction_without_updates=%.6f\n",
+      env_id.c_str(), algo_name.c_str(), r.hours_1e6, updates, r.ms_per_update, r.nonupdate_per_step);
   std::fflush(stdout);
 }
 
@@ -202,9 +211,10 @@ void projectTable3(const std::vector<std::pair<std::string, double>>& small_hour
     total += core_hours;
     runs += n;
   }
-  std::printf("table3_projection total runs=%d core_hours=%.0f allocated_core_hours(cpus_per_task=2)=%.0f "
-              "large_task_ratio=%.2f\n",
-              runs, total, 2 * total, large_ratio);
+  std::printf(
+      "table3_projection total runs=%d core_hours=%.0f allocated_core_hours(cpus_per_task=2)=%.0f "
+      "large_task_ratio=%.2f\n",
+      runs, total, 2 * total, large_ratio);
   std::fflush(stdout);
 }
 
@@ -225,8 +235,8 @@ int main(int argc, char** argv) {
     const double step_seconds = inprocessStepSeconds(env_id);
     std::printf("# %s: in-process env step %.1f us\n", env_id.c_str(), 1e6 * step_seconds);
     const std::string server = "/bench_train_env_" + std::to_string(getpid());
-    bench::Child child({server_bin, "__name:=" + server.substr(1), "_env:=" + env_id,
-                        "_num_envs:=" + std::to_string(opt.num_envs)});
+    bench::Child child(
+        {server_bin, "__name:=" + server.substr(1), "_env:=" + env_id, "_num_envs:=" + std::to_string(opt.num_envs)});
     std::vector<std::pair<std::string, double>> hours;
     for (const auto& a : algos) {
       Result r = runOne(env_id, server, a, budget, opt.threads, step_seconds);

@@ -62,7 +62,8 @@ struct Task {
   int obs, act;
   double bound;
 };
-const Task kTasks[] = {{"Hopper", 11, 3, 1.0}, {"HalfCheetah", 17, 6, 1.0}, {"Ant", 111, 8, 1.0}, {"Humanoid", 376, 17, 0.4}};
+const Task kTasks[] = {
+    {"Hopper", 11, 3, 1.0}, {"HalfCheetah", 17, 6, 1.0}, {"Ant", 111, 8, 1.0}, {"Humanoid", 376, 17, 0.4}};
 
 struct Options {
   bool torch = false, torch_runsh = false, td3 = true, replay = true;
@@ -187,9 +188,10 @@ void sacTime(const Task& t, int threads, const Backend& be, const Options& o, st
   int k = 0;
   const Timing tm = timeIt([&] { sac.update(batches[k++ % 8].view(), noise); }, o);
   reps.insert(reps.end(), tm.reps_ms.begin(), tm.reps_ms.end());
-  std::printf("# sac_update obs=%d act=%d threads=%d backend=%s precision=%s pass_median_ms=%.3f pass_min_ms=%.3f "
-              "load=%.2f\n",
-              t.obs, t.act, threads, be.backend, be.precision, tm.median_ms, tm.min_ms, loadAverage());
+  std::printf(
+      "# sac_update obs=%d act=%d threads=%d backend=%s precision=%s pass_median_ms=%.3f pass_min_ms=%.3f "
+      "load=%.2f\n",
+      t.obs, t.act, threads, be.backend, be.precision, tm.median_ms, tm.min_ms, loadAverage());
   std::fflush(stdout);
 }
 
@@ -232,9 +234,10 @@ void replayUs(const Task& t, const Options& o, double sac1_ms, double sac2_ms) {
   so.seconds = std::min(o.seconds, 0.3);
   const Timing tm = timeIt([&] { buf.sample(srng, 256, b); }, so, 100);
   const double us = tm.median_ms * 1e3;
-  std::printf("replay_sample obs=%d act=%d batch=256 size=%ld us=%.1f fraction_of_update_threads1=%.2f%% "
-              "fraction_of_update_threads2=%.2f%%\n",
-              t.obs, t.act, buf.size(), us, 100 * us / (sac1_ms * 1e3), 100 * us / (sac2_ms * 1e3));
+  std::printf(
+      "replay_sample obs=%d act=%d batch=256 size=%ld us=%.1f fraction_of_update_threads1=%.2f%% "
+      "fraction_of_update_threads2=%.2f%%\n",
+      t.obs, t.act, buf.size(), us, 100 * us / (sac1_ms * 1e3), 100 * us / (sac2_ms * 1e3));
   std::printf("# replay obs=%d act=%d memory_mb=%.0f fill_s=%.2f\n", t.obs, t.act,
               rl::ReplayBuffer::bytesPerTransition(t.obs, t.act) * double(buf.size()) / 1e6, fill_s);
   std::fflush(stdout);
@@ -250,10 +253,10 @@ std::string dirOf(const std::string& path) {
 double torchOnce(const Options& o, const Task& t, int threads, bool bf16 = false) {
   const char* secs = std::getenv("SECS") ? std::getenv("SECS") : "1.0";
   const std::string env = threads == 1 ? "OPENBLAS_NUM_THREADS=1" : "OMP_WAIT_POLICY=PASSIVE OPENBLAS_NUM_THREADS=2";
-  const std::string cmd = "cd '" + dirOf(o.torch_script) + "' && " + env + " /usr/bin/python3 sac_update.py --threads " +
-                          std::to_string(threads) + " --seconds " + secs + " --envs " + t.name +
-                          (bf16 ? " --bf16 --tag torch-bf16-threads" : " --tag torch-threads") + std::to_string(threads) +
-                          " 2>/dev/null";
+  const std::string cmd =
+      "cd '" + dirOf(o.torch_script) + "' && " + env + " /usr/bin/python3 sac_update.py --threads " +
+      std::to_string(threads) + " --seconds " + secs + " --envs " + t.name +
+      (bf16 ? " --bf16 --tag torch-bf16-threads" : " --tag torch-threads") + std::to_string(threads) + " 2>/dev/null";
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return -1;
   char line[512];
@@ -307,7 +310,8 @@ void usage() {
 
 int main(int argc, char** argv) {
   Options o;
-  o.torch_script = std::getenv("CEMSAC_TORCH_SCRIPT") ? std::getenv("CEMSAC_TORCH_SCRIPT") : CEMSAC_DEFAULT_TORCH_SCRIPT;
+  o.torch_script =
+      std::getenv("CEMSAC_TORCH_SCRIPT") ? std::getenv("CEMSAC_TORCH_SCRIPT") : CEMSAC_DEFAULT_TORCH_SCRIPT;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> const char* {
@@ -317,15 +321,24 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--torch") o.torch = true;
-    else if (a == "--torch-runsh") o.torch_runsh = true;
-    else if (a == "--torch-script") o.torch_script = next();
-    else if (a == "--reps") o.reps = std::max(1, std::atoi(next()));
-    else if (a == "--seconds") o.seconds = std::atof(next());
-    else if (a == "--replay-capacity") o.replay_capacity = std::max(1L, std::atol(next()));
-    else if (a == "--no-td3") o.td3 = false;
-    else if (a == "--no-replay") o.replay = false;
-    else if (a == "--tasks") o.tasks = next();
+    if (a == "--torch")
+      o.torch = true;
+    else if (a == "--torch-runsh")
+      o.torch_runsh = true;
+    else if (a == "--torch-script")
+      o.torch_script = next();
+    else if (a == "--reps")
+      o.reps = std::max(1, std::atoi(next()));
+    else if (a == "--seconds")
+      o.seconds = std::atof(next());
+    else if (a == "--replay-capacity")
+      o.replay_capacity = std::max(1L, std::atol(next()));
+    else if (a == "--no-td3")
+      o.td3 = false;
+    else if (a == "--no-replay")
+      o.replay = false;
+    else if (a == "--tasks")
+      o.tasks = next();
     else {
       usage();
       return a == "--help" || a == "-h" ? 0 : 2;
@@ -333,10 +346,11 @@ int main(int argc, char** argv) {
   }
   g_cpu_family = cemsac::nn::cpuFamily();
   const int F = g_cpu_family;
-  std::printf("# bench_update: openblas_core=%s (OPENBLAS_CORETYPE=%s) onednn_isa=%s cpu_family=%d reps=%d seconds=%.2f "
-              "load=%.2f\n",
-              cemsac::blas::coreName(), std::getenv("OPENBLAS_CORETYPE") ? std::getenv("OPENBLAS_CORETYPE") : "unset",
-              cemsac::nn::oneDnnIsa().c_str(), F, o.reps, o.seconds, loadAverage());
+  std::printf(
+      "# bench_update: openblas_core=%s (OPENBLAS_CORETYPE=%s) onednn_isa=%s cpu_family=%d reps=%d seconds=%.2f "
+      "load=%.2f\n",
+      cemsac::blas::coreName(), std::getenv("OPENBLAS_CORETYPE") ? std::getenv("OPENBLAS_CORETYPE") : "unset",
+      cemsac::nn::oneDnnIsa().c_str(), F, o.reps, o.seconds, loadAverage());
   for (const Backend& be : kBackends) {
     const std::string problem = cemsac::nn::gemmSelfCheck(gemmOf(be, 1));
     if (!problem.empty()) {
@@ -401,10 +415,11 @@ int main(int argc, char** argv) {
             rl::Sac& sac = *sacs[b];
             const Timing tm = timeIt([&] { sac.update(batches[k++ % 8].view(), noise); }, single, r == 0 ? 30 : 10);
             reps[key(t, threads, kBackends[b])].push_back(tm.median_ms);
-            std::printf("# round %d %s threads=%d backend=%s precision=%s ours_ms=%.3f torch_ms=%.3f torch_bf16_ms=%.3f "
-                        "peak_gflops=%.1f load=%.2f\n",
-                        r, t.name, threads, kBackends[b].backend, kBackends[b].precision, tm.median_ms, tt, tb, pk.back(),
-                        loadAverage());
+            std::printf(
+                "# round %d %s threads=%d backend=%s precision=%s ours_ms=%.3f torch_ms=%.3f torch_bf16_ms=%.3f "
+                "peak_gflops=%.1f load=%.2f\n",
+                r, t.name, threads, kBackends[b].backend, kBackends[b].precision, tm.median_ms, tt, tb, pk.back(),
+                loadAverage());
             std::fflush(stdout);
           }
         }
@@ -428,10 +443,11 @@ int main(int argc, char** argv) {
       for (const Backend& be : kBackends) {
         const Timing tm = summarize(reps[key(t, threads, be)]);
         const double flops = cemsac::bench::sacUpdateFlops(t.obs, t.act, {256, 256}, 256);
-        std::printf("sac_update obs=%d act=%d batch=256 threads=%d backend=%s precision=%s ms=%.3f gflops=%.1f "
-                    "peak_gflops=%.1f cpu_family=%d\n",
-                    t.obs, t.act, threads, be.backend, be.precision, tm.median_ms, flops / (tm.median_ms * 1e6),
-                    peak[std::string(t.name) + "/" + std::to_string(threads)], F);
+        std::printf(
+            "sac_update obs=%d act=%d batch=256 threads=%d backend=%s precision=%s ms=%.3f gflops=%.1f "
+            "peak_gflops=%.1f cpu_family=%d\n",
+            t.obs, t.act, threads, be.backend, be.precision, tm.median_ms, flops / (tm.median_ms * 1e6),
+            peak[std::string(t.name) + "/" + std::to_string(threads)], F);
         ours[key(t, threads, be)] = tm.median_ms;
       }
     }
@@ -463,19 +479,21 @@ int main(int argc, char** argv) {
     const double mine = ours[key(t, threads, be)], speedup = it->second / mine;
     const bool met = speedup >= need;
     all = all && met;
-    std::printf("goal obs=%d act=%d threads=%d backend=%s precision=%s vs=%s%d torch_ms=%.3f ours_ms=%.3f need=%.1fx "
-                "got=%.2fx met=%s cpu_family=%d\n",
-                t.obs, t.act, threads, be.backend, be.precision, peer, threads, it->second, mine, need, speedup,
-                met ? "yes" : "no", F);
+    std::printf(
+        "goal obs=%d act=%d threads=%d backend=%s precision=%s vs=%s%d torch_ms=%.3f ours_ms=%.3f need=%.1fx "
+        "got=%.2fx met=%s cpu_family=%d\n",
+        t.obs, t.act, threads, be.backend, be.precision, peer, threads, it->second, mine, need, speedup,
+        met ? "yes" : "no", F);
   };
   for (const Task& t : tasks) {
     for (int threads : {1, 2}) {
       for (const Backend& be : kBackends) {
         const auto it = torch.find("torch-threads" + std::to_string(threads) + " " + t.name);
         if (it != torch.end()) {
-          std::printf("ratio obs=%d act=%d threads=%d backend=%s precision=%s torch_ms=%.3f ours_ms=%.3f speedup=%.2f\n",
-                      t.obs, t.act, threads, be.backend, be.precision, it->second, ours[key(t, threads, be)],
-                      it->second / ours[key(t, threads, be)]);
+          std::printf(
+              "ratio obs=%d act=%d threads=%d backend=%s precision=%s torch_ms=%.3f ours_ms=%.3f speedup=%.2f\n", t.obs,
+              t.act, threads, be.backend, be.precision, it->second, ours[key(t, threads, be)],
+              it->second / ours[key(t, threads, be)]);
         }
       }
     }

@@ -243,7 +243,7 @@ TEST(Env, ResetNoiseNormalVelocitiesForHalfCheetah) {
   }
   const double count = double(n) * m->nv;
   EXPECT_NEAR(sv / count, 0.0, 3e-3);
-  EXPECT_NEAR(std::sqrt(sv2 / count), 0.1, 2e-3);         // 0.1 * N(0, 1)
+  EXPECT_NEAR(std::sqrt(sv2 / count), 0.1, 2e-3);                   // 0.1 * N(0, 1)
   EXPECT_NEAR(std::sqrt(sq2 / count), 0.1 / std::sqrt(3.0), 1e-3);  // U(-0.1, 0.1)
   EXPECT_LE(max_abs_q, 0.1);
 }

@@ -11,8 +11,8 @@
 #include "mujoco_env_server/env_pool.hpp"
 
 using namespace cemsac::env;
-using cemsac::Rng;
 using cemsac::deriveSeed;
+using cemsac::Rng;
 
 TEST(WorkerPool, RunsEveryItemOnceAndRethrows) {
   WorkerPool pool(3);
@@ -21,11 +21,18 @@ TEST(WorkerPool, RunsEveryItemOnceAndRethrows) {
     pool.run(97, [&](int i) { ++hits[i]; });
     for (int h : hits) ASSERT_EQ(h, 1);
   }
-  EXPECT_THROW(pool.run(10, [](int i) { if (i == 7) throw std::runtime_error("item 7"); }), std::runtime_error);
+  EXPECT_THROW(pool.run(10,
+                        [](int i) {
+                          if (i == 7) throw std::runtime_error("item 7");
+                        }),
+               std::runtime_error);
   // the pool still works after an exception
   int sum = 0;
   std::mutex mu;
-  pool.run(10, [&](int i) { std::lock_guard<std::mutex> l(mu); sum += i; });
+  pool.run(10, [&](int i) {
+    std::lock_guard<std::mutex> l(mu);
+    sum += i;
+  });
   EXPECT_EQ(sum, 45);
   EXPECT_THROW(WorkerPool(0), std::invalid_argument);
 }

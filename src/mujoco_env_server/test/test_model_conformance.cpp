@@ -78,9 +78,7 @@ std::string sharedDir() {
 
 std::string referenceDir() { return sharedDir() + "/reference/gym_mujoco_assets"; }
 std::string referencePath(const std::string& file) { return referenceDir() + "/" + file; }
-std::string ourPath(const std::string& file) {
-  return std::string(MUJOCO_ENV_MODEL_DIR) + "/" + file;
-}
+std::string ourPath(const std::string& file) { return std::string(MUJOCO_ENV_MODEL_DIR) + "/" + file; }
 
 //---------------------------------- mujoco boundary -----------------------------------------------
 
@@ -161,12 +159,11 @@ struct ModelDiff {
 
 // compare two arrays of rows x cols elements exactly; report field[index] (row, col) and values
 template <class T>
-void compareArray(ModelDiff& diff, const std::string& field, const T* ours, int our_rows,
-                  const T* ref, int ref_rows, int cols) {
+void compareArray(ModelDiff& diff, const std::string& field, const T* ours, int our_rows, const T* ref, int ref_rows,
+                  int cols) {
   diff.compared.insert(field);
   if (our_rows != ref_rows) {
-    diff.add(field, ": " + std::to_string(our_rows) + " rows here, " + std::to_string(ref_rows) +
-                        " in the reference");
+    diff.add(field, ": " + std::to_string(our_rows) + " rows here, " + std::to_string(ref_rows) + " in the reference");
     return;
   }
   int reported = 0, differing = 0;
@@ -175,8 +172,7 @@ void compareArray(ModelDiff& diff, const std::string& field, const T* ours, int 
     ++differing;
     if (reported++ < kMaxReportedPerField) {
       diff.add(field, "[" + std::to_string(i) + "] (row " + std::to_string(i / cols) + ", col " +
-                          std::to_string(i % cols) + "): ours=" + show(ours[i]) +
-                          " reference=" + show(ref[i]));
+                          std::to_string(i % cols) + "): ours=" + show(ours[i]) + " reference=" + show(ref[i]));
     }
   }
   if (differing > reported) {
@@ -195,12 +191,10 @@ void compareScalar(ModelDiff& diff, const std::string& field, T ours, T ref) {
 // that gym ignores (init_qpos is qpos0, frame_skip is fixed in the env). nbuffer follows from all
 // the rest, textures included. names are compared per object, by mj_id2name, below.
 bool isExempt(const std::string& f) {
-  static const char* const kPrefixes[] = {"cam_",  "light_", "tex_",    "mat_",
-                                          "skin_", "name_",  "numeric_"};
+  static const char* const kPrefixes[] = {"cam_", "light_", "tex_", "mat_", "skin_", "name_", "numeric_"};
   static const std::unordered_set<std::string> kFields = {
-      "ncam",       "nlight",    "ntex",         "ntexdata",    "nmat",       "nnames",
-      "nbuffer",    "nnumeric",  "nnumericdata", "names",       "geom_matid", "geom_rgba",
-      "site_matid", "site_rgba", "tendon_matid", "tendon_rgba",
+      "ncam",         "nlight", "ntex",       "ntexdata",  "nmat",       "nnames",    "nbuffer",      "nnumeric",
+      "nnumericdata", "names",  "geom_matid", "geom_rgba", "site_matid", "site_rgba", "tendon_matid", "tendon_rgba",
   };
   for (const char* p : kPrefixes) {
     if (f.rfind(p, 0) == 0) return true;
@@ -250,20 +244,18 @@ std::vector<ArrayView> modelArrays(const mjModel* m) {
     if constexpr (std::is_same_v<T, float>) return 'f';
     return 'c';
   };
-#define X(type, name, nr, nc) \
-  arrays.push_back({#name, kindOf(m->name), m->name, m->nr, static_cast<int>(nc)});
+#define X(type, name, nr, nc) arrays.push_back({#name, kindOf(m->name), m->name, m->nr, static_cast<int>(nc)});
   MJMODEL_POINTERS
 #undef X
   return arrays;
 }
 
 // names of the objects of one type, in id order ("" for an unnamed object)
-void compareNames(ModelDiff& diff, const std::string& field, const mjModel* ours,
-                  const mjModel* ref, mjtObj type, int our_n, int ref_n) {
+void compareNames(ModelDiff& diff, const std::string& field, const mjModel* ours, const mjModel* ref, mjtObj type,
+                  int our_n, int ref_n) {
   diff.compared.insert(field);
   if (our_n != ref_n) {
-    diff.add(field, ": " + std::to_string(our_n) + " here, " + std::to_string(ref_n) +
-                        " in the reference");
+    diff.add(field, ": " + std::to_string(our_n) + " here, " + std::to_string(ref_n) + " in the reference");
     return;
   }
   for (int i = 0; i < our_n; ++i) {
@@ -308,30 +300,30 @@ ModelDiff compareModels(const mjModel* ours, const mjModel* ref) {
     const ArrayView& y = b[k];
     if (isExempt(x.name)) continue;
     if (x.cols != y.cols) {
-      diff.add(x.name, ": " + std::to_string(x.cols) + " columns here, " + std::to_string(y.cols) +
-                           " in the reference");
+      diff.add(x.name,
+               ": " + std::to_string(x.cols) + " columns here, " + std::to_string(y.cols) + " in the reference");
       continue;
     }
     switch (x.kind) {
       case 'd':
-        compareArray(diff, x.name, static_cast<const mjtNum*>(x.data), x.rows,
-                     static_cast<const mjtNum*>(y.data), y.rows, x.cols);
+        compareArray(diff, x.name, static_cast<const mjtNum*>(x.data), x.rows, static_cast<const mjtNum*>(y.data),
+                     y.rows, x.cols);
         break;
       case 'i':
-        compareArray(diff, x.name, static_cast<const int*>(x.data), x.rows,
-                     static_cast<const int*>(y.data), y.rows, x.cols);
+        compareArray(diff, x.name, static_cast<const int*>(x.data), x.rows, static_cast<const int*>(y.data), y.rows,
+                     x.cols);
         break;
       case 'b':
-        compareArray(diff, x.name, static_cast<const mjtByte*>(x.data), x.rows,
-                     static_cast<const mjtByte*>(y.data), y.rows, x.cols);
+        compareArray(diff, x.name, static_cast<const mjtByte*>(x.data), x.rows, static_cast<const mjtByte*>(y.data),
+                     y.rows, x.cols);
         break;
       case 'f':
-        compareArray(diff, x.name, static_cast<const float*>(x.data), x.rows,
-                     static_cast<const float*>(y.data), y.rows, x.cols);
+        compareArray(diff, x.name, static_cast<const float*>(x.data), x.rows, static_cast<const float*>(y.data), y.rows,
+                     x.cols);
         break;
       default:
-        compareArray(diff, x.name, static_cast<const char*>(x.data), x.rows,
-                     static_cast<const char*>(y.data), y.rows, x.cols);
+        compareArray(diff, x.name, static_cast<const char*>(x.data), x.rows, static_cast<const char*>(y.data), y.rows,
+                     x.cols);
         break;
     }
   }
@@ -377,8 +369,7 @@ struct TrajectoryDiff {
 bool sameBits(const char* field, const mjtNum* a, const mjtNum* b, int n, std::string& what) {
   for (int i = 0; i < n; ++i) {
     if (std::memcmp(&a[i], &b[i], sizeof(mjtNum)) != 0) {
-      what = std::string(field) + "[" + std::to_string(i) + "]: ours=" + show(a[i]) +
-             " reference=" + show(b[i]);
+      what = std::string(field) + "[" + std::to_string(i) + "]: ours=" + show(a[i]) + " reference=" + show(b[i]);
       return false;
     }
   }
@@ -398,14 +389,11 @@ bool sameState(const mjModel* m, const mjData* a, const mjData* b, std::string& 
   }
   const int nb = m->nbody, nv = m->nv;
   // state, then derived quantities in pipeline order
-  bool same = sameBits("time", &a->time, &b->time, 1, what) &&
-              sameBits("qpos", a->qpos, b->qpos, m->nq, what) &&
-              sameBits("qvel", a->qvel, b->qvel, nv, what) &&
-              sameBits("act", a->act, b->act, m->na, what) &&
+  bool same = sameBits("time", &a->time, &b->time, 1, what) && sameBits("qpos", a->qpos, b->qpos, m->nq, what) &&
+              sameBits("qvel", a->qvel, b->qvel, nv, what) && sameBits("act", a->act, b->act, m->na, what) &&
               sameBits("qacc", a->qacc, b->qacc, nv, what) &&
               sameBits("qacc_warmstart", a->qacc_warmstart, b->qacc_warmstart, nv, what) &&
-              sameBits("xpos", a->xpos, b->xpos, 3 * nb, what) &&
-              sameBits("xquat", a->xquat, b->xquat, 4 * nb, what) &&
+              sameBits("xpos", a->xpos, b->xpos, 3 * nb, what) && sameBits("xquat", a->xquat, b->xquat, 4 * nb, what) &&
               sameBits("xipos", a->xipos, b->xipos, 3 * nb, what) &&
               sameBits("xanchor", a->xanchor, b->xanchor, 3 * m->njnt, what) &&
               sameBits("geom_xpos", a->geom_xpos, b->geom_xpos, 3 * m->ngeom, what) &&
@@ -445,8 +433,8 @@ std::string raisedWarnings(const mjData* d) {
   std::string s;
   for (int i = 0; i < mjNWARNING; ++i) {
     if (d->warning[i].number) {
-      s += "warning " + std::to_string(i) + " raised " + std::to_string(d->warning[i].number) +
-           " times (last info " + std::to_string(d->warning[i].lastinfo) + "); ";
+      s += "warning " + std::to_string(i) + " raised " + std::to_string(d->warning[i].number) + " times (last info " +
+           std::to_string(d->warning[i].lastinfo) + "); ";
     }
   }
   return s;
@@ -454,8 +442,7 @@ std::string raisedWarnings(const mjData* d) {
 
 // the twin simulation: same perturbed start and same control sequence for both models, compared
 // after mj_forward and after every mj_step; stops at the first difference
-TrajectoryDiff runTwin(const mjModel* ours, const mjModel* ref, int steps,
-                       double* final_qpos_gap = nullptr) {
+TrajectoryDiff runTwin(const mjModel* ours, const mjModel* ref, int steps, double* final_qpos_gap = nullptr) {
   DataPtr da = makeData(ours), db = makeData(ref);
   Uniform rng{kTrajectorySeed};
   TrajectoryDiff result;
@@ -503,8 +490,7 @@ TrajectoryDiff runTwin(const mjModel* ours, const mjModel* ref, int steps,
     // next step is unaffected)
     mj_rnePostConstraint(ours, da.get());
     mj_rnePostConstraint(ref, db.get());
-    if (!sameBits("cfrc_ext (after mj_rnePostConstraint)", da->cfrc_ext, db->cfrc_ext,
-                  6 * ours->nbody, what) ||
+    if (!sameBits("cfrc_ext (after mj_rnePostConstraint)", da->cfrc_ext, db->cfrc_ext, 6 * ours->nbody, what) ||
         !sameBits("cacc", da->cacc, db->cacc, 6 * ours->nbody, what) ||
         !sameBits("cfrc_int", da->cfrc_int, db->cfrc_int, 6 * ours->nbody, what)) {
       fail(step, what);
@@ -564,8 +550,7 @@ TEST_P(ModelConformance, CompiledFieldsAreIdentical) {
   ModelPtr ref = loadModel(referencePath(file));
 
   const ModelDiff diff = compareModels(ours.get(), ref.get());
-  EXPECT_TRUE(diff.empty()) << file << " differs from the reference in " << diff.fields.size()
-                            << " fields:\n"
+  EXPECT_TRUE(diff.empty()) << file << " differs from the reference in " << diff.fields.size() << " fields:\n"
                             << diff.text();
   for (const char* f : kContractFields) {
     EXPECT_TRUE(diff.compared.count(f)) << "field " << f << " was never compared";
@@ -577,17 +562,17 @@ TEST_P(ModelConformance, TrajectoryIsBitIdentical) {
   const std::string file = GetParam();
   ModelPtr ours = loadModel(ourPath(file));
   ModelPtr ref = loadModel(referencePath(file));
-  ASSERT_TRUE(ours->nq == ref->nq && ours->nv == ref->nv && ours->nu == ref->nu &&
-              ours->nbody == ref->nbody && ours->nsite == ref->nsite && ours->ngeom == ref->ngeom &&
-              ours->njnt == ref->njnt && ours->ntendon == ref->ntendon && ours->na == ref->na)
+  ASSERT_TRUE(ours->nq == ref->nq && ours->nv == ref->nv && ours->nu == ref->nu && ours->nbody == ref->nbody &&
+              ours->nsite == ref->nsite && ours->ngeom == ref->ngeom && ours->njnt == ref->njnt &&
+              ours->ntendon == ref->ntendon && ours->na == ref->na)
       << "sizes differ; see CompiledFieldsAreIdentical";
 
   const TrajectoryDiff t = runTwin(ours.get(), ref.get(), kTrajectorySteps);
-  EXPECT_FALSE(t.diverged()) << file << ": first difference after step " << t.step << " of "
-                             << kTrajectorySteps << ": " << t.what;
+  EXPECT_FALSE(t.diverged()) << file << ": first difference after step " << t.step << " of " << kTrajectorySteps << ": "
+                             << t.what;
   EXPECT_GT(t.clamped, 0) << "no control was drawn outside the ctrlrange";
-  std::printf("[          ] %s: %d steps bit-identical, up to %d contacts, %d controls clamped\n",
-              file.c_str(), kTrajectorySteps, t.max_contacts, t.clamped);
+  std::printf("[          ] %s: %d steps bit-identical, up to %d contacts, %d controls clamped\n", file.c_str(),
+              kTrajectorySteps, t.max_contacts, t.clamped);
 }
 
 // our file is written in the project, not copied: fewer than half of its attribute-bearing lines
@@ -612,8 +597,7 @@ TEST_P(ModelConformance, IsWrittenInTheProject) {
   int shared = 0;
   for (const auto& l : ours) shared += ref_set.count(l) ? 1 : 0;
   EXPECT_LT(2 * shared, static_cast<int>(ours.size()))
-      << file << ": " << shared << " of " << ours.size()
-      << " attribute lines are identical to lines of the reference";
+      << file << ": " << shared << " of " << ours.size() << " attribute lines are identical to lines of the reference";
 }
 
 INSTANTIATE_TEST_SUITE_P(GymTasks, ModelConformance, ::testing::ValuesIn(kModelFiles),
@@ -651,8 +635,7 @@ TEST_F(NegativeControl, MassOffInSeventhDigitIsCaught) {
   xml.insert(at + foot.size(), " density=\"1000.001\"");
 
   // mj_loadXMLString does not exist in MuJoCo 2.2: go through a temporary file
-  const fs::path tmp =
-      fs::temp_directory_path() / ("cemsac_conformance_" + std::to_string(::getpid()) + "_" + file);
+  const fs::path tmp = fs::temp_directory_path() / ("cemsac_conformance_" + std::to_string(::getpid()) + "_" + file);
   {
     std::ofstream out(tmp);
     out << xml;
@@ -674,15 +657,13 @@ TEST_F(NegativeControl, MassOffInSeventhDigitIsCaught) {
   const double relative = changed->body_mass[foot_body] / ref->body_mass[foot_body] - 1;
   EXPECT_NEAR(relative, 1e-6, 1e-9) << "the edit should change the mass in the 7th digit";
   const ModelDiff diff = compareModels(changed.get(), ref.get());
-  EXPECT_TRUE(diff.fields.count("body_mass")) << "body_mass not reported; report was:\n"
-                                              << diff.text();
+  EXPECT_TRUE(diff.fields.count("body_mass")) << "body_mass not reported; report was:\n" << diff.text();
   EXPECT_TRUE(diff.fields.count("body_inertia")) << diff.text();
 
   // the trajectories part, and stay apart to the end
   double gap = 0;
   const TrajectoryDiff t = runTwin(changed.get(), ref.get(), kTrajectorySteps, &gap);
-  EXPECT_TRUE(t.diverged()) << "a mass off by 1e-6 went unnoticed for " << kTrajectorySteps
-                            << " steps";
+  EXPECT_TRUE(t.diverged()) << "a mass off by 1e-6 went unnoticed for " << kTrajectorySteps << " steps";
   EXPECT_GT(gap, 0.0) << "the trajectories parted, then met again";
   std::string fields, mass_line;
   for (const auto& f : diff.fields) fields += (fields.empty() ? "" : ", ") + f;

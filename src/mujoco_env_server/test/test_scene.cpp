@@ -79,9 +79,12 @@ TEST_P(SceneTask, GeomsAreTheModelsVisibleGeoms) {
     EXPECT_EQ(g.body_id, m->geom_bodyid[g.geom_id]);
     for (int k = 0; k < 3; ++k) EXPECT_EQ(g.size[k], m->geom_size[3 * g.geom_id + k]);
     const int t = m->geom_type[g.geom_id];
-    const ShapeKind want = t == mjGEOM_PLANE ? ShapeKind::kPlane : t == mjGEOM_CAPSULE ? ShapeKind::kCapsule
-                         : t == mjGEOM_SPHERE ? ShapeKind::kSphere : t == mjGEOM_BOX ? ShapeKind::kBox
-                         : t == mjGEOM_CYLINDER ? ShapeKind::kCylinder : ShapeKind::kEllipsoid;
+    const ShapeKind want = t == mjGEOM_PLANE      ? ShapeKind::kPlane
+                           : t == mjGEOM_CAPSULE  ? ShapeKind::kCapsule
+                           : t == mjGEOM_SPHERE   ? ShapeKind::kSphere
+                           : t == mjGEOM_BOX      ? ShapeKind::kBox
+                           : t == mjGEOM_CYLINDER ? ShapeKind::kCylinder
+                                                  : ShapeKind::kEllipsoid;
     EXPECT_EQ(g.kind, want) << g.name;
   }
 }
@@ -103,7 +106,8 @@ TEST_P(SceneTask, ViewingLeavesTheEnvsDataAlone) {
   EXPECT_GT(diff, 0.0);
 }
 
-INSTANTIATE_TEST_SUITE_P(Tasks, SceneTask, ::testing::Values("Hopper-v3", "Ant-v3", "Humanoid-v3", "InvertedPendulum-v2"));
+INSTANTIATE_TEST_SUITE_P(Tasks, SceneTask,
+                         ::testing::Values("Hopper-v3", "Ant-v3", "Humanoid-v3", "InvertedPendulum-v2"));
 
 TEST(Scene, ColoursFollowMujocosMaterialRule) {
   const LoadedTask task = loadTask("Hopper-v3");

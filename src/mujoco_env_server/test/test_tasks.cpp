@@ -37,7 +37,8 @@ class TaskDims : public ::testing::TestWithParam<Expected> {};
 
 // A task with a data block at a chosen state, derived quantities computed by mj_forward.
 struct Bench {
-  explicit Bench(const std::string& id) : loaded(loadTask(id)), m(loaded.model.get()), data(makeData(m)), d(data.get()) {
+  explicit Bench(const std::string& id)
+      : loaded(loadTask(id)), m(loaded.model.get()), data(makeData(m)), d(data.get()) {
     mj_resetData(m, d);
     mj_forward(m, d);
   }
@@ -100,13 +101,12 @@ TEST_P(TaskDims, MatchTheSpec) {
   EXPECT_EQ(keys.back(), "x_velocity");
 }
 
-INSTANTIATE_TEST_SUITE_P(AllTasks, TaskDims, ::testing::ValuesIn(kExpected),
-                         [](const auto& info) {
-                           std::string s = info.param.id;
-                           for (auto& c : s)
-                             if (c == '-') c = '_';
-                           return s;
-                         });
+INSTANTIATE_TEST_SUITE_P(AllTasks, TaskDims, ::testing::ValuesIn(kExpected), [](const auto& info) {
+  std::string s = info.param.id;
+  for (auto& c : s)
+    if (c == '-') c = '_';
+  return s;
+});
 
 TEST(TaskHumanoid, HumanoidUsesPgsWith50Iterations) {
   for (const char* id : {"Humanoid-v3", "HumanoidStandup-v2"}) {
@@ -178,9 +178,9 @@ TEST(TaskHopper, HealthRangesAreStrict) {
   EXPECT_TRUE(terminatedWith(2, 0.2));
   EXPECT_TRUE(terminatedWith(2, -0.2));
   EXPECT_FALSE(terminatedWith(3, 99.0));
-  EXPECT_TRUE(terminatedWith(3, 100.0));     // state_vector()[2:] covers qpos[2:]
+  EXPECT_TRUE(terminatedWith(3, 100.0));        // state_vector()[2:] covers qpos[2:]
   EXPECT_TRUE(terminatedWith(0, 100.0, true));  // ... and all of qvel, qvel[0] included
-  EXPECT_FALSE(terminatedWith(0, 1000.0));    // but not qpos[0] (x) ...
+  EXPECT_FALSE(terminatedWith(0, 1000.0));      // but not qpos[0] (x) ...
   // the alive bonus is paid on the terminal step too
   mj_resetData(b.m, b.d);
   b.d->qpos[1] = 0.5;

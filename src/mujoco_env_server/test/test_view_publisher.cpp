@@ -175,9 +175,14 @@ TEST(View, MarkersAreTheModelsGeoms) {
         EXPECT_FLOAT_EQ(cyl.color.g, m->geom_rgba[4 * g + 1]);
         break;
       }
-      case mjGEOM_SPHERE: expect(M::SPHERE, 2 * sz[0], 2 * sz[0], 2 * sz[0], "sphere"); break;
-      case mjGEOM_PLANE: expect(M::CUBE, 2 * sz[0], 2 * sz[1], 0.002, "plane"); break;
-      default: ADD_FAILURE() << "Ant-v3 has an unexpected geom type " << m->geom_type[g];
+      case mjGEOM_SPHERE:
+        expect(M::SPHERE, 2 * sz[0], 2 * sz[0], 2 * sz[0], "sphere");
+        break;
+      case mjGEOM_PLANE:
+        expect(M::CUBE, 2 * sz[0], 2 * sz[1], 0.002, "plane");
+        break;
+      default:
+        ADD_FAILURE() << "Ant-v3 has an unexpected geom type " << m->geom_type[g];
     }
   }
   EXPECT_EQ(k, markers.markers.size()) << "markers beyond the model's geoms";

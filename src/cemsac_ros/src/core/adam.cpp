@@ -16,16 +16,20 @@ using detail::numberText;
 
 void AdamConfig::validate(const std::string& owner) const {
   if (!(lr > 0) || !std::isfinite(lr)) {
-    throw std::invalid_argument(owner + ".lr = " + numberText(lr) + " is invalid; use a finite value > 0 (PyTorch default 1e-3)");
+    throw std::invalid_argument(owner + ".lr = " + numberText(lr) +
+                                " is invalid; use a finite value > 0 (PyTorch default 1e-3)");
   }
   if (!(beta1 >= 0 && beta1 < 1)) {
-    throw std::invalid_argument(owner + ".beta1 = " + numberText(beta1) + " is invalid; use a value in [0, 1) (default 0.9)");
+    throw std::invalid_argument(owner + ".beta1 = " + numberText(beta1) +
+                                " is invalid; use a value in [0, 1) (default 0.9)");
   }
   if (!(beta2 >= 0 && beta2 < 1)) {
-    throw std::invalid_argument(owner + ".beta2 = " + numberText(beta2) + " is invalid; use a value in [0, 1) (default 0.999)");
+    throw std::invalid_argument(owner + ".beta2 = " + numberText(beta2) +
+                                " is invalid; use a value in [0, 1) (default 0.999)");
   }
   if (!(eps > 0) || !std::isfinite(eps)) {
-    throw std::invalid_argument(owner + ".eps = " + numberText(eps) + " is invalid; use a finite value > 0 (default 1e-8)");
+    throw std::invalid_argument(owner + ".eps = " + numberText(eps) +
+                                " is invalid; use a finite value > 0 (default 1e-8)");
   }
 }
 

@@ -51,14 +51,13 @@ void readHeader(std::istream& is, const char* magic, uint32_t version, const std
   is.read(got, 8);
   if (!is) throw std::runtime_error(what + ": unexpected end of checkpoint stream (no header)");
   if (std::memcmp(want, got, 8) != 0) {
-    throw std::runtime_error(what + ": not a " + printableMagic(want) +
-                             " checkpoint (found magic '" + printableMagic(got) + "')");
+    throw std::runtime_error(what + ": not a " + printableMagic(want) + " checkpoint (found magic '" +
+                             printableMagic(got) + "')");
   }
   const uint32_t v = readPod<uint32_t>(is, what);
   if (v != version) {
     throw std::runtime_error(what + ": checkpoint format version " + std::to_string(v) +
-                             " is not supported (this build reads version " +
-                             std::to_string(version) + ")");
+                             " is not supported (this build reads version " + std::to_string(version) + ")");
   }
 }
 
@@ -82,8 +81,7 @@ std::string ioCause(const std::string& path, int err) {
 void commitTempFile(const std::string& tmp_path, const std::string& path) {
   fsyncPath(tmp_path, false);
   if (std::rename(tmp_path.c_str(), path.c_str()) != 0) {
-    throw std::runtime_error("cannot rename " + tmp_path + " to " + path + ": " +
-                             std::strerror(errno));
+    throw std::runtime_error("cannot rename " + tmp_path + " to " + path + ": " + std::strerror(errno));
   }
   const auto slash = path.find_last_of('/');
   const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));

@@ -22,28 +22,25 @@ CBLAS_TRANSPOSE cblasTrans(Trans t) { return t == Trans::kNo ? CblasNoTrans : Cb
 }  // namespace
 
 template <>
-void gemm<float>(Trans ta, Trans tb, int m, int n, int k, float alpha, const float* a, int lda,
-                 const float* b, int ldb, float beta, float* c, int ldc) {
-  cblas_sgemm(CblasRowMajor, cblasTrans(ta), cblasTrans(tb), m, n, k, alpha, a, lda, b, ldb, beta,
-              c, ldc);
+void gemm<float>(Trans ta, Trans tb, int m, int n, int k, float alpha, const float* a, int lda, const float* b, int ldb,
+                 float beta, float* c, int ldc) {
+  cblas_sgemm(CblasRowMajor, cblasTrans(ta), cblasTrans(tb), m, n, k, alpha, a, lda, b, ldb, beta, c, ldc);
 }
 
 template <>
-void gemm<double>(Trans ta, Trans tb, int m, int n, int k, double alpha, const double* a, int lda,
-                  const double* b, int ldb, double beta, double* c, int ldc) {
-  cblas_dgemm(CblasRowMajor, cblasTrans(ta), cblasTrans(tb), m, n, k, alpha, a, lda, b, ldb, beta,
-              c, ldc);
+void gemm<double>(Trans ta, Trans tb, int m, int n, int k, double alpha, const double* a, int lda, const double* b,
+                  int ldb, double beta, double* c, int ldc) {
+  cblas_dgemm(CblasRowMajor, cblasTrans(ta), cblasTrans(tb), m, n, k, alpha, a, lda, b, ldb, beta, c, ldc);
 }
 
 template <>
-void gemv<float>(Trans ta, int m, int n, float alpha, const float* a, int lda, const float* x,
-                 float beta, float* y) {
+void gemv<float>(Trans ta, int m, int n, float alpha, const float* a, int lda, const float* x, float beta, float* y) {
   cblas_sgemv(CblasRowMajor, cblasTrans(ta), m, n, alpha, a, lda, x, 1, beta, y, 1);
 }
 
 template <>
-void gemv<double>(Trans ta, int m, int n, double alpha, const double* a, int lda, const double* x,
-                  double beta, double* y) {
+void gemv<double>(Trans ta, int m, int n, double alpha, const double* a, int lda, const double* x, double beta,
+                  double* y) {
   cblas_dgemv(CblasRowMajor, cblasTrans(ta), m, n, alpha, a, lda, x, 1, beta, y, 1);
 }
 
@@ -67,7 +64,8 @@ std::string checkSgemm(SgemmFn fn, double tol, double tol_per_term, const char* 
   for (const Case& c : cases) {
     const int ar = c.ta == Trans::kNo ? c.m : c.k, ac = c.ta == Trans::kNo ? c.k : c.m;
     const int br = c.tb == Trans::kNo ? c.k : c.n, bc = c.tb == Trans::kNo ? c.n : c.k;
-    std::vector<float> a(static_cast<size_t>(ar) * ac), b(static_cast<size_t>(br) * bc), cm(static_cast<size_t>(c.m) * c.n);
+    std::vector<float> a(static_cast<size_t>(ar) * ac), b(static_cast<size_t>(br) * bc),
+        cm(static_cast<size_t>(c.m) * c.n);
     for (float& x : a) x = next();
     for (float& x : b) x = next();
     for (float& x : cm) x = next();

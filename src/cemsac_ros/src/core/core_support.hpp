@@ -48,7 +48,8 @@ void checkBatch(const rl::BatchView<S>& b, int max_rows, int obs_dim, int act_di
                                 std::to_string(act_dim));
   }
   if (!b.obs || !b.act || !b.reward || !b.next_obs || !b.terminated) {
-    throw std::invalid_argument(std::string(who) + ": batch has a null array (obs, act, reward, next_obs and terminated are required)");
+    throw std::invalid_argument(std::string(who) +
+                                ": batch has a null array (obs, act, reward, next_obs and terminated are required)");
   }
 }
 
@@ -69,7 +70,8 @@ void checkOffPolicyConfig(const Config& c, const Fail& fail, const std::string& 
   if (!(c.critic_lr > 0) || !std::isfinite(c.critic_lr)) {
     fail("critic_lr", numberText(c.critic_lr), "use a finite value > 0 (" + source + " 1e-3)");
   }
-  if (!(c.gamma >= 0 && c.gamma <= 1)) fail("gamma", numberText(c.gamma), "use a value in [0, 1] (" + source + " 0.99)");
+  if (!(c.gamma >= 0 && c.gamma <= 1))
+    fail("gamma", numberText(c.gamma), "use a value in [0, 1] (" + source + " 0.99)");
   if (!(c.tau > 0 && c.tau <= 1)) fail("tau", numberText(c.tau), "use a value in (0, 1] (" + source + " 0.005)");
   if (c.batch_size < 1) {
     fail("batch_size", std::to_string(c.batch_size), "use a value >= 1 (" + source + " " + batch_size + ")");
@@ -81,7 +83,8 @@ void checkOffPolicyConfig(const Config& c, const Fail& fail, const std::string& 
 template <class Fail>
 void checkOffPolicyThreads(int threads, const Fail& fail, const std::string& advice) {
   constexpr int kMax = rl::TwinCriticT<float>::kMaxSlots;
-  if (threads < 1 || threads > kMax) fail("threads", std::to_string(threads), "use 1 to " + std::to_string(kMax) + advice);
+  if (threads < 1 || threads > kMax)
+    fail("threads", std::to_string(threads), "use 1 to " + std::to_string(kMax) + advice);
 }
 
 // The start of an agent's checkpoint: magic (version 1), scalar size, dimensions, hidden sizes.

@@ -16,13 +16,18 @@ void polyakUpdate(S* target, const S* online, size_t begin, size_t end, double t
 template <class S>
 TwinCriticT<S>::TwinCriticT(int obs_dim, int act_dim, const std::vector<int>& hidden, int max_rows, int slots,
                             const nn::AdamConfig& adam, nn::Activation activation)
-    : obs_dim_(obs_dim), act_dim_(act_dim), net_(obs_dim + act_dim, hidden, 1, activation),
-      params_(2 * net_.paramCount(), S(0)), target_(2 * net_.paramCount(), S(0)),
-      adam_(2 * net_.paramCount(), adam), ws1_(net_, max_rows), ws2_(net_, max_rows),
+    : obs_dim_(obs_dim),
+      act_dim_(act_dim),
+      net_(obs_dim + act_dim, hidden, 1, activation),
+      params_(2 * net_.paramCount(), S(0)),
+      target_(2 * net_.paramCount(), S(0)),
+      adam_(2 * net_.paramCount(), adam),
+      ws1_(net_, max_rows),
+      ws2_(net_, max_rows),
       dact2_(static_cast<size_t>(max_rows) * act_dim, S(0)) {
   if (obs_dim <= 0 || act_dim <= 0) {
-    throw std::invalid_argument("TwinCritic: obs_dim = " + std::to_string(obs_dim) + ", act_dim = " +
-                                std::to_string(act_dim) + "; both must be > 0");
+    throw std::invalid_argument("TwinCritic: obs_dim = " + std::to_string(obs_dim) +
+                                ", act_dim = " + std::to_string(act_dim) + "; both must be > 0");
   }
   if (slots < 1 || slots > kMaxSlots) {
     throw std::invalid_argument("TwinCritic: slots = " + std::to_string(slots) + " is invalid; use 1 to " +

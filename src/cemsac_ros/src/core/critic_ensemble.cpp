@@ -19,10 +19,11 @@ using ConstColumn = Eigen::Map<const Eigen::Array<S, Eigen::Dynamic, 1>>;
 }  // namespace
 
 template <class S>
-CriticEnsembleT<S>::CriticEnsembleT(int obs_dim, int act_dim, const std::vector<int>& hidden, int max_rows,
-                                    int threads, const nn::AdamConfig& adam, double gamma, double tau,
-                                    nn::Activation activation)
-    : threads_(threads), gamma_(gamma), tau_(tau),
+CriticEnsembleT<S>::CriticEnsembleT(int obs_dim, int act_dim, const std::vector<int>& hidden, int max_rows, int threads,
+                                    const nn::AdamConfig& adam, double gamma, double tau, nn::Activation activation)
+    : threads_(threads),
+      gamma_(gamma),
+      tau_(tau),
       twin_(obs_dim, act_dim, hidden, max_rows, threads, adam, activation) {
   const size_t B = max_rows, W = obs_dim + act_dim;
   xc_.assign(B * W, S(0));

@@ -46,8 +46,7 @@ void DeterministicActorT<S>::forward(const S* params, const S* obs, int ld_obs, 
 
 template <class S>
 void DeterministicActorT<S>::backward(const S* params, const S* obs, int ld_obs, int r0, int r1,
-                                      DeterministicActorWorkspace<S>& ws, const S* dact, int ld_dact,
-                                      S* grad) const {
+                                      DeterministicActorWorkspace<S>& ws, const S* dact, int ld_dact, S* grad) const {
   const int A = actDim();
   S* dy = ws.mlp.outputGrad();
   for (int r = r0; r < r1; ++r) {

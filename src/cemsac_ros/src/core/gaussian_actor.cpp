@@ -75,8 +75,7 @@ void GaussianActorT<S>::meanAction(const S* params, const S* obs, int ld_obs, in
 
 template <class S>
 void GaussianActorT<S>::backward(const S* params, const S* obs, int ld_obs, int r0, int r1,
-                                 GaussianActorWorkspace<S>& ws, const S* dact, int ld_dact, S dlogp,
-                                 S* grad) const {
+                                 GaussianActorWorkspace<S>& ws, const S* dact, int ld_dact, S dlogp, S* grad) const {
   const int A = act_dim_;
   S* dhead = ws.mlp.outputGrad();
   const S sq_eps = static_cast<S>(kSquashEpsilon);
@@ -115,7 +114,11 @@ template class GaussianActorWorkspace<float>;
 template class GaussianActorWorkspace<double>;
 
 GaussianPolicy::GaussianPolicy(const GaussianActor& actor, const float* params)
-    : actor_(actor), params_(params), ws_(actor_, 1), obs_(actor.obsDim()), eps_(actor.actDim()),
+    : actor_(actor),
+      params_(params),
+      ws_(actor_, 1),
+      obs_(actor.obsDim()),
+      eps_(actor.actDim()),
       act_(actor.actDim()) {}
 
 double GaussianPolicy::act(const float* params, const double* obs, double* action, Rng& rng) {

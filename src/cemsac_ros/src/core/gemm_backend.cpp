@@ -9,9 +9,12 @@ namespace cemsac::nn {
 
 const char* toString(GemmBackend b) {
   switch (b) {
-    case GemmBackend::kAuto: return "auto";
-    case GemmBackend::kOpenBlas: return "openblas";
-    case GemmBackend::kOneDnn: return "onednn";
+    case GemmBackend::kAuto:
+      return "auto";
+    case GemmBackend::kOpenBlas:
+      return "openblas";
+    case GemmBackend::kOneDnn:
+      return "onednn";
   }
   return "?";
 }
@@ -107,9 +110,9 @@ std::string gemmSelfCheck(const GemmConfig& c) {
   if (r.backend != GemmBackend::kOneDnn) return "";
   std::string problem;
   try {
-    problem = r.precision == Precision::kBf16
-                  ? blas::checkSgemm(&checkBf16, blas::kBf16Tolerance, blas::kBf16TolerancePerTerm, "oneDNN bf16 matmul")
-                  : blas::checkSgemm(&checkF32, 1e-4, 0, "oneDNN f32 matmul");
+    problem = r.precision == Precision::kBf16 ? blas::checkSgemm(&checkBf16, blas::kBf16Tolerance,
+                                                                 blas::kBf16TolerancePerTerm, "oneDNN bf16 matmul")
+                                              : blas::checkSgemm(&checkF32, 1e-4, 0, "oneDNN f32 matmul");
   } catch (const std::exception& e) {
     problem = e.what();
   }

@@ -28,17 +28,28 @@ bool oneDnnHasAvx512Core() {
 
 std::string oneDnnIsa() {
   switch (dnnl_get_effective_cpu_isa()) {
-    case dnnl_cpu_isa_sse41: return "sse41";
-    case dnnl_cpu_isa_avx: return "avx";
-    case dnnl_cpu_isa_avx2: return "avx2";
-    case dnnl_cpu_isa_avx512_mic: return "avx512_mic";
-    case dnnl_cpu_isa_avx512_mic_4ops: return "avx512_mic_4ops";
-    case dnnl_cpu_isa_avx512_core: return "avx512_core";
-    case dnnl_cpu_isa_avx512_core_vnni: return "avx512_core_vnni";
-    case dnnl_cpu_isa_avx512_core_bf16: return "avx512_core_bf16";
-    case dnnl_cpu_isa_avx512_core_amx: return "avx512_core_amx";
-    case dnnl_cpu_isa_avx2_vnni: return "avx2_vnni";
-    default: return "other";
+    case dnnl_cpu_isa_sse41:
+      return "sse41";
+    case dnnl_cpu_isa_avx:
+      return "avx";
+    case dnnl_cpu_isa_avx2:
+      return "avx2";
+    case dnnl_cpu_isa_avx512_mic:
+      return "avx512_mic";
+    case dnnl_cpu_isa_avx512_mic_4ops:
+      return "avx512_mic_4ops";
+    case dnnl_cpu_isa_avx512_core:
+      return "avx512_core";
+    case dnnl_cpu_isa_avx512_core_vnni:
+      return "avx512_core_vnni";
+    case dnnl_cpu_isa_avx512_core_bf16:
+      return "avx512_core_bf16";
+    case dnnl_cpu_isa_avx512_core_amx:
+      return "avx512_core_amx";
+    case dnnl_cpu_isa_avx2_vnni:
+      return "avx2_vnni";
+    default:
+      return "other";
   }
 }
 
@@ -62,7 +73,8 @@ void execute(dnnl_primitive_t p, dnnl_stream_t s, int nargs, const dnnl_exec_arg
   if (omp_get_max_threads() != 1) omp_set_num_threads(1);
   const dnnl_status_t st = dnnl_primitive_execute(p, s, nargs, args);
   t_in_library = false;
-  if (st != dnnl_success) throw std::runtime_error("oneDNN: primitive execution failed (status " + std::to_string(st) + ")");
+  if (st != dnnl_success)
+    throw std::runtime_error("oneDNN: primitive execution failed (status " + std::to_string(st) + ")");
 }
 
 // fp32 -> bf16, round to nearest even (NaN stays a quiet NaN); branch-free so it vectorises.
@@ -289,8 +301,8 @@ std::unique_ptr<MlpKernels> makeMlpKernels(const MlpShape& shape, int max_rows, 
   return std::make_unique<OneDnnKernels>(shape, max_rows, resolved);
 }
 
-void oneDnnSgemm(bool bf16, bool ta, bool tb, int m, int n, int k, float alpha, const float* a, int lda,
-                 const float* b, int ldb, float beta, float* c, int ldc) {
+void oneDnnSgemm(bool bf16, bool ta, bool tb, int m, int n, int k, float alpha, const float* a, int lda, const float* b,
+                 int ldb, float beta, float* c, int ldc) {
   dnnl::engine& eng = cpuEngine();
   const dt d = bf16 ? dt::bf16 : dt::f32;
   const memory::desc amd({m, k}, d, ta ? memory::dims{1, lda} : memory::dims{lda, 1});

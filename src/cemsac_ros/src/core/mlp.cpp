@@ -14,9 +14,12 @@ using blas::Trans;
 
 const char* toString(Init init) {
   switch (init) {
-    case Init::kTorchDefault: return "torch_default";
-    case Init::kXavierUniform: return "xavier_uniform";
-    case Init::kHeUniform: return "he_uniform";
+    case Init::kTorchDefault:
+      return "torch_default";
+    case Init::kXavierUniform:
+      return "xavier_uniform";
+    case Init::kHeUniform:
+      return "he_uniform";
   }
   return "?";
 }
@@ -25,15 +28,17 @@ Init initFromString(const std::string& name) {
   if (name == "torch_default") return Init::kTorchDefault;
   if (name == "xavier_uniform") return Init::kXavierUniform;
   if (name == "he_uniform") return Init::kHeUniform;
-  throw std::invalid_argument("init = '" + name +
-                              "' is unknown; use torch_default, xavier_uniform or he_uniform");
+  throw std::invalid_argument("init = '" + name + "' is unknown; use torch_default, xavier_uniform or he_uniform");
 }
 
 const char* toString(Activation a) {
   switch (a) {
-    case Activation::kRelu: return "relu";
-    case Activation::kTanh: return "tanh";
-    case Activation::kLeakyRelu: return "leaky_relu";
+    case Activation::kRelu:
+      return "relu";
+    case Activation::kTanh:
+      return "tanh";
+    case Activation::kLeakyRelu:
+      return "leaky_relu";
   }
   return "?";
 }
@@ -72,15 +77,21 @@ void activate(Activation act, S* __restrict y, size_t n) {
 // this file had before activations were configurable).
 struct ReluGrad {
   template <class S>
-  static S apply(S a, S d) { return a > S(0) ? d : S(0); }  // 0 at the kink, as PyTorch
+  static S apply(S a, S d) {
+    return a > S(0) ? d : S(0);
+  }  // 0 at the kink, as PyTorch
 };
 struct TanhGrad {
   template <class S>
-  static S apply(S a, S d) { return d * (S(1) - a * a); }
+  static S apply(S a, S d) {
+    return d * (S(1) - a * a);
+  }
 };
 struct LeakyReluGrad {
   template <class S>
-  static S apply(S a, S d) { return a > S(0) ? d : static_cast<S>(kLeakyReluSlope) * d; }  // slope at 0, as PyTorch
+  static S apply(S a, S d) {
+    return a > S(0) ? d : static_cast<S>(kLeakyReluSlope) * d;
+  }  // slope at 0, as PyTorch
 };
 
 // gb[j] = sum_r d[r, j]
@@ -143,18 +154,30 @@ void outerMaskT(const S* __restrict delta, const S* __restrict w, const S* a, in
 template <class S>
 void gradMask(Activation act, S* d, const S* a, int rows, int n, S* gb) {
   switch (act) {
-    case Activation::kRelu: gradMaskT<ReluGrad>(d, a, rows, n, gb); break;
-    case Activation::kTanh: gradMaskT<TanhGrad>(d, a, rows, n, gb); break;
-    case Activation::kLeakyRelu: gradMaskT<LeakyReluGrad>(d, a, rows, n, gb); break;
+    case Activation::kRelu:
+      gradMaskT<ReluGrad>(d, a, rows, n, gb);
+      break;
+    case Activation::kTanh:
+      gradMaskT<TanhGrad>(d, a, rows, n, gb);
+      break;
+    case Activation::kLeakyRelu:
+      gradMaskT<LeakyReluGrad>(d, a, rows, n, gb);
+      break;
   }
 }
 
 template <class S>
 void outerMask(Activation act, const S* delta, const S* w, const S* a, int rows, int n, S* next, S* gb) {
   switch (act) {
-    case Activation::kRelu: outerMaskT<ReluGrad>(delta, w, a, rows, n, next, gb); break;
-    case Activation::kTanh: outerMaskT<TanhGrad>(delta, w, a, rows, n, next, gb); break;
-    case Activation::kLeakyRelu: outerMaskT<LeakyReluGrad>(delta, w, a, rows, n, next, gb); break;
+    case Activation::kRelu:
+      outerMaskT<ReluGrad>(delta, w, a, rows, n, next, gb);
+      break;
+    case Activation::kTanh:
+      outerMaskT<TanhGrad>(delta, w, a, rows, n, next, gb);
+      break;
+    case Activation::kLeakyRelu:
+      outerMaskT<LeakyReluGrad>(delta, w, a, rows, n, next, gb);
+      break;
   }
 }
 
@@ -168,8 +191,8 @@ MlpT<S>::MlpT(int in, const std::vector<int>& hidden, int out, Activation activa
   sizes_.push_back(in);
   for (size_t i = 0; i < hidden.size(); ++i) {
     if (hidden[i] <= 0) {
-      throw std::invalid_argument("Mlp: hidden[" + std::to_string(i) + "] = " +
-                                  std::to_string(hidden[i]) + " must be > 0");
+      throw std::invalid_argument("Mlp: hidden[" + std::to_string(i) + "] = " + std::to_string(hidden[i]) +
+                                  " must be > 0");
     }
     sizes_.push_back(hidden[i]);
     if (hidden[i] > max_hidden_) max_hidden_ = hidden[i];
@@ -196,9 +219,15 @@ void MlpT<S>::initialize(S* params, Init init, Rng& rng) const {
     const int in = layerIn(l), out = layerOut(l);
     double wb = 0, bb = 0;
     switch (init) {
-      case Init::kTorchDefault: wb = bb = 1.0 / std::sqrt(static_cast<double>(in)); break;
-      case Init::kXavierUniform: wb = std::sqrt(6.0 / (in + out)); break;
-      case Init::kHeUniform: wb = std::sqrt(6.0 / in); break;
+      case Init::kTorchDefault:
+        wb = bb = 1.0 / std::sqrt(static_cast<double>(in));
+        break;
+      case Init::kXavierUniform:
+        wb = std::sqrt(6.0 / (in + out));
+        break;
+      case Init::kHeUniform:
+        wb = std::sqrt(6.0 / in);
+        break;
     }
     S* w = params + weightOffset(l);
     for (size_t i = 0; i < static_cast<size_t>(in) * out; ++i) w[i] = static_cast<S>(rng.uniform(-wb, wb));
@@ -268,8 +297,8 @@ void MlpT<S>::forward(const S* params, const S* x, int ldx, int r0, int r1, MlpW
 }
 
 template <class S>
-void MlpT<S>::backward(const S* params, const S* x, int ldx, int r0, int r1, MlpWorkspace<S>& ws,
-                       S* grad, S* dx, int lddx, int xc0, int nxc) const {
+void MlpT<S>::backward(const S* params, const S* x, int ldx, int r0, int r1, MlpWorkspace<S>& ws, S* grad, S* dx,
+                       int lddx, int xc0, int nxc) const {
   const int rows = r1 - r0;
   if (rows <= 0) return;
   const int L = numLayers();
@@ -349,8 +378,13 @@ MlpWorkspace<S>::MlpWorkspace(const MlpT<S>& net, int max_rows) : MlpWorkspace(n
 
 template <class S>
 MlpWorkspace<S>::MlpWorkspace(const MlpWorkspace& o)
-    : max_rows_(o.max_rows_), act_(o.act_), out_grad_(o.out_grad_), delta_a_(o.delta_a_), delta_b_(o.delta_b_),
-      kernels_(o.kernels_ ? o.kernels_->clone() : nullptr), dx_full_(o.dx_full_) {}
+    : max_rows_(o.max_rows_),
+      act_(o.act_),
+      out_grad_(o.out_grad_),
+      delta_a_(o.delta_a_),
+      delta_b_(o.delta_b_),
+      kernels_(o.kernels_ ? o.kernels_->clone() : nullptr),
+      dx_full_(o.dx_full_) {}
 
 template <class S>
 MlpWorkspace<S>& MlpWorkspace<S>::operator=(const MlpWorkspace& o) {

@@ -50,8 +50,8 @@ ReplayBuffer::Array<T> ReplayBuffer::allocate(size_t count) {
 ReplayBuffer::ReplayBuffer(int obs_dim, int act_dim, const ReplayConfig& config)
     : obs_dim_(obs_dim), act_dim_(act_dim), capacity_(checkedCapacity(config)) {
   if (obs_dim <= 0 || act_dim <= 0) {
-    throw std::invalid_argument("ReplayBuffer: obs_dim = " + std::to_string(obs_dim) + ", act_dim = " +
-                                std::to_string(act_dim) + "; both must be > 0");
+    throw std::invalid_argument("ReplayBuffer: obs_dim = " + std::to_string(obs_dim) +
+                                ", act_dim = " + std::to_string(act_dim) + "; both must be > 0");
   }
   obs_ = allocate<float>(static_cast<size_t>(capacity_) * obs_dim);
   next_obs_ = allocate<float>(static_cast<size_t>(capacity_) * obs_dim);
@@ -61,8 +61,8 @@ ReplayBuffer::ReplayBuffer(int obs_dim, int act_dim, const ReplayConfig& config)
   truncated_ = allocate<uint8_t>(capacity_);
 }
 
-void ReplayBuffer::add(const double* obs, const double* act, double reward, const double* next_obs,
-                       bool terminated, bool truncated) {
+void ReplayBuffer::add(const double* obs, const double* act, double reward, const double* next_obs, bool terminated,
+                       bool truncated) {
   float* o = obs_.get() + pos_ * obs_dim_;
   float* o2 = next_obs_.get() + pos_ * obs_dim_;
   float* a = act_.get() + pos_ * act_dim_;
@@ -99,8 +99,8 @@ void ReplayBuffer::restoreCounters(int64_t added, int64_t high_water) {
 void ReplayBuffer::sample(Rng& rng, int batch_size, Batch& out) const {
   if (size_ == 0) throw std::logic_error("ReplayBuffer::sample: the buffer is empty");
   if (batch_size < 1 || batch_size > out.capacity || out.obs_dim != obs_dim_ || out.act_dim != act_dim_) {
-    throw std::invalid_argument("ReplayBuffer::sample: batch of capacity " + std::to_string(out.capacity) +
-                                " (obs " + std::to_string(out.obs_dim) + ", act " + std::to_string(out.act_dim) +
+    throw std::invalid_argument("ReplayBuffer::sample: batch of capacity " + std::to_string(out.capacity) + " (obs " +
+                                std::to_string(out.obs_dim) + ", act " + std::to_string(out.act_dim) +
                                 ") cannot hold " + std::to_string(batch_size) + " transitions of obs " +
                                 std::to_string(obs_dim_) + ", act " + std::to_string(act_dim_));
   }
@@ -155,8 +155,8 @@ void ReplayBuffer::load(std::istream& is) {
   const int64_t pos = io::readPod<int64_t>(is, "ReplayBuffer: position");
   const int64_t added = io::readPod<int64_t>(is, "ReplayBuffer: added");
   const int64_t high_water = io::readPod<int64_t>(is, "ReplayBuffer: high water");
-  if (high_water < added || size < 0 || size > capacity_ || pos < 0 || pos >= capacity_ || (size < capacity_ && pos != size) ||
-      added < size || added % capacity_ != pos) {
+  if (high_water < added || size < 0 || size > capacity_ || pos < 0 || pos >= capacity_ ||
+      (size < capacity_ && pos != size) || added < size || added % capacity_ != pos) {
     throw std::runtime_error("ReplayBuffer: checkpoint has an inconsistent size " + std::to_string(size) +
                              " / position " + std::to_string(pos) + " for capacity " + std::to_string(capacity_));
   }

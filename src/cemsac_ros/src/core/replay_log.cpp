@@ -223,8 +223,8 @@ ReplayRestoreReport ReplayLog::restore(ReplayBuffer& buffer, const ReplayLogStat
   }
   auto damaged = [&](uint64_t seg, uint64_t offset, const std::string& what) {
     buffer.clear();
-    throw std::runtime_error("the replay log " + path_ + " is damaged at segment " + std::to_string(seg) +
-                             " (byte " + std::to_string(offset) + "): " + what +
+    throw std::runtime_error("the replay log " + path_ + " is damaged at segment " + std::to_string(seg) + " (byte " +
+                             std::to_string(offset) + "): " + what +
                              "; resume from an intact copy or start the run again");
   };
   uint64_t offset = 0;
@@ -237,11 +237,13 @@ ReplayRestoreReport ReplayLog::restore(ReplayBuffer& buffer, const ReplayLogStat
     }
     if (std::memcmp(h.magic, kMagic, 8) != 0) damaged(seg, offset, "not a replay segment");
     if (h.header_crc != headerCrc(h)) damaged(seg, offset, "its header fails its checksum");
-    if (h.version != kVersion) damaged(seg, offset, "segment version " + std::to_string(h.version) + " is not supported");
+    if (h.version != kVersion)
+      damaged(seg, offset, "segment version " + std::to_string(h.version) + " is not supported");
     if (h.id != id_) damaged(seg, offset, "the segment belongs to another run's log");
     if (h.obs_dim != obs || h.act_dim != act) {
-      damaged(seg, offset, "transitions of obs " + std::to_string(h.obs_dim) + ", act " + std::to_string(h.act_dim) +
-                               " where the run has obs " + std::to_string(obs) + ", act " + std::to_string(act));
+      damaged(seg, offset,
+              "transitions of obs " + std::to_string(h.obs_dim) + ", act " + std::to_string(h.act_dim) +
+                  " where the run has obs " + std::to_string(obs) + ", act " + std::to_string(act));
     }
     if (h.count <= 0 || h.count > cap || h.first < 0) damaged(seg, offset, "an impossible transition count");
     const uint64_t seg_bytes = sizeof(h) + dataBytes(h.count, obs, act) + sizeof(uint32_t);
@@ -273,9 +275,9 @@ ReplayRestoreReport ReplayLog::restore(ReplayBuffer& buffer, const ReplayLogStat
   if (report.segments != state.segments || end_added != state.written || state.added > state.written) {
     buffer.clear();
     throw std::runtime_error("the replay log " + path_ + " holds " + std::to_string(report.segments) +
-                             " segments up to transition " + std::to_string(end_added) + " where its checkpoint names " +
-                             std::to_string(state.segments) + " up to " + std::to_string(state.written) +
-                             ": the log is not this checkpoint's");
+                             " segments up to transition " + std::to_string(end_added) +
+                             " where its checkpoint names " + std::to_string(state.segments) + " up to " +
+                             std::to_string(state.written) + ": the log is not this checkpoint's");
   }
   buffer.restoreCounters(state.added, state.written);
   report.dropped_tail_bytes = file_size - state.valid_bytes;

@@ -7,8 +7,8 @@
 #include <stdexcept>
 
 #include "cemsac/util/binary_io.hpp"
-#include "core_support.hpp"
 #include "cemsac/util/blas.hpp"
+#include "core_support.hpp"
 
 namespace cemsac::rl {
 
@@ -37,17 +37,21 @@ using detail::copyRows;
 
 void SacConfig::validate() const {
   detail::checkOffPolicyConfig(*this, fail, "paper", "256");
-  if (!(alpha > 0) || !std::isfinite(alpha)) fail("alpha", numberText(alpha), "use a finite value > 0 (paper 0.05, published code 0.2)");
+  if (!(alpha > 0) || !std::isfinite(alpha))
+    fail("alpha", numberText(alpha), "use a finite value > 0 (paper 0.05, published code 0.2)");
   if (target_entropy && !std::isfinite(*target_entropy)) {
     fail("target_entropy", numberText(*target_entropy), "use a finite value (default -act_dim)");
   }
-  if (!(alpha_lr > 0) || !std::isfinite(alpha_lr)) fail("alpha_lr", numberText(alpha_lr), "use a finite value > 0 (default 3e-4)");
+  if (!(alpha_lr > 0) || !std::isfinite(alpha_lr))
+    fail("alpha_lr", numberText(alpha_lr), "use a finite value > 0 (default 3e-4)");
   detail::checkOffPolicyThreads(threads, fail, " (the machine's core count is a good choice)");
 }
 
 template <class S>
 SacT<S>::SacT(int obs_dim, const ActionBox& box, const SacConfig& config, Rng& init_rng)
-    : obs_dim_(obs_dim), act_dim_(box.dim()), config_(config),
+    : obs_dim_(obs_dim),
+      act_dim_(box.dim()),
+      config_(config),
       actor_(obs_dim, box, config.hidden),
       actor_params_(actor_.paramCount(), S(0)),
       actor_grads_(checkedThreads(config), std::vector<S>(actor_.paramCount(), S(0))),
@@ -55,7 +59,8 @@ SacT<S>::SacT(int obs_dim, const ActionBox& box, const SacConfig& config, Rng& i
       critic_(obs_dim, box.dim(), config.hidden, config.batch_size, config.threads, adamLr(config.critic_lr),
               config.gamma, config.tau),
       temperature_(config.alpha_strategy, config.alpha, config.resolvedTargetEntropy(box.dim()), config.alpha_lr),
-      ws_next_(actor_, config.batch_size), ws_pi_(actor_, config.batch_size) {
+      ws_next_(actor_, config.batch_size),
+      ws_pi_(actor_, config.batch_size) {
   const size_t B = config.batch_size, A = act_dim_;
   eps_next_.assign(B * A, S(0));
   eps_pi_.assign(B * A, S(0));

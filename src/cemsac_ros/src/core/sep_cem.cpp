@@ -38,15 +38,18 @@ void CemConfig::validate() const {
   if (population < 1) fail("population", std::to_string(population), "use a value >= 1 (paper 10)");
   if (parents < 0) fail("parents", std::to_string(parents), "use a value >= 1, or 0 for population / 2");
   if (resolvedParents() < 1) {
-    fail("parents", std::to_string(parents), "population / 2 is 0 for population " + std::to_string(population) +
-                                                 "; set parents >= 1 or population >= 2");
+    fail("parents", std::to_string(parents),
+         "population / 2 is 0 for population " + std::to_string(population) + "; set parents >= 1 or population >= 2");
   }
   if (!(sigma_init > 0) || !std::isfinite(sigma_init)) {
     fail("sigma_init", numberText(sigma_init), "use a finite variance > 0 (paper 1e-3, a variance, not a std)");
   }
-  if (!(eps_init >= 0) || !std::isfinite(eps_init)) fail("eps_init", numberText(eps_init), "use a finite value >= 0 (paper 1e-3)");
-  if (!(eps_final >= 0) || !std::isfinite(eps_final)) fail("eps_final", numberText(eps_final), "use a finite value >= 0 (paper 1e-5)");
-  if (!(eps_decay >= 0 && eps_decay <= 1)) fail("eps_decay", numberText(eps_decay), "use a value in [0, 1] (paper 0.95)");
+  if (!(eps_init >= 0) || !std::isfinite(eps_init))
+    fail("eps_init", numberText(eps_init), "use a finite value >= 0 (paper 1e-3)");
+  if (!(eps_final >= 0) || !std::isfinite(eps_final))
+    fail("eps_final", numberText(eps_final), "use a finite value >= 0 (paper 1e-5)");
+  if (!(eps_decay >= 0 && eps_decay <= 1))
+    fail("eps_decay", numberText(eps_decay), "use a value in [0, 1] (paper 0.95)");
 }
 
 std::vector<double> SepCem::weights(int ne) {
@@ -116,8 +119,8 @@ void SepCem::tell(const std::vector<const float*>& genomes, const std::vector<do
                                 std::to_string(fitness.size()) + " fitness values");
   }
   if (static_cast<int>(genomes.size()) < ne) {
-    throw std::invalid_argument("SepCem::tell: " + std::to_string(genomes.size()) + " genomes, fewer than parents = " +
-                                std::to_string(ne) + " (CemConfig.parents)");
+    throw std::invalid_argument("SepCem::tell: " + std::to_string(genomes.size()) +
+                                " genomes, fewer than parents = " + std::to_string(ne) + " (CemConfig.parents)");
   }
   for (size_t k = 0; k < genomes.size(); ++k) {
     if (!genomes[k]) throw std::invalid_argument("SepCem::tell: genome " + std::to_string(k) + " is null");

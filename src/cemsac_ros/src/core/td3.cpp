@@ -7,8 +7,8 @@
 #include <stdexcept>
 
 #include "cemsac/util/binary_io.hpp"
-#include "core_support.hpp"
 #include "cemsac/util/blas.hpp"
+#include "core_support.hpp"
 
 namespace cemsac::rl {
 
@@ -38,24 +38,30 @@ using detail::copyRows;
 void Td3Config::validate() const {
   detail::checkOffPolicyConfig(*this, fail, "default", "100");
   if (!(policy_noise >= 0) || !std::isfinite(policy_noise)) {
-    fail("policy_noise", numberText(policy_noise), "use a finite value >= 0, a fraction of the box half-width (default 0.2)");
+    fail("policy_noise", numberText(policy_noise),
+         "use a finite value >= 0, a fraction of the box half-width (default 0.2)");
   }
   if (!(noise_clip >= 0) || !std::isfinite(noise_clip)) {
-    fail("noise_clip", numberText(noise_clip), "use a finite value >= 0, a fraction of the box half-width (default 0.5)");
+    fail("noise_clip", numberText(noise_clip),
+         "use a finite value >= 0, a fraction of the box half-width (default 0.5)");
   }
   detail::checkOffPolicyThreads(threads, fail, "");
 }
 
 template <class S>
 Td3T<S>::Td3T(int obs_dim, const ActionBox& box, const Td3Config& config, Rng& init_rng)
-    : obs_dim_(obs_dim), act_dim_(box.dim()), config_(config),
+    : obs_dim_(obs_dim),
+      act_dim_(box.dim()),
+      config_(config),
       actor_(obs_dim, box, config.hidden, config.actor_activation),
-      actor_params_(actor_.paramCount(), S(0)), actor_target_(actor_.paramCount(), S(0)),
+      actor_params_(actor_.paramCount(), S(0)),
+      actor_target_(actor_.paramCount(), S(0)),
       actor_grads_(checkedThreads(config), std::vector<S>(actor_.paramCount(), S(0))),
       actor_adam_(actor_.paramCount(), adamLr(config.actor_lr)),
       critic_(obs_dim, box.dim(), config.hidden, config.batch_size, config.threads, adamLr(config.critic_lr),
               config.gamma, config.tau, config.critic_activation),
-      ws_target_(actor_, config.batch_size), ws_actor_(actor_, config.batch_size) {
+      ws_target_(actor_, config.batch_size),
+      ws_actor_(actor_, config.batch_size) {
   const size_t B = config.batch_size, A = act_dim_, W = obs_dim + act_dim_;
   noise_.assign(B * A, S(0));
   for (int j = 0; j < act_dim_; ++j) {

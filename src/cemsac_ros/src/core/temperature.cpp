@@ -24,10 +24,14 @@ nn::AdamConfig adamWithLr(double lr) {
 }  // namespace
 
 Temperature::Temperature(AlphaStrategy strategy, double initial_alpha, double target_entropy, double lr)
-    : strategy_(strategy), log_alpha_(std::log(initial_alpha)), alpha_(initial_alpha),
-      target_entropy_(target_entropy), adam_(1, adamWithLr(lr)) {
+    : strategy_(strategy),
+      log_alpha_(std::log(initial_alpha)),
+      alpha_(initial_alpha),
+      target_entropy_(target_entropy),
+      adam_(1, adamWithLr(lr)) {
   if (!(initial_alpha > 0) || !std::isfinite(initial_alpha)) {
-    throw std::invalid_argument("Temperature: initial alpha = " + std::to_string(initial_alpha) + " must be finite and > 0");
+    throw std::invalid_argument("Temperature: initial alpha = " + std::to_string(initial_alpha) +
+                                " must be finite and > 0");
   }
 }
 
@@ -51,7 +55,8 @@ void Temperature::save(std::ostream& os) const {
 
 void Temperature::load(std::istream& is) {
   io::readHeader(is, "CSALPHA", 1, "Temperature");
-  io::readExpect<int32_t>(is, strategy_ == AlphaStrategy::kFixed ? 0 : 1, "Temperature: alpha strategy (0 fixed, 1 auto)");
+  io::readExpect<int32_t>(is, strategy_ == AlphaStrategy::kFixed ? 0 : 1,
+                          "Temperature: alpha strategy (0 fixed, 1 auto)");
   const double la = io::readPod<double>(is, "Temperature: log alpha");
   const double a = io::readPod<double>(is, "Temperature: alpha");
   const double te = io::readPod<double>(is, "Temperature: target entropy");

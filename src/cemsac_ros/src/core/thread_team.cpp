@@ -22,8 +22,7 @@ constexpr std::chrono::microseconds kSpinWindow{50};
 
 ThreadTeam::ThreadTeam(int threads) : size_(threads) {
   if (threads < 1) {
-    throw std::invalid_argument("ThreadTeam: threads = " + std::to_string(threads) +
-                                " is invalid; use 1 or more");
+    throw std::invalid_argument("ThreadTeam: threads = " + std::to_string(threads) + " is invalid; use 1 or more");
   }
   workers_.reserve(threads - 1);
   for (int s = 1; s < threads; ++s) workers_.emplace_back([this, s] { workerLoop(s); });

@@ -6,6 +6,8 @@
 #include <fcntl.h>
 #include <limits.h>
 
+#include <sys/stat.h>
+#include <unistd.h>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -13,8 +15,6 @@
 #include <memory>
 #include <set>
 #include <stdexcept>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #include "cemsac/util/binary_io.hpp"
 
@@ -204,15 +204,19 @@ void BagRecorder::write(bool append, const std::function<void(rosbag::Bag&)>& fi
 
 BagRecorder::BagRecorder(const std::string& path) : path_(path) {
   makeParentDirectories(path_);
-  write(false, [](rosbag::Bag&) {}, "create");
+  write(
+      false, [](rosbag::Bag&) {}, "create");
   exists_ = true;
 }
 
 void BagRecorder::commit() {
   if (pending_.empty()) return;
-  write(exists_, [this](rosbag::Bag& bag) {
-    for (auto& w : pending_) w(bag);
-  }, "write");
+  write(
+      exists_,
+      [this](rosbag::Bag& bag) {
+        for (auto& w : pending_) w(bag);
+      },
+      "write");
   exists_ = true;
   pending_.clear();
 }
@@ -234,8 +238,8 @@ BagRecorder BagRecorder::resume(const std::string& path, const ros::Time& cutoff
       char tmpl[] = "/tmp/cemsac_reindex_XXXXXX";
       if (!mkdtemp(tmpl)) throw std::runtime_error("cannot create a temporary directory to reindex " + path);
       reindex_dir = tmpl;
-      const std::string cmd = "rosbag reindex --output-dir " + shellQuote(reindex_dir) + " " + shellQuote(path) +
-                              " > /dev/null 2>&1";
+      const std::string cmd =
+          "rosbag reindex --output-dir " + shellQuote(reindex_dir) + " " + shellQuote(path) + " > /dev/null 2>&1";
       if (std::system(cmd.c_str()) != 0) {
         throw std::runtime_error("the run bag " + path + " is damaged and `rosbag reindex` could not repair it");
       }
@@ -271,7 +275,8 @@ BagRecorder BagRecorder::resume(const std::string& path, const ros::Time& cutoff
     std::remove(source.c_str());
     rmdir(reindex_dir.c_str());
   }
-  if (std::rename(path.c_str(), (path + ".before-resume").c_str()) != 0 || std::rename(fresh.c_str(), path.c_str()) != 0) {
+  if (std::rename(path.c_str(), (path + ".before-resume").c_str()) != 0 ||
+      std::rename(fresh.c_str(), path.c_str()) != 0) {
     throw std::runtime_error("cannot replace " + path + " with its rebuilt copy: " + std::strerror(errno));
   }
   BagRecorder r;

@@ -8,8 +8,8 @@
 // fresh bag (the old file is kept as <bag>.before-resume), and recording goes on there.
 #pragma once
 
-#include <rosbag/bag.h>
 #include <ros/time.h>
+#include <rosbag/bag.h>
 
 #include <functional>
 #include <string>

@@ -60,7 +60,8 @@ void openCheckpoint(const std::string& path, CheckpointReader& r) {
     throw std::runtime_error(path + " is not a checkpoint this version can resume (" + std::string(e.what()) +
                              "): start the run again without resume");
   }
-  if (size < kTrailer + 12) throw std::runtime_error("the checkpoint " + path + " is truncated (" + std::to_string(size) + " bytes)");
+  if (size < kTrailer + 12)
+    throw std::runtime_error("the checkpoint " + path + " is truncated (" + std::to_string(size) + " bytes)");
   // the trailer: length and checksum of everything before it
   is.seekg(static_cast<std::streamoff>(size - kTrailer));
   char end[8];
@@ -105,8 +106,9 @@ void openCheckpoint(const std::string& path, CheckpointReader& r) {
 void CheckpointReader::finish() {
   const auto pos = stream.tellg();
   if (pos < 0 || static_cast<uint64_t>(pos) != body_end) {
-    throw std::runtime_error("the checkpoint " + path + " was not read exactly (" + std::to_string(static_cast<long long>(pos)) +
-                             " of " + std::to_string(body_end) + " bytes): it was written by another version");
+    throw std::runtime_error("the checkpoint " + path + " was not read exactly (" +
+                             std::to_string(static_cast<long long>(pos)) + " of " + std::to_string(body_end) +
+                             " bytes): it was written by another version");
   }
 }
 

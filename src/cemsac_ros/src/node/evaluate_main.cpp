@@ -52,8 +52,9 @@ int run(ros::NodeHandle& pnh) {
   bool record = true, realtime = false;
   double connect_timeout = 60;
   if (!pnh.getParam("checkpoint", checkpoint) || checkpoint.empty()) {
-    throw std::invalid_argument("parameter ~checkpoint is required: the .ckpt file beside a run's bag "
-                                "(for example checkpoint:=~/.ros/cemsac/RUN.ckpt)");
+    throw std::invalid_argument(
+        "parameter ~checkpoint is required: the .ckpt file beside a run's bag "
+        "(for example checkpoint:=~/.ros/cemsac/RUN.ckpt)");
   }
   pnh.getParam("env_server", server);
   pnh.getParam("env", expected_env);
@@ -63,14 +64,16 @@ int run(ros::NodeHandle& pnh) {
   pnh.getParam("connect_timeout", connect_timeout);
   pnh.getParam("realtime", realtime);
   if (episodes < 1 || episodes > 100000) throw std::invalid_argument("parameter ~episodes must be in [1, 100000]");
-  const std::string stem =
-      checkpoint.size() > 5 && checkpoint.compare(checkpoint.size() - 5, 5, ".ckpt") == 0 ? checkpoint.substr(0, checkpoint.size() - 5) : checkpoint;
+  const std::string stem = checkpoint.size() > 5 && checkpoint.compare(checkpoint.size() - 5, 5, ".ckpt") == 0
+                               ? checkpoint.substr(0, checkpoint.size() - 5)
+                               : checkpoint;
   pnh.getParam("bag", bag_path);
   if (bag_path.empty()) bag_path = stem + "_eval_" + which + ".bag";
 
   {
     std::ifstream probe(checkpoint, std::ios::binary);
-    if (!probe) throw std::invalid_argument("checkpoint " + checkpoint + " cannot be read: name an existing .ckpt file");
+    if (!probe)
+      throw std::invalid_argument("checkpoint " + checkpoint + " cannot be read: name an existing .ckpt file");
   }
   // verified whole before anything is loaded; the replay log is not needed to replay a policy
   node::CheckpointReader reader;

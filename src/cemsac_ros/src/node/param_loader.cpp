@@ -8,13 +8,20 @@ namespace {
 
 std::string typeName(const XmlRpc::XmlRpcValue& v) {
   switch (v.getType()) {
-    case XmlRpc::XmlRpcValue::TypeBoolean: return "a boolean";
-    case XmlRpc::XmlRpcValue::TypeInt: return "an integer";
-    case XmlRpc::XmlRpcValue::TypeDouble: return "a number";
-    case XmlRpc::XmlRpcValue::TypeString: return "a string";
-    case XmlRpc::XmlRpcValue::TypeArray: return "a list";
-    case XmlRpc::XmlRpcValue::TypeStruct: return "a dictionary";
-    default: return "an unsupported value";
+    case XmlRpc::XmlRpcValue::TypeBoolean:
+      return "a boolean";
+    case XmlRpc::XmlRpcValue::TypeInt:
+      return "an integer";
+    case XmlRpc::XmlRpcValue::TypeDouble:
+      return "a number";
+    case XmlRpc::XmlRpcValue::TypeString:
+      return "a string";
+    case XmlRpc::XmlRpcValue::TypeArray:
+      return "a list";
+    case XmlRpc::XmlRpcValue::TypeStruct:
+      return "a dictionary";
+    default:
+      return "an unsupported value";
   }
 }
 
@@ -118,8 +125,9 @@ algo::TrainerConfig loadTrainerConfig(const ros::NodeHandle& pnh, const std::set
     const std::string key = full.substr(prefix.size());
     const std::string top = key.substr(0, key.find('/'));
     if (!reader.keys.count(top) && !node_keys.count(top)) {
-      throw std::invalid_argument("unknown parameter ~" + key +
-                                  ": not a trainer parameter (see `rosrun cemsac_ros cemsac_trainer --print-defaults`)");
+      throw std::invalid_argument(
+          "unknown parameter ~" + key +
+          ": not a trainer parameter (see `rosrun cemsac_ros cemsac_trainer --print-defaults`)");
     }
   }
   config.validate();

@@ -65,7 +65,8 @@ NodeOptions NodeOptions::fromParameters(const ros::NodeHandle& pnh) {
     if (!pnh.getParam(key, v)) return;
     if (v.getType() == XmlRpc::XmlRpcValue::TypeBoolean) {
       value = v;
-    } else if (v.getType() == XmlRpc::XmlRpcValue::TypeString && (std::string(v) == "true" || std::string(v) == "false")) {
+    } else if (v.getType() == XmlRpc::XmlRpcValue::TypeString &&
+               (std::string(v) == "true" || std::string(v) == "false")) {
       value = std::string(v) == "true";
     } else {
       throw std::invalid_argument(std::string("parameter ~") + key + " must be true or false");
@@ -128,9 +129,10 @@ void TrainerNode::attachReplayLog() {
   // checkpoint writes only the transitions added since the previous one. Attached on resume
   // even when checkpoint_replay is now off: a checkpoint that names a log restores its buffer.
   if (!config_.checkpoint_replay && !options_.resume) return;
-  const std::string stem = checkpoint_path_.size() > 5 && checkpoint_path_.compare(checkpoint_path_.size() - 5, 5, ".ckpt") == 0
-                               ? checkpoint_path_.substr(0, checkpoint_path_.size() - 5)
-                               : checkpoint_path_;
+  const std::string stem =
+      checkpoint_path_.size() > 5 && checkpoint_path_.compare(checkpoint_path_.size() - 5, 5, ".ckpt") == 0
+          ? checkpoint_path_.substr(0, checkpoint_path_.size() - 5)
+          : checkpoint_path_;
   const uint64_t id = io::crc32c(0, run_id_.data(), run_id_.size()) |
                       (static_cast<uint64_t>(io::crc32c(0x5eed, run_id_.data(), run_id_.size())) << 32);
   trainer_->attachReplayLog(std::make_unique<rl::ReplayLog>(stem + ".replay", id));
@@ -142,7 +144,8 @@ void TrainerNode::resumeRun() {
   if (path.empty() && !options_.bag.empty()) path = stripBag(options_.bag) + ".ckpt";
   if (path.empty()) {
     const std::string dir = rosHome() + "/cemsac";
-    const std::string prefix = env_->spec().env_id + "_" + toString(config_.algo) + "_s" + std::to_string(config_.seed) + "_";
+    const std::string prefix =
+        env_->spec().env_id + "_" + toString(config_.algo) + "_s" + std::to_string(config_.seed) + "_";
     if (DIR* d = opendir(dir.c_str())) {
       while (dirent* e = readdir(d)) {
         const std::string name = e->d_name;
@@ -203,11 +206,12 @@ void TrainerNode::publishConfig() {
            "\nenv_slots: " + std::to_string(env_->spec().num_slots) + "\n";
   config_pub_.publish(m);
   if (bag_) bag_->add("/cemsac/config", m.header.stamp, m);
-  ROS_INFO("cemsac_trainer: %s on %s (%s profile, seed %ld, budget %ld steps, %d env slot(s), contact_forces=%s)\n"
-           "  bag: %s\n  checkpoint: %s",
-           toString(config_.algo), m.env_id.c_str(), toString(config_.profile), static_cast<long>(config_.seed),
-           static_cast<long>(config_.budget), env_->spec().num_slots, m.contact_forces.c_str(),
-           bag_ ? bag_path_.c_str() : "(not recording)", checkpoint_path_.c_str());
+  ROS_INFO(
+      "cemsac_trainer: %s on %s (%s profile, seed %ld, budget %ld steps, %d env slot(s), contact_forces=%s)\n"
+      "  bag: %s\n  checkpoint: %s",
+      toString(config_.algo), m.env_id.c_str(), toString(config_.profile), static_cast<long>(config_.seed),
+      static_cast<long>(config_.budget), env_->spec().num_slots, m.contact_forces.c_str(),
+      bag_ ? bag_path_.c_str() : "(not recording)", checkpoint_path_.c_str());
 }
 
 void TrainerNode::onFitness(const algo::FitnessEvent& e) {
@@ -363,16 +367,17 @@ int TrainerNode::run() {
     }
     finish(true, "budget_reached");
     ROS_INFO("cemsac_trainer: budget reached: %ld steps in %ld generations, %.0f s",
-             static_cast<long>(trainer_->totalSteps()), static_cast<long>(trainer_->generation()), trainer_->wallTime());
+             static_cast<long>(trainer_->totalSteps()), static_cast<long>(trainer_->generation()),
+             trainer_->wallTime());
     printCurve();
     return 0;
   } catch (const algo::Interrupted&) {
     // the generation in progress is abandoned: resume repeats it from the last checkpoint
     if (bag_) bag_->discardPending();
     finish(false, "interrupted");
-    ROS_INFO("cemsac_trainer: interrupted at %ld steps; the checkpoint of generation %ld is %s (resume:=true continues)",
-             static_cast<long>(trainer_->totalSteps()), static_cast<long>(trainer_->generation()),
-             checkpoint_path_.c_str());
+    ROS_INFO(
+        "cemsac_trainer: interrupted at %ld steps; the checkpoint of generation %ld is %s (resume:=true continues)",
+        static_cast<long>(trainer_->totalSteps()), static_cast<long>(trainer_->generation()), checkpoint_path_.c_str());
     printCurve();
     return 0;
   } catch (const std::exception& e) {

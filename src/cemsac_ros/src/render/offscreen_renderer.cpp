@@ -23,7 +23,8 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* m, int width, int height, co
   }
   gl_ctx_->ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
   if (!gl_ctx_->ctx) {
-    throw std::runtime_error("OSMesa could not create a GL context (is libosmesa6 installed? apt-get install libosmesa6)");
+    throw std::runtime_error(
+        "OSMesa could not create a GL context (is libosmesa6 installed? apt-get install libosmesa6)");
   }
   gl_ctx_->buffer.resize(static_cast<size_t>(width) * height * 4);
   if (!OSMesaMakeCurrent(gl_ctx_->ctx, gl_ctx_->buffer.data(), GL_UNSIGNED_BYTE, width, height)) {

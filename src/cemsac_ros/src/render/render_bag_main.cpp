@@ -49,13 +49,20 @@ int run(int argc, char** argv) {
       return 0;
     }
     if (render::parseVideoOption(argc, argv, i, o)) continue;
-    if (a == "--env") env_id = value();
-    else if (a == "--topic") topic = value();
-    else if (a == "--slot") slot = render::toInt(a, value());
-    else if (a == "--episode") only_episode = render::toInt(a, value());
-    else if (!a.empty() && a[0] == '-') throw std::invalid_argument("unknown option " + a + "\n" + kUsage);
-    else if (bag_path.empty()) bag_path = a;
-    else throw std::invalid_argument("one bag only, got a second: " + a);
+    if (a == "--env")
+      env_id = value();
+    else if (a == "--topic")
+      topic = value();
+    else if (a == "--slot")
+      slot = render::toInt(a, value());
+    else if (a == "--episode")
+      only_episode = render::toInt(a, value());
+    else if (!a.empty() && a[0] == '-')
+      throw std::invalid_argument("unknown option " + a + "\n" + kUsage);
+    else if (bag_path.empty())
+      bag_path = a;
+    else
+      throw std::invalid_argument("one bag only, got a second: " + a);
   }
   if (bag_path.empty()) throw std::invalid_argument(std::string("no bag given\n") + kUsage);
   if (o.output.empty()) throw std::invalid_argument("-o OUTPUT is required (.mp4, .gif or .png)");
@@ -77,7 +84,8 @@ int run(int argc, char** argv) {
       }
     }
     if (env_id.empty()) {
-      throw std::invalid_argument("bag " + bag_path + " does not name its task (no /cemsac/evaluated_run or "
+      throw std::invalid_argument("bag " + bag_path +
+                                  " does not name its task (no /cemsac/evaluated_run or "
                                   "/cemsac/config): give --env");
     }
   }
@@ -100,9 +108,10 @@ int run(int argc, char** argv) {
     if (static_cast<int>(s->env_index) != slot) continue;
     if (only_episode >= 0 && s->episode != only_episode) continue;
     if (s->qpos.size() != static_cast<size_t>(m->nq)) {
-      throw std::invalid_argument("a state in " + bag_path + " has " + std::to_string(s->qpos.size()) + " qpos values but " +
-                                  env_id + " has nq=" + std::to_string(m->nq) +
-                                  (s->qpos.empty() ? ": the bag was recorded before states carried qpos" : ": give the right --env"));
+      throw std::invalid_argument(
+          "a state in " + bag_path + " has " + std::to_string(s->qpos.size()) + " qpos values but " + env_id +
+          " has nq=" + std::to_string(m->nq) +
+          (s->qpos.empty() ? ": the bag was recorded before states carried qpos" : ": give the right --env"));
     }
     ++states;
     double& ret = returns[s->episode];
@@ -115,7 +124,8 @@ int run(int argc, char** argv) {
     std::string left, right;
     if (o.overlay) {
       left = env_id + "\nepisode\nstep\nreturn";
-      right = "bag\n" + std::to_string(s->episode) + "\n" + std::to_string(s->episode_step) + "\n" + render::fmt("%.1f", ret);
+      right = "bag\n" + std::to_string(s->episode) + "\n" + std::to_string(s->episode_step) + "\n" +
+              render::fmt("%.1f", ret);
     }
     renderer.render(scene.data(), left, right, rgb.data());
     video.add(rgb.data());

@@ -14,9 +14,9 @@ namespace cemsac::render {
 struct VideoOptions {
   std::string output;
   int width = 640, height = 480;
-  double fps = 0;   // 0: real time at the frame spacing (1 / (every * dt))
-  int every = 0;    // a frame every `every` env steps; 0: about 30 frames per simulated second
-  int strip = 6;    // frames of a .png strip
+  double fps = 0;  // 0: real time at the frame spacing (1 / (every * dt))
+  int every = 0;   // a frame every `every` env steps; 0: about 30 frames per simulated second
+  int strip = 6;   // frames of a .png strip
   bool overlay = true;
   CameraOptions camera;
 };
@@ -26,7 +26,9 @@ inline int frameSpacing(const VideoOptions& o, double dt) {
   if (o.every > 0) return o.every;
   return std::max(1, static_cast<int>(std::lround(1.0 / (30.0 * dt))));
 }
-inline double frameRate(const VideoOptions& o, double dt) { return o.fps > 0 ? o.fps : 1.0 / (frameSpacing(o, dt) * dt); }
+inline double frameRate(const VideoOptions& o, double dt) {
+  return o.fps > 0 ? o.fps : 1.0 / (frameSpacing(o, dt) * dt);
+}
 
 // Whether the state after episode step `step` (0 = the reset state) is a frame: every
 // `spacing` steps, and the episode's last state.
@@ -51,7 +53,8 @@ inline double toDouble(const std::string& flag, const std::string& v) {
   } catch (const std::exception&) {
     used = 0;
   }
-  if (used != v.size() || v.empty() || !std::isfinite(x)) throw std::invalid_argument(flag + " takes a number, got '" + v + "'");
+  if (used != v.size() || v.empty() || !std::isfinite(x))
+    throw std::invalid_argument(flag + " takes a number, got '" + v + "'");
   return x;
 }
 
@@ -62,18 +65,30 @@ inline bool parseVideoOption(int argc, char** argv, int& i, VideoOptions& o) {
     if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
     return argv[++i];
   };
-  if (a == "-o" || a == "--output") o.output = value();
-  else if (a == "--width") o.width = toInt(a, value());
-  else if (a == "--height") o.height = toInt(a, value());
-  else if (a == "--fps") o.fps = toDouble(a, value());
-  else if (a == "--every") o.every = toInt(a, value());
-  else if (a == "--strip") o.strip = toInt(a, value());
-  else if (a == "--no-overlay") o.overlay = false;
-  else if (a == "--track") o.camera.track_body = value();
-  else if (a == "--distance") o.camera.distance = toDouble(a, value());
-  else if (a == "--azimuth") o.camera.azimuth = toDouble(a, value());
-  else if (a == "--elevation") o.camera.elevation = toDouble(a, value());
-  else return false;
+  if (a == "-o" || a == "--output")
+    o.output = value();
+  else if (a == "--width")
+    o.width = toInt(a, value());
+  else if (a == "--height")
+    o.height = toInt(a, value());
+  else if (a == "--fps")
+    o.fps = toDouble(a, value());
+  else if (a == "--every")
+    o.every = toInt(a, value());
+  else if (a == "--strip")
+    o.strip = toInt(a, value());
+  else if (a == "--no-overlay")
+    o.overlay = false;
+  else if (a == "--track")
+    o.camera.track_body = value();
+  else if (a == "--distance")
+    o.camera.distance = toDouble(a, value());
+  else if (a == "--azimuth")
+    o.camera.azimuth = toDouble(a, value());
+  else if (a == "--elevation")
+    o.camera.elevation = toDouble(a, value());
+  else
+    return false;
   if (o.every < 0) throw std::invalid_argument("--every must be >= 1");
   if (o.fps < 0) throw std::invalid_argument("--fps must be > 0");
   return true;

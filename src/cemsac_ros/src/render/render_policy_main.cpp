@@ -17,9 +17,9 @@
 
 #include <mujoco_env_server/scene.hpp>
 
+#include "../node/checkpoint_file.hpp"
 #include "cemsac/algo/mujoco_env.hpp"
 #include "cemsac/algo/trainer.hpp"
-#include "../node/checkpoint_file.hpp"
 #include "render_common.hpp"
 #include "video_writer.hpp"
 
@@ -42,10 +42,17 @@ class RenderingEnv : public algo::Env {
   RenderingEnv(algo::MujocoEnv& inner, render::OffscreenRenderer& renderer, render::VideoWriter& video,
                const render::VideoOptions& o, const std::string& title, const std::string& label, int episodes,
                int max_steps)
-      : inner_(inner), renderer_(renderer), video_(video), scene_(inner.pool().env(0).model()), title_(title),
+      : inner_(inner),
+        renderer_(renderer),
+        video_(video),
+        scene_(inner.pool().env(0).model()),
+        title_(title),
         label_(label),
-        overlay_(o.overlay), spacing_(render::frameSpacing(o, inner.spec().dt)), episodes_(episodes),
-        max_steps_(max_steps), rgb_(static_cast<size_t>(o.width) * o.height * 3) {
+        overlay_(o.overlay),
+        spacing_(render::frameSpacing(o, inner.spec().dt)),
+        episodes_(episodes),
+        max_steps_(max_steps),
+        rgb_(static_cast<size_t>(o.width) * o.height * 3) {
     spec_ = inner_.spec();
     if (max_steps_ > 0) spec_.max_episode_steps = std::min(spec_.max_episode_steps, max_steps_);
   }
@@ -77,8 +84,8 @@ class RenderingEnv : public algo::Env {
     std::string left, right;
     if (overlay_) {
       left = title_ + "\nepisode\nstep\nreturn";
-      right = label_ + "\n" + std::to_string(episode_) + "/" + std::to_string(episodes_) + "\n" + std::to_string(step_) + "\n" +
-              render::fmt("%.1f", ret_);
+      right = label_ + "\n" + std::to_string(episode_) + "/" + std::to_string(episodes_) + "\n" +
+              std::to_string(step_) + "\n" + render::fmt("%.1f", ret_);
     }
     renderer_.render(scene_.data(), left, right, rgb_.data());
     video_.add(rgb_.data());
@@ -111,13 +118,20 @@ int run(int argc, char** argv) {
       return 0;
     }
     if (render::parseVideoOption(argc, argv, i, o)) continue;
-    if (a == "--env") env_id = value();
-    else if (a == "--policy") which = value();
-    else if (a == "--episodes") episodes = render::toInt(a, value());
-    else if (a == "--max-steps") max_steps = render::toInt(a, value());
-    else if (!a.empty() && a[0] == '-') throw std::invalid_argument("unknown option " + a + "\n" + kUsage);
-    else if (checkpoint.empty()) checkpoint = a;
-    else throw std::invalid_argument("one checkpoint only, got a second: " + a);
+    if (a == "--env")
+      env_id = value();
+    else if (a == "--policy")
+      which = value();
+    else if (a == "--episodes")
+      episodes = render::toInt(a, value());
+    else if (a == "--max-steps")
+      max_steps = render::toInt(a, value());
+    else if (!a.empty() && a[0] == '-')
+      throw std::invalid_argument("unknown option " + a + "\n" + kUsage);
+    else if (checkpoint.empty())
+      checkpoint = a;
+    else
+      throw std::invalid_argument("one checkpoint only, got a second: " + a);
   }
   if (checkpoint.empty()) throw std::invalid_argument(std::string("no checkpoint given\n") + kUsage);
   if (env_id.empty()) throw std::invalid_argument("--env is required: the task the checkpoint was trained on");
@@ -136,7 +150,8 @@ int run(int argc, char** argv) {
   render::OffscreenRenderer renderer(m, o.width, o.height, o.camera);
   const double fps = render::frameRate(o, env.spec().dt);
   render::VideoWriter video(o.output, o.width, o.height, fps, o.strip);
-  RenderingEnv rendering(env, renderer, video, o, env_id, std::string(toString(config.algo)) + " " + which, episodes, max_steps);
+  RenderingEnv rendering(env, renderer, video, o, env_id, std::string(toString(config.algo)) + " " + which, episodes,
+                         max_steps);
   auto trainer = algo::makeTrainer(config, rendering);
   try {
     trainer->load(reader.stream);
@@ -146,11 +161,12 @@ int run(int argc, char** argv) {
   }
   reader.finish();
   const algo::Trainer::PolicyFn policy = trainer->evaluationPolicy(which);
-  std::printf("rendering the %s policy of %s (%s on %s, generation %ld, %ld steps): %d episode(s), %dx%d, a frame "
-              "every %d step(s), %.3f fps, camera tracking %s (%s)\n",
-              which.c_str(), reader.header.run_id.c_str(), toString(config.algo), env_id.c_str(),
-              static_cast<long>(trainer->generation()), static_cast<long>(trainer->totalSteps()), episodes, o.width,
-              o.height, rendering.spacing(), fps, renderer.trackedBody().c_str(), renderer.glDescription().c_str());
+  std::printf(
+      "rendering the %s policy of %s (%s on %s, generation %ld, %ld steps): %d episode(s), %dx%d, a frame "
+      "every %d step(s), %.3f fps, camera tracking %s (%s)\n",
+      which.c_str(), reader.header.run_id.c_str(), toString(config.algo), env_id.c_str(),
+      static_cast<long>(trainer->generation()), static_cast<long>(trainer->totalSteps()), episodes, o.width, o.height,
+      rendering.spacing(), fps, renderer.trackedBody().c_str(), renderer.glDescription().c_str());
   std::fflush(stdout);
   trainer->evaluatePolicy(policy, episodes);
   video.close();

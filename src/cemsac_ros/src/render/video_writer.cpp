@@ -40,15 +40,16 @@ VideoKind videoKindOf(const std::string& path) {
   if (endsWith(path, ".mp4")) return VideoKind::kMp4;
   if (endsWith(path, ".gif")) return VideoKind::kGif;
   if (endsWith(path, ".png")) return VideoKind::kPngStrip;
-  throw std::invalid_argument("output " + path + " has an unknown kind: name a .mp4 (video), .gif (animation) or "
+  throw std::invalid_argument("output " + path +
+                              " has an unknown kind: name a .mp4 (video), .gif (animation) or "
                               ".png (a strip of frames) file");
 }
 
 VideoWriter::VideoWriter(const std::string& path, int width, int height, double fps, int strip)
     : path_(path), kind_(videoKindOf(path)), width_(width), height_(height), strip_(strip), fps_(fps) {
   if (kind_ == VideoKind::kMp4 && (width % 2 || height % 2)) {
-    throw std::invalid_argument("an .mp4 needs an even width and height (H.264, yuv420p), got " + std::to_string(width) +
-                                "x" + std::to_string(height));
+    throw std::invalid_argument("an .mp4 needs an even width and height (H.264, yuv420p), got " +
+                                std::to_string(width) + "x" + std::to_string(height));
   }
   if (!(fps > 0) || !std::isfinite(fps)) throw std::invalid_argument("the frame rate must be > 0");
   if (kind_ == VideoKind::kPngStrip && (strip < 1 || strip > 32)) {
@@ -72,7 +73,8 @@ void VideoWriter::start(int w, int h, double fps) {
       cmd << "-c:v libx264 -preset veryfast -crf 23 -pix_fmt yuv420p -movflags +faststart -f mp4 ";
       break;
     case VideoKind::kGif:
-      cmd << "-filter_complex 'split[a][b];[a]palettegen=stats_mode=diff[p];[b][p]paletteuse=dither=bayer:bayer_scale=4' "
+      cmd << "-filter_complex "
+             "'split[a][b];[a]palettegen=stats_mode=diff[p];[b][p]paletteuse=dither=bayer:bayer_scale=4' "
              "-loop 0 -f gif ";
       break;
     case VideoKind::kPngStrip:
@@ -121,7 +123,8 @@ void VideoWriter::finishFfmpeg() {
   if (status != 0) {
     const std::string why = tail(log_);
     abandon();
-    if (WIFEXITED(status) && WEXITSTATUS(status) == 127) throw std::runtime_error("ffmpeg is not installed: apt-get install ffmpeg");
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 127)
+      throw std::runtime_error("ffmpeg is not installed: apt-get install ffmpeg");
     throw std::runtime_error("ffmpeg failed writing " + path_ + (why.empty() ? std::string() : ": " + why));
   }
 }

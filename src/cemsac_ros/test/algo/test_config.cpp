@@ -140,7 +140,8 @@ TEST(TrainerConfig, BadValuesNameTheParameterAndTheRange) {
   }
   c = TrainerConfig::defaults("cem_sac", "paper");
   const std::string m = errorOf([&] { withEntry(c, "stop_rule", "never"); });
-  EXPECT_NE(m.find("parameter 'stop_rule' = 'never' is not allowed: it must be one of beat_cem, blocks"), std::string::npos)
+  EXPECT_NE(m.find("parameter 'stop_rule' = 'never' is not allowed: it must be one of beat_cem, blocks"),
+            std::string::npos)
       << m;
   c = TrainerConfig::defaults("cem_sac", "paper");
   c.population = 9;
@@ -202,8 +203,9 @@ TEST(TrainerConfig, HiddenActivationsPerAlgorithm) {
   TrainerConfig c = TrainerConfig::defaults("cem_td3", "paper");
   {
     const std::string m = errorOf([&] { withEntry(c, "critic_activation", "sigmoid"); });
-    EXPECT_NE(m.find("parameter 'critic_activation' = 'sigmoid' is not allowed: it must be one of relu, tanh, leaky_relu"),
-              std::string::npos)
+    EXPECT_NE(
+        m.find("parameter 'critic_activation' = 'sigmoid' is not allowed: it must be one of relu, tanh, leaky_relu"),
+        std::string::npos)
         << m;
   }
   c = TrainerConfig::defaults("cem_td3", "paper");
@@ -338,8 +340,9 @@ TEST(TrainerConfig, EveryChoiceRoundTripsAndABadNameListsTheValidOnes) {
     bad.name = "no_such_" + f.key;
     TrainerConfig c = base;
     const std::string m = errorOf([&] { c.visit(bad); });
-    EXPECT_NE(m.find("parameter '" + f.key + "' = 'no_such_" + f.key + "' is not allowed: it must be one of " + all_names),
-              std::string::npos)
+    EXPECT_NE(
+        m.find("parameter '" + f.key + "' = 'no_such_" + f.key + "' is not allowed: it must be one of " + all_names),
+        std::string::npos)
         << m;
     EXPECT_EQ(TrainerConfig(c).entries(), base.entries()) << f.key << ": a refused name changed the value";
   }

@@ -42,7 +42,8 @@ TrainerConfig sacConfig(const char* precision) {
   c.warmup_steps = 1000;
   c.eval_every = 1000;
   c.precision = cemsac::nn::precisionFromString(precision);
-  c.gemm_backend = c.precision == cemsac::nn::Precision::kBf16 ? cemsac::nn::GemmBackend::kOneDnn : cemsac::nn::GemmBackend::kOpenBlas;
+  c.gemm_backend = c.precision == cemsac::nn::Precision::kBf16 ? cemsac::nn::GemmBackend::kOneDnn
+                                                               : cemsac::nn::GemmBackend::kOpenBlas;
   return c;
 }
 
@@ -53,7 +54,8 @@ TrainerConfig cemSacConfig(const char* precision) {
   // the budget leaves room, and the run stops as soon as it is solved
   c.budget = 40000;
   c.precision = cemsac::nn::precisionFromString(precision);
-  c.gemm_backend = c.precision == cemsac::nn::Precision::kBf16 ? cemsac::nn::GemmBackend::kOneDnn : cemsac::nn::GemmBackend::kOpenBlas;
+  c.gemm_backend = c.precision == cemsac::nn::Precision::kBf16 ? cemsac::nn::GemmBackend::kOneDnn
+                                                               : cemsac::nn::GemmBackend::kOpenBlas;
   return c;
 }
 

@@ -650,8 +650,8 @@ TEST(Trainers, ResumeFromACheckpointContinuesExactly) {
       return r;
     };
     for (int k = 1; k < kGenerations; ++k) {
-      EXPECT_EQ(firstDifference(straight, interrupted(k, true)), "") << algo << ", resumed after " << k
-                                                                     << " generation(s)";
+      EXPECT_EQ(firstDifference(straight, interrupted(k, true)), "")
+          << algo << ", resumed after " << k << " generation(s)";
     }
     EXPECT_NE(firstDifference(straight, interrupted(2, false)), "") << algo;
   }

@@ -44,8 +44,8 @@ inline GradCheck checkGradient(double* x, const double* analytic, size_t n, cons
     if (diff > r.max_abs_diff) r.max_abs_diff = diff;
     if (!(diff <= rel * std::max(std::fabs(a), std::fabs(num)) + abs_floor)) {
       if (r.failures == 0) {
-        r.first_failure = "coordinate " + std::to_string(i) + ": analytic " + std::to_string(a) + ", numeric " +
-                          std::to_string(num);
+        r.first_failure =
+            "coordinate " + std::to_string(i) + ": analytic " + std::to_string(a) + ", numeric " + std::to_string(num);
       }
       ++r.failures;
     }

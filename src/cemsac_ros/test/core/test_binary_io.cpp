@@ -3,14 +3,14 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+#include <unistd.h>
+#include <csignal>
 #include <cstdio>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
-#include <unistd.h>
-#include <sys/resource.h>
-#include <csignal>
 #include <vector>
 
 namespace cemsac::io {
@@ -41,11 +41,13 @@ TEST(BinaryIo, RoundTrip) {
 TEST(BinaryIo, WrongMagicVersionSizeAndTruncationThrowClearly) {
   std::stringstream a;
   writeHeader(a, "CSOTHER", 1);
-  EXPECT_NE(errorOf([&] { readHeader(a, "CSTEST", 1, "Thing"); }).find("not a CSTEST checkpoint (found magic 'CSOTHER')"),
-            std::string::npos);
+  EXPECT_NE(
+      errorOf([&] { readHeader(a, "CSTEST", 1, "Thing"); }).find("not a CSTEST checkpoint (found magic 'CSOTHER')"),
+      std::string::npos);
   std::stringstream b;
   writeHeader(b, "CSTEST", 2);
-  EXPECT_NE(errorOf([&] { readHeader(b, "CSTEST", 1, "Thing"); }).find("version 2 is not supported"), std::string::npos);
+  EXPECT_NE(errorOf([&] { readHeader(b, "CSTEST", 1, "Thing"); }).find("version 2 is not supported"),
+            std::string::npos);
   std::stringstream c;
   const std::vector<double> v(4, 1.0);
   writeVector(c, v);

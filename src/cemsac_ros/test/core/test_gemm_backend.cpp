@@ -87,7 +87,8 @@ void fiveBits(blas::Trans ta, blas::Trans tb, int m, int n, int k, float alpha, 
 TEST(GemmBackend, Bf16CheckToleranceIsTightEnoughToCatchACoarserProduct) {
   EXPECT_EQ(blas::checkSgemm(&bf16Real, blas::kBf16Tolerance, blas::kBf16TolerancePerTerm), "");
   EXPECT_NE(blas::checkSgemm(&bf16Real), "");  // fp32's 1e-4
-  const std::string coarse = blas::checkSgemm(&fiveBits, blas::kBf16Tolerance, blas::kBf16TolerancePerTerm, "five bits");
+  const std::string coarse =
+      blas::checkSgemm(&fiveBits, blas::kBf16Tolerance, blas::kBf16TolerancePerTerm, "five bits");
   EXPECT_NE(coarse.find("five bits"), std::string::npos) << coarse;
 }
 
@@ -135,7 +136,8 @@ TEST(GemmBackend, OneDnnFp32MatchesOpenBlasOnEveryPlannedRangeAndActivation) {
   for (const NetCase& nc : {NetCase{14, 1, {32, 32}, Activation::kRelu}, NetCase{11, 6, {48, 40}, Activation::kTanh},
                             NetCase{9, 4, {24}, Activation::kLeakyRelu}}) {
     Mlp net(nc.in, nc.hidden, nc.out, nc.act);
-    std::vector<float> p(net.paramCount()), x(static_cast<size_t>(rows) * nc.in), dy(static_cast<size_t>(rows) * nc.out);
+    std::vector<float> p(net.paramCount()), x(static_cast<size_t>(rows) * nc.in),
+        dy(static_cast<size_t>(rows) * nc.out);
     fill(p, 1, -0.3, 0.3);
     fill(x, 2);
     fill(dy, 3);

@@ -36,7 +36,9 @@ TEST(Mlp, InitialisationBoundsAndDeterminism) {
   for (Init init : {Init::kTorchDefault, Init::kXavierUniform, Init::kHeUniform}) {
     Rng rng(1);
     net.initialize(p.data(), init, rng);
-    const double wb = init == Init::kTorchDefault ? 1.0 / 4.0 : init == Init::kXavierUniform ? std::sqrt(6.0 / 80) : std::sqrt(6.0 / 16);
+    const double wb = init == Init::kTorchDefault    ? 1.0 / 4.0
+                      : init == Init::kXavierUniform ? std::sqrt(6.0 / 80)
+                                                     : std::sqrt(6.0 / 16);
     double wmax = 0;
     for (size_t i = 0; i < 16 * 64; ++i) wmax = std::max(wmax, std::fabs(p[i]));
     EXPECT_LE(wmax, wb);
@@ -73,7 +75,8 @@ TEST(Mlp, ParameterCheckpointRoundTripAndArchitectureCheck) {
     other.loadParameters(s2, r.data());
     FAIL();
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("layer sizes [ 3 5 2 ] differ from this network's [ 3 6 2 ]"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("layer sizes [ 3 5 2 ] differ from this network's [ 3 6 2 ]"),
+              std::string::npos)
         << e.what();
   }
 }
@@ -167,10 +170,10 @@ void checkBackward(const Case& c, Activation act = Activation::kRelu) {
 
 TEST(Mlp, BackwardMatchesFiniteDifferences) {
   for (Activation act : {Activation::kRelu, Activation::kTanh, Activation::kLeakyRelu}) {
-    checkBackward({3, 2, 5, 0, 5, {7, 6}}, act);       // GEMM paths
-    checkBackward({4, 1, 6, 0, 6, {8, 5}}, act);       // width-1 output (critic): GEMV paths
-    checkBackward({3, 4, 1, 0, 1, {6}}, act);          // one row (acting): GEMV forward
-    checkBackward({5, 3, 9, 2, 7, {4, 4, 3}}, act);    // a row range inside the batch, three hidden layers
+    checkBackward({3, 2, 5, 0, 5, {7, 6}}, act);     // GEMM paths
+    checkBackward({4, 1, 6, 0, 6, {8, 5}}, act);     // width-1 output (critic): GEMV paths
+    checkBackward({3, 4, 1, 0, 1, {6}}, act);        // one row (acting): GEMV forward
+    checkBackward({5, 3, 9, 2, 7, {4, 4, 3}}, act);  // a row range inside the batch, three hidden layers
   }
 }
 
@@ -224,21 +227,21 @@ TEST(Mlp, InputGradientOfAColumnSubset) {
 
 TEST(Mlp, FloatMatchesDouble) {
   for (Activation act : {Activation::kRelu, Activation::kTanh, Activation::kLeakyRelu}) {
-  SCOPED_TRACE(toString(act));
-  MlpT<double> nd(6, {32, 32}, 3, act);
-  MlpT<float> nf(6, {32, 32}, 3, act);
-  Rng rng(9);
-  std::vector<double> pd(nd.paramCount());
-  nd.initialize(pd.data(), Init::kTorchDefault, rng);
-  std::vector<float> pf(pd.begin(), pd.end());
-  std::vector<double> xd(8 * 6);
-  for (auto& v : xd) v = rng.uniform(-1, 1);
-  std::vector<float> xf(xd.begin(), xd.end());
-  MlpWorkspace<double> wd(nd, 8);
-  MlpWorkspace<float> wf(nf, 8);
-  nd.forward(pd.data(), xd.data(), 6, 0, 8, wd);
-  nf.forward(pf.data(), xf.data(), 6, 0, 8, wf);
-  for (int i = 0; i < 24; ++i) EXPECT_NEAR(wf.output()[i], wd.output()[i], 1e-5);
+    SCOPED_TRACE(toString(act));
+    MlpT<double> nd(6, {32, 32}, 3, act);
+    MlpT<float> nf(6, {32, 32}, 3, act);
+    Rng rng(9);
+    std::vector<double> pd(nd.paramCount());
+    nd.initialize(pd.data(), Init::kTorchDefault, rng);
+    std::vector<float> pf(pd.begin(), pd.end());
+    std::vector<double> xd(8 * 6);
+    for (auto& v : xd) v = rng.uniform(-1, 1);
+    std::vector<float> xf(xd.begin(), xd.end());
+    MlpWorkspace<double> wd(nd, 8);
+    MlpWorkspace<float> wf(nf, 8);
+    nd.forward(pd.data(), xd.data(), 6, 0, 8, wd);
+    nf.forward(pf.data(), xf.data(), 6, 0, 8, wf);
+    for (int i = 0; i < 24; ++i) EXPECT_NEAR(wf.output()[i], wd.output()[i], 1e-5);
   }
 }
 

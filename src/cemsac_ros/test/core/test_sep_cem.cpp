@@ -144,7 +144,8 @@ TEST(SepCem, OddCountIsAllPlainDrawsAndElitismReplacesTheLast) {
   Rng expected_rng(4);
   for (int k = 0; k < 5; ++k) {
     for (size_t i = 0; i < d; ++i) {
-      ASSERT_EQ(g[k][i], static_cast<float>(std::sqrt(1e-3) * expected_rng.normal())) << "genome " << k << " value " << i;
+      ASSERT_EQ(g[k][i], static_cast<float>(std::sqrt(1e-3) * expected_rng.normal()))
+          << "genome " << k << " value " << i;
     }
   }
   for (int j = 0; j < 5; ++j) {

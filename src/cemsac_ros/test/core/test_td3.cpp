@@ -83,9 +83,9 @@ TEST(Td3, TargetPolicySmoothingOnAHandBuiltBatch) {
   td3.criticTargets(b.view(), n.data(), y.data());
   const double pi = 0.4 * std::tanh(1.0);
   EXPECT_NEAR(y[0], 1.0 + 0.99 * (pi + 0.2 * 0.4 * 0.5), 1e-12);
-  EXPECT_NEAR(y[1], 1.0 + 0.99 * 0.4, 1e-12);          // pi + 0.2 clip = 0.50464, clamped to the box 0.4
-  EXPECT_DOUBLE_EQ(y[2], 1.0);                          // terminated
-  EXPECT_NEAR(y[3], 1.0 + 0.99 * (pi - 0.2), 1e-12);   // clipped noise, truncated still bootstraps
+  EXPECT_NEAR(y[1], 1.0 + 0.99 * 0.4, 1e-12);         // pi + 0.2 clip = 0.50464, clamped to the box 0.4
+  EXPECT_DOUBLE_EQ(y[2], 1.0);                        // terminated
+  EXPECT_NEAR(y[3], 1.0 + 0.99 * (pi - 0.2), 1e-12);  // clipped noise, truncated still bootstraps
 }
 
 TEST(Td3, CriticLossGradientMatchesFiniteDifferences) {

@@ -6,9 +6,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "../../src/node/checkpoint_file.hpp"
 #include "cemsac/algo/mujoco_env.hpp"
 #include "cemsac/algo/trainer.hpp"
-#include "../../src/node/checkpoint_file.hpp"
 
 int main(int argc, char** argv) {
   using namespace cemsac;
@@ -17,12 +17,18 @@ int main(int argc, char** argv) {
   try {
     for (int i = 1; i + 1 < argc; i += 2) {
       const std::string a = argv[i], v = argv[i + 1];
-      if (a == "--env") env_id = v;
-      else if (a == "--algo") algo_name = v;
-      else if (a == "--budget") budget = std::stol(v);
-      else if (a == "--seed") seed = std::stol(v);
-      else if (a == "-o") out = v;
-      else throw std::invalid_argument("unknown option " + a);
+      if (a == "--env")
+        env_id = v;
+      else if (a == "--algo")
+        algo_name = v;
+      else if (a == "--budget")
+        budget = std::stol(v);
+      else if (a == "--seed")
+        seed = std::stol(v);
+      else if (a == "-o")
+        out = v;
+      else
+        throw std::invalid_argument("unknown option " + a);
     }
     if (out.empty()) throw std::invalid_argument("-o CHECKPOINT is required");
     algo::TrainerConfig c = algo::TrainerConfig::defaults(algo_name, "paper");

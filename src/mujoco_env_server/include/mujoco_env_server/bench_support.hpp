@@ -59,7 +59,6 @@ class Child {
   pid_t pid_ = -1;
 };
 
-
 // Whether something listens at the host:port of a master URI (before ros::init, which can
 // only run once).
 inline bool masterReachable(const std::string& uri) {
@@ -81,7 +80,6 @@ inline bool masterReachable(const std::string& uri) {
   freeaddrinfo(res);
   return ok;
 }
-
 
 // If no ROS master answers at $ROS_MASTER_URI, starts one (rosmaster --core) on a port derived
 // from the pid and points ROS_MASTER_URI at it; call before ros::init. Returns the master child

@@ -9,10 +9,10 @@
 #include <condition_variable>
 #include <cstdint>
 #include <exception>
-#include <type_traits>
 #include <mutex>
 #include <string>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include "mujoco_env_server/env.hpp"
@@ -34,7 +34,8 @@ class WorkerPool {
   // plain function pointer, so no std::function (and no allocation) per batch.
   template <class Fn>
   void run(int n, Fn&& fn) {
-    runRaw(n, [](void* ctx, int i) { (*static_cast<std::remove_reference_t<Fn>*>(ctx))(i); }, &fn);
+    runRaw(
+        n, [](void* ctx, int i) { (*static_cast<std::remove_reference_t<Fn>*>(ctx))(i); }, &fn);
   }
 
  private:

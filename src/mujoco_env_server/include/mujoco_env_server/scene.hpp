@@ -42,8 +42,8 @@ struct SceneGeom {
   int body_id = 0;
   std::string name;  // the model's, or "geom<ID>"
   ShapeKind kind = ShapeKind::kBox;
-  Pose local;                          // the geom's pose in its body's frame (model constants)
-  std::array<double, 3> size{0, 0, 0};  // MuJoCo's geom_size: half sizes, radius, half length
+  Pose local;                             // the geom's pose in its body's frame (model constants)
+  std::array<double, 3> size{0, 0, 0};    // MuJoCo's geom_size: half sizes, radius, half length
   std::array<float, 4> rgba{0, 0, 0, 1};  // geom_rgba, or its material's colour (see colourOf)
 };
 

@@ -42,7 +42,7 @@ struct TaskSpec {
   int max_episode_steps = 1000;
   ResetNoise reset_noise = ResetNoise::kUniform;
   double reset_noise_scale = 0.0;
-  int observation_dim = 0;      // checked against the compiled model when the task binds
+  int observation_dim = 0;  // checked against the compiled model when the task binds
 };
 
 // Reward and termination of one env step.
@@ -79,8 +79,7 @@ class Task {
   void addResetNoise(const mjModel* m, Rng& rng, double* qpos, double* qvel) const;
 
  protected:
-  Task(TaskSpec spec, std::vector<std::string> info_keys)
-      : spec_(std::move(spec)), info_keys_(std::move(info_keys)) {}
+  Task(TaskSpec spec, std::vector<std::string> info_keys) : spec_(std::move(spec)), info_keys_(std::move(info_keys)) {}
   double dt(const mjModel* m) const { return m->opt.timestep * spec_.frame_skip; }
 
  private:

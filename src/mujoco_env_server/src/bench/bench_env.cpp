@@ -25,10 +25,10 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <memory>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -41,7 +41,6 @@
 #include "mujoco_env_server/bench_support.hpp"
 #include "mujoco_env_server/env.hpp"
 
-
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -52,8 +51,8 @@ namespace env = cemsac::env;
 double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
 struct Options {
-  std::vector<std::string> tasks = {"Hopper-v3",   "Walker2d-v3", "HalfCheetah-v3",
-                                    "Ant-v3",      "Humanoid-v3", "HumanoidStandup-v2"};
+  std::vector<std::string> tasks = {"Hopper-v3", "Walker2d-v3", "HalfCheetah-v3",
+                                    "Ant-v3",    "Humanoid-v3", "HumanoidStandup-v2"};
   double seconds = 2.0;
   int reps = 3;
   int batch = 10;
@@ -218,7 +217,8 @@ double runBatch(const std::string& server, const std::vector<double>& actions, i
     for (int it = 0; it < 16; ++it) {
       for (int i = 0; i < n; ++i)
         std::copy_n(&actions[(k++ % kActionTable) * na], na, sb.request.actions.begin() + static_cast<size_t>(i) * na);
-      if (!batch.call(sb) || !sb.response.success) throw std::runtime_error("step_batch failed: " + sb.response.message);
+      if (!batch.call(sb) || !sb.response.success)
+        throw std::runtime_error("step_batch failed: " + sb.response.message);
       steps += n;
       for (int i = 0; i < n; ++i) {
         if (sb.response.terminated[i] || sb.response.truncated[i]) {
@@ -270,8 +270,8 @@ int main(int argc, char** argv) {
   ros::Subscriber tf_sub;
   ros::AsyncSpinner spinner(1);
   if (opt.view) {
-    tf_sub = nh.subscribe<tf2_msgs::TFMessage>(
-        "/tf", 1000, [&tf_messages](const tf2_msgs::TFMessage::ConstPtr&) { ++tf_messages; });
+    tf_sub = nh.subscribe<tf2_msgs::TFMessage>("/tf", 1000,
+                                               [&tf_messages](const tf2_msgs::TFMessage::ConstPtr&) { ++tf_messages; });
     spinner.start();
   }
 
@@ -293,8 +293,8 @@ int main(int argc, char** argv) {
       std::unique_ptr<Child> sv, sa;
       if (opt.view) {
         sv.reset(new Child({server_bin, "__name:=" + viewed.substr(1), "_env:=" + id, "_view_slot:=0"}));
-        sa.reset(new Child({server_bin, "__name:=" + viewed_all.substr(1), "_env:=" + id, "_view_slot:=0",
-                            "_view_rate:=1000000.0"}));
+        sa.reset(new Child(
+            {server_bin, "__name:=" + viewed_all.substr(1), "_env:=" + id, "_view_slot:=0", "_view_rate:=1000000.0"}));
         if (!waitForService(viewed + "/step", 30) || !waitForService(viewed_all + "/step", 30)) {
           throw std::runtime_error("the viewing env_server children did not come up (" + server_bin + ")");
         }
@@ -333,10 +333,11 @@ int main(int argc, char** argv) {
       if (opt.view) {
         line("service_view", median(service_view));
         line("service_view_all", median(service_view_all));
-        std::printf("env_bench task=%s view_over_service=%.3f view_all_over_service=%.3f tf_per_s_view=%.0f "
-                    "tf_per_s_view_all=%.0f\n",
-                    id.c_str(), median(service_view) / median(service), median(service_view_all) / median(service),
-                    median(tf_rate_view), median(tf_rate_all));
+        std::printf(
+            "env_bench task=%s view_over_service=%.3f view_all_over_service=%.3f tf_per_s_view=%.0f "
+            "tf_per_s_view_all=%.0f\n",
+            id.c_str(), median(service_view) / median(service), median(service_view_all) / median(service),
+            median(tf_rate_view), median(tf_rate_all));
       }
       std::fflush(stdout);
     } catch (const std::exception& ex) {

@@ -14,11 +14,16 @@ constexpr int kDivergenceWarnings[] = {mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_BA
 
 const char* warningName(int w) {
   switch (w) {
-    case mjWARN_BADQPOS: return "mjWARN_BADQPOS (NaN, Inf or huge value in qpos)";
-    case mjWARN_BADQVEL: return "mjWARN_BADQVEL (NaN, Inf or huge value in qvel)";
-    case mjWARN_BADQACC: return "mjWARN_BADQACC (NaN, Inf or huge value in qacc)";
-    case mjWARN_BADCTRL: return "mjWARN_BADCTRL (NaN, Inf or huge value in ctrl)";
-    default: return "unknown MuJoCo warning";
+    case mjWARN_BADQPOS:
+      return "mjWARN_BADQPOS (NaN, Inf or huge value in qpos)";
+    case mjWARN_BADQVEL:
+      return "mjWARN_BADQVEL (NaN, Inf or huge value in qvel)";
+    case mjWARN_BADQACC:
+      return "mjWARN_BADQACC (NaN, Inf or huge value in qacc)";
+    case mjWARN_BADCTRL:
+      return "mjWARN_BADCTRL (NaN, Inf or huge value in ctrl)";
+    default:
+      return "unknown MuJoCo warning";
   }
 }
 
@@ -37,10 +42,14 @@ std::string shortNumber(double v) {
 
 const char* toString(EpisodeEnd end) {
   switch (end) {
-    case EpisodeEnd::kNone: return "running";
-    case EpisodeEnd::kTerminated: return "terminated";
-    case EpisodeEnd::kTimeLimit: return "time_limit";
-    case EpisodeEnd::kDiverged: return "diverged";
+    case EpisodeEnd::kNone:
+      return "running";
+    case EpisodeEnd::kTerminated:
+      return "terminated";
+    case EpisodeEnd::kTimeLimit:
+      return "time_limit";
+    case EpisodeEnd::kDiverged:
+      return "diverged";
   }
   return "unknown";
 }

@@ -88,9 +88,9 @@ std::string EnvPool::checkBatch(const double* actions, size_t size, const uint8_
   if (refused_slot) *refused_slot = -1;
   const size_t na = static_cast<size_t>(envs_.front().actionDim());
   if (size != envs_.size() * na) {
-    return "actions has " + std::to_string(size) + " values but the batch needs num_envs x action_dim = " +
-           std::to_string(envs_.size()) + " x " + std::to_string(na) + " = " + std::to_string(envs_.size() * na) +
-           " (row-major, slot 0 first)";
+    return "actions has " + std::to_string(size) +
+           " values but the batch needs num_envs x action_dim = " + std::to_string(envs_.size()) + " x " +
+           std::to_string(na) + " = " + std::to_string(envs_.size() * na) + " (row-major, slot 0 first)";
   }
   for (size_t i = 0; i < envs_.size(); ++i) {
     if (active && !active[i]) continue;
@@ -121,7 +121,8 @@ void EnvPool::stepBatch(const double* actions, BatchResult& out, const uint8_t* 
       out.episode_steps[i] = 0;
       return;
     }
-    const StepResult r = envs_[i].step(actions + static_cast<size_t>(i) * na, out.observations.data() + static_cast<size_t>(i) * no);
+    const StepResult r =
+        envs_[i].step(actions + static_cast<size_t>(i) * na, out.observations.data() + static_cast<size_t>(i) * no);
     out.rewards[i] = r.reward;
     out.terminated[i] = r.terminated;
     out.truncated[i] = r.truncated;

@@ -1,9 +1,9 @@
 #include "mujoco_env_server/mujoco_runtime.hpp"
 
+#include <sys/stat.h>
 #include <cstdio>
 #include <cstdlib>
 #include <mutex>
-#include <sys/stat.h>
 
 #ifndef MUJOCO_ENV_MODEL_DIR
 #define MUJOCO_ENV_MODEL_DIR "models"

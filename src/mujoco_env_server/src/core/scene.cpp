@@ -6,12 +6,18 @@ namespace cemsac::env {
 
 const char* toString(ShapeKind kind) {
   switch (kind) {
-    case ShapeKind::kBox: return "box";
-    case ShapeKind::kSphere: return "sphere";
-    case ShapeKind::kCylinder: return "cylinder";
-    case ShapeKind::kCapsule: return "capsule";
-    case ShapeKind::kEllipsoid: return "ellipsoid";
-    case ShapeKind::kPlane: return "plane";
+    case ShapeKind::kBox:
+      return "box";
+    case ShapeKind::kSphere:
+      return "sphere";
+    case ShapeKind::kCylinder:
+      return "cylinder";
+    case ShapeKind::kCapsule:
+      return "capsule";
+    case ShapeKind::kEllipsoid:
+      return "ellipsoid";
+    case ShapeKind::kPlane:
+      return "plane";
   }
   return "?";
 }
@@ -57,14 +63,27 @@ Scene::Scene(const mjModel* m) : m_(m), d_(m ? makeData(m) : nullptr) {
     // what MuJoCo's viewer shows by default: groups 0-2, and not fully transparent
     if (m->geom_group[g] >= 3 || s.rgba[3] <= 0.0f) continue;
     switch (m->geom_type[g]) {
-      case mjGEOM_PLANE: s.kind = ShapeKind::kPlane; break;
-      case mjGEOM_SPHERE: s.kind = ShapeKind::kSphere; break;
-      case mjGEOM_CAPSULE: s.kind = ShapeKind::kCapsule; break;
-      case mjGEOM_ELLIPSOID: s.kind = ShapeKind::kEllipsoid; break;
-      case mjGEOM_CYLINDER: s.kind = ShapeKind::kCylinder; break;
-      case mjGEOM_BOX: s.kind = ShapeKind::kBox; break;
+      case mjGEOM_PLANE:
+        s.kind = ShapeKind::kPlane;
+        break;
+      case mjGEOM_SPHERE:
+        s.kind = ShapeKind::kSphere;
+        break;
+      case mjGEOM_CAPSULE:
+        s.kind = ShapeKind::kCapsule;
+        break;
+      case mjGEOM_ELLIPSOID:
+        s.kind = ShapeKind::kEllipsoid;
+        break;
+      case mjGEOM_CYLINDER:
+        s.kind = ShapeKind::kCylinder;
+        break;
+      case mjGEOM_BOX:
+        s.kind = ShapeKind::kBox;
+        break;
       default:
-        skipped_.push_back(s.name + " (geom type " + std::to_string(m->geom_type[g]) + ": meshes and height fields are not shown)");
+        skipped_.push_back(s.name + " (geom type " + std::to_string(m->geom_type[g]) +
+                           ": meshes and height fields are not shown)");
         continue;
     }
     for (int k = 0; k < 3; ++k) {

@@ -4,16 +4,15 @@
 
 namespace cemsac::env {
 
-std::string toString(ContactForces mode) {
-  return mode == ContactForces::kComputed ? "computed" : "benchmark";
-}
+std::string toString(ContactForces mode) { return mode == ContactForces::kComputed ? "computed" : "benchmark"; }
 
 ContactForces parseContactForces(const std::string& text) {
   if (text == "benchmark") return ContactForces::kBenchmark;
   if (text == "computed") return ContactForces::kComputed;
-  throw std::invalid_argument("contact_forces must be 'benchmark' (cfrc_ext stays zero, as the published "
-                              "benchmark ran) or 'computed' (mj_rnePostConstraint, as gym v4); got '" +
-                              text + "'");
+  throw std::invalid_argument(
+      "contact_forces must be 'benchmark' (cfrc_ext stays zero, as the published "
+      "benchmark ran) or 'computed' (mj_rnePostConstraint, as gym v4); got '" +
+      text + "'");
 }
 
 void Task::addResetNoise(const mjModel* m, Rng& rng, double* qpos, double* qvel) const {

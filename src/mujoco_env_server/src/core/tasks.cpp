@@ -148,8 +148,8 @@ class HalfCheetahTask : public Task {
 class AntTask : public Task {
  public:
   AntTask(TaskSpec spec, int torso)
-      : Task(std::move(spec), {"reward_forward", "reward_ctrl", "reward_contact", "reward_survive", "x_position",
-                               "x_velocity"}),
+      : Task(std::move(spec),
+             {"reward_forward", "reward_ctrl", "reward_contact", "reward_survive", "x_position", "x_velocity"}),
         torso_(torso) {}
 
   double trackedPosition(const mjModel*, const mjData* d) const override { return d->xpos[3 * torso_]; }
@@ -189,8 +189,8 @@ class AntTask : public Task {
 class HumanoidTask : public Task {
  public:
   explicit HumanoidTask(TaskSpec spec)
-      : Task(std::move(spec), {"reward_linvel", "reward_quadctrl", "reward_alive", "reward_impact", "x_position",
-                               "x_velocity"}) {}
+      : Task(std::move(spec),
+             {"reward_linvel", "reward_quadctrl", "reward_alive", "reward_impact", "x_position", "x_velocity"}) {}
 
   double trackedPosition(const mjModel* m, const mjData* d) const override {
     double mass = 0.0, moment = 0.0;
@@ -203,8 +203,7 @@ class HumanoidTask : public Task {
 
   void observe(const mjModel* m, const mjData* d, double* obs) const override { observeHumanoid(m, d, obs); }
 
-  StepOutcome evaluate(const mjModel* m, const mjData* d, double x_before, const double*,
-                       double* info) const override {
+  StepOutcome evaluate(const mjModel* m, const mjData* d, double x_before, const double*, double* info) const override {
     const double x_after = trackedPosition(m, d);
     const double x_velocity = (x_after - x_before) / dt(m);
     const double forward = 1.25 * x_velocity;
@@ -228,15 +227,14 @@ class HumanoidTask : public Task {
 class HumanoidStandupTask : public Task {
  public:
   explicit HumanoidStandupTask(TaskSpec spec)
-      : Task(std::move(spec), {"reward_linup", "reward_quadctrl", "reward_impact", "reward_alive", "x_position",
-                               "x_velocity"}) {}
+      : Task(std::move(spec),
+             {"reward_linup", "reward_quadctrl", "reward_impact", "reward_alive", "x_position", "x_velocity"}) {}
 
   double trackedPosition(const mjModel*, const mjData* d) const override { return d->qpos[0]; }
 
   void observe(const mjModel* m, const mjData* d, double* obs) const override { observeHumanoid(m, d, obs); }
 
-  StepOutcome evaluate(const mjModel* m, const mjData* d, double x_before, const double*,
-                       double* info) const override {
+  StepOutcome evaluate(const mjModel* m, const mjData* d, double x_before, const double*, double* info) const override {
     const double uph = (d->qpos[2] - 0.0) / m->opt.timestep;
     const double ctrl_cost = 0.1 * sumSquares(d->ctrl, m->nu);
     const double impact_cost = std::min(0.5e-6 * sumSquares(d->cfrc_ext, 6 * m->nbody), 10.0);
@@ -265,8 +263,7 @@ class InvertedPendulumTask : public Task {
     put(obs, d->qvel, m->nv);
   }
 
-  StepOutcome evaluate(const mjModel* m, const mjData* d, double x_before, const double*,
-                       double* info) const override {
+  StepOutcome evaluate(const mjModel* m, const mjData* d, double x_before, const double*, double* info) const override {
     const bool ok = allFinite(d->qpos, m->nq) && allFinite(d->qvel, m->nv) && std::abs(d->qpos[1]) <= 0.2;
     info[0] = 1.0;
     info[1] = d->qpos[0];
@@ -281,8 +278,7 @@ class InvertedPendulumTask : public Task {
 class InvertedDoublePendulumTask : public Task {
  public:
   InvertedDoublePendulumTask(TaskSpec spec, int tip)
-      : Task(std::move(spec),
-             {"reward_alive", "reward_distance", "reward_velocity", "x_position", "x_velocity"}),
+      : Task(std::move(spec), {"reward_alive", "reward_distance", "reward_velocity", "x_position", "x_velocity"}),
         tip_(tip) {}
 
   double trackedPosition(const mjModel*, const mjData* d) const override { return d->qpos[0]; }
@@ -295,8 +291,7 @@ class InvertedDoublePendulumTask : public Task {
     putClipped(obs, d->qfrc_constraint, m->nv, -10.0, 10.0);
   }
 
-  StepOutcome evaluate(const mjModel* m, const mjData* d, double x_before, const double*,
-                       double* info) const override {
+  StepOutcome evaluate(const mjModel* m, const mjData* d, double x_before, const double*, double* info) const override {
     const double x = d->site_xpos[3 * tip_], y = d->site_xpos[3 * tip_ + 2];
     const double dist_penalty = 0.01 * x * x + (y - 2.0) * (y - 2.0);
     const double v1 = d->qvel[1], v2 = d->qvel[2];

@@ -30,13 +30,20 @@ std::string firstNonFinite(const std::vector<double>& v, const char* name) {
 
 std::string typeName(const XmlRpc::XmlRpcValue& v) {
   switch (v.getType()) {
-    case XmlRpc::XmlRpcValue::TypeBoolean: return "a boolean";
-    case XmlRpc::XmlRpcValue::TypeInt: return "an integer";
-    case XmlRpc::XmlRpcValue::TypeDouble: return "a number";
-    case XmlRpc::XmlRpcValue::TypeString: return "a string";
-    case XmlRpc::XmlRpcValue::TypeArray: return "a list";
-    case XmlRpc::XmlRpcValue::TypeStruct: return "a dictionary";
-    default: return "an unsupported value";
+    case XmlRpc::XmlRpcValue::TypeBoolean:
+      return "a boolean";
+    case XmlRpc::XmlRpcValue::TypeInt:
+      return "an integer";
+    case XmlRpc::XmlRpcValue::TypeDouble:
+      return "a number";
+    case XmlRpc::XmlRpcValue::TypeString:
+      return "a string";
+    case XmlRpc::XmlRpcValue::TypeArray:
+      return "a list";
+    case XmlRpc::XmlRpcValue::TypeStruct:
+      return "a dictionary";
+    default:
+      return "an unsupported value";
   }
 }
 
@@ -45,24 +52,31 @@ std::string shown(const XmlRpc::XmlRpcValue& value) {
   XmlRpc::XmlRpcValue v = value;  // XmlRpcValue's conversions are not const
   std::string text;
   switch (v.getType()) {
-    case XmlRpc::XmlRpcValue::TypeBoolean: text = static_cast<bool>(v) ? "true" : "false"; break;
-    case XmlRpc::XmlRpcValue::TypeInt: text = std::to_string(static_cast<int>(v)); break;
+    case XmlRpc::XmlRpcValue::TypeBoolean:
+      text = static_cast<bool>(v) ? "true" : "false";
+      break;
+    case XmlRpc::XmlRpcValue::TypeInt:
+      text = std::to_string(static_cast<int>(v));
+      break;
     case XmlRpc::XmlRpcValue::TypeDouble: {
       char buf[32];
       std::snprintf(buf, sizeof(buf), "%g", static_cast<double>(v));
       text = buf;
       break;
     }
-    case XmlRpc::XmlRpcValue::TypeString: text = "'" + static_cast<std::string>(v) + "'"; break;
-    default: return "";
+    case XmlRpc::XmlRpcValue::TypeString:
+      text = "'" + static_cast<std::string>(v) + "'";
+      break;
+    default:
+      return "";
   }
   return " (" + (text.size() > 60 ? text.substr(0, 57) + "..." : text) + ")";
 }
 
 [[noreturn]] void wrongType(const std::string& key, const XmlRpc::XmlRpcValue& v, const char* wanted,
                             const std::string& doc) {
-  throw std::invalid_argument("parameter ~" + key + " is " + typeName(v) + shown(v) + " but must be " +
-                              wanted + " (" + doc + ")");
+  throw std::invalid_argument("parameter ~" + key + " is " + typeName(v) + shown(v) + " but must be " + wanted + " (" +
+                              doc + ")");
 }
 
 std::optional<int64_t> readInteger(const ros::NodeHandle& pnh, const std::string& key, const std::string& doc) {
@@ -106,8 +120,8 @@ std::optional<bool> readBool(const ros::NodeHandle& pnh, const std::string& key,
 // be ignored and the server would run with the default.
 void rejectUnknownParameters(const ros::NodeHandle& pnh) {
   // view_slot and view_rate are read (with their own type checks) by the view publisher
-  static const char* const known[] = {"env",     "num_envs", "seed",      "contact_forces",
-                                      "publish_state", "threads", "view_slot", "view_rate"};
+  static const char* const known[] = {"env",           "num_envs", "seed",      "contact_forces",
+                                      "publish_state", "threads",  "view_slot", "view_rate"};
   std::vector<std::string> names;
   if (!ros::param::getParamNames(names)) return;
   const std::string prefix = pnh.getNamespace() + "/";
@@ -148,7 +162,8 @@ EnvServerConfig EnvServerConfig::fromParameters(const ros::NodeHandle& pnh) {
   }
   c.env_id = readString(pnh, "env", "the task id: one of " + validIds()).value_or("");
   if (auto n = readInteger(pnh, "num_envs", "the number of env slots, 1..1024")) {
-    if (*n < 1 || *n > 1024) throw std::invalid_argument("parameter ~num_envs must be in [1, 1024], got " + std::to_string(*n));
+    if (*n < 1 || *n > 1024)
+      throw std::invalid_argument("parameter ~num_envs must be in [1, 1024], got " + std::to_string(*n));
     c.num_envs = static_cast<int>(*n);
   }
   if (auto n = readInteger(pnh, "seed", "the root seed of the slots' reset noise, >= 0")) c.seed = *n;
@@ -172,8 +187,7 @@ EnvServerConfig EnvServerConfig::fromParameters(const ros::NodeHandle& pnh) {
   return c;
 }
 
-EnvServerNode::EnvServerNode(const ros::NodeHandle& pnh, const EnvServerConfig& config)
-    : pnh_(pnh), config_(config) {
+EnvServerNode::EnvServerNode(const ros::NodeHandle& pnh, const EnvServerConfig& config) : pnh_(pnh), config_(config) {
   config_.validate();
   const LoadedTask task = loadTask(config_.env_id);
   pool_ = std::make_unique<EnvPool>(task, config_.num_envs, EnvOptions{config_.contact_forces},
@@ -194,11 +208,12 @@ EnvServerNode::EnvServerNode(const ros::NodeHandle& pnh, const EnvServerConfig& 
   view_ = SlotView::create(pnh_, ViewConfig::fromParameters(pnh_, pool_->size()), pool_->env(0));
 
   const Env& e = pool_->env(0);
-  ROS_INFO("env_server: serving %s (MuJoCo %s) with %d slot(s) on %d thread(s), seed %ld, contact_forces=%s, "
-           "observation %d, action %d, dt %g",
-           config_.env_id.c_str(), mujocoVersionString().c_str(), pool_->size(), pool_->threads(),
-           static_cast<long>(config_.seed), toString(config_.contact_forces).c_str(), e.observationDim(),
-           e.actionDim(), e.dt());
+  ROS_INFO(
+      "env_server: serving %s (MuJoCo %s) with %d slot(s) on %d thread(s), seed %ld, contact_forces=%s, "
+      "observation %d, action %d, dt %g",
+      config_.env_id.c_str(), mujocoVersionString().c_str(), pool_->size(), pool_->threads(),
+      static_cast<long>(config_.seed), toString(config_.contact_forces).c_str(), e.observationDim(), e.actionDim(),
+      e.dt());
 }
 
 std::string EnvServerNode::checkIndex(int env_index) const {
@@ -210,10 +225,10 @@ std::string EnvServerNode::checkIndex(int env_index) const {
 }
 
 // Step.srv and StepBatch.srv give their status constants the same values (one meaning each)
-#define CEMSAC_SAME_STATUS(name) \
-  static_assert(static_cast<int>(cemsac_msgs::Step::Response::name) == \
-                    static_cast<int>(cemsac_msgs::StepBatch::Response::name), \
-                "Step.srv and StepBatch.srv must give " #name " the same value")
+#define CEMSAC_SAME_STATUS(name)                                                                                       \
+  static_assert(                                                                                                       \
+      static_cast<int>(cemsac_msgs::Step::Response::name) == static_cast<int>(cemsac_msgs::StepBatch::Response::name), \
+      "Step.srv and StepBatch.srv must give " #name " the same value")
 CEMSAC_SAME_STATUS(OK);
 CEMSAC_SAME_STATUS(DIVERGED);
 CEMSAC_SAME_STATUS(BAD_REQUEST);
@@ -317,8 +332,9 @@ bool EnvServerNode::onStepBatch(cemsac_msgs::StepBatch::Request& req, cemsac_msg
   res.episode_steps.assign(batch_.episode_steps.begin(), batch_.episode_steps.end());
   for (int i = 0; i < n; ++i) {
     if (active && !active[i]) continue;
-    publishStep(i, req.actions.data() + static_cast<size_t>(i) * na, batch_.observations.data() + static_cast<size_t>(i) * no,
-                batch_.rewards[i], batch_.terminated[i], batch_.truncated[i], batch_.episode_steps[i]);
+    publishStep(i, req.actions.data() + static_cast<size_t>(i) * na,
+                batch_.observations.data() + static_cast<size_t>(i) * no, batch_.rewards[i], batch_.terminated[i],
+                batch_.truncated[i], batch_.episode_steps[i]);
     const Env& e = pool_->env(i);
     if (e.episodeEnd() != EpisodeEnd::kNone) {
       publishEpisodeEnd(i);
@@ -349,8 +365,8 @@ bool EnvServerNode::onSetState(cemsac_msgs::SetState::Request& req, cemsac_msgs:
   Env& e = pool_->env(req.env_index);
   if (req.qpos.size() != static_cast<size_t>(e.nq()) || req.qvel.size() != static_cast<size_t>(e.nv())) {
     res.message = "state has qpos of " + std::to_string(req.qpos.size()) + " and qvel of " +
-                  std::to_string(req.qvel.size()) + " values but " + config_.env_id + " has nq=" +
-                  std::to_string(e.nq()) + ", nv=" + std::to_string(e.nv()) + " (see ~get_spec)";
+                  std::to_string(req.qvel.size()) + " values but " + config_.env_id +
+                  " has nq=" + std::to_string(e.nq()) + ", nv=" + std::to_string(e.nv()) + " (see ~get_spec)";
     return true;
   }
   res.message = firstNonFinite(req.qpos, "qpos");

@@ -23,12 +23,12 @@ namespace cemsac::env {
 
 // The node's parameters, read from its private namespace, kept apart from the ROS loading.
 struct EnvServerConfig {
-  std::string env_id;                                 // ~env, required
-  int num_envs = 1;                                   // ~num_envs, 1..1024
-  int64_t seed = 0;                                   // ~seed, >= 0
+  std::string env_id;                                        // ~env, required
+  int num_envs = 1;                                          // ~num_envs, 1..1024
+  int64_t seed = 0;                                          // ~seed, >= 0
   ContactForces contact_forces = ContactForces::kBenchmark;  // ~contact_forces
-  bool publish_state = true;                          // ~publish_state
-  int threads = 0;                                    // ~threads, 0 = min(num_envs, cores)
+  bool publish_state = true;                                 // ~publish_state
+  int threads = 0;                                           // ~threads, 0 = min(num_envs, cores)
 
   // Throws std::invalid_argument naming the parameter and the allowed values.
   void validate() const;

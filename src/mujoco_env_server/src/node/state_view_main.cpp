@@ -35,7 +35,8 @@ std::string taskOfBag(const std::string& path) {
     auto c = m.instantiate<cemsac_msgs::RunConfig>();
     if (c && !c->env_id.empty()) return c->env_id;
   }
-  throw std::invalid_argument("bag " + path + " has no /cemsac/evaluated_run or /cemsac/config message naming its task: give the task, "
+  throw std::invalid_argument("bag " + path +
+                              " has no /cemsac/evaluated_run or /cemsac/config message naming its task: give the task, "
                               "for example env:=Hopper-v3");
 }
 
@@ -54,7 +55,10 @@ int main(int argc, char** argv) {
     pnh.getParam("slot", slot);
     pnh.getParam("world_frame", world);
     if (env_id.empty()) {
-      if (bag.empty()) throw std::invalid_argument("parameter ~env (a task id) or ~bag (a bag naming its task in /cemsac/evaluated_run or /cemsac/config) is required");
+      if (bag.empty())
+        throw std::invalid_argument(
+            "parameter ~env (a task id) or ~bag (a bag naming its task in /cemsac/evaluated_run or /cemsac/config) is "
+            "required");
       env_id = taskOfBag(bag);
     }
     const LoadedTask task = loadTask(env_id);  // throws with the list of valid ids
@@ -67,14 +71,15 @@ int main(int argc, char** argv) {
     const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(30);
     while (ros::ok() && view.tfSubscribers() == 0 && ros::WallTime::now() < give_up) ros::WallDuration(0.05).sleep();
     ros::WallDuration(0.2).sleep();
-    ros::Subscriber sub = nh.subscribe<cemsac_msgs::EnvState>(
-        topic, 1000, [&](const cemsac_msgs::EnvState::ConstPtr& s) {
+    ros::Subscriber sub =
+        nh.subscribe<cemsac_msgs::EnvState>(topic, 1000, [&](const cemsac_msgs::EnvState::ConstPtr& s) {
           if (static_cast<int>(s->env_index) != slot) return;
           if (s->qpos.size() != static_cast<size_t>(m->nq)) {
             if (!warned) {
-              ROS_ERROR("state_view: a state on %s has %zu qpos values but %s has nq=%d: the bag is of another task "
-                        "(give env:=) or was recorded before states carried qpos",
-                        topic.c_str(), s->qpos.size(), env_id.c_str(), m->nq);
+              ROS_ERROR(
+                  "state_view: a state on %s has %zu qpos values but %s has nq=%d: the bag is of another task "
+                  "(give env:=) or was recorded before states carried qpos",
+                  topic.c_str(), s->qpos.size(), env_id.c_str(), m->nq);
             }
             warned = true;
             return;

@@ -10,13 +10,20 @@ namespace {
 
 std::string typeName(const XmlRpc::XmlRpcValue& v) {
   switch (v.getType()) {
-    case XmlRpc::XmlRpcValue::TypeBoolean: return "a boolean";
-    case XmlRpc::XmlRpcValue::TypeInt: return "an integer";
-    case XmlRpc::XmlRpcValue::TypeDouble: return "a double";
-    case XmlRpc::XmlRpcValue::TypeString: return "the string '" + static_cast<std::string>(v) + "'";
-    case XmlRpc::XmlRpcValue::TypeArray: return "a list";
-    case XmlRpc::XmlRpcValue::TypeStruct: return "a dictionary";
-    default: return "a value of another type";
+    case XmlRpc::XmlRpcValue::TypeBoolean:
+      return "a boolean";
+    case XmlRpc::XmlRpcValue::TypeInt:
+      return "an integer";
+    case XmlRpc::XmlRpcValue::TypeDouble:
+      return "a double";
+    case XmlRpc::XmlRpcValue::TypeString:
+      return "the string '" + static_cast<std::string>(v) + "'";
+    case XmlRpc::XmlRpcValue::TypeArray:
+      return "a list";
+    case XmlRpc::XmlRpcValue::TypeStruct:
+      return "a dictionary";
+    default:
+      return "a value of another type";
   }
 }
 
@@ -48,8 +55,10 @@ ViewConfig ViewConfig::fromParameters(const ros::NodeHandle& pnh, int num_envs) 
   XmlRpc::XmlRpcValue v;
   if (pnh.getParam("view_slot", v)) {
     if (v.getType() != XmlRpc::XmlRpcValue::TypeInt) {
-      throw std::invalid_argument("parameter ~view_slot must be an integer (the env slot to show in rviz, or -1 for "
-                                  "none), got " + typeName(v) + ": for example _view_slot:=0");
+      throw std::invalid_argument(
+          "parameter ~view_slot must be an integer (the env slot to show in rviz, or -1 for "
+          "none), got " +
+          typeName(v) + ": for example _view_slot:=0");
     }
     c.slot = static_cast<int>(v);
     if (c.slot < -1 || c.slot >= num_envs) {
@@ -64,8 +73,10 @@ ViewConfig ViewConfig::fromParameters(const ros::NodeHandle& pnh, int num_envs) 
     } else if (v.getType() == XmlRpc::XmlRpcValue::TypeDouble) {
       c.rate = static_cast<double>(v);
     } else {
-      throw std::invalid_argument("parameter ~view_rate must be a number (TF messages per second at most; 0 = the "
-                                  "task's real time, 1/dt), got " + typeName(v));
+      throw std::invalid_argument(
+          "parameter ~view_rate must be a number (TF messages per second at most; 0 = the "
+          "task's real time, 1/dt), got " +
+          typeName(v));
     }
     if (!std::isfinite(c.rate) || c.rate < 0) {
       throw std::invalid_argument("parameter ~view_rate must be a finite number >= 0 (0 = the task's real time), got " +
@@ -102,10 +113,18 @@ visualization_msgs::MarkerArray makeMarkers(const Scene& scene) {
   for (const SceneGeom& g : scene.geoms()) {
     const auto& s = g.size;
     switch (g.kind) {
-      case ShapeKind::kBox: add(g, M::CUBE, g.local, 2 * s[0], 2 * s[1], 2 * s[2]); break;
-      case ShapeKind::kSphere: add(g, M::SPHERE, g.local, 2 * s[0], 2 * s[0], 2 * s[0]); break;
-      case ShapeKind::kEllipsoid: add(g, M::SPHERE, g.local, 2 * s[0], 2 * s[1], 2 * s[2]); break;
-      case ShapeKind::kCylinder: add(g, M::CYLINDER, g.local, 2 * s[0], 2 * s[0], 2 * s[1]); break;
+      case ShapeKind::kBox:
+        add(g, M::CUBE, g.local, 2 * s[0], 2 * s[1], 2 * s[2]);
+        break;
+      case ShapeKind::kSphere:
+        add(g, M::SPHERE, g.local, 2 * s[0], 2 * s[0], 2 * s[0]);
+        break;
+      case ShapeKind::kEllipsoid:
+        add(g, M::SPHERE, g.local, 2 * s[0], 2 * s[1], 2 * s[2]);
+        break;
+      case ShapeKind::kCylinder:
+        add(g, M::CYLINDER, g.local, 2 * s[0], 2 * s[0], 2 * s[1]);
+        break;
       case ShapeKind::kCapsule:
         add(g, M::CYLINDER, g.local, 2 * s[0], 2 * s[0], 2 * s[1]);
         add(g, M::SPHERE, alongZ(g.local, s[1]), 2 * s[0], 2 * s[0], 2 * s[0]);
@@ -122,8 +141,8 @@ visualization_msgs::MarkerArray makeMarkers(const Scene& scene) {
   return out;
 }
 
-ViewPublisher::ViewPublisher(ros::NodeHandle& nh, const mjModel* model, const std::string& markers_topic,
-                             double rate, const std::string& world_frame)
+ViewPublisher::ViewPublisher(ros::NodeHandle& nh, const mjModel* model, const std::string& markers_topic, double rate,
+                             const std::string& world_frame)
     : scene_(model), period_(rate > 0 ? 1.0 / rate : 0.0) {
   scene_.setWorldFrame(world_frame);
   for (const std::string& s : scene_.skipped()) ROS_WARN("view: geom %s", s.c_str());
@@ -179,11 +198,11 @@ std::unique_ptr<SlotView> SlotView::create(ros::NodeHandle& pnh, const ViewConfi
 }
 
 SlotView::SlotView(ros::NodeHandle& pnh, const ViewConfig& config, const Env& env)
-    : slot_(config.slot), view_(pnh, env.model(), "view_markers", config.rate > 0 ? config.rate : 1.0 / env.dt(),
-                                config.world_frame) {
-  ROS_INFO("env_server: publishing slot %d to rviz: TF of %zu bodies on /tf at most %g Hz, %zu geoms on %s",
-           slot_, view_.scene().bodies().size(), config.rate > 0 ? config.rate : 1.0 / env.dt(),
-           view_.scene().geoms().size(), pnh.resolveName("view_markers").c_str());
+    : slot_(config.slot),
+      view_(pnh, env.model(), "view_markers", config.rate > 0 ? config.rate : 1.0 / env.dt(), config.world_frame) {
+  ROS_INFO("env_server: publishing slot %d to rviz: TF of %zu bodies on /tf at most %g Hz, %zu geoms on %s", slot_,
+           view_.scene().bodies().size(), config.rate > 0 ? config.rate : 1.0 / env.dt(), view_.scene().geoms().size(),
+           pnh.resolveName("view_markers").c_str());
 }
 
 }  // namespace cemsac::env

@@ -1,2 +1,3 @@
 // Stands in for <ros/console.h> on the include path of the ROS-free learning core (cmake/core.cmake).
-#error "<ros/console.h> in the learning core: cemsac_core, its tests and benchmarks stay ROS-free; put ROS code in src/node (cemsac_node) and pass plain data to the core"
+#error \
+    "<ros/console.h> in the learning core: cemsac_core, its tests and benchmarks stay ROS-free; put ROS code in src/node (cemsac_node) and pass plain data to the core"

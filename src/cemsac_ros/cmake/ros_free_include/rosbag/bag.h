@@ -1,2 +1,3 @@
 // Stands in for <rosbag/bag.h> on the include path of the ROS-free learning core (cmake/core.cmake).
-#error "<rosbag/bag.h> in the learning core: cemsac_core, its tests and benchmarks stay ROS-free; put ROS code in src/node (cemsac_node) and pass plain data to the core"
+#error \
+    "<rosbag/bag.h> in the learning core: cemsac_core, its tests and benchmarks stay ROS-free; put ROS code in src/node (cemsac_node) and pass plain data to the core"

@@ -43,7 +43,8 @@ class ChoiceRef {
  public:
   template <class E>
   ChoiceRef(E& value, const std::vector<std::string>& names)
-      : names_(names), object_(&value),
+      : names_(names),
+        object_(&value),
         get_([](const void* p) { return static_cast<size_t>(*static_cast<const E*>(p)); }),
         set_([](void* p, size_t i) { *static_cast<E*>(p) = static_cast<E>(i); }) {}
 
@@ -78,11 +79,11 @@ struct TrainerConfig {
   // --- the run
   Algo algo = Algo::kCemSac;
   Profile profile = Profile::kPaper;
-  int64_t seed = 0;               // root of every random stream of the run
-  int64_t budget = 1000000;       // interaction steps counted towards the stopping rule
-  int64_t eval_episodes = 10;     // deterministic episodes per learning-curve point (not counted)
-  int64_t eval_every = 0;         // counted steps between evaluations; 0 = after every generation
-  int64_t max_generations = 0;    // 0 = no limit (reference code: 200)
+  int64_t seed = 0;                           // root of every random stream of the run
+  int64_t budget = 1000000;                   // interaction steps counted towards the stopping rule
+  int64_t eval_episodes = 10;                 // deterministic episodes per learning-curve point (not counted)
+  int64_t eval_every = 0;                     // counted steps between evaluations; 0 = after every generation
+  int64_t max_generations = 0;                // 0 = no limit (reference code: 200)
   int64_t threads = rl::SacConfig{}.threads;  // threads per gradient update
   // GEMM kernels of the float networks (nn/gemm_backend.hpp): auto | openblas | onednn, and
   // fp32 | bf16 (bf16 matmul inputs, fp32 accumulation and master weights; oneDNN only)
@@ -106,7 +107,7 @@ struct TrainerConfig {
   // --- SAC
   double alpha = rl::SacConfig{}.alpha;  // the paper's; the reference_code profile: 0.2
   rl::AlphaStrategy alpha_strategy = rl::SacConfig{}.alpha_strategy;
-  double target_entropy = -kInf;         // auto: target entropy; -inf = -action_dim
+  double target_entropy = -kInf;  // auto: target entropy; -inf = -action_dim
   double alpha_lr = rl::SacConfig{}.alpha_lr;
 
   // --- TD3 (CEM-TD3)
@@ -127,9 +128,9 @@ struct TrainerConfig {
 
   // --- replay buffer and warm-up
   int64_t replay_capacity = 1000000;
-  int64_t warmup_steps = 0;      // uniform random steps before learning
-  bool warmup_counted = false;   // whether warm-up steps count towards the budget
-  int64_t learning_starts = 256; // stored transitions needed before the first update
+  int64_t warmup_steps = 0;       // uniform random steps before learning
+  bool warmup_counted = false;    // whether warm-up steps count towards the budget
+  int64_t learning_starts = 256;  // stored transitions needed before the first update
 
   // --- gradient updates per env step (SAC training)
   int64_t updates_per_step = 2;
@@ -139,11 +140,11 @@ struct TrainerConfig {
 
   // --- CEM-SAC: SAC training of each cloned actor
   StopRule stop_rule = StopRule::kBeatCem;
-  int64_t max_training_episodes = 5;   // beat_cem: at most this many training episodes; 0 = no limit
-  int64_t actor_step_budget = 5000;    // training steps per actor (both rules)
-  int64_t block_episodes = 3;          // blocks: training episodes per block
-  double block_factor = 1.3;           // blocks: stop when score >= block_factor * f_CEM
-  bool cem_eval_stochastic = false;    // CEM and scoring episodes act stochastically (code) or with tanh(mean)
+  int64_t max_training_episodes = 5;  // beat_cem: at most this many training episodes; 0 = no limit
+  int64_t actor_step_budget = 5000;   // training steps per actor (both rules)
+  int64_t block_episodes = 3;         // blocks: training episodes per block
+  double block_factor = 1.3;          // blocks: stop when score >= block_factor * f_CEM
+  bool cem_eval_stochastic = false;   // CEM and scoring episodes act stochastically (code) or with tanh(mean)
 
   // Defaults of an algorithm and profile; throws std::invalid_argument naming the valid ones.
   static TrainerConfig defaults(Algo algo, Profile profile);

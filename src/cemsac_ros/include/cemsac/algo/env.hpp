@@ -66,7 +66,10 @@ class Env {
 
   // After an EnvUnavailable: waits up to timeout seconds for the env to come back. Returns
   // false if it did not (the trainer then gives up with a clear message).
-  virtual bool waitUntilAvailable(double timeout_seconds) { (void)timeout_seconds; return true; }
+  virtual bool waitUntilAvailable(double timeout_seconds) {
+    (void)timeout_seconds;
+    return true;
+  }
   // A human-readable name for messages ("/env (Hopper-v3)").
   virtual std::string describe() const { return spec().env_id; }
 };

@@ -20,10 +20,10 @@
 namespace cemsac::algo {
 
 struct FakeEnvConfig {
-  int obs_dim = 3;            // >= 1
-  int act_dim = 2;            // >= 1
-  double bound = 1.0;         // action box [-bound, bound]^act_dim
-  int episode_length = 20;    // time limit (truncation), >= 1
+  int obs_dim = 3;               // >= 1
+  int act_dim = 2;               // >= 1
+  double bound = 1.0;            // action box [-bound, bound]^act_dim
+  int episode_length = 20;       // time limit (truncation), >= 1
   double terminate_error = 1.5;  // > 2 disables termination
   int num_slots = 1;
 };

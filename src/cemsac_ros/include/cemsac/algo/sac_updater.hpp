@@ -8,10 +8,10 @@
 
 #include <cstdint>
 
-#include <mujoco_env_server/rng.hpp>
 #include <cemsac/rl/batch.hpp>
 #include <cemsac/rl/replay_buffer.hpp>
 #include <cemsac/rl/sac.hpp>
+#include <mujoco_env_server/rng.hpp>
 
 #include "cemsac/algo/config.hpp"
 #include "cemsac/algo/trainer.hpp"

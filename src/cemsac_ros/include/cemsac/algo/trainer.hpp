@@ -26,8 +26,8 @@
 #include <string>
 #include <vector>
 
-#include <mujoco_env_server/rng.hpp>
 #include <cemsac/es/sep_cem.hpp>
+#include <mujoco_env_server/rng.hpp>
 
 #include "cemsac/algo/config.hpp"
 #include "cemsac/algo/env.hpp"
@@ -97,19 +97,19 @@ class TrainerObserver {
 
 // What one step() did.
 struct StepStats {
-  int64_t generation = 0;      // generations completed after this step
-  int64_t total_steps = 0;     // counted interaction steps so far
-  int64_t steps = 0;           // counted steps in this step()
-  int64_t uncounted_steps = 0; // warm-up (if uncounted) and evaluation steps in this step()
-  int64_t updates = 0;         // gradient updates in this step()
-  int64_t episodes = 0;        // episodes run in this step() (all kinds)
+  int64_t generation = 0;           // generations completed after this step
+  int64_t total_steps = 0;          // counted interaction steps so far
+  int64_t steps = 0;                // counted steps in this step()
+  int64_t uncounted_steps = 0;      // warm-up (if uncounted) and evaluation steps in this step()
+  int64_t updates = 0;              // gradient updates in this step()
+  int64_t episodes = 0;             // episodes run in this step() (all kinds)
   int64_t dropped_transitions = 0;  // diverged steps of stored episodes not stored, in this step()
   double seconds = 0;
   bool evaluated = false;
-  CurvePoint curve;            // valid when evaluated
+  CurvePoint curve;                                                // valid when evaluated
   double best_fitness = std::numeric_limits<double>::quiet_NaN();  // of the run so far
   bool done = false;
-  std::string summary;         // the one-line progress summary
+  std::string summary;  // the one-line progress summary
 };
 
 // Where a run's wall time went (seconds, cumulative over the session).
@@ -215,9 +215,9 @@ class Trainer {
 
   struct EpisodeOptions {
     const char* kind = "train";
-    bool count = true;   // steps count towards the budget
-    bool store = true;   // transitions go into the replay buffer
-    StepHook after_step; // e.g. SAC updates; needs store (the buffer grows as it runs)
+    bool count = true;    // steps count towards the budget
+    bool store = true;    // transitions go into the replay buffer
+    StepHook after_step;  // e.g. SAC updates; needs store (the buffer grows as it runs)
   };
   struct EpisodeResult {
     double ret = 0;
@@ -237,7 +237,8 @@ class Trainer {
 
   // eval_episodes deterministic episodes of a policy (not counted, not stored): a curve point,
   // also sent to the observer and appended to curve().
-  CurvePoint evaluate(const PolicyFn& deterministic_policy, double cem_std_mean = std::numeric_limits<double>::quiet_NaN());
+  CurvePoint evaluate(const PolicyFn& deterministic_policy,
+                      double cem_std_mean = std::numeric_limits<double>::quiet_NaN());
   // eval_every: whether a learning-curve point is due at a generation end.
   bool evaluationDue() const;
 
@@ -265,12 +266,12 @@ class Trainer {
   const std::atomic<bool>* stop_ = nullptr;
 
   // named streams of the run's seed
-  Rng reset_rng_;     // reset seeds of counted/stored episodes
-  Rng noise_rng_;     // per-episode action-noise stream seeds
-  Rng eval_rng_;      // reset seeds of evaluation episodes
-  Rng sample_rng_;    // minibatch indices
-  Rng update_rng_;    // noise inside the updates
-  Rng cem_rng_;       // CEM sampling
+  Rng reset_rng_;   // reset seeds of counted/stored episodes
+  Rng noise_rng_;   // per-episode action-noise stream seeds
+  Rng eval_rng_;    // reset seeds of evaluation episodes
+  Rng sample_rng_;  // minibatch indices
+  Rng update_rng_;  // noise inside the updates
+  Rng cem_rng_;     // CEM sampling
 
   std::unique_ptr<rl::ReplayBuffer> replay_;
   std::unique_ptr<rl::ReplayLog> replay_log_;

@@ -59,8 +59,7 @@ class AdamT {
   AdamConfig config_;
   std::vector<S> m_, v_;
   int64_t t_ = 0;
-  S step_size_ = 0, bc2_sqrt_ = 1, beta1_ = 0, one_minus_beta1_ = 0, beta2_ = 0,
-    one_minus_beta2_ = 0, eps_ = 0;
+  S step_size_ = 0, bc2_sqrt_ = 1, beta1_ = 0, one_minus_beta1_ = 0, beta2_ = 0, one_minus_beta2_ = 0, eps_ = 0;
 };
 
 using Adam = AdamT<float>;

@@ -91,8 +91,8 @@ std::string gemmSelfCheck(const GemmConfig& c);
 // A GEMM with blas::gemm<float>'s signature, computed by one oneDNN matmul created for the call
 // (for the check and the benchmark's peak, not for the networks). bf16 = true rounds A and B to
 // bf16 first (into temporaries).
-void oneDnnSgemm(bool bf16, bool ta, bool tb, int m, int n, int k, float alpha, const float* a, int lda,
-                 const float* b, int ldb, float beta, float* c, int ldc);
+void oneDnnSgemm(bool bf16, bool ta, bool tb, int m, int n, int k, float alpha, const float* a, int lda, const float* b,
+                 int ldb, float beta, float* c, int ldc);
 
 // GFLOP/s of one n x n x n oneDNN matmul (fp32 or bf16 inputs, fp32 out) on this thread, the
 // primitive created once and run `reps` times after a warm-up (bench_update's yardstick).

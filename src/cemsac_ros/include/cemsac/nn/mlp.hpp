@@ -95,8 +95,8 @@ class MlpT {
   // must hold dL/dy. Writes dL/dparams into grad (paramCount(), overwritten; nullptr: skip)
   // and dL/dx[:, xc0 .. xc0+nxc) into dx (rows at dx + r*lddx; nullptr: skip), so that a
   // critic can return the gradient for its action columns only.
-  void backward(const S* params, const S* x, int ldx, int r0, int r1, MlpWorkspace<S>& ws, S* grad,
-                S* dx, int lddx, int xc0, int nxc) const;
+  void backward(const S* params, const S* x, int ldx, int r0, int r1, MlpWorkspace<S>& ws, S* grad, S* dx, int lddx,
+                int xc0, int nxc) const;
 
  private:
   std::vector<int> sizes_;

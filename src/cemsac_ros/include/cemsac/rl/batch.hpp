@@ -13,7 +13,7 @@ namespace cemsac::rl {
 
 template <class S>
 struct BatchView {
-  int size = 0;     // rows
+  int size = 0;  // rows
   int obs_dim = 0;
   int act_dim = 0;
   const S* obs = nullptr;         // size x obs_dim
@@ -28,10 +28,16 @@ template <class S>
 struct BatchT {
   BatchT() = default;
   BatchT(int capacity, int obs_dim, int act_dim)
-      : capacity(capacity), obs_dim(obs_dim), act_dim(act_dim),
-        obs(static_cast<size_t>(capacity) * obs_dim), act(static_cast<size_t>(capacity) * act_dim),
-        reward(capacity), next_obs(static_cast<size_t>(capacity) * obs_dim), terminated(capacity),
-        truncated(capacity), index(capacity) {}
+      : capacity(capacity),
+        obs_dim(obs_dim),
+        act_dim(act_dim),
+        obs(static_cast<size_t>(capacity) * obs_dim),
+        act(static_cast<size_t>(capacity) * act_dim),
+        reward(capacity),
+        next_obs(static_cast<size_t>(capacity) * obs_dim),
+        terminated(capacity),
+        truncated(capacity),
+        index(capacity) {}
 
   int capacity = 0;
   int size = 0;

@@ -35,8 +35,8 @@ class DeterministicActorT {
   void initialize(S* params, nn::Init init, Rng& rng) const;
 
   // Rows [r0, r1): a = centre + h * tanh(net(obs)), written to act + r*ld_act.
-  void forward(const S* params, const S* obs, int ld_obs, int r0, int r1, DeterministicActorWorkspace<S>& ws,
-               S* act, int ld_act) const;
+  void forward(const S* params, const S* obs, int ld_obs, int r0, int r1, DeterministicActorWorkspace<S>& ws, S* act,
+               int ld_act) const;
 
   // After forward() of the same rows: dL/da at dact + r*ld_dact -> dL/dparams into grad
   // (paramCount(), overwritten).

@@ -50,18 +50,18 @@ class GaussianActorT {
 
   // Rows [r0, r1): reads obs rows (leading dimension ld_obs) and eps rows (eps + r*A), writes the
   // squashed, scaled action to act + r*ld_act and log pi to logp[r] (logp may be nullptr).
-  void sample(const S* params, const S* obs, int ld_obs, int r0, int r1, const S* eps,
-              GaussianActorWorkspace<S>& ws, S* act, int ld_act, S* logp) const;
+  void sample(const S* params, const S* obs, int ld_obs, int r0, int r1, const S* eps, GaussianActorWorkspace<S>& ws,
+              S* act, int ld_act, S* logp) const;
 
   // Rows [r0, r1): a = centre + h * tanh(mu).
-  void meanAction(const S* params, const S* obs, int ld_obs, int r0, int r1,
-                  GaussianActorWorkspace<S>& ws, S* act, int ld_act) const;
+  void meanAction(const S* params, const S* obs, int ld_obs, int r0, int r1, GaussianActorWorkspace<S>& ws, S* act,
+                  int ld_act) const;
 
   // After sample() of the same rows, for a loss L whose dependence on the actor is through the
   // actions (dL/da at dact + r*ld_dact) and through dlogp * sum_r log pi_r: writes dL/dparams
   // into grad (paramCount(), overwritten).
-  void backward(const S* params, const S* obs, int ld_obs, int r0, int r1, GaussianActorWorkspace<S>& ws,
-                const S* dact, int ld_dact, S dlogp, S* grad) const;
+  void backward(const S* params, const S* obs, int ld_obs, int r0, int r1, GaussianActorWorkspace<S>& ws, const S* dact,
+                int ld_dact, S dlogp, S* grad) const;
 
  private:
   nn::MlpT<S> net_;

@@ -47,17 +47,17 @@ namespace cemsac::rl {
 
 // Defaults: paper Table II and the spec.
 struct SacConfig {
-  std::vector<int> hidden{256, 256};  // hidden sizes of the actor and of each critic
-  double actor_lr = 1e-3;             // Adam learning rate of the actor
-  double critic_lr = 1e-3;            // Adam learning rate of the critics
-  double gamma = 0.99;                // discount, in [0, 1]
-  double tau = 0.005;                 // Polyak factor of the critic targets, in (0, 1]
-  int batch_size = 256;               // largest batch update() accepts (workspaces are sized by it)
+  std::vector<int> hidden{256, 256};                     // hidden sizes of the actor and of each critic
+  double actor_lr = 1e-3;                                // Adam learning rate of the actor
+  double critic_lr = 1e-3;                               // Adam learning rate of the critics
+  double gamma = 0.99;                                   // discount, in [0, 1]
+  double tau = 0.005;                                    // Polyak factor of the critic targets, in (0, 1]
+  int batch_size = 256;                                  // largest batch update() accepts (workspaces are sized by it)
   AlphaStrategy alpha_strategy = AlphaStrategy::kFixed;  // fixed alpha or automatic tuning
-  double alpha = 0.05;                // the fixed alpha, or the initial alpha of kAuto (paper 0.05; code 0.2)
-  std::optional<double> target_entropy;  // kAuto target entropy; unset: -act_dim
-  double alpha_lr = 3e-4;             // Adam learning rate of log alpha (kAuto)
-  int threads = 1;                    // threads per update, 1..8 (2 on a 2-core machine)
+  double alpha = 0.05;                      // the fixed alpha, or the initial alpha of kAuto (paper 0.05; code 0.2)
+  std::optional<double> target_entropy;     // kAuto target entropy; unset: -act_dim
+  double alpha_lr = 3e-4;                   // Adam learning rate of log alpha (kAuto)
+  int threads = 1;                          // threads per update, 1..8 (2 on a 2-core machine)
   nn::Init init = nn::Init::kTorchDefault;  // initialisation of all networks
 
   // Throws std::invalid_argument naming the field, the value and the allowed range.

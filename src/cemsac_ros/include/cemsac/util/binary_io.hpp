@@ -47,8 +47,8 @@ template <class T>
 void readExpect(std::istream& is, const T& expected, const std::string& what) {
   const T v = readPod<T>(is, what);
   if (!(v == expected)) {
-    throw std::runtime_error(what + ": checkpoint has " + std::to_string(v) +
-                             ", this object has " + std::to_string(expected));
+    throw std::runtime_error(what + ": checkpoint has " + std::to_string(v) + ", this object has " +
+                             std::to_string(expected));
   }
 }
 

@@ -20,8 +20,8 @@ enum class Trans { kNo, kYes };
 // dimensions lda, ldb, ldc (of the stored, untransposed matrices). beta = 0 overwrites C
 // (NaNs in C are not propagated, as BLAS specifies).
 template <class S>
-void gemm(Trans ta, Trans tb, int m, int n, int k, S alpha, const S* a, int lda, const S* b,
-          int ldb, S beta, S* c, int ldc);
+void gemm(Trans ta, Trans tb, int m, int n, int k, S alpha, const S* a, int lda, const S* b, int ldb, S beta, S* c,
+          int ldc);
 
 // y = alpha * op(A) * x + beta * y, A stored row-major as m x n with leading dimension lda.
 // op(A) is m x n (Trans::kNo: y has m entries) or n x m (Trans::kYes: y has n entries).
@@ -34,8 +34,8 @@ void gemv(Trans ta, int m, int n, S alpha, const S* a, int lda, const S* x, S be
 // so the trainer checks first.
 
 // A float GEMM with the signature of gemm<float> (for checking another implementation).
-using SgemmFn = void (*)(Trans ta, Trans tb, int m, int n, int k, float alpha, const float* a, int lda,
-                         const float* b, int ldb, float beta, float* c, int ldc);
+using SgemmFn = void (*)(Trans ta, Trans tb, int m, int n, int k, float alpha, const float* a, int lda, const float* b,
+                         int ldb, float beta, float* c, int ldc);
 
 // Compares fn with a naive double-precision product on small cases of every transpose
 // combination, shapes that exercise the kernels' edge handling (odd sizes, a 256-wide layer),

@@ -29,7 +29,8 @@ CemSacTrainer::CemSacTrainer(const TrainerConfig& config, Env& env)
 int CemSacTrainer::updatesPerStep() const { return updater_.updatesPerStep(total_steps_, *replay_); }
 
 void CemSacTrainer::sacUpdates() {
-  updates_ += updater_.afterStep(*sac_, *replay_, total_steps_, sample_rng_, update_rng_, last_update_, timing_.updates);
+  updates_ +=
+      updater_.afterStep(*sac_, *replay_, total_steps_, sample_rng_, update_rng_, last_update_, timing_.updates);
 }
 
 Trainer::PolicyFn CemSacTrainer::actingPolicy(const float* params, bool stochastic) {
@@ -144,7 +145,8 @@ Trainer::PolicyFn CemSacTrainer::evaluationPolicy(const std::string& which) cons
   if (which == "elite" && cem_->hasElite()) {
     return ownedPolicy<rl::GaussianPolicy>(sac_->actor(), cem_->elite().data(), cem_->elite().size());
   }
-  if (which == "actor") return ownedPolicy<rl::GaussianPolicy>(sac_->actor(), sac_->actorParameters(), sac_->actorParamCount());
+  if (which == "actor")
+    return ownedPolicy<rl::GaussianPolicy>(sac_->actor(), sac_->actorParameters(), sac_->actorParamCount());
   unknownPolicy(which, toString(config_.algo), "mean, elite (after the first generation), actor");
 }
 

@@ -25,8 +25,8 @@ StepStats CemTd3Trainer::step() {
   const bool elite_last = config_.elitism && cem_->hasElite();
 
   // the first N/2 learn from the buffer: critic updates, then actor updates, per individual
-  const bool learn = total_steps_ >= config_.td3_start_steps && actor_steps_ > 0 &&
-                     replay_->size() >= config_.learning_starts;
+  const bool learn =
+      total_steps_ >= config_.td3_start_steps && actor_steps_ > 0 && replay_->size() >= config_.learning_starts;
   if (learn) {
     progress("rl_train");
     const int64_t critic_steps = 2 * actor_steps_ / n;

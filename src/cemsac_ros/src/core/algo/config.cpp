@@ -78,13 +78,16 @@ class Validator : public ParamVisitor {
     if (v.index() >= v.names().size()) fail(key, std::to_string(v.index()), "one of " + join(v.names()), doc);
   }
   void intList(const char* key, std::vector<int>& v, int lo, int hi, const char* doc) override {
-    if (v.empty()) fail(key, "[]", "a non-empty list of sizes in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", doc);
+    if (v.empty())
+      fail(key, "[]", "a non-empty list of sizes in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", doc);
     for (int x : v)
-      if (x < lo || x > hi) fail(key, listText(v), "sizes in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", doc);
+      if (x < lo || x > hi)
+        fail(key, listText(v), "sizes in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", doc);
   }
 
  private:
-  [[noreturn]] static void fail(const char* key, const std::string& value, const std::string& allowed, const char* doc) {
+  [[noreturn]] static void fail(const char* key, const std::string& value, const std::string& allowed,
+                                const char* doc) {
     notAllowed(key, value, allowed, doc);
   }
 };
@@ -103,10 +106,14 @@ class Lister : public ParamVisitor {
 
 const char* toString(Algo a) {
   switch (a) {
-    case Algo::kCemSac: return "cem_sac";
-    case Algo::kSac: return "sac";
-    case Algo::kCem: return "cem";
-    case Algo::kCemTd3: return "cem_td3";
+    case Algo::kCemSac:
+      return "cem_sac";
+    case Algo::kSac:
+      return "sac";
+    case Algo::kCem:
+      return "cem";
+    case Algo::kCemTd3:
+      return "cem_td3";
   }
   return "?";
 }
@@ -117,9 +124,12 @@ const char* toString(StopRule r) { return r == StopRule::kBlocks ? "blocks" : "b
 
 const char* toString(LateTrigger t) {
   switch (t) {
-    case LateTrigger::kBufferFraction: return "buffer_fraction";
-    case LateTrigger::kCountedSteps: return "counted_steps";
-    case LateTrigger::kNever: return "never";
+    case LateTrigger::kBufferFraction:
+      return "buffer_fraction";
+    case LateTrigger::kCountedSteps:
+      return "counted_steps";
+    case LateTrigger::kNever:
+      return "never";
   }
   return "?";
 }
@@ -137,17 +147,20 @@ const std::vector<std::string>& TrainerConfig::profiles() { return namesOf<Profi
 void TrainerConfig::visit(ParamVisitor& v) {
   const int64_t big = int64_t(1) << 40;
   v.choice("algo", {algo, algos()}, "the algorithm: CEM-SAC (Algorithm 4) or a baseline");
-  v.choice("profile", {profile, profiles()}, "paper: the paper's text and Table II; reference_code: the published code");
+  v.choice("profile", {profile, profiles()},
+           "paper: the paper's text and Table II; reference_code: the published code");
   v.integer("seed", seed, 0, big, "root seed of every random stream of the run");
   v.integer("budget", budget, 1, big, "interaction steps counted towards the stopping rule (paper: 1e6)");
   v.integer("eval_episodes", eval_episodes, 1, 1000, "deterministic, uncounted episodes per learning-curve point");
-  v.integer("eval_every", eval_every, 0, big, "counted steps between learning-curve points; 0 = after every generation");
+  v.integer("eval_every", eval_every, 0, big,
+            "counted steps between learning-curve points; 0 = after every generation");
   v.integer("max_generations", max_generations, 0, big, "stop after this many generations; 0 = no limit");
   v.integer("threads", threads, 1, 8, "threads per gradient update (2 on a 2-core machine)");
   v.choice("gemm_backend", {gemm_backend, namesOf<nn::GemmBackend, 3>()},
            "GEMM kernels of the networks; auto: onednn where oneDNN runs AVX-512 kernels, else openblas");
-  v.choice("precision", {precision, namesOf<nn::Precision, 2>()},
-           "matmul inputs of the networks: fp32, or bf16 with fp32 accumulation and fp32 master weights (onednn or auto)");
+  v.choice(
+      "precision", {precision, namesOf<nn::Precision, 2>()},
+      "matmul inputs of the networks: fp32, or bf16 with fp32 accumulation and fp32 master weights (onednn or auto)");
   v.real("env_timeout", env_timeout, 0.0, 86400.0, "seconds to wait for a vanished env server before giving up");
   v.flag("checkpoint_replay", checkpoint_replay, "store the replay buffer in checkpoints, for an exact resume");
   v.intList("hidden", hidden, 1, 4096, "hidden layer sizes of the actor and of each critic (paper: 256, 256)");
@@ -161,7 +174,8 @@ void TrainerConfig::visit(ParamVisitor& v) {
   v.real("tau", tau, 1e-9, 1.0, "Polyak factor of the target networks");
   v.integer("batch_size", batch_size, 1, 65536, "minibatch size (SAC 256, TD3 100)");
   v.real("alpha", alpha, 1e-9, 1e6, "SAC entropy coefficient (paper 0.05; code 0.2); initial value when automatic");
-  v.choice("alpha_strategy", {alpha_strategy, namesOf<rl::AlphaStrategy, 2>()}, "fixed alpha, or automatic entropy tuning");
+  v.choice("alpha_strategy", {alpha_strategy, namesOf<rl::AlphaStrategy, 2>()},
+           "fixed alpha, or automatic entropy tuning");
   v.real("target_entropy", target_entropy, -kInf, 1e6, "automatic alpha: target entropy; -inf means -action_dim");
   v.real("alpha_lr", alpha_lr, 1e-9, 1.0, "Adam learning rate of log alpha (automatic tuning)");
   v.real("policy_noise", policy_noise, 0.0, 10.0, "TD3 target smoothing noise std, fraction of the box half-width");
@@ -172,20 +186,21 @@ void TrainerConfig::visit(ParamVisitor& v) {
   v.real("eps_init", eps_init, 0.0, 1e6, "initial extra variance added to the CEM variance");
   v.real("eps_final", eps_final, 0.0, 1e6, "limit of the extra variance");
   v.real("eps_decay", eps_decay, 0.0, 1.0, "eps <- eps_decay * eps + (1 - eps_decay) * eps_final per generation");
-  v.flag("antithetic", antithetic, "CEM samples in mirrored pairs when their number is even (an odd number: plain draws)");
+  v.flag("antithetic", antithetic,
+         "CEM samples in mirrored pairs when their number is even (an odd number: plain draws)");
   v.flag("elitism", elitism, "the previous generation's best replaces the last CEM sample");
   v.choice("variance_rule", {variance_rule, namesOf<es::VarianceRule, 2>()},
            "CEM variance update: the paper's, or the CEM-RL code's with an extra 1/Ne");
-  v.choice("eps_order", {eps_order, namesOf<es::EpsOrder, 2>()},
-           "CEM extra variance: added then decayed (paper: eps_init in the first update) or decayed first (CEM-RL code)");
+  v.choice(
+      "eps_order", {eps_order, namesOf<es::EpsOrder, 2>()},
+      "CEM extra variance: added then decayed (paper: eps_init in the first update) or decayed first (CEM-RL code)");
   v.integer("replay_capacity", replay_capacity, 1, int64_t(1) << 31, "replay buffer capacity in transitions");
   v.integer("warmup_steps", warmup_steps, 0, big, "uniform random steps before learning starts");
   v.flag("warmup_counted", warmup_counted, "warm-up steps count towards the budget");
   v.integer("learning_starts", learning_starts, 1, big, "stored transitions needed before the first update");
   v.integer("updates_per_step", updates_per_step, 0, 1000, "gradient updates per SAC training step");
   v.integer("updates_per_step_late", updates_per_step_late, 0, 1000, "updates per step once late_trigger fires");
-  v.choice("late_trigger", {late_trigger, namesOf<LateTrigger, 3>()},
-           "when updates_per_step_late takes over");
+  v.choice("late_trigger", {late_trigger, namesOf<LateTrigger, 3>()}, "when updates_per_step_late takes over");
   v.real("late_trigger_value", late_trigger_value, 0.0, 1e12,
          "buffer fraction (paper: 0.1) or counted steps (code: 100000) of the late trigger");
   v.choice("stop_rule", {stop_rule, namesOf<StopRule, 2>()},
@@ -285,8 +300,9 @@ void TrainerConfig::validate() const {
     reluOnly("critic_activation", critic_activation);
   }
   if (precision == nn::Precision::kBf16 && gemm_backend == nn::GemmBackend::kOpenBlas) {
-    throw std::invalid_argument("parameter 'precision' = 'bf16' needs gemm_backend onednn or auto (OpenBLAS has no bf16 "
-                                "GEMM here); set gemm_backend: onednn, or precision: fp32");
+    throw std::invalid_argument(
+        "parameter 'precision' = 'bf16' needs gemm_backend onednn or auto (OpenBLAS has no bf16 "
+        "GEMM here); set gemm_backend: onednn, or precision: fp32");
   }
 }
 
@@ -328,7 +344,8 @@ class DocPrinter : public ParamVisitor {
 
  private:
   void line(const char* k, const std::string& v, const char* doc, const std::string& range) {
-    out += std::string("# ") + doc + " (" + range + ")\n" + k + ": " + (v == "-inf" || v == "inf" ? "\"" + v + "\"" : v) + "\n";
+    out += std::string("# ") + doc + " (" + range + ")\n" + k + ": " +
+           (v == "-inf" || v == "inf" ? "\"" + v + "\"" : v) + "\n";
   }
 };
 }  // namespace

@@ -9,8 +9,9 @@ namespace cemsac::algo {
 FakeEnv::FakeEnv(const FakeEnvConfig& config) : config_(config) {
   if (config.obs_dim < 1 || config.act_dim < 1 || config.episode_length < 1 || config.num_slots < 1 ||
       !(config.bound > 0)) {
-    throw std::invalid_argument("FakeEnvConfig: obs_dim, act_dim, episode_length and num_slots must be >= 1 and "
-                                "bound > 0");
+    throw std::invalid_argument(
+        "FakeEnvConfig: obs_dim, act_dim, episode_length and num_slots must be >= 1 and "
+        "bound > 0");
   }
   spec_.env_id = "Fake-v0";
   spec_.obs_dim = config.obs_dim;

@@ -16,7 +16,8 @@ SacTrainer::SacTrainer(const TrainerConfig& config, Env& env)
       updater_(config_, spec_.obs_dim, spec_.act_dim) {}
 
 void SacTrainer::runUpdates() {
-  updates_ += updater_.afterStep(*sac_, *replay_, total_steps_, sample_rng_, update_rng_, last_update_, timing_.updates);
+  updates_ +=
+      updater_.afterStep(*sac_, *replay_, total_steps_, sample_rng_, update_rng_, last_update_, timing_.updates);
 }
 
 StepStats SacTrainer::step() {

@@ -16,7 +16,7 @@ constexpr const char* kMagic = "CSTRAIN";
 constexpr uint32_t kVersion = 2;
 
 // Keys that may differ between a checkpoint and the configuration that resumes it.
-const std::set<std::string> kResumableKeys = {"budget", "threads", "env_timeout", "checkpoint_replay",
+const std::set<std::string> kResumableKeys = {"budget",        "threads",    "env_timeout",    "checkpoint_replay",
                                               "eval_episodes", "eval_every", "max_generations"};
 
 void writeString(std::ostream& os, const std::string& s) { io::writeArray(os, s.data(), s.size()); }
@@ -179,8 +179,8 @@ Trainer::EpisodeResult Trainer::runEpisode(const PolicyFn& policy, const Episode
   return runEpisodeRetrying(policy, o, reset_seed, noise_seed);
 }
 
-Trainer::EpisodeResult Trainer::runEpisodeRetrying(const PolicyFn& policy, const EpisodeOptions& o,
-                                                   uint64_t reset_seed, uint64_t noise_seed) {
+Trainer::EpisodeResult Trainer::runEpisodeRetrying(const PolicyFn& policy, const EpisodeOptions& o, uint64_t reset_seed,
+                                                   uint64_t noise_seed) {
   for (;;) {
     const int64_t steps_before = total_steps_, uncounted_before = uncounted_steps_;
     const int64_t size_before = replay_ ? replay_->size() : 0, pos_before = replay_ ? replay_->position() : 0;
@@ -464,8 +464,8 @@ void Trainer::save(std::ostream& os) {
     writeString(os, k);
     writeString(os, v);
   }
-  for (int64_t v : {total_steps_, uncounted_steps_, generation_, updates_, episodes_, last_eval_steps_,
-                    dropped_transitions_}) {
+  for (int64_t v :
+       {total_steps_, uncounted_steps_, generation_, updates_, episodes_, last_eval_steps_, dropped_transitions_}) {
     io::writePod(os, v);
   }
   io::writePod<uint8_t>(os, warmup_done_);
@@ -521,8 +521,10 @@ void Trainer::load(std::istream& is) {
   if (env_id != spec_.env_id) {
     throw TrainerError("the checkpoint is of " + env_id + ", the env server serves " + spec_.env_id);
   }
-  const int32_t obs = io::readPod<int32_t>(is, "checkpoint obs_dim"), act = io::readPod<int32_t>(is, "checkpoint act_dim");
-  if (obs != spec_.obs_dim || act != spec_.act_dim) throw TrainerError("the checkpoint's observation/action sizes differ");
+  const int32_t obs = io::readPod<int32_t>(is, "checkpoint obs_dim"),
+                act = io::readPod<int32_t>(is, "checkpoint act_dim");
+  if (obs != spec_.obs_dim || act != spec_.act_dim)
+    throw TrainerError("the checkpoint's observation/action sizes differ");
   std::map<std::string, std::string> saved;
   const uint64_t n = io::readPod<uint64_t>(is, "checkpoint config");
   for (uint64_t i = 0; i < n; ++i) {
@@ -548,11 +550,14 @@ void Trainer::load(std::istream& is) {
   wall_start_ = std::chrono::steady_clock::now();
   last_update_ = io::readPod<UpdateStats>(is, "checkpoint update stats");
   curve_ = io::readVector<CurvePoint>(is, 100000000, "checkpoint learning curve");
-  for (Rng* r : {&reset_rng_, &noise_rng_, &eval_rng_, &sample_rng_, &update_rng_, &cem_rng_}) readRng(is, *r, "checkpoint rng");
+  for (Rng* r : {&reset_rng_, &noise_rng_, &eval_rng_, &sample_rng_, &update_rng_, &cem_rng_})
+    readRng(is, *r, "checkpoint rng");
   loadState(is);
   const uint8_t mode = io::readPod<uint8_t>(is, "checkpoint replay mode");
   if (mode == static_cast<uint8_t>(ReplayMode::kInline)) {
-    if (!replay_) throw TrainerError(std::string("the checkpoint holds a replay buffer but ") + toString(config_.algo) + " has none");
+    if (!replay_)
+      throw TrainerError(std::string("the checkpoint holds a replay buffer but ") + toString(config_.algo) +
+                         " has none");
     replay_->load(is);
   } else if (mode == static_cast<uint8_t>(ReplayMode::kLog)) {
     rl::ReplayLogState st;
@@ -560,7 +565,9 @@ void Trainer::load(std::istream& is) {
     st.segments = io::readPod<uint64_t>(is, "checkpoint replay log segments");
     st.added = io::readPod<int64_t>(is, "checkpoint replay log transitions");
     st.written = io::readPod<int64_t>(is, "checkpoint replay log high water");
-    if (!replay_) throw TrainerError(std::string("the checkpoint names a replay log but ") + toString(config_.algo) + " has no buffer");
+    if (!replay_)
+      throw TrainerError(std::string("the checkpoint names a replay log but ") + toString(config_.algo) +
+                         " has no buffer");
     if (replay_log_) {
       const rl::ReplayRestoreReport r = replay_log_->restore(*replay_, st);
       log_state_ = st;
