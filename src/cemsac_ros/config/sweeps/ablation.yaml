@@ -2,7 +2,7 @@
 # published code's choice (docs/deviations.md lists them; the keys and values come from
 # `rosrun cemsac_ros cemsac_trainer --print-defaults cem_sac paper` vs `... reference_code`),
 # on Hopper-v3 and HalfCheetah-v3, 3 seeds, 100,000 steps, like table3_reduced.yaml (whose
-# cem_sac_paper and cem_sac_reference_code runs are the two ends). 7 arms x 2 tasks x 3 seeds.
+# cem_sac_paper and cem_sac_reference_code runs are the two ends). 8 arms x 2 tasks x 3 seeds.
 # summarize_runs / plot_runs label the runs by arm.
 name: ablation
 tasks: [Hopper-v3, HalfCheetah-v3]
@@ -32,6 +32,9 @@ arms:
     algo: cem_sac
     overrides: {updates_per_step: 1, updates_per_step_late: 2, late_trigger: counted_steps,
                 late_trigger_value: 100000}
+  - name: no_elitism             # the code keeps no elite of the previous generation
+    algo: cem_sac
+    overrides: {elitism: false}
 slurm:
   cpus_per_task: 2
   mem: 4G

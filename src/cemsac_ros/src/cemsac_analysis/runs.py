@@ -537,7 +537,11 @@ def load_runs(args, reindex=False, with_fitness=False):
 
 def _sweep_arm(path, cache):
     """The arm of a bag inside a sweep folder (DIR/ENV/ARM/sSEED.bag with DIR/manifest.json),
-    or ''."""
+    or ''. The manifest's bag paths are matched by their ENV/ARM/sSEED.bag tail, so a sweep
+    folder copied or moved elsewhere (results committed to a repository) keeps its labels."""
+    def tail(p):
+        parts = os.path.normpath(p).split(os.sep)
+        return os.sep.join(parts[-3:])
     real = os.path.realpath(path)
     top = os.path.dirname(os.path.dirname(os.path.dirname(real)))
     if top not in cache:
@@ -546,11 +550,11 @@ def _sweep_arm(path, cache):
             import json
             with open(os.path.join(top, 'manifest.json')) as f:
                 for run in json.load(f).get('runs', []):
-                    arms[os.path.realpath(run['bag'])] = str(run.get('arm', ''))
+                    arms[tail(run['bag'])] = str(run.get('arm', ''))
         except (OSError, ValueError, KeyError, TypeError, AttributeError):
             pass
         cache[top] = arms
-    return cache[top].get(real, '')
+    return cache[top].get(tail(real), '')
 
 
 def _differences(fingerprint, others):

@@ -189,6 +189,14 @@ class ArmAnalysisTest(unittest.TestCase):
         self.assertIn('CEM-SAC (alpha_0.2)', header)
         self.assertIn('CEM-SAC (paper)', header)
         self.assertEqual(r.stdout.count('(n=2)'), 2, r.stdout)
+        # the folder moved with its manifest (results committed elsewhere): the manifest's
+        # absolute bag paths no longer exist, the ENV/ARM/sSEED.bag tails still name the arms
+        moved = os.path.join(self.tmp, 'moved', 'named')
+        shutil.copytree(named, moved)
+        r = lib.run_tool('summarize_runs', moved)
+        header = next(l for l in r.stdout.splitlines() if l.startswith('| Environment'))
+        self.assertIn('CEM-SAC (alpha_0.2)', header)
+        self.assertIn('CEM-SAC (paper)', header)
         # without a manifest (bags copied elsewhere): still apart, labelled by the difference
         bare = os.path.join(self.tmp, 'bare')
         self._write(bare, arms, with_manifest=False)
