@@ -32,6 +32,12 @@ RUN_KEYS = {'seed': 'seeds', 'budget': 'budget', 'threads': 'threads',
 # keys that may differ between a stored run and the spec: they change no result
 OPERATIONAL_KEYS = ('env_timeout',)
 
+# Parameters added after runs were already recorded, with the value that a bag without the key
+# was made with: a spec that asks for that value accepts such a bag (gemm_backend: openblas,
+# precision: fp32 continue a sweep recorded before the GEMM backends existed); any other value
+# is a different run and is refused as usual.
+LEGACY_VALUES = {'gemm_backend': 'openblas', 'precision': 'fp32'}
+
 TOP_KEYS = ('name', 'description', 'tasks', 'algorithms', 'profiles', 'arms', 'seeds', 'budget',
             'threads', 'env_slots', 'env_timeout', 'contact_forces', 'overrides', 'slurm')
 ARM_KEYS = ('name', 'algo', 'profile', 'config', 'overrides', 'tasks')
@@ -288,7 +294,7 @@ def config_differences(run, stored):
     for key, want in sorted(run['expected'].items()):
         if key in OPERATIONAL_KEYS:
             continue
-        text = stored.config.get(key)
+        text = stored.config.get(key, LEGACY_VALUES.get(key))
         if text is None:
             diffs.append('%s: the bag has no such parameter, the spec asks for %s' % (key, want))
             continue

@@ -122,6 +122,27 @@ class SpecTest(unittest.TestCase):
         self.assertIn('threads: must be an integer >= 1', r.stderr)
         self.assertFalse(os.path.exists(out))
 
+    def test_bags_from_before_the_gemm_backends(self):
+        # a finished run recorded before gemm_backend/precision existed (committed results):
+        # a spec asking for OpenBLAS fp32 accepts it, the default (auto) is a different run
+        from cemsac_sweep import bagstate
+        bag = os.path.join(lib.PKG_DIR, '..', '..', 'docs', 'results', 'table3_reduced',
+                           'HalfCheetah-v3', 'cem_sac_paper', 's0.bag')
+        stored = bagstate.read_state(bag)
+        self.assertNotIn('gemm_backend', stored.config)
+
+        def run(overrides):
+            return specmod.single_run('HalfCheetah-v3', 'cem_sac', 'paper', 0, 100000, 1, 5, 60.0,
+                                      'benchmark', overrides, bag)
+        self.assertEqual(specmod.config_differences(
+            run({'gemm_backend': 'openblas', 'precision': 'fp32'}), stored), [])
+        diffs = specmod.config_differences(run({}), stored)
+        self.assertEqual(len(diffs), 1, diffs)
+        self.assertIn('gemm_backend', diffs[0])
+        diffs = specmod.config_differences(run({'gemm_backend': 'openblas', 'alpha': 0.2}), stored)
+        self.assertEqual(len(diffs), 1, diffs)
+        self.assertIn('alpha', diffs[0])
+
     def test_shipped_specs(self):
         t3 = Spec.load(os.path.join(SWEEPS_DIR, 'table3.yaml'))
         self.assertEqual((len(t3.tasks), len(t3.arms), len(t3.seeds)), (6, 4, 30))
