@@ -35,6 +35,13 @@ arms:
   - name: no_elitism             # the code keeps no elite from the previous generation
     algo: cem_sac
     overrides: {elitism: false}
+# These runs were recorded before the GEMM backends existed, on OpenBLAS fp32: to continue them
+# with the current code, the spec asks for that backend (docs/sweeps.md).
+overrides:
+  cem_sac: {gemm_backend: openblas, precision: fp32}
+  sac: {gemm_backend: openblas, precision: fp32}
+  cem: {gemm_backend: openblas, precision: fp32}
+  cem_td3: {gemm_backend: openblas, precision: fp32}
 slurm:
   cpus_per_task: 2
   mem: 4G

@@ -12,6 +12,13 @@ seeds: [0]   # this session: one seed of each arm first; the shipped spec has 3
 budget: 100000
 threads: 1
 env_slots: 5
+# These runs were recorded before the GEMM backends existed, on OpenBLAS fp32: to continue them
+# with the current code, the spec asks for that backend (docs/sweeps.md).
+overrides:
+  cem_sac: {gemm_backend: openblas, precision: fp32}
+  sac: {gemm_backend: openblas, precision: fp32}
+  cem: {gemm_backend: openblas, precision: fp32}
+  cem_td3: {gemm_backend: openblas, precision: fp32}
 slurm:
   cpus_per_task: 2
   mem: 4G

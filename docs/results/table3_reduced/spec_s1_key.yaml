@@ -12,6 +12,13 @@ seeds: [1]   # this session: seed 1 of the CEM-SAC and SAC arms (the question of
 budget: 100000
 threads: 1
 env_slots: 5
+# These runs were recorded before the GEMM backends existed, on OpenBLAS fp32: to continue them
+# with the current code, the spec asks for that backend (docs/sweeps.md).
+overrides:
+  cem_sac: {gemm_backend: openblas, precision: fp32}
+  sac: {gemm_backend: openblas, precision: fp32}
+  cem: {gemm_backend: openblas, precision: fp32}
+  cem_td3: {gemm_backend: openblas, precision: fp32}
 slurm:
   cpus_per_task: 2
   mem: 4G
