@@ -6,7 +6,9 @@
 #   runs (one curve per algo+profile, one panel per env_id, seeds pooled).
 # contact_forces: "benchmark" or "computed" (see the env server's ~get_spec).
 # keys / values: every resolved parameter as strings, sorted by key (for example
-#   "sac.alpha" -> "0.05").
+#   "sac.alpha" -> "0.05"), then what the machine resolved: env_slots (the env server's slots),
+#   gemm_backend_resolved (the backend `gemm_backend: auto` chose here: openblas or onednn),
+#   cpu_family (/proc/cpuinfo; 25 Zen 4, 26 Zen 5) and onednn_isa (oneDNN's kernel ISA here).
 # yaml: the same configuration as one YAML document.
 Header header
 string run_id

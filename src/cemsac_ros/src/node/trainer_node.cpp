@@ -16,6 +16,7 @@
 #include <cemsac_msgs/RunEnd.h>
 #include <cemsac_msgs/TrainerStatus.h>
 
+#include "cemsac/nn/gemm_backend.hpp"
 #include "cemsac/util/blas.hpp"
 #include "cemsac/util/checksum.hpp"
 #include "checkpoint_file.hpp"
@@ -200,10 +201,21 @@ void TrainerNode::publishConfig() {
     m.keys.push_back(k);
     m.values.push_back(v);
   }
-  m.keys.push_back("env_slots");
-  m.values.push_back(std::to_string(env_->spec().num_slots));
-  m.yaml = config_.yaml() + "env_id: " + m.env_id + "\ncontact_forces: " + m.contact_forces +
-           "\nenv_slots: " + std::to_string(env_->spec().num_slots) + "\n";
+  // what this machine made of the configuration: the env server's slots, and the GEMM backend
+  // `auto` resolved to with the CPU that decided it (same-seed runs are bit-identical only on
+  // the same resolved backend)
+  const nn::GemmConfig used = nn::resolve(config_.gemmConfig());
+  const std::vector<std::pair<std::string, std::string>> resolved = {
+      {"env_slots", std::to_string(env_->spec().num_slots)},
+      {"gemm_backend_resolved", nn::toString(used.backend)},
+      {"cpu_family", std::to_string(nn::cpuFamily())},
+      {"onednn_isa", nn::oneDnnIsa()}};
+  m.yaml = config_.yaml() + "env_id: " + m.env_id + "\ncontact_forces: " + m.contact_forces + "\n";
+  for (const auto& [k, v] : resolved) {
+    m.keys.push_back(k);
+    m.values.push_back(v);
+    m.yaml += k + ": " + v + "\n";
+  }
   config_pub_.publish(m);
   if (bag_) bag_->add("/cemsac/config", m.header.stamp, m);
   ROS_INFO(

@@ -15,6 +15,15 @@ import yaml
 from run_helpers import Collector, launch, read_bag
 
 
+def cpu_family():
+    """/proc/cpuinfo's `cpu family` of the first CPU, -1 when it has none."""
+    with open('/proc/cpuinfo') as f:
+        for line in f:
+            if line.startswith('cpu family'):
+                return int(line.split(':')[1])
+    return -1
+
+
 class TrainLaunch(unittest.TestCase):
     def test_short_cem_sac_run(self):
         rospy.init_node('test_train_launch', anonymous=True)
@@ -64,6 +73,11 @@ class TrainLaunch(unittest.TestCase):
         values = dict(zip(config[0].keys, config[0].values))
         self.assertEqual(values['alpha'], '0.05')
         self.assertEqual(values['env_slots'], '3')
+        # the bag names the backend `auto` resolved to on this machine, and the CPU that decided
+        self.assertEqual(values['gemm_backend'], 'auto')
+        avx512 = values['onednn_isa'].startswith('avx512')
+        self.assertEqual(values['gemm_backend_resolved'], 'onednn' if avx512 else 'openblas')
+        self.assertEqual(int(values['cpu_family']), cpu_family())
         resolved = yaml.safe_load(config[0].yaml)
         self.assertEqual(resolved['stop_rule'], 'beat_cem')
         self.assertEqual(resolved['budget'], 1200)
