@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Style and build-file checks, run by scripts/test.sh (so by CI) before the build:
 #   clang-format (.clang-format at the root) on every tracked C++ file, and
-#   catkin_lint -W1 --strict on the three packages (errors and warnings fail; notices do not).
+#   catkin_lint -W1 --strict on the packages in src (errors and warnings fail; notices do not).
 # Exits 1 naming what to fix. `bash scripts/lint.sh --fix` reformats the C++ files in place.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -23,5 +23,5 @@ if ! catkin_lint -q -W1 --strict src; then
   echo "lint: catkin_lint: fix the errors and warnings above (docs: man catkin_lint)" >&2
   fail=1
 fi
-[ "$fail" -eq 0 ] && echo "lint: clang-format and catkin_lint clean (${#files[@]} C++ files, 3 packages)"
+[ "$fail" -eq 0 ] && echo "lint: clang-format and catkin_lint clean (${#files[@]} C++ files, $(ls -d src/*/package.xml | wc -l) packages)"
 exit "$fail"

@@ -14,6 +14,7 @@
   <depend>std_msgs</depend>
   <depend>cemsac_msgs</depend>
   <depend>mujoco_env_server</depend>
+  <depend>cemsac_common</depend>
   <build_depend>eigen</build_depend>
   <build_depend>libopenblas-dev</build_depend>
   <exec_depend>python3-rospy</exec_depend>

@@ -11,7 +11,8 @@ endif()
 add_compile_options(-Wall -Wextra)
 
 ## Dependencies
-find_package(catkin REQUIRED COMPONENTS roscpp std_msgs cemsac_msgs rosbag geometry_msgs tf2_msgs visualization_msgs)
+find_package(catkin REQUIRED COMPONENTS roscpp std_msgs cemsac_msgs cemsac_common rosbag geometry_msgs tf2_msgs
+             visualization_msgs)
 find_package(Threads REQUIRED)
 # Debian's mujoco CMake config is broken (it names a missing qhull include dir and needs
 # OpenGL), so find the header and the library directly.
@@ -23,13 +24,14 @@ set(MUJOCO_LIBRARIES ${MUJOCO_LIBRARY})
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES mujoco_env_core
-  CATKIN_DEPENDS roscpp std_msgs cemsac_msgs geometry_msgs tf2_msgs visualization_msgs
+  CATKIN_DEPENDS roscpp std_msgs cemsac_msgs cemsac_common geometry_msgs tf2_msgs visualization_msgs
   DEPENDS MUJOCO
 )
 
 # Include directories are per target: the core library and its gtests see this package's headers
 # and MuJoCo's, not catkin's; the nodes and rostests add ${catkin_INCLUDE_DIRS}. (cemsac_ros's
-# learning core links mujoco_env_core for rng.hpp and the in-process env and stays ROS-free.)
+# learning core links mujoco_env_core for the in-process env and stays ROS-free.) The RNG streams
+# come from cemsac_common, whose include directory is only its own.
 
 # Models are found through this directory at run time (overridable with the environment
 # variable CEMSAC_MODEL_DIR, for an installed or relocated package).
@@ -52,7 +54,12 @@ target_include_directories(mujoco_env_core PUBLIC include)
 # exports, and installed dependents get MuJoCo's path from catkin_package(DEPENDS MUJOCO).
 #catkin_lint: ignore_once external_interface_path
 target_include_directories(mujoco_env_core PUBLIC ${MUJOCO_INCLUDE_DIR})
-target_link_libraries(mujoco_env_core ${MUJOCO_LIBRARY} Threads::Threads)
+# the RNG streams (task reset noise): cemsac_common's target, its own include directory only
+if(NOT TARGET cemsac_rng)
+  message(FATAL_ERROR "mujoco_env_core needs cemsac_common's cemsac_rng target: build the packages in one "
+                      "catkin_make workspace (src/cemsac_common beside src/mujoco_env_server)")
+endif()
+target_link_libraries(mujoco_env_core cemsac_rng ${MUJOCO_LIBRARY} Threads::Threads)
 
 ## Node
 add_executable(env_server src/node/env_server_node.cpp src/node/env_server_main.cpp src/node/view_publisher.cpp)
@@ -70,7 +77,12 @@ target_link_libraries(state_view mujoco_env_core ${catkin_LIBRARIES})
 add_executable(bench_env src/bench/bench_env.cpp)
 add_dependencies(bench_env ${catkin_EXPORTED_TARGETS})
 target_include_directories(bench_env PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(bench_env mujoco_env_core ${catkin_LIBRARIES})
+# process helpers shared with cemsac_ros's bench_train (cemsac_common; not installed)
+if(NOT TARGET cemsac_bench_support)
+  message(FATAL_ERROR "bench_env needs cemsac_common's cemsac_bench_support target: build the packages in one "
+                      "catkin_make workspace (src/cemsac_common beside src/mujoco_env_server)")
+endif()
+target_link_libraries(bench_env mujoco_env_core cemsac_bench_support ${catkin_LIBRARIES})
 
 ## Install
 install(TARGETS mujoco_env_core env_server state_view bench_env
@@ -94,7 +106,6 @@ if(CATKIN_ENABLE_TESTING)
     catkin_add_gtest(${name} test/${name}.cpp)
     target_link_libraries(${name} mujoco_env_core gtest_main)
   endfunction()
-  core_gtest(test_rng)
   core_gtest(test_tasks)
   core_gtest(test_env)
   core_gtest(test_env_pool)

@@ -24,8 +24,8 @@
 #include <string>
 #include <vector>
 
-#include "cemsac/algo/fake_env.hpp"
 #include "cemsac/algo/trainer.hpp"
+#include "cemsac/env/fake_env.hpp"
 #include "cemsac/rl/replay_log.hpp"
 #include "cemsac/util/binary_io.hpp"
 

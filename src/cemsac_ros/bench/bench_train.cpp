@@ -44,11 +44,11 @@
 #include <string>
 #include <vector>
 
-#include <mujoco_env_server/bench_support.hpp>
+#include <cemsac_common/bench_support.hpp>
 
 #include "../src/node/ros_env.hpp"
-#include "cemsac/algo/mujoco_env.hpp"
 #include "cemsac/algo/trainer.hpp"
+#include "cemsac/env/mujoco_env.hpp"
 
 namespace {
 

@@ -175,6 +175,23 @@ double oneDnnPeak(bool bf16, int threads) {
   return sum;
 }
 
+// Microseconds per fp32 -> bf16 conversion of n values (a 256 x 256 layer's weights: each bf16
+// forward converts its layers' weights and inputs), generic or AVX-512 build: the best of 7.
+double bf16ConvertUs(bool vectorised, size_t n) {
+  std::vector<float> src(n);
+  for (size_t i = 0; i < n; ++i) src[i] = static_cast<float>(i % 97) * 0.013f - 0.6f;
+  std::vector<uint16_t> dst(n);
+  const int calls = 2000;
+  double best = 1e30;
+  for (int rep = 0; rep < 7; ++rep) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int c = 0; c < calls; ++c) cemsac::nn::roundToBf16(src.data(), dst.data(), n, vectorised);
+    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  if (dst[n / 2] == 0xffff) std::printf("#\n");  // keeps the conversions observable
+  return best / calls * 1e6;
+}
+
 // Times SAC updates at one size, thread count and backend; appends the repetitions to reps.
 void sacTime(const Task& t, int threads, const Backend& be, const Options& o, std::vector<double>& reps) {
   rl::SacConfig c;
@@ -376,6 +393,12 @@ int main(int argc, char** argv) {
                 oneDnnPeak(false, threads), F);
     std::printf("peak_onednn precision=bf16 n=1024 threads=%d gflops=%.1f cpu_family=%d\n", threads,
                 oneDnnPeak(true, threads), F);
+  }
+  {
+    const size_t n = 256 * 256;
+    const double generic = bf16ConvertUs(false, n), vec = bf16ConvertUs(true, n);
+    std::printf("bf16_convert n=%zu generic_us=%.2f vectorised_us=%.2f speedup=%.2f cpu_family=%d\n", n, generic, vec,
+                generic / vec, F);
   }
   std::fflush(stdout);
 

@@ -4,8 +4,7 @@
 ## same file builds inside catkin (included from ../CMakeLists.txt) and in a standalone developer
 ## build that provides a catkin_add_gtest shim and CATKIN_* destinations. Expects the including
 ## scope to have set C++17/Release/-Wall -Wextra, found Eigen3 and Threads, and made
-## the mujoco_env_core target (mujoco_env_server's ROS-free core: rng.hpp, the in-process env)
-## available.
+## the cemsac_rng target (cemsac_common's header-only RNG streams) available.
 ##
 ## ROS-free by construction: no target here gets catkin's include directories, and every target
 ## of the core gets cmake/ros_free_include first on its include path, whose ros/ros.h (and the
@@ -16,7 +15,7 @@ set(CEMSAC_PKG_DIR "${CMAKE_CURRENT_LIST_DIR}/..")
 set(CEMSAC_ROS_FREE_INCLUDE_DIR "${CEMSAC_PKG_DIR}/cmake/ros_free_include")
 
 # OpenBLAS (Debian libopenblas-dev, pthread variant): the networks call cblas_sgemm/dgemm on
-# their flat buffers. Only src/core/blas.cpp includes <cblas.h>.
+# their flat buffers. Only src/core/util/blas.cpp includes <cblas.h>.
 find_path(CEMSAC_CBLAS_INCLUDE_DIR cblas.h
   HINTS /usr/include/x86_64-linux-gnu/openblas-pthread /usr/include/openblas)
 find_library(CEMSAC_OPENBLAS_LIBRARY NAMES openblas)
@@ -35,27 +34,32 @@ endif()
 
 ## Library (the trainer adds its sources with target_sources(cemsac_core PRIVATE ...))
 add_library(cemsac_core
-  ${CEMSAC_PKG_DIR}/src/core/blas.cpp
-  ${CEMSAC_PKG_DIR}/src/core/binary_io.cpp
-  ${CEMSAC_PKG_DIR}/src/core/checksum.cpp
-  ${CEMSAC_PKG_DIR}/src/core/thread_team.cpp
-  ${CEMSAC_PKG_DIR}/src/core/mlp.cpp
-  ${CEMSAC_PKG_DIR}/src/core/gemm_backend.cpp
-  ${CEMSAC_PKG_DIR}/src/core/gemm_onednn.cpp
-  ${CEMSAC_PKG_DIR}/src/core/adam.cpp
-  ${CEMSAC_PKG_DIR}/src/core/action_box.cpp
-  ${CEMSAC_PKG_DIR}/src/core/gaussian_actor.cpp
-  ${CEMSAC_PKG_DIR}/src/core/deterministic_actor.cpp
-  ${CEMSAC_PKG_DIR}/src/core/critic.cpp
-  ${CEMSAC_PKG_DIR}/src/core/critic_ensemble.cpp
-  ${CEMSAC_PKG_DIR}/src/core/temperature.cpp
-  ${CEMSAC_PKG_DIR}/src/core/sac.cpp
-  ${CEMSAC_PKG_DIR}/src/core/td3.cpp
-  ${CEMSAC_PKG_DIR}/src/core/replay_buffer.cpp
-  ${CEMSAC_PKG_DIR}/src/core/replay_log.cpp
-  ${CEMSAC_PKG_DIR}/src/core/sep_cem.cpp
+  ${CEMSAC_PKG_DIR}/src/core/util/blas.cpp
+  ${CEMSAC_PKG_DIR}/src/core/util/binary_io.cpp
+  ${CEMSAC_PKG_DIR}/src/core/util/checksum.cpp
+  ${CEMSAC_PKG_DIR}/src/core/util/thread_team.cpp
+  ${CEMSAC_PKG_DIR}/src/core/nn/mlp.cpp
+  ${CEMSAC_PKG_DIR}/src/core/nn/gemm_backend.cpp
+  ${CEMSAC_PKG_DIR}/src/core/nn/gemm_onednn.cpp
+  ${CEMSAC_PKG_DIR}/src/core/nn/adam.cpp
+  ${CEMSAC_PKG_DIR}/src/core/rl/action_box.cpp
+  ${CEMSAC_PKG_DIR}/src/core/rl/gaussian_actor.cpp
+  ${CEMSAC_PKG_DIR}/src/core/rl/deterministic_actor.cpp
+  ${CEMSAC_PKG_DIR}/src/core/rl/critic.cpp
+  ${CEMSAC_PKG_DIR}/src/core/rl/critic_ensemble.cpp
+  ${CEMSAC_PKG_DIR}/src/core/rl/temperature.cpp
+  ${CEMSAC_PKG_DIR}/src/core/rl/sac.cpp
+  ${CEMSAC_PKG_DIR}/src/core/rl/td3.cpp
+  ${CEMSAC_PKG_DIR}/src/core/rl/replay_buffer.cpp
+  ${CEMSAC_PKG_DIR}/src/core/rl/replay_log.cpp
+  ${CEMSAC_PKG_DIR}/src/core/es/sep_cem.cpp
 )
 set_target_properties(cemsac_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# the RNG streams: cemsac_common's target, which carries its own include directory only
+if(NOT TARGET cemsac_rng)
+  message(FATAL_ERROR "cemsac_core needs cemsac_common's cemsac_rng target: build the packages in one catkin_make "
+                      "workspace (src/cemsac_common beside src/cemsac_ros)")
+endif()
 # -fno-math-errno (the core never reads errno) and -fno-trapping-math (it never enables FP
 # traps) let sqrt inline and masked loops such as the ReLU backward vectorise. Neither is
 # -ffast-math: results stay IEEE, NaNs and infinities propagate as before.
@@ -63,7 +67,7 @@ target_compile_options(cemsac_core PRIVATE -fno-math-errno -fno-trapping-math)
 target_include_directories(cemsac_core PUBLIC ${CEMSAC_PKG_DIR}/include)
 target_include_directories(cemsac_core PRIVATE ${CEMSAC_ROS_FREE_INCLUDE_DIR} ${CEMSAC_CBLAS_INCLUDE_DIR}
                            ${CEMSAC_DNNL_INCLUDE_DIR})
-target_link_libraries(cemsac_core PUBLIC Eigen3::Eigen Threads::Threads ${CEMSAC_OPENBLAS_LIBRARY} ${CEMSAC_DNNL_LIBRARY}
+target_link_libraries(cemsac_core PUBLIC cemsac_rng Eigen3::Eigen Threads::Threads ${CEMSAC_OPENBLAS_LIBRARY} ${CEMSAC_DNNL_LIBRARY}
                       ${CEMSAC_GOMP_LIBRARY})
 
 ## Benchmark (a command, not a test): rosrun cemsac_ros bench_update [--torch]
@@ -87,30 +91,30 @@ install(PROGRAMS ${CEMSAC_PKG_DIR}/bench/bench_update_vs_torch.sh DESTINATION ${
 ## The allocation test replaces malloc for its whole process, so it gets its own executable.
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_cemsac_core
-    ${CEMSAC_PKG_DIR}/test/core/test_blas.cpp
-    ${CEMSAC_PKG_DIR}/test/core/test_binary_io.cpp
-    ${CEMSAC_PKG_DIR}/test/core/test_checksum.cpp
-    ${CEMSAC_PKG_DIR}/test/core/test_thread_team.cpp
-    ${CEMSAC_PKG_DIR}/test/core/test_mlp.cpp
-    ${CEMSAC_PKG_DIR}/test/core/test_gemm_backend.cpp
-    ${CEMSAC_PKG_DIR}/test/core/test_adam.cpp
-    ${CEMSAC_PKG_DIR}/test/core/test_action_box.cpp
-    ${CEMSAC_PKG_DIR}/test/core/test_gaussian_actor.cpp
-    ${CEMSAC_PKG_DIR}/test/core/test_deterministic_actor.cpp
-    ${CEMSAC_PKG_DIR}/test/core/test_critic.cpp
-    ${CEMSAC_PKG_DIR}/test/core/test_critic_ensemble.cpp
-    ${CEMSAC_PKG_DIR}/test/core/test_temperature.cpp
-    ${CEMSAC_PKG_DIR}/test/core/test_sac.cpp
-    ${CEMSAC_PKG_DIR}/test/core/test_td3.cpp
-    ${CEMSAC_PKG_DIR}/test/core/test_replay_buffer.cpp
-    ${CEMSAC_PKG_DIR}/test/core/test_replay_log.cpp
-    ${CEMSAC_PKG_DIR}/test/core/test_sep_cem.cpp
+    ${CEMSAC_PKG_DIR}/test/util/test_blas.cpp
+    ${CEMSAC_PKG_DIR}/test/util/test_binary_io.cpp
+    ${CEMSAC_PKG_DIR}/test/util/test_checksum.cpp
+    ${CEMSAC_PKG_DIR}/test/util/test_thread_team.cpp
+    ${CEMSAC_PKG_DIR}/test/nn/test_mlp.cpp
+    ${CEMSAC_PKG_DIR}/test/nn/test_gemm_backend.cpp
+    ${CEMSAC_PKG_DIR}/test/nn/test_adam.cpp
+    ${CEMSAC_PKG_DIR}/test/rl/test_action_box.cpp
+    ${CEMSAC_PKG_DIR}/test/rl/test_gaussian_actor.cpp
+    ${CEMSAC_PKG_DIR}/test/rl/test_deterministic_actor.cpp
+    ${CEMSAC_PKG_DIR}/test/rl/test_critic.cpp
+    ${CEMSAC_PKG_DIR}/test/rl/test_critic_ensemble.cpp
+    ${CEMSAC_PKG_DIR}/test/rl/test_temperature.cpp
+    ${CEMSAC_PKG_DIR}/test/rl/test_sac.cpp
+    ${CEMSAC_PKG_DIR}/test/rl/test_td3.cpp
+    ${CEMSAC_PKG_DIR}/test/rl/test_replay_buffer.cpp
+    ${CEMSAC_PKG_DIR}/test/rl/test_replay_log.cpp
+    ${CEMSAC_PKG_DIR}/test/es/test_sep_cem.cpp
   )
   if(TARGET test_cemsac_core)
     target_include_directories(test_cemsac_core PRIVATE ${CEMSAC_ROS_FREE_INCLUDE_DIR})
     target_link_libraries(test_cemsac_core cemsac_core gtest_main)
   endif()
-  catkin_add_gtest(test_cemsac_core_no_alloc ${CEMSAC_PKG_DIR}/test/core/test_no_alloc.cpp)
+  catkin_add_gtest(test_cemsac_core_no_alloc ${CEMSAC_PKG_DIR}/test/rl/test_no_alloc.cpp)
   if(TARGET test_cemsac_core_no_alloc)
     target_include_directories(test_cemsac_core_no_alloc PRIVATE ${CEMSAC_ROS_FREE_INCLUDE_DIR})
     target_link_libraries(test_cemsac_core_no_alloc cemsac_core gtest_main)

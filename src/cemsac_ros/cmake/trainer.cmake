@@ -3,19 +3,19 @@
 
 ## Core: the algorithms, the Env interface and its fake and in-process implementations
 target_sources(cemsac_core PRIVATE
-  ${CEMSAC_PKG_DIR}/src/core/algo/env.cpp
-  ${CEMSAC_PKG_DIR}/src/core/algo/fake_env.cpp
-  ${CEMSAC_PKG_DIR}/src/core/algo/mujoco_env.cpp
+  ${CEMSAC_PKG_DIR}/src/core/env/env.cpp
+  ${CEMSAC_PKG_DIR}/src/core/env/fake_env.cpp
+  ${CEMSAC_PKG_DIR}/src/core/env/mujoco_env.cpp
   ${CEMSAC_PKG_DIR}/src/core/algo/config.cpp
   ${CEMSAC_PKG_DIR}/src/core/algo/trainer.cpp
-  ${CEMSAC_PKG_DIR}/src/core/algo/cem_sac.cpp
+  ${CEMSAC_PKG_DIR}/src/core/algo/cem_sac_trainer.cpp
   ${CEMSAC_PKG_DIR}/src/core/algo/sac_trainer.cpp
   ${CEMSAC_PKG_DIR}/src/core/algo/sac_updater.cpp
   ${CEMSAC_PKG_DIR}/src/core/algo/cem_trainer.cpp
-  ${CEMSAC_PKG_DIR}/src/core/algo/cem_td3.cpp
+  ${CEMSAC_PKG_DIR}/src/core/algo/cem_td3_trainer.cpp
   ${CEMSAC_PKG_DIR}/src/core/algo/make_trainer.cpp
 )
-# the in-process env and rng.hpp: the env server's core library (no ROS in either), as its
+# the in-process env (env/mujoco_env.hpp): the env server's core library (no ROS), as its
 # target, which carries its own include directory and nothing else (catkin's
 # ${mujoco_env_server_INCLUDE_DIRS} would bring every ROS include directory along)
 if(NOT TARGET mujoco_env_core)
@@ -31,7 +31,9 @@ add_library(cemsac_node STATIC
   src/node/param_loader.cpp
   src/node/bag_recorder.cpp
   src/node/checkpoint_file.cpp
+  src/node/run_files.cpp
   src/node/trainer_node.cpp
+  src/node/evaluate_node.cpp
 )
 add_dependencies(cemsac_node ${catkin_EXPORTED_TARGETS})
 target_include_directories(cemsac_node PRIVATE ${catkin_INCLUDE_DIRS})
@@ -49,7 +51,8 @@ target_link_libraries(cemsac_evaluate cemsac_node)
 ## Training benchmark (a command, not a test): rosrun cemsac_ros bench_train
 add_executable(bench_train bench/bench_train.cpp)
 target_include_directories(bench_train PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(bench_train cemsac_node)
+# process helpers shared with mujoco_env_server's bench_env (cemsac_common; not installed)
+target_link_libraries(bench_train cemsac_node cemsac_bench_support)
 
 ## Checkpoint cost with a full replay buffer, before and after the replay log (a command)
 add_executable(bench_checkpoint bench/bench_checkpoint.cpp)
@@ -63,7 +66,7 @@ if(CATKIN_ENABLE_TESTING)
   # fast trainer logic on the fake env, and the config
   catkin_add_gtest(test_cemsac_algo
     test/algo/test_config.cpp
-    test/algo/test_fake_env.cpp
+    test/env/test_fake_env.cpp
     test/algo/test_trainers.cpp
     test/algo/test_sac_schedule.cpp
     test/algo/test_sac_updater.cpp
@@ -76,6 +79,11 @@ if(CATKIN_ENABLE_TESTING)
   target_include_directories(test_cemsac_learning PRIVATE ${CEMSAC_ROS_FREE_INCLUDE_DIR})
   target_link_libraries(test_cemsac_learning cemsac_core gtest_main)
   set_tests_properties(_ctest_cemsac_ros_gtest_test_cemsac_learning PROPERTIES LABELS "learning")
+
+  # where a run's files are and which checkpoint resume:=true picks (no master)
+  catkin_add_gtest(test_run_files test/node/test_run_files.cpp)
+  target_include_directories(test_run_files PRIVATE src/node)
+  target_link_libraries(test_run_files cemsac_node gtest_main)
 
   # the env client against a real env server: it decides on the services' status codes
   add_rostest_gtest(test_ros_env test/node/ros_env.test test/node/test_ros_env.cpp)

@@ -13,7 +13,7 @@ round) this reads from the run bag:
     updates_per_step_late, late_trigger, learning_starts, replay_capacity in /cemsac/config)
     applied to the training episodes' steps in the order they ran. The trainer makes its
     updates in a hook after each stored step of a "rl_train" (CEM-SAC) or "train" (SAC) episode
-    (sac_trainer.cpp, cem_sac.cpp); the same rule is applied here. CEM-TD3 trains between
+    (sac_trainer.cpp, cem_sac_trainer.cpp); the same rule is applied here. CEM-TD3 trains between
     episodes and CEM does not train: their update counts are not recomputed (None).
 
 Episodes are assigned to the generation whose learning-curve point follows them in the bag
@@ -80,7 +80,7 @@ class Anatomy:
 
 
 class Schedule:
-    """The trainers' update rule (sac_trainer.cpp runUpdates, cem_sac.cpp sacUpdates)."""
+    """The trainers' update rule (sac_trainer.cpp runUpdates, cem_sac_trainer.cpp sacUpdates)."""
 
     def __init__(self, params, path):
         def num(key, default=None):

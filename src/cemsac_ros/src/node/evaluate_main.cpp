@@ -1,174 +1,10 @@
-// cemsac_evaluate: runs a trained policy from a run's checkpoint in the env server for N
-// deterministic episodes, records the env server's ~state and ~episode topics of those
-// episodes in a bag, and prints the returns. Started by evaluate.launch.
-//
-// Parameters (private): checkpoint (required), env_server (/env), env (expected task id),
-// policy (mean | elite | actor; default mean), episodes (10), bag (default: the checkpoint's
-// path with _eval_POLICY.bag), record (true), connect_timeout (60 s), realtime (false: step no
-// faster than the task's dt, for watching in rviz).
-// Exit codes: 0 done; 1 a bad parameter, a checkpoint that does not fit, or no env server.
+// cemsac_evaluate: a trained policy in the env server (src/node/evaluate_node.hpp).
 #include <ros/ros.h>
-#include <rosbag/bag.h>
 
-#include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <mutex>
+#include <exception>
 
-#include <cemsac_msgs/EnvState.h>
-#include <cemsac_msgs/EpisodeSummary.h>
-#include <cemsac_msgs/RunConfig.h>
-
-#include "bag_recorder.hpp"
-#include "cemsac/algo/trainer.hpp"
-#include "checkpoint_file.hpp"
-#include "realtime_env.hpp"
-#include "ros_env.hpp"
-
-namespace {
-
-using namespace cemsac;
-
-// Records the env server's topics while the episodes run.
-struct TopicRecorder {
-  std::mutex mu;
-  rosbag::Bag* bag = nullptr;
-  size_t states = 0, episodes = 0;
-  void onState(const ros::MessageEvent<cemsac_msgs::EnvState const>& e, const std::string& topic) {
-    std::lock_guard<std::mutex> l(mu);
-    ++states;
-    if (bag) bag->write(topic, e.getReceiptTime(), *e.getMessage());
-  }
-  void onEpisode(const ros::MessageEvent<cemsac_msgs::EpisodeSummary const>& e, const std::string& topic) {
-    std::lock_guard<std::mutex> l(mu);
-    ++episodes;
-    if (bag) bag->write(topic, e.getReceiptTime(), *e.getMessage());
-  }
-};
-
-int run(ros::NodeHandle& pnh) {
-  std::string checkpoint, server = "/env", expected_env, which = "mean", bag_path;
-  int episodes = 10;
-  bool record = true, realtime = false;
-  double connect_timeout = 60;
-  if (!pnh.getParam("checkpoint", checkpoint) || checkpoint.empty()) {
-    throw std::invalid_argument(
-        "parameter ~checkpoint is required: the .ckpt file beside a run's bag "
-        "(for example checkpoint:=~/.ros/cemsac/RUN.ckpt)");
-  }
-  pnh.getParam("env_server", server);
-  pnh.getParam("env", expected_env);
-  pnh.getParam("policy", which);
-  pnh.getParam("episodes", episodes);
-  pnh.getParam("record", record);
-  pnh.getParam("connect_timeout", connect_timeout);
-  pnh.getParam("realtime", realtime);
-  if (episodes < 1 || episodes > 100000) throw std::invalid_argument("parameter ~episodes must be in [1, 100000]");
-  const std::string stem = checkpoint.size() > 5 && checkpoint.compare(checkpoint.size() - 5, 5, ".ckpt") == 0
-                               ? checkpoint.substr(0, checkpoint.size() - 5)
-                               : checkpoint;
-  pnh.getParam("bag", bag_path);
-  if (bag_path.empty()) bag_path = stem + "_eval_" + which + ".bag";
-
-  {
-    std::ifstream probe(checkpoint, std::ios::binary);
-    if (!probe)
-      throw std::invalid_argument("checkpoint " + checkpoint + " cannot be read: name an existing .ckpt file");
-  }
-  // verified whole before anything is loaded; the replay log is not needed to replay a policy
-  node::CheckpointReader reader;
-  node::openCheckpoint(checkpoint, reader);
-  std::ifstream& is = reader.stream;
-  const algo::TrainerConfig config = algo::Trainer::peekConfig(is);
-
-  node::RosEnv env(server, connect_timeout);
-  if (!expected_env.empty() && expected_env != env.spec().env_id) {
-    throw std::invalid_argument("parameter ~env is " + expected_env + " but the env server at " + server + " serves " +
-                                env.spec().env_id);
-  }
-  node::RealTimeEnv paced(env);
-  auto trainer = algo::makeTrainer(config, realtime ? static_cast<algo::Env&>(paced) : env);
-  trainer->load(is);  // refuses a checkpoint of another task, with the reason
-  reader.finish();
-  const algo::Trainer::PolicyFn policy = trainer->evaluationPolicy(which);
-
-  // record what the env server publishes during the episodes
-  rosbag::Bag bag;
-  TopicRecorder rec;
-  if (record) {
-    node::makeParentDirectories(bag_path);
-    bag.open(bag_path, rosbag::bagmode::Write);
-    rec.bag = &bag;
-    // the bag names its task and run, so that state_view and render_bag replay it on their own
-    // (not /cemsac/config: the analysis tools would take the bag for a run)
-    cemsac_msgs::RunConfig rc;
-    rc.header.stamp = ros::Time::now();
-    rc.run_id = reader.header.run_id;
-    rc.env_id = env.spec().env_id;
-    rc.algo = toString(config.algo);
-    rc.profile = toString(config.profile);
-    rc.seed = config.seed;
-    rc.budget = static_cast<uint64_t>(config.budget);
-    rc.contact_forces = env.spec().contact_forces;
-    bag.write("/cemsac/evaluated_run", rc.header.stamp, rc);
-  }
-  ros::NodeHandle nh;
-  const std::string state_topic = server + "/state", episode_topic = server + "/episode";
-  ros::Subscriber s1 = nh.subscribe<cemsac_msgs::EnvState>(
-      state_topic, 10000,
-      [&rec, state_topic](const ros::MessageEvent<cemsac_msgs::EnvState const>& e) { rec.onState(e, state_topic); });
-  ros::Subscriber s2 = nh.subscribe<cemsac_msgs::EpisodeSummary>(
-      episode_topic, 1000, [&rec, episode_topic](const ros::MessageEvent<cemsac_msgs::EpisodeSummary const>& e) {
-        rec.onEpisode(e, episode_topic);
-      });
-  ros::AsyncSpinner spinner(1);
-  spinner.start();
-  // a late subscription loses the first messages: wait until both are connected
-  const ros::WallTime connect_end = ros::WallTime::now() + ros::WallDuration(10);
-  while ((s1.getNumPublishers() == 0 || s2.getNumPublishers() == 0) && ros::WallTime::now() < connect_end) {
-    ros::WallDuration(0.05).sleep();
-  }
-  ros::WallDuration(0.3).sleep();
-
-  std::printf("evaluating the %s policy of %s (%s on %s, generation %ld, %ld steps) for %d deterministic episodes\n",
-              which.c_str(), reader.header.run_id.c_str(), toString(config.algo), env.spec().env_id.c_str(),
-              static_cast<long>(trainer->generation()), static_cast<long>(trainer->totalSteps()), episodes);
-  const auto results = trainer->evaluatePolicy(policy, episodes);
-  size_t steps = 0;
-  double sum = 0, sq = 0;
-  for (size_t i = 0; i < results.size(); ++i) {
-    std::printf("episode %zu: return %.3f, length %d\n", i, results[i].first, results[i].second);
-    steps += results[i].second;
-    sum += results[i].first;
-  }
-  const double mean = sum / results.size();
-  for (const auto& r : results) sq += (r.first - mean) * (r.first - mean);
-  std::printf("mean return %.3f +- %.3f over %zu episodes\n", mean, std::sqrt(sq / results.size()), results.size());
-
-  // every message of the episodes is in before the bag closes
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(10);
-  for (;;) {
-    {
-      std::lock_guard<std::mutex> l(rec.mu);
-      if (rec.states >= steps && rec.episodes >= results.size()) break;
-    }
-    if (ros::WallTime::now() > end) {
-      ROS_WARN("cemsac_evaluate: received %zu of %zu state messages; the bag may miss some", rec.states, steps);
-      break;
-    }
-    ros::WallDuration(0.05).sleep();
-  }
-  spinner.stop();
-  if (record) {
-    std::lock_guard<std::mutex> l(rec.mu);
-    bag.close();
-    std::printf("bag: %s (%zu states, %zu episodes)\n", bag_path.c_str(), rec.states, rec.episodes);
-  }
-  std::fflush(stdout);
-  return 0;
-}
-
-}  // namespace
+#include "evaluate_node.hpp"
 
 int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // line by line under roslaunch too
@@ -176,7 +12,7 @@ int main(int argc, char** argv) {
   ros::NodeHandle pnh("~");
   int rc = 0;
   try {
-    rc = run(pnh);
+    rc = cemsac::node::runEvaluation(pnh);
   } catch (const std::exception& e) {
     ROS_FATAL("cemsac_evaluate: %s", e.what());
     rc = 1;

@@ -6,7 +6,7 @@
 #include <chrono>
 #include <thread>
 
-#include "cemsac/algo/env.hpp"
+#include "cemsac/env/env.hpp"
 
 namespace cemsac::node {
 

@@ -11,7 +11,7 @@
 
 #include <cemsac_msgs/StepBatch.h>
 
-#include "cemsac/algo/env.hpp"
+#include "cemsac/env/env.hpp"
 
 namespace cemsac::node {
 

@@ -1,8 +1,5 @@
 #include "trainer_node.hpp"
 
-#include <dirent.h>
-#include <sys/stat.h>
-
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -21,31 +18,9 @@
 #include "cemsac/util/checksum.hpp"
 #include "checkpoint_file.hpp"
 #include "param_loader.hpp"
+#include "run_files.hpp"
 
 namespace cemsac::node {
-namespace {
-
-std::string rosHome() {
-  if (const char* h = std::getenv("ROS_HOME")) return h;
-  const char* home = std::getenv("HOME");
-  return std::string(home ? home : "/tmp") + "/.ros";
-}
-
-std::string stripBag(const std::string& path) {
-  return path.size() > 4 && path.compare(path.size() - 4, 4, ".bag") == 0 ? path.substr(0, path.size() - 4) : path;
-}
-
-bool fileExists(const std::string& p) {
-  struct stat st;
-  return stat(p.c_str(), &st) == 0;
-}
-
-double mtime(const std::string& p) {
-  struct stat st;
-  return stat(p.c_str(), &st) == 0 ? static_cast<double>(st.st_mtime) : 0.0;
-}
-
-}  // namespace
 
 // --- options ------------------------------------------------------------------------------------
 
@@ -116,8 +91,8 @@ void TrainerNode::startFresh() {
   std::strftime(stamp, sizeof(stamp), "%Y%m%d-%H%M%S", std::localtime(&now));
   const std::string& id = env_->spec().env_id;
   run_id_ = id + "_" + toString(config_.algo) + "_s" + std::to_string(config_.seed) + "_" + stamp;
-  bag_path_ = options_.bag.empty() ? rosHome() + "/cemsac/" + run_id_ + ".bag" : options_.bag;
-  checkpoint_path_ = options_.checkpoint.empty() ? stripBag(bag_path_) + ".ckpt" : options_.checkpoint;
+  bag_path_ = options_.bag.empty() ? defaultRunDir() + "/" + run_id_ + ".bag" : options_.bag;
+  checkpoint_path_ = options_.checkpoint.empty() ? checkpointBeside(bag_path_) : options_.checkpoint;
   makeParentDirectories(checkpoint_path_);
   attachReplayLog();
   if (options_.record) bag_.emplace(bag_path_);
@@ -130,42 +105,16 @@ void TrainerNode::attachReplayLog() {
   // checkpoint writes only the transitions added since the previous one. Attached on resume
   // even when checkpoint_replay is now off: a checkpoint that names a log restores its buffer.
   if (!config_.checkpoint_replay && !options_.resume) return;
-  const std::string stem =
-      checkpoint_path_.size() > 5 && checkpoint_path_.compare(checkpoint_path_.size() - 5, 5, ".ckpt") == 0
-          ? checkpoint_path_.substr(0, checkpoint_path_.size() - 5)
-          : checkpoint_path_;
   const uint64_t id = io::crc32c(0, run_id_.data(), run_id_.size()) |
                       (static_cast<uint64_t>(io::crc32c(0x5eed, run_id_.data(), run_id_.size())) << 32);
-  trainer_->attachReplayLog(std::make_unique<rl::ReplayLog>(stem + ".replay", id));
+  trainer_->attachReplayLog(std::make_unique<rl::ReplayLog>(replayLogBeside(checkpoint_path_), id));
 }
 
 void TrainerNode::resumeRun() {
   // which checkpoint: the named one, the one of the named bag, or the newest of this env/algo/seed
-  std::string path = options_.checkpoint;
-  if (path.empty() && !options_.bag.empty()) path = stripBag(options_.bag) + ".ckpt";
-  if (path.empty()) {
-    const std::string dir = rosHome() + "/cemsac";
-    const std::string prefix =
-        env_->spec().env_id + "_" + toString(config_.algo) + "_s" + std::to_string(config_.seed) + "_";
-    if (DIR* d = opendir(dir.c_str())) {
-      while (dirent* e = readdir(d)) {
-        const std::string name = e->d_name;
-        if (name.rfind(prefix, 0) == 0 && name.size() > 5 && name.compare(name.size() - 5, 5, ".ckpt") == 0) {
-          const std::string full = dir + "/" + name;
-          if (path.empty() || mtime(full) > mtime(path)) path = full;
-        }
-      }
-      closedir(d);
-    }
-    if (path.empty()) {
-      throw std::invalid_argument("resume:=true but there is no checkpoint of " + prefix + "* in " + dir +
-                                  ": name the run with bag:=... (its .ckpt sits beside it) or start without resume");
-    }
-  }
-  if (!fileExists(path)) {
-    throw std::invalid_argument("resume:=true but the checkpoint " + path +
-                                " does not exist: start the run without resume, or name an existing bag:=");
-  }
+  const std::string path = findResumeCheckpoint(
+      options_.checkpoint, options_.bag, defaultRunDir(),
+      env_->spec().env_id + "_" + toString(config_.algo) + "_s" + std::to_string(config_.seed) + "_");
   // verified whole (length and checksum) before anything is loaded
   CheckpointReader reader;
   openCheckpoint(path, reader);

@@ -18,8 +18,8 @@
 #include <mujoco_env_server/scene.hpp>
 
 #include "../node/checkpoint_file.hpp"
-#include "cemsac/algo/mujoco_env.hpp"
 #include "cemsac/algo/trainer.hpp"
+#include "cemsac/env/mujoco_env.hpp"
 #include "render_common.hpp"
 #include "video_writer.hpp"
 

@@ -9,8 +9,8 @@
 #include <cstdio>
 #include <string>
 
-#include "cemsac/algo/mujoco_env.hpp"
 #include "cemsac/algo/trainer.hpp"
+#include "cemsac/env/mujoco_env.hpp"
 
 using namespace cemsac::algo;
 

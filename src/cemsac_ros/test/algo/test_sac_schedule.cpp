@@ -5,8 +5,8 @@
 
 #include <vector>
 
-#include "cemsac/algo/fake_env.hpp"
 #include "cemsac/algo/sac_trainer.hpp"
+#include "cemsac/env/fake_env.hpp"
 
 using namespace cemsac::algo;
 

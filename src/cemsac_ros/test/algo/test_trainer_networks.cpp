@@ -9,11 +9,11 @@
 #include <string>
 #include <vector>
 
-#include "cemsac/algo/cem_sac.hpp"
-#include "cemsac/algo/cem_td3.hpp"
+#include "cemsac/algo/cem_sac_trainer.hpp"
+#include "cemsac/algo/cem_td3_trainer.hpp"
 #include "cemsac/algo/cem_trainer.hpp"
-#include "cemsac/algo/fake_env.hpp"
 #include "cemsac/algo/sac_trainer.hpp"
+#include "cemsac/env/fake_env.hpp"
 
 using namespace cemsac;
 using namespace cemsac::algo;

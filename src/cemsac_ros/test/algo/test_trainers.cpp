@@ -13,11 +13,11 @@
 #include <sstream>
 #include <type_traits>
 
-#include "cemsac/algo/cem_sac.hpp"
-#include "cemsac/algo/cem_td3.hpp"
+#include "cemsac/algo/cem_sac_trainer.hpp"
+#include "cemsac/algo/cem_td3_trainer.hpp"
 #include "cemsac/algo/cem_trainer.hpp"
-#include "cemsac/algo/fake_env.hpp"
 #include "cemsac/algo/sac_trainer.hpp"
+#include "cemsac/env/fake_env.hpp"
 #include "cemsac/util/binary_io.hpp"
 
 using namespace cemsac::algo;

@@ -7,8 +7,8 @@
 #include <string>
 
 #include "../../src/node/checkpoint_file.hpp"
-#include "cemsac/algo/mujoco_env.hpp"
 #include "cemsac/algo/trainer.hpp"
+#include "cemsac/env/mujoco_env.hpp"
 
 int main(int argc, char** argv) {
   using namespace cemsac;

@@ -2,7 +2,7 @@
 
 Each bag holds a short, fully known sequence of episodes. The expected update counts are
 worked out by hand in the comments from the schedule written into the bag's config (the rule
-of sac_trainer.cpp / cem_sac.cpp: after each stored step of a training episode, 0 updates while
+of sac_trainer.cpp / cem_sac_trainer.cpp: after each stored step of a training episode, 0 updates while
 the buffer holds fewer than learning_starts transitions, else updates_per_step, or
 updates_per_step_late once late_trigger has fired).
 """

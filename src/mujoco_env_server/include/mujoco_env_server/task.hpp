@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "cemsac_common/rng.hpp"
 #include "mujoco_env_server/mujoco_runtime.hpp"
-#include "mujoco_env_server/rng.hpp"
 
 namespace cemsac::env {
 

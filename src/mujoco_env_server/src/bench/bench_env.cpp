@@ -38,7 +38,7 @@
 #include <cemsac_msgs/Step.h>
 #include <cemsac_msgs/StepBatch.h>
 
-#include "mujoco_env_server/bench_support.hpp"
+#include "cemsac_common/bench_support.hpp"
 #include "mujoco_env_server/env.hpp"
 
 namespace {

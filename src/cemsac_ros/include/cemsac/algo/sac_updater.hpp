@@ -11,7 +11,7 @@
 #include <cemsac/rl/batch.hpp>
 #include <cemsac/rl/replay_buffer.hpp>
 #include <cemsac/rl/sac.hpp>
-#include <mujoco_env_server/rng.hpp>
+#include <cemsac_common/rng.hpp>
 
 #include "cemsac/algo/config.hpp"
 #include "cemsac/algo/trainer.hpp"

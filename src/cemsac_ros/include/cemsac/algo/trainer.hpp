@@ -27,10 +27,10 @@
 #include <vector>
 
 #include <cemsac/es/sep_cem.hpp>
-#include <mujoco_env_server/rng.hpp>
+#include <cemsac_common/rng.hpp>
 
 #include "cemsac/algo/config.hpp"
-#include "cemsac/algo/env.hpp"
+#include "cemsac/env/env.hpp"
 #include "cemsac/rl/replay_buffer.hpp"
 #include "cemsac/rl/replay_log.hpp"
 

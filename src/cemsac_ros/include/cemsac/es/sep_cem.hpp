@@ -33,7 +33,7 @@
 #include <string>
 #include <vector>
 
-#include <mujoco_env_server/rng.hpp>
+#include <cemsac_common/rng.hpp>
 
 namespace cemsac::es {
 

@@ -33,6 +33,8 @@
 // tell the library's bookkeeping from ours, and counts both).
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -100,6 +102,12 @@ double oneDnnPeakGflops(bool bf16, int n, int reps);
 
 // True on a thread while it executes a oneDNN primitive (see "Allocation" above).
 bool inLibraryCall();
+
+// fp32 -> bf16 exactly as the bf16 kernels round their inputs: to nearest, ties to even; a NaN
+// stays a quiet NaN; denormals are rounded, not flushed. vectorised: the AVX-512 build of the
+// loop where the CPU has AVX-512BW (the kernels' choice), else the generic build; both give the
+// same bits (integer arithmetic only).
+void roundToBf16(const float* src, uint16_t* dst, size_t n, bool vectorised = true);
 
 // --- the per-layer kernels a float workspace uses --------------------------------------------
 // One object per MlpWorkspace (created from the network's layer sizes and activation); calls for

@@ -28,7 +28,7 @@
 #include <string>
 #include <vector>
 
-#include <mujoco_env_server/rng.hpp>
+#include <cemsac_common/rng.hpp>
 
 #include "cemsac/nn/gemm_backend.hpp"
 

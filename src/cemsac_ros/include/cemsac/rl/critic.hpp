@@ -18,7 +18,7 @@
 #include <ostream>
 #include <vector>
 
-#include <mujoco_env_server/rng.hpp>
+#include <cemsac_common/rng.hpp>
 
 #include "cemsac/nn/adam.hpp"
 #include "cemsac/nn/mlp.hpp"

@@ -10,7 +10,7 @@
 
 #include <vector>
 
-#include <mujoco_env_server/rng.hpp>
+#include <cemsac_common/rng.hpp>
 
 #include "cemsac/nn/mlp.hpp"
 #include "cemsac/rl/action_box.hpp"

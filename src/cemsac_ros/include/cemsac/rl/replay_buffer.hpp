@@ -23,7 +23,7 @@
 #include <ostream>
 #include <string>
 
-#include <mujoco_env_server/rng.hpp>
+#include <cemsac_common/rng.hpp>
 
 #include "cemsac/rl/batch.hpp"
 

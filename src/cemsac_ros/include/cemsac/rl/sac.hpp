@@ -31,7 +31,7 @@
 #include <string>
 #include <vector>
 
-#include <mujoco_env_server/rng.hpp>
+#include <cemsac_common/rng.hpp>
 
 #include "cemsac/nn/adam.hpp"
 #include "cemsac/nn/mlp.hpp"

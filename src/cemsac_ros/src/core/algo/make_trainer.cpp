@@ -1,5 +1,5 @@
-#include "cemsac/algo/cem_sac.hpp"
-#include "cemsac/algo/cem_td3.hpp"
+#include "cemsac/algo/cem_sac_trainer.hpp"
+#include "cemsac/algo/cem_td3_trainer.hpp"
 #include "cemsac/algo/cem_trainer.hpp"
 #include "cemsac/algo/policies.hpp"
 #include "cemsac/algo/sac_trainer.hpp"

@@ -1,0 +1,34 @@
+cmake_minimum_required(VERSION 3.10)
+project(cemsac_common)
+
+## What both other packages use: the RNG streams (the learning core, the tasks' reset noise) and
+## the benchmark commands' process helpers. No ROS and no MuJoCo here, so neither package's core
+## has to include the other's headers to share them.
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+add_compile_options(-Wall -Wextra)
+
+find_package(catkin REQUIRED)
+
+# Header-only: catkin_lint counts the INTERFACE targets below as libraries, but there is no file
+# to export (LIBRARIES would make dependents link one that does not exist).
+#catkin_lint: ignore missing_export_lib
+catkin_package(INCLUDE_DIRS include)
+
+# Targets for the packages of this workspace (linked by target, so they bring this include
+# directory and nothing else). cemsac_rng is the public RNG; cemsac_bench_support is for the
+# benchmark commands (bench_env, bench_train) only: it is neither exported nor installed.
+add_library(cemsac_rng INTERFACE)
+target_include_directories(cemsac_rng INTERFACE include)
+add_library(cemsac_bench_support INTERFACE)
+target_include_directories(cemsac_bench_support INTERFACE bench_include)
+
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  catkin_add_gtest(test_rng test/test_rng.cpp)
+  target_link_libraries(test_rng cemsac_rng gtest_main)
+endif()

@@ -1,0 +1,61 @@
+#include "cemsac/env/mujoco_env.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace cemsac::algo {
+
+MujocoEnv::MujocoEnv(const std::string& env_id, int num_slots, env::ContactForces contact_forces, int threads) {
+  const env::LoadedTask task = env::loadTask(env_id);
+  pool_ = std::make_unique<env::EnvPool>(task, num_slots, env::EnvOptions{contact_forces}, 0, threads);
+  const env::Env& e = pool_->env(0);
+  spec_.env_id = env_id;
+  spec_.obs_dim = e.observationDim();
+  spec_.act_dim = e.actionDim();
+  spec_.action_low = e.actionLow();
+  spec_.action_high = e.actionHigh();
+  spec_.max_episode_steps = e.spec().max_episode_steps;
+  spec_.dt = e.dt();
+  spec_.num_slots = num_slots;
+  spec_.contact_forces = env::toString(contact_forces);
+}
+
+void MujocoEnv::reset(int slot, uint64_t seed, double* obs) {
+  env::Env& e = pool_->env(slot);
+  e.reseed(seed);
+  e.reset(obs);
+}
+
+StepOutcome MujocoEnv::step(int slot, const double* action, double* obs) {
+  env::Env& e = pool_->env(slot);
+  std::string why = e.checkCanStep();
+  if (why.empty()) why = e.checkAction(action, spec_.act_dim);
+  if (!why.empty()) throw std::runtime_error("MujocoEnv slot " + std::to_string(slot) + ": " + why);
+  const env::StepResult r = e.step(action, obs);
+  StepOutcome out;
+  out.reward = r.reward;
+  out.terminated = r.terminated;
+  out.truncated = r.truncated;
+  if (r.end == env::EpisodeEnd::kDiverged) out.message = e.endReason();
+  return out;
+}
+
+void MujocoEnv::stepBatch(const double* actions, const std::vector<uint8_t>& active, double* obs,
+                          std::vector<StepOutcome>& out) {
+  const int n = spec_.num_slots;
+  const std::string why = pool_->checkBatch(actions, static_cast<size_t>(n) * spec_.act_dim, active.data());
+  if (!why.empty()) throw std::runtime_error("MujocoEnv batch: " + why);
+  pool_->stepBatch(actions, batch_, active.data());
+  out.resize(n);
+  for (int i = 0; i < n; ++i) {
+    if (!active[i]) continue;
+    std::copy_n(&batch_.observations[static_cast<size_t>(i) * spec_.obs_dim], spec_.obs_dim,
+                obs + static_cast<size_t>(i) * spec_.obs_dim);
+    out[i].reward = batch_.rewards[i];
+    out[i].terminated = batch_.terminated[i];
+    out[i].truncated = batch_.truncated[i];
+    out[i].message = pool_->env(i).episodeEnd() == env::EpisodeEnd::kDiverged ? pool_->env(i).endReason() : "";
+  }
+}
+
+}  // namespace cemsac::algo

@@ -1,0 +1,25 @@
+// Where a run's files are: its bag, the checkpoint beside it, the replay log beside that, and,
+// for resume:=true, which checkpoint to continue from. File names only; no ROS.
+#pragma once
+
+#include <string>
+
+namespace cemsac::node {
+
+// $ROS_HOME/cemsac, else ~/.ros/cemsac: where runs go when no bag:= names one.
+std::string defaultRunDir();
+
+// RUN.bag -> RUN.ckpt (a path not ending in .bag gets .ckpt appended).
+std::string checkpointBeside(const std::string& bag);
+
+// RUN.ckpt -> RUN.replay: the replay buffer's append-only log (rl/replay_log.hpp).
+std::string replayLogBeside(const std::string& checkpoint);
+
+// The checkpoint resume:=true continues from: `checkpoint` when given, else the one beside `bag`
+// when given, else the newest (by modification time) `prefix`*.ckpt in `dir` (prefix names the
+// env, algo and seed: "Hopper-v3_sac_s0_"). Throws std::invalid_argument naming what was looked
+// for and the fix when there is none or the chosen file does not exist.
+std::string findResumeCheckpoint(const std::string& checkpoint, const std::string& bag, const std::string& dir,
+                                 const std::string& prefix);
+
+}  // namespace cemsac::node

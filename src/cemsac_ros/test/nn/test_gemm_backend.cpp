@@ -1,0 +1,331 @@
+// nn/gemm_backend.hpp: the oneDNN backend against OpenBLAS and exact products, in fp32 and bf16;
+// its start-up check (and that the check catches a wrong kernel); reproducibility per backend,
+// precision and thread count; one set of threads.
+#include "cemsac/nn/gemm_backend.hpp"
+
+#include <dirent.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+#include <vector>
+
+#include "cemsac/nn/mlp.hpp"
+#include "cemsac/rl/sac.hpp"
+#include "cemsac/util/blas.hpp"
+
+namespace cemsac::nn {
+namespace {
+
+GemmConfig oneDnn(Precision p, int threads = 1) {
+  GemmConfig c;
+  c.backend = GemmBackend::kOneDnn;
+  c.precision = p;
+  c.threads = threads;
+  return c;
+}
+
+TEST(GemmBackend, NamesParseAndResolve) {
+  EXPECT_EQ(gemmBackendFromString("onednn"), GemmBackend::kOneDnn);
+  EXPECT_EQ(precisionFromString("bf16"), Precision::kBf16);
+  EXPECT_THROW(gemmBackendFromString("mkl"), std::invalid_argument);
+  EXPECT_THROW(precisionFromString("fp16"), std::invalid_argument);
+  GemmConfig c;
+  c.backend = GemmBackend::kOpenBlas;
+  c.precision = Precision::kBf16;
+  EXPECT_THROW(resolve(c), std::invalid_argument);
+  c.backend = GemmBackend::kAuto;
+  EXPECT_EQ(resolve(c).backend, GemmBackend::kOneDnn);  // bf16 is oneDNN's only
+  c.precision = Precision::kFp32;
+  const bool avx512 = oneDnnIsa().rfind("avx512", 0) == 0;
+  EXPECT_EQ(resolve(c).backend, avx512 ? GemmBackend::kOneDnn : GemmBackend::kOpenBlas) << oneDnnIsa();
+  c.threads = 9;
+  EXPECT_THROW(resolve(c), std::invalid_argument);
+  // the process default is OpenBLAS (the behaviour before backends), and a scope restores it
+  EXPECT_EQ(currentGemm().backend, GemmBackend::kOpenBlas);
+  {
+    ScopedGemm s(oneDnn(Precision::kBf16, 2));
+    EXPECT_EQ(currentGemm().precision, Precision::kBf16);
+    EXPECT_EQ(currentGemm().threads, 2);
+  }
+  EXPECT_EQ(currentGemm().backend, GemmBackend::kOpenBlas);
+}
+
+TEST(GemmBackend, SelfChecksPassForEveryBackendAndPrecision) {
+  GemmConfig blas;
+  EXPECT_EQ(gemmSelfCheck(blas), "");
+  EXPECT_EQ(gemmSelfCheck(oneDnn(Precision::kFp32)), "");
+  EXPECT_EQ(gemmSelfCheck(oneDnn(Precision::kBf16)), "");
+  blas.precision = Precision::kBf16;
+  EXPECT_NE(gemmSelfCheck(blas).find("needs gemm_backend"), std::string::npos);
+}
+
+// The bf16 check is tight enough to matter: the real bf16 product fails the fp32 tolerance, and
+// a product whose inputs keep only 5 significant bits (2^-5 relative) fails the bf16 tolerance.
+void bf16Real(blas::Trans ta, blas::Trans tb, int m, int n, int k, float alpha, const float* a, int lda, const float* b,
+              int ldb, float beta, float* c, int ldc) {
+  oneDnnSgemm(true, ta == blas::Trans::kYes, tb == blas::Trans::kYes, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc);
+}
+void fiveBits(blas::Trans ta, blas::Trans tb, int m, int n, int k, float alpha, const float* a, int lda, const float* b,
+              int ldb, float beta, float* c, int ldc) {
+  auto cut = [](const float* src, size_t n) {
+    std::vector<float> v(src, src + n);
+    for (float& x : v) {
+      uint32_t u;
+      std::memcpy(&u, &x, 4);
+      u &= 0xfffc0000u;  // sign, exponent, 4 stored + 1 implicit significant bits
+      std::memcpy(&x, &u, 4);
+    }
+    return v;
+  };
+  const auto ac = cut(a, static_cast<size_t>(ta == blas::Trans::kNo ? m : k) * lda);
+  const auto bc = cut(b, static_cast<size_t>(tb == blas::Trans::kNo ? k : n) * ldb);
+  blas::gemm<float>(ta, tb, m, n, k, alpha, ac.data(), lda, bc.data(), ldb, beta, c, ldc);
+}
+
+TEST(GemmBackend, Bf16CheckToleranceIsTightEnoughToCatchACoarserProduct) {
+  EXPECT_EQ(blas::checkSgemm(&bf16Real, blas::kBf16Tolerance, blas::kBf16TolerancePerTerm), "");
+  EXPECT_NE(blas::checkSgemm(&bf16Real), "");  // fp32's 1e-4
+  const std::string coarse =
+      blas::checkSgemm(&fiveBits, blas::kBf16Tolerance, blas::kBf16TolerancePerTerm, "five bits");
+  EXPECT_NE(coarse.find("five bits"), std::string::npos) << coarse;
+}
+
+// --- networks ----------------------------------------------------------------------------------
+
+struct NetCase {
+  int in, out;
+  std::vector<int> hidden;
+  Activation act;
+};
+
+void fill(std::vector<float>& v, uint64_t seed, double lo = -1, double hi = 1) {
+  Rng rng(seed);
+  for (float& x : v) x = static_cast<float>(rng.uniform(lo, hi));
+}
+
+// forward output and backward (parameter gradient, input gradient of columns [2, 5)) of rows
+// [r0, r1) with the workspace's backend
+struct Result {
+  std::vector<float> y, grad, dx;
+};
+Result run(const Mlp& net, MlpWorkspace<float>& ws, const std::vector<float>& p, const std::vector<float>& x,
+           const std::vector<float>& dy, int r0, int r1) {
+  Result res;
+  net.forward(p.data(), x.data(), net.inputSize(), r0, r1, ws);
+  const int O = net.outputSize();
+  res.y.assign(ws.output() + static_cast<size_t>(r0) * O, ws.output() + static_cast<size_t>(r1) * O);
+  std::copy(dy.begin() + static_cast<size_t>(r0) * O, dy.begin() + static_cast<size_t>(r1) * O,
+            ws.outputGrad() + static_cast<size_t>(r0) * O);
+  res.grad.assign(net.paramCount(), 0.0f);
+  res.dx.assign(static_cast<size_t>(ws.maxRows()) * 3, 0.0f);
+  net.backward(p.data(), x.data(), net.inputSize(), r0, r1, ws, res.grad.data(), res.dx.data(), 3, 2, 3);
+  return res;
+}
+
+double maxRelDiff(const std::vector<float>& a, const std::vector<float>& b) {
+  double scale = 0, worst = 0;
+  for (float v : b) scale = std::max(scale, std::fabs(double(v)));
+  for (size_t i = 0; i < a.size(); ++i) worst = std::max(worst, std::fabs(double(a[i]) - b[i]));
+  return worst / (scale + 1e-30);
+}
+
+TEST(GemmBackend, OneDnnFp32MatchesOpenBlasOnEveryPlannedRangeAndActivation) {
+  const int rows = 64;
+  for (const NetCase& nc : {NetCase{14, 1, {32, 32}, Activation::kRelu}, NetCase{11, 6, {48, 40}, Activation::kTanh},
+                            NetCase{9, 4, {24}, Activation::kLeakyRelu}}) {
+    Mlp net(nc.in, nc.hidden, nc.out, nc.act);
+    std::vector<float> p(net.paramCount()), x(static_cast<size_t>(rows) * nc.in),
+        dy(static_cast<size_t>(rows) * nc.out);
+    fill(p, 1, -0.3, 0.3);
+    fill(x, 2);
+    fill(dy, 3);
+    MlpWorkspace<float> wb(net, rows, GemmConfig{});
+    MlpWorkspace<float> wd(net, rows, oneDnn(Precision::kFp32, 2));
+    ASSERT_NE(wd.kernels(), nullptr);
+    EXPECT_EQ(wd.kernels()->describe().find("ref"), std::string::npos) << wd.kernels()->describe();
+    for (auto [r0, r1] : {std::pair{0, rows}, std::pair{0, rows / 2}, std::pair{rows / 2, rows}, std::pair{3, 17}}) {
+      const Result a = run(net, wb, p, x, dy, r0, r1), b = run(net, wd, p, x, dy, r0, r1);
+      EXPECT_LT(maxRelDiff(b.y, a.y), 1e-5) << r0 << " " << r1;
+      EXPECT_LT(maxRelDiff(b.grad, a.grad), 1e-5) << r0 << " " << r1;
+      EXPECT_LT(maxRelDiff(b.dx, a.dx), 1e-5) << r0 << " " << r1;
+    }
+    // a copy has its own primitives and computes the same
+    MlpWorkspace<float> copy(wd);
+    const Result a = run(net, wd, p, x, dy, 0, rows), c = run(net, copy, p, x, dy, 0, rows);
+    EXPECT_EQ(std::memcmp(a.grad.data(), c.grad.data(), a.grad.size() * 4), 0);
+  }
+}
+
+// bf16 on one linear layer against the exact (double) product of the fp32 values. Bound, per
+// element, relative to the size of the terms summed (S = sum_p |u_p v_p|, plus |b| in forward):
+// each input rounded to bf16 is off by at most 2^-8 (relative), a product of two by 2^-7 + 2^-16,
+// and the fp32 sum of K terms adds at most K 2^-24: |err| <= (2^-7 + 2^-16 + (K + 2) 2^-24) S.
+TEST(GemmBackend, Bf16LayerIsWithinTheBf16BoundOfTheExactProduct) {
+  const int rows = 32, in = 40, out = 24;
+  Mlp net(in, {}, out);
+  std::vector<float> p(net.paramCount()), x(rows * in), dy(rows * out);
+  fill(p, 4);
+  fill(x, 5);
+  fill(dy, 6);
+  MlpWorkspace<float> ws(net, rows, oneDnn(Precision::kBf16));
+  const Result r = run(net, ws, p, x, dy, 0, rows);
+  const float* w = p.data() + net.weightOffset(0);
+  const float* b = p.data() + net.biasOffset(0);
+  auto bound = [](int k) { return 1.0 / 128 + 1.0 / 65536 + (k + 2) / 16777216.0; };
+  double worst_fwd = 0, worst_dw = 0;
+  for (int i = 0; i < rows; ++i) {
+    for (int j = 0; j < out; ++j) {
+      double s = b[j], sc = std::fabs(b[j]);
+      for (int k = 0; k < in; ++k) {
+        s += double(x[i * in + k]) * w[j * in + k];
+        sc += std::fabs(double(x[i * in + k]) * w[j * in + k]);
+      }
+      worst_fwd = std::max(worst_fwd, std::fabs(r.y[i * out + j] - s) / sc);
+    }
+  }
+  for (int j = 0; j < out; ++j) {
+    for (int k = 0; k < in; ++k) {
+      double s = 0, sc = 0;
+      for (int i = 0; i < rows; ++i) {
+        s += double(dy[i * out + j]) * x[i * in + k];
+        sc += std::fabs(double(dy[i * out + j]) * x[i * in + k]);
+      }
+      worst_dw = std::max(worst_dw, std::fabs(r.grad[net.weightOffset(0) + j * in + k] - s) / sc);
+    }
+  }
+  EXPECT_LE(worst_fwd, bound(in));
+  EXPECT_LE(worst_dw, bound(rows));
+  // and it is bf16, not fp32: the error is far above fp32's rounding
+  EXPECT_GT(std::max(worst_fwd, worst_dw), 1e-4);
+}
+
+// The conversion the bf16 kernels use, on the cases where rounding is decided: ties go to the
+// even neighbour, carries propagate into the exponent (to infinity at the top), NaNs stay quiet
+// NaNs, denormals are rounded (not flushed); and the AVX-512 build gives the generic build's bits
+// on every one of 2^20 patterns spread over all exponents.
+TEST(GemmBackend, Bf16RoundingIsNearestEvenAndTheVectorisedLoopAgrees) {
+  const std::vector<std::pair<uint32_t, uint16_t>> cases = {
+      {0x3f800000u, 0x3f80},                         // 1
+      {0x3f808000u, 0x3f80},                         // 1 + 2^-8: a tie, to the even 0x3f80
+      {0x3f818000u, 0x3f82},                         // a tie, to the even 0x3f82
+      {0x3f808001u, 0x3f81},                         // just above the tie
+      {0x3f80ffffu, 0x3f81}, {0xbf808000u, 0xbf80},  // negative tie
+      {0x3fffffffu, 0x4000},                         // the carry moves into the exponent
+      {0x7f7fffffu, 0x7f80},                         // the largest float rounds to infinity
+      {0x7f800000u, 0x7f80},                         // +inf
+      {0xff800000u, 0xff80},                         // -inf
+      {0x7fc00000u, 0x7fc0},                         // quiet NaN
+      {0x7f800001u, 0x7fc0},                         // signalling NaN becomes quiet, not infinity
+      {0xffffffffu, 0xffff},                         // NaN with every payload bit
+      {0x00000001u, 0x0000},                         // the smallest denormal rounds to zero
+      {0x00018000u, 0x0002},                         // a denormal tie, to even
+      {0x00008001u, 0x0001},                         // a denormal above the tie: kept, not flushed
+      {0x80000000u, 0x8000},                         // -0
+  };
+  std::vector<float> src(cases.size());
+  for (size_t i = 0; i < cases.size(); ++i) std::memcpy(&src[i], &cases[i].first, sizeof(float));
+  for (bool vectorised : {false, true}) {
+    std::vector<uint16_t> dst(cases.size());
+    roundToBf16(src.data(), dst.data(), src.size(), vectorised);
+    for (size_t i = 0; i < cases.size(); ++i) {
+      EXPECT_EQ(dst[i], cases[i].second) << std::hex << "0x" << cases[i].first << (vectorised ? " (vectorised)" : "");
+    }
+  }
+  // every exponent, many mantissas; an odd length so the vector loop has a tail
+  const size_t n = (size_t(1) << 20) + 7;
+  std::vector<float> all(n);
+  uint32_t u = 0x9e3779b9u;
+  for (size_t i = 0; i < n; ++i) {
+    u = u * 1664525u + 1013904223u;
+    std::memcpy(&all[i], &u, sizeof(float));
+  }
+  std::vector<uint16_t> generic(n), vec(n);
+  roundToBf16(all.data(), generic.data(), n, false);
+  roundToBf16(all.data(), vec.data(), n, true);
+  EXPECT_EQ(generic, vec);
+}
+
+// --- SAC updates ------------------------------------------------------------------------------
+
+rl::Batch randomBatch(int n, int obs, int act, uint64_t seed) {
+  rl::Batch b(n, obs, act);
+  b.size = n;
+  Rng rng(seed);
+  for (auto& v : b.obs) v = static_cast<float>(rng.uniform(-1, 1));
+  for (auto& v : b.next_obs) v = static_cast<float>(rng.uniform(-1, 1));
+  for (auto& v : b.act) v = static_cast<float>(rng.uniform(-0.9, 0.9));
+  for (auto& v : b.reward) v = static_cast<float>(rng.normal());
+  for (int i = 0; i < n; ++i) b.terminated[i] = i % 7 == 0 ? 1.0f : 0.0f;
+  return b;
+}
+
+std::vector<float> trainedState(const GemmConfig& g, int threads, int updates, uint64_t seed = 1) {
+  ScopedGemm scope(g);
+  rl::SacConfig c;
+  c.hidden = {64, 64};
+  c.batch_size = 64;
+  c.threads = threads;
+  c.alpha_strategy = rl::AlphaStrategy::kAuto;
+  Rng init(seed), noise(seed + 100);
+  rl::Sac sac(11, rl::ActionBox::symmetric(3, 1.0), c, init);
+  const rl::Batch b = randomBatch(64, 11, 3, 7);
+  for (int u = 0; u < updates; ++u) sac.update(b.view(), noise);
+  std::vector<float> s(sac.actorParameters(), sac.actorParameters() + sac.actorParamCount());
+  s.insert(s.end(), sac.critics().params(), sac.critics().params() + sac.critics().totalParamCount());
+  s.push_back(static_cast<float>(sac.alpha()));
+  return s;
+}
+
+TEST(GemmBackend, EachBackendPrecisionAndThreadCountIsBitReproducible) {
+  GemmConfig blas;
+  const std::vector<float> ref = trainedState(blas, 1, 10);
+  for (Precision p : {Precision::kFp32, Precision::kBf16}) {
+    for (int threads : {1, 2}) {
+      const GemmConfig g = oneDnn(p, threads);
+      const std::vector<float> a = trainedState(g, threads, 10), b = trainedState(g, threads, 10);
+      ASSERT_EQ(a.size(), ref.size());
+      EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * 4), 0) << toString(p) << " " << threads;
+      // another path than OpenBLAS's, and close to it: fp32 up to summation order; bf16 within
+      // what Adam allows two runs to drift apart: a step moves a parameter by about lr (1e-3)
+      // whatever the gradient's size, so a parameter whose small gradient differs in sign can
+      // differ by up to 2 lr per update (2e-2 over 10), not more
+      EXPECT_NE(std::memcmp(a.data(), ref.data(), a.size() * 4), 0) << toString(p) << " " << threads;
+      double worst = 0;
+      for (size_t i = 0; i < a.size(); ++i) worst = std::max(worst, std::fabs(double(a[i]) - ref[i]));
+      EXPECT_LT(worst, p == Precision::kFp32 ? 1e-4 : 2 * 1e-3 * 10) << toString(p) << " " << threads;
+    }
+  }
+  // the OpenBLAS path is the networks' unchanged code: the default and an explicit one agree bitwise
+  const std::vector<float> again = trainedState(blas, 1, 10);
+  EXPECT_EQ(std::memcmp(again.data(), ref.data(), ref.size() * 4), 0);
+}
+
+int threadCount() {
+  int n = 0;
+  if (DIR* d = opendir("/proc/self/task")) {
+    while (dirent* e = readdir(d)) n += e->d_name[0] != '.';
+    closedir(d);
+  }
+  return n;
+}
+
+// oneDNN runs on OpenMP; the update's threads must each run single-threaded kernels and no
+// OpenMP team may appear (it would spin against the ThreadTeam).
+TEST(GemmBackend, TwoThreadOneDnnUpdatesStartNoOtherThreads) {
+  ScopedGemm scope(oneDnn(Precision::kFp32, 2));
+  rl::SacConfig c;
+  c.hidden = {64, 64};
+  c.batch_size = 64;
+  c.threads = 2;
+  Rng init(1), noise(2);
+  rl::Sac sac(11, rl::ActionBox::symmetric(3, 1.0), c, init);
+  const rl::Batch b = randomBatch(64, 11, 3, 7);
+  const int before = threadCount();
+  for (int u = 0; u < 3; ++u) sac.update(b.view(), noise);
+  EXPECT_EQ(threadCount(), before);
+}
+
+}  // namespace
+}  // namespace cemsac::nn
