@@ -26,6 +26,7 @@
 // same run are printed as yardsticks next to OpenBLAS's. --torch also runs the peer with bf16
 // autocast (its --bf16, as run.sh with BF16=1), the fair peer of our bf16. Every line names the
 // CPU family (/proc/cpuinfo: 25 = Zen 4, 26 = Zen 5). --tasks Hopper,Ant limits the sizes.
+// bf16_convert: the fp32 -> bf16 rounding of 65,536 values in its generic and AVX-512 builds.
 // The BLAS kernel family is printed; OPENBLAS_CORETYPE (set before the process starts) selects
 // it and the peer inherits it, so both sides always run the same kernels.
 #include <algorithm>

@@ -92,7 +92,7 @@ void execute(dnnl_primitive_t p, dnnl_stream_t s, int nargs, const dnnl_exec_arg
 
 // The same loop compiled for AVX-512 (16 lanes): the build targets plain x86-64, where it runs
 // 4 wide, and the bf16 kernels convert every layer's weights on each forward and every input
-// and delta (bench_update --bf16-convert measures the loop). Every CPU oneDNN runs bf16 on here
+// and delta (bench_update's bf16_convert line times both builds). Every CPU oneDNN runs bf16 on here
 // has AVX-512BW.
 __attribute__((target("avx512f,avx512bw"))) void toBf16Avx512(const float* __restrict src, uint16_t* __restrict dst,
                                                               size_t n) {
