@@ -55,8 +55,14 @@ RUN_TOPICS = {
 }
 
 # stored configuration keys that differ between the seeds of one experiment, or change no
-# result: left out when runs are grouped by configuration
-RUN_ONLY_KEYS = frozenset(('seed', 'budget', 'threads', 'env_timeout', 'checkpoint_replay'))
+# result: left out when runs are grouped by configuration. The fp32 GEMM backend and the machine
+# that resolved it (gemm_backend, gemm_backend_resolved, cpu_family, onednn_isa) change the
+# rounding of the matmuls, not the algorithm: seeds run on OpenBLAS and on oneDNN are seeds of
+# one configuration. `precision` (fp32 or bf16) is not among them: bf16 runs are grouped apart.
+RUN_ONLY_KEYS = frozenset(('seed', 'budget', 'threads', 'env_timeout', 'checkpoint_replay',
+                           'gemm_backend', 'gemm_backend_resolved', 'cpu_family', 'onednn_isa'))
+# keys that bags recorded before the key existed lack, with the value those runs were made with
+LEGACY_VALUES = {'precision': 'fp32'}
 
 # run status values
 FINISHED = 'finished'        # RunEnd.finished == true: the budget was reached
@@ -148,10 +154,12 @@ class Run:
 
     @property
     def config_fingerprint(self):
-        """The stored configuration without the keys that change no result (seed, budget,
-        threads, env_timeout, checkpoint_replay): runs with equal fingerprints are seeds of one
-        configuration."""
-        return tuple(sorted((k, v) for k, v in self.params.items() if k not in RUN_ONLY_KEYS))
+        """The stored configuration without the keys that change no result (RUN_ONLY_KEYS:
+        seed, budget, threads, the fp32 GEMM backend ...), a missing key read as LEGACY_VALUES
+        says: runs with equal fingerprints are seeds of one configuration."""
+        params = dict(LEGACY_VALUES)
+        params.update(self.params)
+        return tuple(sorted((k, v) for k, v in params.items() if k not in RUN_ONLY_KEYS))
 
     def status_text(self):
         """A short human description of how the run ended."""

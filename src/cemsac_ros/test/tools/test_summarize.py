@@ -181,6 +181,29 @@ class SummarizeTest(unittest.TestCase):
         self.assertEqual(sorted(csv.DictReader(io.StringIO(res.stdout)), key=str),
                          sorted(rows.values(), key=str))
 
+    def test_fp32_backends_pool_and_bf16_stays_apart(self):
+        # seeds of one configuration on OpenBLAS (a bag from before the backend keys existed),
+        # on oneDNN fp32 by `auto` and by name: one cell of 3; bf16 runs: a cell of their own
+        from cemsac_analysis.testing import write_run_bag
+        d = tempfile.mkdtemp(prefix='cemsac_summarize_backends_')
+        self.addCleanup(shutil.rmtree, d, True)
+        onednn = {'gemm_backend_resolved': 'onednn', 'cpu_family': '26', 'onednn_isa': 'avx512_core_bf16'}
+        kinds = [({}, 1000.0), (dict(onednn, gemm_backend='auto', precision='fp32'), 2000.0),
+                 (dict(onednn, gemm_backend='onednn', precision='fp32'), 3000.0),
+                 (dict(onednn, gemm_backend='onednn', precision='bf16'), 4000.0),
+                 (dict(onednn, gemm_backend='onednn', precision='bf16'), 5000.0)]
+        for i, (extra, final) in enumerate(kinds):
+            write_run_bag(os.path.join(d, 'r%d.bag' % i), env_id='Hopper-v3', algo='sac',
+                                  seed=i, budget=BUDGET, returns=[final / 2, final],
+                                  extra_params=extra)
+        res = lib.run_tool('summarize_runs', '--format', 'csv', d)
+        self.assertEqual(res.returncode, 0, res.stderr)
+        rows = list(csv.DictReader(io.StringIO(res.stdout)))
+        by_n = sorted((int(r['n']), float(r['mean'])) for r in rows)
+        self.assertEqual(by_n, [(2, 4500.0), (3, 2000.0)], res.stdout)
+        labels = sorted(r['profile'] for r in rows)
+        self.assertEqual(labels, ['paper [precision=bf16]', 'paper [precision=fp32]'], res.stdout)
+
     def test_default_prints_markdown_then_csv(self):
         both = lib.run_tool('summarize_runs', *self.bags)
         self.assertEqual(both.returncode, 0, both.stderr)
