@@ -4,7 +4,7 @@
 # README.md here). Two runs come from other specs so that none is made twice:
 #   - Hopper-v3 SAC seeds 0-2 are the fp32 arm of config/sweeps/bf16_parity.yaml (issue 12);
 #   - Hopper-v3 CEM-SAC paper seed 1 already ran (OpenBLAS); seed 2 is spec_s2_hopper_cem_sac.yaml.
-# CEM and CEM-TD3 seeds 1-2 are spec_s12_rest.yaml.
+# CEM and CEM-TD3 seeds 1-2 are spec_s12_cem.yaml and spec_s12_cem_td3.yaml.
 #   rosrun cemsac_ros sweep run docs/results/table3_reduced/spec_s12_key.yaml --out DIR
 name: table3_reduced_s12_key
 tasks: [Hopper-v3, HalfCheetah-v3]
