@@ -82,7 +82,12 @@ install(TARGETS cemsac_core
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-install(TARGETS bench_update RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+## Bit-identity check between builds (a command): rosrun cemsac_ros update_checksum [--onednn | --bf16]
+add_executable(update_checksum ${CEMSAC_PKG_DIR}/bench/update_checksum.cpp)
+target_include_directories(update_checksum PRIVATE ${CEMSAC_ROS_FREE_INCLUDE_DIR})
+target_link_libraries(update_checksum cemsac_core)
+
+install(TARGETS bench_update update_checksum RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 # the headers are included as <cemsac/...> (catkin_package(INCLUDE_DIRS include))
 install(DIRECTORY ${CEMSAC_PKG_DIR}/include/cemsac/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION}/cemsac)
 install(PROGRAMS ${CEMSAC_PKG_DIR}/bench/bench_update_vs_torch.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -113,7 +113,9 @@ void SacT<S>::actorRows(const BatchView<S>& b, S alpha, int r0, int r1, int slot
   if (!obs_ready) copyRows(b.obs, O, xc, W, O, r0, r1);
   actor_.sample(actor_params_.data(), b.obs, O, r0, r1, eps_pi_.data(), ws_pi_, xc + O, W, logp_pi_.data());
   critic_.twin().forward(false, xc, r0, r1, q1, q2);
-  // L_pi = mean (alpha log pi - min(Q1, Q2)); the min's gradient goes to the smaller critic
+  // L_pi = mean (alpha log pi - min(Q1, Q2)); the min's gradient goes to the smaller critic.
+  // One loop, not Eigen: the loss and the log-prob sum (which automatic alpha reads) are summed in
+  // double in row order, and an Eigen reduction would change that order and so the run's bits.
   const S inv_b = S(1) / static_cast<S>(b.size);
   double loss = 0, lsum = 0;
   for (int r = r0; r < r1; ++r) {
