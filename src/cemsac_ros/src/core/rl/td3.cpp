@@ -100,21 +100,19 @@ void Td3T<S>::targetActions(const BatchView<S>& b, int r0, int r1) {
   const int O = obs_dim_, A = act_dim_, W = O + A;
   S* an = critic_.targetInput() + O;
   actor_.forward(actor_target_.data(), b.next_obs, O, r0, r1, ws_target_, an, W);
-  const int n = r1 - r0;
-  if (n <= 0) return;
   const S sigma = static_cast<S>(config_.policy_noise), clip = static_cast<S>(config_.noise_clip);
-  // per action dimension j (a row, broadcast down the rows): the noise scale and clip in units of
-  // the box's half-width, and the box
-  const auto half = maps::rowVec(half_.data(), A);
-  const auto scale = (sigma * half).replicate(n, 1), c = (clip * half).replicate(n, 1);
-  const auto lo = maps::rowVec(low_.data(), A).replicate(n, 1), hi = maps::rowVec(high_.data(), A).replicate(n, 1);
-  const auto noise = scale * maps::rows(noise_.data() + static_cast<size_t>(r0) * A, n, A, A);
-  auto act = maps::rows(an + static_cast<size_t>(r0) * W, n, A, W);
-  // clamps as selects: a NaN (a diverged target actor) stays a NaN for the trainer's checks,
-  // where min/max could replace it by a bound
-  const auto clipped = (noise < -c).select(-c, (noise > c).select(c, noise));
-  act += clipped;  // coefficient-wise, in place: no temporary
-  act = (act < lo).select(lo, (act > hi).select(hi, act));
+  // per action dimension: the noise scale and clip in units of the box's half-width, and the box
+  const auto half = maps::rowVec(half_.data(), A), lo = maps::rowVec(low_.data(), A),
+             hi = maps::rowVec(high_.data(), A);
+  const auto c = clip * half;
+  for (int r = r0; r < r1; ++r) {  // row by row: lazy expressions over maps, no temporary
+    const auto noise = sigma * half * maps::rowVec(noise_.data() + static_cast<size_t>(r) * A, A);
+    auto act = maps::rowVec(an + static_cast<size_t>(r) * W, A);
+    // clamps as selects: a NaN (a diverged target actor) stays a NaN for the trainer's checks,
+    // where min/max could replace it by a bound
+    act += (noise < -c).select(-c, (noise > c).select(c, noise));
+    act = (act < lo).select(lo, (act > hi).select(hi, act));
+  }
 }
 
 template <class S>
