@@ -7,6 +7,7 @@ target_sources(cemsac_core PRIVATE
   ${CEMSAC_PKG_DIR}/src/core/env/fake_env.cpp
   ${CEMSAC_PKG_DIR}/src/core/env/mujoco_env.cpp
   ${CEMSAC_PKG_DIR}/src/core/algo/config.cpp
+  ${CEMSAC_PKG_DIR}/src/core/algo/collector.cpp
   ${CEMSAC_PKG_DIR}/src/core/algo/trainer.cpp
   ${CEMSAC_PKG_DIR}/src/core/algo/cem_sac_trainer.cpp
   ${CEMSAC_PKG_DIR}/src/core/algo/sac_trainer.cpp
@@ -59,13 +60,19 @@ add_executable(bench_checkpoint bench/bench_checkpoint.cpp)
 target_include_directories(bench_checkpoint PRIVATE ${CEMSAC_ROS_FREE_INCLUDE_DIR})
 target_link_libraries(bench_checkpoint cemsac_core)
 
-install(TARGETS cemsac_trainer cemsac_evaluate bench_train bench_checkpoint RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+## Same runs across builds (a command): rosrun cemsac_ros run_fingerprint
+add_executable(run_fingerprint bench/run_fingerprint.cpp)
+target_include_directories(run_fingerprint PRIVATE ${CEMSAC_ROS_FREE_INCLUDE_DIR})
+target_link_libraries(run_fingerprint cemsac_core)
+
+install(TARGETS cemsac_trainer cemsac_evaluate bench_train bench_checkpoint run_fingerprint RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   # fast trainer logic on the fake env, and the config
   catkin_add_gtest(test_cemsac_algo
     test/algo/test_config.cpp
+    test/algo/test_collector.cpp
     test/env/test_fake_env.cpp
     test/algo/test_trainers.cpp
     test/algo/test_sac_schedule.cpp

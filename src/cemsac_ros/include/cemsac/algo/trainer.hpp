@@ -3,17 +3,14 @@
 // the next evaluation point) and returns typed statistics.
 //
 // Common machinery lives in this base class: the env, the named random streams derived from
-// the run's seed, the interaction-step accounting, episodes (one at a time or a population
-// concurrently over the env's slots), evaluation of a policy, recovery from a vanished env,
-// events for an observer (the ROS node publishes and records them), and checkpoints.
+// the run's seed, evaluation of a policy, the learning curve, events for an observer (the ROS
+// node publishes and records them), and checkpoints. Episodes, their step accounting and the
+// recovery from a vanished env are the collector's (algo/collector.hpp), which the trainer owns
+// and whose state it keeps. The algorithms (rl/sac.hpp, rl/td3.hpp, es/sep_cem.hpp) are the
+// policies' learning side; each trainer subclass combines them in its step().
 //
-// Accounting: every episode is counted (towards the budget) and stored (in the replay buffer)
-// or not, as each algorithm's spec says; evaluation episodes (the learning curve) are neither.
-// An episode that the env interrupts (the env server died) is repeated from its start once the
-// env is back: its partial transitions are removed from the buffer and its steps are not
-// counted; gradient updates already made during it are kept (they cannot be undone).
-// A step that diverged (StepOutcome::diverged(): the env reset itself mid-step) is counted but
-// its transition is dropped, not stored, and counted in droppedTransitions().
+// Accounting (counted, stored, repeated after an env outage, dropped when diverged): see
+// algo/collector.hpp.
 #pragma once
 
 #include <atomic>
@@ -29,120 +26,14 @@
 #include <cemsac/es/sep_cem.hpp>
 #include <cemsac_common/rng.hpp>
 
+#include "cemsac/algo/collector.hpp"
 #include "cemsac/algo/config.hpp"
+#include "cemsac/algo/events.hpp"
 #include "cemsac/env/env.hpp"
 #include "cemsac/rl/replay_buffer.hpp"
 #include "cemsac/rl/replay_log.hpp"
 
 namespace cemsac::algo {
-
-// --- events ------------------------------------------------------------------------------------
-
-struct FitnessEvent {
-  int64_t generation = 0;
-  int index = 0;
-  std::string origin;  // "cem", "rl", "elite"
-  double fitness = 0;
-  int episode_length = 0;
-  int64_t total_steps = 0;
-};
-
-struct EpisodeEvent {
-  int slot = 0;
-  int64_t episode = 0;  // trainer-wide episode number
-  double ret = 0;
-  int length = 0;
-  bool terminated = false, truncated = false;
-  std::string reason;  // "terminated", "time_limit", "diverged: ..."
-  std::string kind;    // "warmup", "cem", "rl_train", "rl_score", "eval", "train"
-  int dropped = 0;     // transitions of this episode not stored (its diverged last step)
-};
-
-struct UpdateStats {
-  double critic_loss = std::numeric_limits<double>::quiet_NaN();
-  double actor_loss = std::numeric_limits<double>::quiet_NaN();
-  double alpha = std::numeric_limits<double>::quiet_NaN();
-  double entropy = std::numeric_limits<double>::quiet_NaN();
-};
-
-struct CurvePoint {
-  int64_t total_steps = 0;
-  int64_t generation = 0;
-  double wall_time = 0;
-  double return_mean = 0, return_std = 0, return_min = 0, return_max = 0;
-  int num_episodes = 0;
-  double best_fitness = std::numeric_limits<double>::quiet_NaN();
-  double cem_std_mean = std::numeric_limits<double>::quiet_NaN();
-  UpdateStats updates;
-};
-
-struct Progress {
-  std::string phase;
-  int64_t generation = 0;
-  int64_t total_steps = 0;
-  int64_t budget = 0;
-  int64_t updates = 0;
-};
-
-// Receives the trainer's events as they happen (all on the trainer's thread).
-class TrainerObserver {
- public:
-  virtual ~TrainerObserver() = default;
-  virtual void onFitness(const FitnessEvent&) {}
-  virtual void onEpisode(const EpisodeEvent&) {}
-  virtual void onCurve(const CurvePoint&) {}
-  virtual void onProgress(const Progress&) {}
-  virtual void onWarning(const std::string&) {}
-};
-
-// What one step() did.
-struct StepStats {
-  int64_t generation = 0;           // generations completed after this step
-  int64_t total_steps = 0;          // counted interaction steps so far
-  int64_t steps = 0;                // counted steps in this step()
-  int64_t uncounted_steps = 0;      // warm-up (if uncounted) and evaluation steps in this step()
-  int64_t updates = 0;              // gradient updates in this step()
-  int64_t episodes = 0;             // episodes run in this step() (all kinds)
-  int64_t dropped_transitions = 0;  // diverged steps of stored episodes not stored, in this step()
-  double seconds = 0;
-  bool evaluated = false;
-  CurvePoint curve;                                                // valid when evaluated
-  double best_fitness = std::numeric_limits<double>::quiet_NaN();  // of the run so far
-  bool done = false;
-  std::string summary;  // the one-line progress summary
-};
-
-// Where a run's wall time went (seconds, cumulative over the session).
-struct TimeBreakdown {
-  double env = 0;      // inside Env calls (env server compute + ROS transport, or in-process physics)
-  double updates = 0;  // gradient updates, including minibatch sampling
-  double policy = 0;   // acting: the actor's forward pass per env step
-};
-
-// Adds the lifetime of a scope to a counter (steady clock).
-class ScopedTimer {
- public:
-  explicit ScopedTimer(double& total) : total_(total), start_(std::chrono::steady_clock::now()) {}
-  ~ScopedTimer() { total_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
-  ScopedTimer(const ScopedTimer&) = delete;
-  ScopedTimer& operator=(const ScopedTimer&) = delete;
-
- private:
-  double& total_;
-  std::chrono::steady_clock::time_point start_;
-};
-
-// The run cannot go on (the env did not come back, a checkpoint does not fit).
-class TrainerError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-// step() was interrupted through the stop flag; the partial unit of work is abandoned (resume
-// from the last checkpoint repeats it).
-class Interrupted : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 // --- the trainer -------------------------------------------------------------------------------
 
@@ -170,9 +61,15 @@ class Trainer {
   const rl::ReplayBuffer* replay() const { return replay_.get(); }
   const TimeBreakdown& timing() const { return timing_; }
 
-  void setObserver(TrainerObserver* observer) { observer_ = observer; }
+  void setObserver(TrainerObserver* observer) {
+    observer_ = observer;
+    collector_.setObserver(observer);
+  }
   // Checked at episode boundaries; when set, step() throws Interrupted.
-  void setStopFlag(const std::atomic<bool>* flag) { stop_ = flag; }
+  void setStopFlag(const std::atomic<bool>* flag) {
+    stop_ = flag;
+    collector_.setStopFlag(flag);
+  }
 
   // Checkpoint: a header (algo, task, sizes, configuration), counters, random streams, the
   // algorithm's state and (config.checkpoint_replay) the replay buffer. load() refuses a
@@ -194,7 +91,7 @@ class Trainer {
   static TrainerConfig peekConfig(std::istream& is);
 
   // --- policies: a policy writes an action for an observation (rng: its action noise)
-  using PolicyFn = std::function<void(int slot, const double* obs, double* action, Rng& rng)>;
+  using PolicyFn = Collector::PolicyFn;
   // A deterministic policy of the trained agent, holding its own copy of the parameters:
   // "mean" (the CEM mean), "elite" (the best individual of the last generation), "actor" (the
   // RL actor: SAC's, or TD3's). Throws std::invalid_argument naming the choices this algorithm has.
@@ -210,22 +107,10 @@ class Trainer {
   virtual void saveState(std::ostream& os) const = 0;
   virtual void loadState(std::istream& is) = 0;
 
-  // Called after each env step of an episode (after the transition is stored and counted).
-  using StepHook = std::function<void()>;
-
-  struct EpisodeOptions {
-    const char* kind = "train";
-    bool count = true;    // steps count towards the budget
-    bool store = true;    // transitions go into the replay buffer
-    StepHook after_step;  // e.g. SAC updates; needs store (the buffer grows as it runs)
-  };
-  struct EpisodeResult {
-    double ret = 0;
-    int length = 0;
-    bool terminated = false, truncated = false;
-    std::string reason;
-    int dropped = 0;  // transitions not stored (diverged)
-  };
+  // Episodes through the collector (algo/collector.hpp, where their accounting is described).
+  using StepHook = Collector::StepHook;
+  using EpisodeOptions = Collector::Options;
+  using EpisodeResult = Collector::Result;
 
   // One episode on slot 0 with the given policy, retried from its start if the env vanishes.
   EpisodeResult runEpisode(const PolicyFn& policy, const EpisodeOptions& options);
@@ -292,18 +177,9 @@ class Trainer {
   std::chrono::steady_clock::time_point wall_start_;
 
  private:
-  EpisodeResult runEpisodeOnce(const PolicyFn& policy, const EpisodeOptions& options, uint64_t reset_seed,
-                               uint64_t noise_seed);
-  // runEpisodeOnce, repeated from the episode's start (its partial steps and transitions
-  // forgotten) each time the env vanishes, once it is back; then accounted and emitted.
-  EpisodeResult runEpisodeRetrying(const PolicyFn& policy, const EpisodeOptions& options, uint64_t reset_seed,
-                                   uint64_t noise_seed);
-  void runGroup(const std::vector<PolicyFn>& policies, size_t first, size_t count, const EpisodeOptions& options,
-                const std::vector<uint64_t>& reset_seeds, const std::vector<uint64_t>& noise_seeds,
-                std::vector<EpisodeResult>& results);
-  void waitForEnv(const EnvUnavailable& e);
-  uint64_t drawResetSeed(const EpisodeOptions& o);
-  void emitEpisode(int slot, const EpisodeResult& r, const char* kind);
+  // Runs the episodes; points at the counters, streams, buffer and timing above (declared after
+  // them), which stay the trainer's and its checkpoint's.
+  Collector collector_;
 };
 
 // Builds the trainer of config.algo over env. Throws std::invalid_argument on a bad config.

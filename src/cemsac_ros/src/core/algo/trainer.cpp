@@ -44,7 +44,10 @@ Trainer::Trainer(const TrainerConfig& config, Env& env)
       sample_rng_(Rng::stream(config.seed, "minibatch")),
       update_rng_(Rng::stream(config.seed, "update_noise")),
       cem_rng_(Rng::stream(config.seed, "cem")),
-      wall_start_(std::chrono::steady_clock::now()) {
+      wall_start_(std::chrono::steady_clock::now()),
+      collector_(env, config.env_timeout,
+                 Collector::State{&reset_rng_, &eval_rng_, &noise_rng_, &total_steps_, &uncounted_steps_, &episodes_,
+                                  &dropped_transitions_, &timing_}) {
   config_.validate();
   if (spec_.obs_dim < 1 || spec_.act_dim < 1 || spec_.num_slots < 1) {
     throw std::invalid_argument("env " + env.describe() + " reports an empty observation, action or slot set");
@@ -52,6 +55,7 @@ Trainer::Trainer(const TrainerConfig& config, Env& env)
   if (config_.usesReplay()) {
     replay_ = std::make_unique<rl::ReplayBuffer>(spec_.obs_dim, spec_.act_dim, config_.replayConfig());
   }
+  collector_.setReplay(replay_.get());
 }
 
 Trainer::~Trainer() = default;
@@ -65,9 +69,7 @@ double Trainer::wallTime() const {
   return wall_offset_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
 }
 
-void Trainer::checkStop() const {
-  if (stop_ && stop_->load()) throw Interrupted("training interrupted");
-}
+void Trainer::checkStop() const { collector_.checkStop(); }
 
 void Trainer::progress(const std::string& phase) {
   if (!observer_) return;
@@ -93,225 +95,13 @@ void Trainer::reportFitness(int index, const std::string& origin, double fitness
   observer_->onFitness(e);
 }
 
-void Trainer::emitEpisode(int slot, const EpisodeResult& r, const char* kind) {
-  ++episodes_;
-  if (!observer_) return;
-  EpisodeEvent e;
-  e.slot = slot;
-  e.episode = episodes_ - 1;
-  e.ret = r.ret;
-  e.length = r.length;
-  e.terminated = r.terminated;
-  e.truncated = r.truncated;
-  e.reason = r.reason;
-  e.kind = kind;
-  e.dropped = r.dropped;
-  observer_->onEpisode(e);
-}
-
-void Trainer::waitForEnv(const EnvUnavailable& e) {
-  if (observer_) {
-    observer_->onWarning(std::string("env ") + env_.describe() + " unavailable (" + e.what() + "); waiting up to " +
-                         std::to_string(static_cast<int>(config_.env_timeout)) +
-                         " s for it to come back, then repeating the interrupted episode");
-  }
-  if (!env_.waitUntilAvailable(config_.env_timeout)) {
-    throw TrainerError("env " + env_.describe() + " did not come back within " +
-                       std::to_string(static_cast<int>(config_.env_timeout)) + " s (" + e.what() +
-                       "); restart the env server and resume the run (resume:=true)");
-  }
-}
-
-// Reset seeds are 63-bit: the env server's ~reset takes a non-negative int64, so the in-process
-// and the ROS env see the same seeds and give the same episodes.
-uint64_t Trainer::drawResetSeed(const EpisodeOptions& o) {
-  return ((o.count || o.store) ? reset_rng_.nextU64() : eval_rng_.nextU64()) >> 1;
-}
-
-Trainer::EpisodeResult Trainer::runEpisodeOnce(const PolicyFn& policy, const EpisodeOptions& o, uint64_t reset_seed,
-                                               uint64_t noise_seed) {
-  std::vector<double> obs(spec_.obs_dim), next(spec_.obs_dim), action(spec_.act_dim);
-  Rng noise(noise_seed);
-  EpisodeResult r;
-  {
-    ScopedTimer t(timing_.env);
-    env_.reset(0, reset_seed, obs.data());
-  }
-  for (;;) {
-    {
-      ScopedTimer t(timing_.policy);
-      policy(0, obs.data(), action.data(), noise);
-    }
-    StepOutcome s;
-    {
-      ScopedTimer t(timing_.env);
-      s = env_.step(0, action.data(), next.data());
-    }
-    r.ret += s.reward;
-    ++r.length;
-    if (o.store) {
-      if (s.diverged()) {
-        ++r.dropped;
-      } else {
-        replay_->add(obs.data(), action.data(), s.reward, next.data(), s.terminated, s.truncated);
-      }
-    }
-    if (o.count) {
-      ++total_steps_;
-    } else {
-      ++uncounted_steps_;
-    }
-    if (o.after_step) o.after_step();
-    if (s.terminated || s.truncated) {
-      r.terminated = s.terminated;
-      r.truncated = s.truncated;
-      r.reason = s.terminated ? "terminated" : (s.message.empty() ? "time_limit" : s.message);
-      return r;
-    }
-    obs.swap(next);
-  }
-}
-
 Trainer::EpisodeResult Trainer::runEpisode(const PolicyFn& policy, const EpisodeOptions& o) {
-  checkStop();
-  const uint64_t reset_seed = drawResetSeed(o);
-  const uint64_t noise_seed = noise_rng_.nextU64();
-  return runEpisodeRetrying(policy, o, reset_seed, noise_seed);
-}
-
-Trainer::EpisodeResult Trainer::runEpisodeRetrying(const PolicyFn& policy, const EpisodeOptions& o, uint64_t reset_seed,
-                                                   uint64_t noise_seed) {
-  for (;;) {
-    const int64_t steps_before = total_steps_, uncounted_before = uncounted_steps_;
-    const int64_t size_before = replay_ ? replay_->size() : 0, pos_before = replay_ ? replay_->position() : 0;
-    try {
-      EpisodeResult r = runEpisodeOnce(policy, o, reset_seed, noise_seed);
-      dropped_transitions_ += r.dropped;
-      emitEpisode(0, r, o.kind);
-      return r;
-    } catch (const EnvUnavailable& e) {
-      waitForEnv(e);
-      // forget the partial attempt: its transitions and its steps
-      total_steps_ = steps_before;
-      uncounted_steps_ = uncounted_before;
-      if (replay_ && o.store) replay_->rewind(size_before, pos_before);
-    }
-  }
-}
-
-void Trainer::runGroup(const std::vector<PolicyFn>& policies, size_t first, size_t count, const EpisodeOptions& o,
-                       const std::vector<uint64_t>& reset_seeds, const std::vector<uint64_t>& noise_seeds,
-                       std::vector<EpisodeResult>& results) {
-  const int n = spec_.num_slots, no = spec_.obs_dim, na = spec_.act_dim;
-  std::vector<double> obs(static_cast<size_t>(n) * no), next(obs.size()), actions(static_cast<size_t>(n) * na, 0.0);
-  std::vector<uint8_t> active(n, 0);
-  std::vector<StepOutcome> out(n);
-  std::vector<Rng> noise;
-  // per episode: its transitions, appended to the buffer once the whole group has finished
-  struct Trace {
-    std::vector<double> obs, act, reward, next;
-    std::vector<uint8_t> terminated, truncated;
-  };
-  std::vector<Trace> traces(count);
-  for (size_t k = 0; k < count; ++k) {
-    noise.emplace_back(noise_seeds[first + k]);
-    ScopedTimer t(timing_.env);
-    env_.reset(static_cast<int>(k), reset_seeds[first + k], obs.data() + k * no);
-    active[k] = 1;
-    results[first + k] = EpisodeResult();
-  }
-  size_t running = count;
-  while (running > 0) {
-    {
-      ScopedTimer t(timing_.policy);
-      for (size_t k = 0; k < count; ++k) {
-        if (active[k]) policies[first + k](static_cast<int>(k), obs.data() + k * no, actions.data() + k * na, noise[k]);
-      }
-    }
-    {
-      ScopedTimer t(timing_.env);
-      env_.stepBatch(actions.data(), active, next.data(), out);
-    }
-    for (size_t k = 0; k < count; ++k) {
-      if (!active[k]) continue;
-      EpisodeResult& r = results[first + k];
-      const StepOutcome& s = out[k];
-      r.ret += s.reward;
-      ++r.length;
-      if (o.store && s.diverged()) {
-        ++r.dropped;
-      } else if (o.store) {
-        Trace& t = traces[k];
-        t.obs.insert(t.obs.end(), obs.begin() + k * no, obs.begin() + (k + 1) * no);
-        t.act.insert(t.act.end(), actions.begin() + k * na, actions.begin() + (k + 1) * na);
-        t.reward.push_back(s.reward);
-        t.next.insert(t.next.end(), next.begin() + k * no, next.begin() + (k + 1) * no);
-        t.terminated.push_back(s.terminated);
-        t.truncated.push_back(s.truncated);
-      }
-      if (s.terminated || s.truncated) {
-        r.terminated = s.terminated;
-        r.truncated = s.truncated;
-        r.reason = s.terminated ? "terminated" : (s.message.empty() ? "time_limit" : s.message);
-        active[k] = 0;
-        --running;
-      }
-    }
-    obs.swap(next);
-  }
-  // the group is complete: account for it in episode order
-  for (size_t k = 0; k < count; ++k) {
-    const EpisodeResult& r = results[first + k];
-    if (o.store) {
-      const Trace& t = traces[k];
-      for (size_t i = 0; i < t.reward.size(); ++i) {
-        replay_->add(&t.obs[i * no], &t.act[i * na], t.reward[i], &t.next[i * no], t.terminated[i], t.truncated[i]);
-      }
-    }
-    if (o.count) {
-      total_steps_ += r.length;
-    } else {
-      uncounted_steps_ += r.length;
-    }
-    dropped_transitions_ += r.dropped;
-    emitEpisode(static_cast<int>(k), r, o.kind);
-  }
+  return collector_.runEpisode(policy, o);
 }
 
 std::vector<Trainer::EpisodeResult> Trainer::runEpisodes(const std::vector<PolicyFn>& policies,
                                                          const EpisodeOptions& o) {
-  checkStop();
-  const size_t m = policies.size();
-  std::vector<uint64_t> reset_seeds(m), noise_seeds(m);
-  for (size_t i = 0; i < m; ++i) {
-    reset_seeds[i] = drawResetSeed(o);
-    noise_seeds[i] = noise_rng_.nextU64();
-  }
-  std::vector<EpisodeResult> results(m);
-  const size_t slots = static_cast<size_t>(spec_.num_slots);
-  if (slots == 1) {
-    // one slot: plain episodes, same seeds and order, same result
-    EpisodeOptions plain = o;
-    plain.after_step = nullptr;
-    for (size_t i = 0; i < m; ++i) {
-      results[i] = runEpisodeRetrying(policies[i], plain, reset_seeds[i], noise_seeds[i]);
-      checkStop();
-    }
-    return results;
-  }
-  for (size_t first = 0; first < m; first += slots) {
-    const size_t count = std::min(slots, m - first);
-    for (;;) {
-      try {
-        runGroup(policies, first, count, o, reset_seeds, noise_seeds, results);
-        break;
-      } catch (const EnvUnavailable& e) {
-        waitForEnv(e);  // nothing of the group was accounted yet: run it again
-      }
-    }
-    checkStop();
-  }
-  return results;
+  return collector_.runEpisodes(policies, o);
 }
 
 bool Trainer::evaluationDue() const {
