@@ -10,10 +10,12 @@ name: table3_reduced_s12_key
 tasks: [Hopper-v3, HalfCheetah-v3]
 arms:
   - algo: cem_sac                 # arm cem_sac_paper (Hopper-v3: see above)
+    profile: paper
     tasks: [HalfCheetah-v3]
   - algo: cem_sac                 # arm cem_sac_reference_code
     profile: reference_code
   - algo: sac                     # arm sac_paper (Hopper-v3: see bf16_parity.yaml)
+    profile: paper
     tasks: [HalfCheetah-v3]
 seeds: [1, 2]
 budget: 100000

@@ -3,10 +3,11 @@
 //
 //   rosrun cemsac_ros bench_train [--env Hopper-v3] [--budget 20000] [--algos cem_sac,sac,cem,cem_td3]
 //                                 [--humanoid-budget 3000] [--num-envs 5] [--threads 1]
+//                                 [--profile reference_code|paper]
 //
-// Each algorithm runs its paper configuration for `budget` counted steps (SAC: after its 10k
-// uncounted random warm-up) against an env_server child over ROS, exactly as cemsac_trainer does
-// (same RosEnv client, same trainer), without recording. One line per run:
+// Each algorithm runs its configuration of the profile (default: the trainer's default profile)
+// for `budget` counted steps (after the profile's uncounted random warm-up, if it has one) against an env_server child
+// over ROS, exactly as cemsac_trainer does (same RosEnv client, same trainer), without recording. One line per run:
 //   train_bench task=... algo=... counted_steps=... env_steps=... wall_s=... env_steps_per_s=...
 //     updates=... updates_per_s=... ms_per_update=... share_env_server=... share_transport=...
 //     share_updates=... share_policy=... share_other=...
@@ -16,13 +17,15 @@
 // trips, serialisation); updates include minibatch sampling; policy is the actor's forward pass.
 //
 // The projection (one line per run) assumes the measured costs per interaction step and per
-// update, and the algorithm's update schedule from its paper configuration. CEM-SAC and SAC
+// update, and the algorithm's update schedule from its configuration. CEM-SAC and SAC
 // update after each training step: updates_per_step until late_trigger fires, then
-// updates_per_step_late (CEM-SAC: 2 until the buffer holds 10 % of its 1e6 capacity, then 3), so
+// updates_per_step_late (CEM-SAC `paper`: 2 until the buffer holds 10 % of its 1e6 capacity,
+// then 3; `reference_code`: 1 until 100k counted steps, then 2), so
 // updates(1e6) = u * (T + (1e6 - T) * late / early) with u the measured updates per counted step
 // (still in the early phase at these budgets) and T the counted step where the trigger fires
 // (the buffer fraction read as counted steps). CEM-TD3's updates follow the generation's steps
-// (u * 1e6); CEM makes none:
+// (u * 1e6); CEM makes none. The uncounted warm-up happens once, so it is taken out of the
+// measured evaluation steps per counted step and added once:
 //   train_projection task=... algo=... steps=1000000 hours=... updates=... ms_per_update=...
 //
 // With every algorithm measured on the first task and CEM-SAC on Humanoid-v3, the cost of the
@@ -62,6 +65,7 @@ struct Options {
   int64_t humanoid_budget = 3000;
   int num_envs = 5;
   int threads = 1;
+  std::string profile = algo::toString(algo::kDefaultProfile);
 };
 
 std::vector<std::string> split(const std::string& s) {
@@ -99,10 +103,12 @@ Options parse(int argc, char** argv) {
       o.num_envs = std::atoi(next().c_str());
     else if (a == "--threads")
       o.threads = std::atoi(next().c_str());
+    else if (a == "--profile")
+      o.profile = next();
     else if (a == "--help" || a == "-h") {
       std::printf(
           "usage: bench_train [--env ID] [--budget N] [--algos a,b] [--humanoid-budget N] [--num-envs N] "
-          "[--threads N]\n");
+          "[--threads N] [--profile reference_code|paper]\n");
       std::exit(0);
     } else if (a.rfind("__", 0) != 0) {
       std::fprintf(stderr, "bench_train: unknown argument %s (see --help)\n", a.c_str());
@@ -137,12 +143,13 @@ double inprocessStepSeconds(const std::string& env_id) {
 
 struct Result {
   double wall = 0, updates_per_counted = 0, ms_per_update = 0, nonupdate_per_step = 0, eval_per_counted = 0;
-  double hours_1e6 = 0;  // the projected 1e6-step run (project())
+  double warmup_steps = 0;  // uncounted random warm-up (once per run)
+  double hours_1e6 = 0;     // the projected 1e6-step run (project())
 };
 
-Result runOne(const std::string& env_id, const std::string& server, const std::string& algo_name, int64_t budget,
-              int threads, double step_seconds) {
-  algo::TrainerConfig c = algo::TrainerConfig::defaults(algo_name, "paper");
+Result runOne(const std::string& env_id, const std::string& server, const std::string& algo_name,
+              const std::string& profile, int64_t budget, int threads, double step_seconds) {
+  algo::TrainerConfig c = algo::TrainerConfig::defaults(algo_name, profile);
   c.budget = budget;
   c.threads = threads;
   node::RosEnv env(server, 30);
@@ -169,15 +176,17 @@ Result runOne(const std::string& env_id, const std::string& server, const std::s
   r.updates_per_counted = static_cast<double>(updates) / trainer->totalSteps();
   r.ms_per_update = updates ? 1e3 * t.updates / updates : 0.0;
   r.nonupdate_per_step = (r.wall - t.updates) / all_steps;
-  r.eval_per_counted = static_cast<double>(trainer->uncountedSteps()) / trainer->totalSteps();
+  r.warmup_steps = c.warmup_counted ? 0.0 : static_cast<double>(c.warmup_steps);
+  r.eval_per_counted =
+      std::max(0.0, static_cast<double>(trainer->uncountedSteps()) - r.warmup_steps) / trainer->totalSteps();
   return r;
 }
 
 // Updates of a 1e6-step run from the measured updates per counted step (see the header).
-double projectedUpdates(const std::string& algo_name, double u) {
+double projectedUpdates(const std::string& algo_name, const std::string& profile, double u) {
   const double steps = 1e6;
   if (algo_name != "cem_sac" && algo_name != "sac") return u * steps;
-  const algo::TrainerConfig c = algo::TrainerConfig::defaults(algo_name, "paper");
+  const algo::TrainerConfig c = algo::TrainerConfig::defaults(algo_name, profile);
   double trigger = steps;  // "never"
   if (c.late_trigger == algo::LateTrigger::kCountedSteps) trigger = std::min(steps, c.late_trigger_value);
   if (c.late_trigger == algo::LateTrigger::kBufferFraction)
@@ -186,15 +195,16 @@ double projectedUpdates(const std::string& algo_name, double u) {
   return u * (trigger + (steps - trigger) * late);
 }
 
-void project(const std::string& env_id, const std::string& algo_name, Result& r) {
+void project(const std::string& env_id, const std::string& algo_name, const std::string& profile, Result& r) {
   const double steps = 1e6;
-  const double updates = projectedUpdates(algo_name, r.updates_per_counted);
-  const double seconds = steps * (1 + r.eval_per_counted) * r.nonupdate_per_step + updates * r.ms_per_update * 1e-3;
+  const double updates = projectedUpdates(algo_name, profile, r.updates_per_counted);
+  const double seconds =
+      (steps * (1 + r.eval_per_counted) + r.warmup_steps) * r.nonupdate_per_step + updates * r.ms_per_update * 1e-3;
   r.hours_1e6 = seconds / 3600.0;
   std::printf(
-      "train_projection task=%s algo=%s steps=1000000 hours=%.2f updates=%.0f ms_per_update=%.3f "
+      "train_projection task=%s algo=%s profile=%s steps=1000000 hours=%.2f updates=%.0f ms_per_update=%.3f "
       "seconds_per_interaction_without_updates=%.6f\n",
-      env_id.c_str(), algo_name.c_str(), r.hours_1e6, updates, r.ms_per_update, r.nonupdate_per_step);
+      env_id.c_str(), algo_name.c_str(), profile.c_str(), r.hours_1e6, updates, r.ms_per_update, r.nonupdate_per_step);
   std::fflush(stdout);
 }
 
@@ -230,7 +240,14 @@ int main(int argc, char** argv) {
     return 1;
   }
   const std::string server_bin = bench::selfDir() + "/../mujoco_env_server/env_server";
-  std::printf("# bench_train: paper configurations, %d env slots, %d update thread(s)\n", opt.num_envs, opt.threads);
+  try {
+    algo::TrainerConfig::defaults("cem_sac", opt.profile);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_train: --profile: %s\n", e.what());
+    return 2;
+  }
+  std::printf("# bench_train: %s configurations, %d env slots, %d update thread(s)\n", opt.profile.c_str(),
+              opt.num_envs, opt.threads);
   auto runTask = [&](const std::string& env_id, int64_t budget, const std::vector<std::string>& algos) {
     const double step_seconds = inprocessStepSeconds(env_id);
     std::printf("# %s: in-process env step %.1f us\n", env_id.c_str(), 1e6 * step_seconds);
@@ -239,8 +256,8 @@ int main(int argc, char** argv) {
         {server_bin, "__name:=" + server.substr(1), "_env:=" + env_id, "_num_envs:=" + std::to_string(opt.num_envs)});
     std::vector<std::pair<std::string, double>> hours;
     for (const auto& a : algos) {
-      Result r = runOne(env_id, server, a, budget, opt.threads, step_seconds);
-      project(env_id, a, r);
+      Result r = runOne(env_id, server, a, opt.profile, budget, opt.threads, step_seconds);
+      project(env_id, a, opt.profile, r);
       hours.emplace_back(a, r.hours_1e6);
     }
     return hours;

@@ -8,9 +8,11 @@ name: bf16_parity
 tasks: [Hopper-v3]
 arms:
   - algo: sac                     # arm sac_paper: oneDNN fp32
+    profile: paper
     overrides: {gemm_backend: onednn, precision: fp32}
   - name: sac_paper_bf16
     algo: sac
+    profile: paper
     overrides: {gemm_backend: onednn, precision: bf16}
 seeds: 3
 budget: 100000

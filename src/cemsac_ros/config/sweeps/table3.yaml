@@ -1,12 +1,13 @@
 # The paper's experiment (Table III, Fig. 2): the six MuJoCo tasks, CEM-SAC and its three
-# baselines with the paper profile, 30 seeds, 1e6 interaction steps each: 720 runs of several
+# baselines in the default profile, reference_code (what produced Table III; docs/deviations.md
+# "Which profile is the default"), 30 seeds, 1e6 interaction steps each: 720 runs of several
 # hours each (docs/sweeps.md has the projection). Run it on a cluster:
 #   rosrun cemsac_ros sweep run config/sweeps/table3.yaml --out /shared/cemsac/table3 --engine slurm
 # and analyse it with summarize_runs / plot_runs on the same folder.
 name: table3
 tasks: [Hopper-v3, Walker2d-v3, HalfCheetah-v3, Ant-v3, Humanoid-v3, HumanoidStandup-v2]
 algorithms: [cem_sac, sac, cem, cem_td3]
-profiles: [paper]
+profiles: [reference_code]
 seeds: 30            # seeds 0..29
 budget: 1000000
 threads: 1           # per gradient update

@@ -32,7 +32,10 @@ TASK_ORDER = (
     'HumanoidStandup-v2', 'InvertedPendulum-v2', 'InvertedDoublePendulum-v2',
 )
 
-# profiles that are "the default": not shown in labels unless an algorithm has several profiles
+# profiles not shown in labels unless an algorithm has several profiles: the paper's own (and
+# the names of bags from before profiles). Not the trainer's default profile (reference_code):
+# a column of the published code's configuration always says so, so that a table mixing
+# profiles never has two unlabelled columns of different profiles.
 DEFAULT_PROFILES = ('paper', 'default', '')
 
 # a line style per profile, so that two profiles of one algorithm differ in more than the label

@@ -15,7 +15,7 @@ import sys
 import yaml
 
 from . import bagstate
-from .spec import Spec, SpecError, single_run
+from .spec import DEFAULT_PROFILE, Spec, SpecError, single_run
 
 
 def _err(msg):
@@ -63,7 +63,8 @@ def run_one_parser():
     p.add_argument('--index', type=int, help='... and the index of the run in it')
     p.add_argument('--env', help='task id (InvertedPendulum-v2, Hopper-v3, ...)')
     p.add_argument('--algo', default='cem_sac', help='cem_sac, sac, cem or cem_td3')
-    p.add_argument('--profile', default='paper', help='paper or reference_code')
+    p.add_argument('--profile', default=DEFAULT_PROFILE,
+                   help='reference_code or paper (default %(default)s)')
     p.add_argument('--seed', type=int, default=0)
     p.add_argument('--budget', type=int, help='interaction steps (default: the configuration\'s)')
     p.add_argument('--threads', type=int, default=1)

@@ -23,6 +23,9 @@ TASKS = ('Hopper-v3', 'Walker2d-v3', 'HalfCheetah-v3', 'Ant-v3', 'Humanoid-v3',
          'HumanoidStandup-v2', 'InvertedPendulum-v2', 'InvertedDoublePendulum-v2')
 ALGOS = ('cem_sac', 'sac', 'cem', 'cem_td3')
 PROFILES = ('paper', 'reference_code')
+# the profile of an arm that names none: the trainer's default (kDefaultProfile in
+# include/cemsac/algo/config.hpp; test_spec checks that the two agree)
+DEFAULT_PROFILE = 'reference_code'
 CONTACT_FORCES = ('benchmark', 'computed')
 
 # keys a spec sets at its top level (or train.launch sets from its arguments): not overrides
@@ -428,13 +431,14 @@ class Spec:
                                 % (algo, _near(algo, ALGOS), ', '.join(ALGOS)))
             self.algo_overrides[algo] = self._file_overrides('overrides.%s' % algo, value)[0]
             # checked here too, so that an override of an algorithm no arm uses is not ignored
-            check_overrides('overrides.%s' % algo, algo, 'paper', self.algo_overrides[algo])
+            check_overrides('overrides.%s' % algo, algo, DEFAULT_PROFILE,
+                            self.algo_overrides[algo])
 
         # arms
         self.arms = []
         if 'algorithms' in d:
             algos = _str_list('algorithms', d['algorithms'], ALGOS)
-            profiles = _str_list('profiles', d.get('profiles', ['paper']), PROFILES)
+            profiles = _str_list('profiles', d.get('profiles', [DEFAULT_PROFILE]), PROFILES)
             for algo in algos:
                 for profile in profiles:
                     self.arms.append(self._arm('algorithms', {'algo': algo, 'profile': profile}))
@@ -471,7 +475,7 @@ class Spec:
         if algo not in ALGOS:
             raise SpecError('%s.algo: unknown algorithm %r%s; valid: %s'
                             % (where, algo, _near(algo, ALGOS), ', '.join(ALGOS)))
-        profile = arm.get('profile', 'paper')
+        profile = arm.get('profile', DEFAULT_PROFILE)
         if profile not in PROFILES:
             raise SpecError('%s.profile: unknown profile %r%s; valid: %s'
                             % (where, profile, _near(profile, PROFILES), ', '.join(PROFILES)))

@@ -3,30 +3,14 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <cemsac_common/param_text.hpp>
+
 namespace cemsac::node {
 namespace {
 
-std::string typeName(const XmlRpc::XmlRpcValue& v) {
-  switch (v.getType()) {
-    case XmlRpc::XmlRpcValue::TypeBoolean:
-      return "a boolean";
-    case XmlRpc::XmlRpcValue::TypeInt:
-      return "an integer";
-    case XmlRpc::XmlRpcValue::TypeDouble:
-      return "a number";
-    case XmlRpc::XmlRpcValue::TypeString:
-      return "a string";
-    case XmlRpc::XmlRpcValue::TypeArray:
-      return "a list";
-    case XmlRpc::XmlRpcValue::TypeStruct:
-      return "a dictionary";
-    default:
-      return "an unsupported value";
-  }
-}
-
 [[noreturn]] void wrongType(const std::string& key, const XmlRpc::XmlRpcValue& v, const char* wanted, const char* doc) {
-  throw std::invalid_argument("parameter ~" + key + " is " + typeName(v) + " but must be " + wanted + " (" + doc + ")");
+  throw std::invalid_argument("parameter ~" + key + " is " + common::paramTypeName(v) + " but must be " + wanted +
+                              " (" + doc + ")");
 }
 
 class RosReader : public algo::ParamVisitor {
@@ -108,8 +92,8 @@ class RosReader : public algo::ParamVisitor {
 }  // namespace
 
 algo::TrainerConfig loadTrainerConfig(const ros::NodeHandle& pnh, const std::set<std::string>& node_keys) {
-  const algo::TrainerConfig fallback;  // algo and profile when the parameters are not set
-  std::string algo = toString(fallback.algo), profile = toString(fallback.profile);
+  // algo and profile when the parameters are not set
+  std::string algo = toString(algo::TrainerConfig{}.algo), profile = toString(algo::kDefaultProfile);
   pnh.getParam("algo", algo);
   pnh.getParam("profile", profile);
   algo::TrainerConfig config = algo::TrainerConfig::defaults(algo, profile);

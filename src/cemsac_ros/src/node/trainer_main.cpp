@@ -21,8 +21,8 @@ int main(int argc, char** argv) {
   std::setvbuf(stderr, nullptr, _IONBF, 0);
   if (argc >= 2 && std::strcmp(argv[1], "--print-defaults") == 0) {
     try {
-      const auto c =
-          cemsac::algo::TrainerConfig::defaults(argc > 2 ? argv[2] : "cem_sac", argc > 3 ? argv[3] : "paper");
+      const auto c = cemsac::algo::TrainerConfig::defaults(
+          argc > 2 ? argv[2] : "cem_sac", argc > 3 ? argv[3] : toString(cemsac::algo::kDefaultProfile));
       std::printf("%s", c.documentedYaml().c_str());
       return 0;
     } catch (const std::exception& e) {

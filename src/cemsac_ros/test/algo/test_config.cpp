@@ -2,6 +2,7 @@
 // published code state them, and validation errors that name the parameter.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <map>
 
 #include "cemsac/algo/config.hpp"
@@ -350,4 +351,70 @@ TEST(TrainerConfig, EveryChoiceRoundTripsAndABadNameListsTheValidOnes) {
   EXPECT_EQ(withEntry(base, "late_trigger", "never").late_trigger, LateTrigger::kNever);
   EXPECT_EQ(withEntry(base, "critic_activation", "tanh").td3Config().critic_activation, Activation::kTanh);
   EXPECT_EQ(withEntry(base, "variance_rule", "cemrl_code").cemConfig().variance_rule, VarianceRule::kCemRlCode);
+}
+
+namespace {
+
+// Every numeric field's key and allowed range, and a setter for one of them.
+struct RangeCollector : cemsac::algo::ParamVisitor {
+  struct Field {
+    std::string key;
+    double lo, hi;
+  };
+  std::vector<Field> fields;
+  std::string key;  // the field to set, and its value
+  double value = 0;
+  void real(const char* k, double& v, double lo, double hi, const char*) override {
+    fields.push_back({k, lo, hi});
+    if (key == k) v = value;
+  }
+  void integer(const char* k, int64_t& v, int64_t lo, int64_t hi, const char*) override {
+    fields.push_back({k, static_cast<double>(lo), static_cast<double>(hi)});
+    if (key == k) v = static_cast<int64_t>(value);
+  }
+  void flag(const char*, bool&, const char*) override {}
+  void intList(const char*, std::vector<int>&, int, int, const char*) override {}
+  void choice(const char*, cemsac::algo::ChoiceRef, const char*) override {}
+};
+
+}  // namespace
+
+// The ranges are stated twice on purpose: the learning core's validate() holds its invariants
+// (a learning rate > 0 and finite, ...), the trainer's parameter ranges are the narrower window a
+// run may use. What the trainer accepts, the core must accept too (a run never passes the
+// parameter check and then fails in the core with the core's wording): every numeric field at
+// either end of its range, one at a time, in every algorithm and profile.
+TEST(TrainerConfig, EveryValueTheTrainerAcceptsTheCoreAccepts) {
+  RangeCollector all;
+  TrainerConfig probe;
+  probe.visit(all);
+  ASSERT_GT(all.fields.size(), 30u);
+  int checked = 0;
+  for (const auto& algo : TrainerConfig::algos()) {
+    for (const auto& profile : TrainerConfig::profiles()) {
+      for (const auto& f : all.fields) {
+        if (f.key == "seed" || f.key == "budget") continue;  // no core config holds them
+        for (const double end : {f.lo, f.hi}) {
+          if (!std::isfinite(end)) continue;  // target_entropy's -inf means "-action_dim"
+          TrainerConfig c = TrainerConfig::defaults(algo, profile);
+          RangeCollector set;
+          set.key = f.key;
+          set.value = end;
+          c.visit(set);
+          try {
+            c.validate();
+          } catch (const std::invalid_argument&) {
+            continue;  // a cross-field check refused the combination: the run would not start
+          }
+          const std::string where = algo + "/" + profile + " " + f.key + " = " + std::to_string(end);
+          EXPECT_NO_THROW(c.sacConfig().validate()) << where;
+          EXPECT_NO_THROW(c.td3Config().validate()) << where;
+          EXPECT_NO_THROW(c.cemConfig().validate()) << where;
+          EXPECT_NO_THROW(c.replayConfig().validate()) << where;
+          ++checked;
+        }
+      }
+    }
+  }
+  EXPECT_GT(checked, 200);
 }

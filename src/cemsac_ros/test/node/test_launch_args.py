@@ -123,6 +123,10 @@ class OptionalArguments(unittest.TestCase):
         self.assertEqual(rc, 0, err)
         params = yaml.safe_load(out)
         self.assertEqual(params['/cemsac_trainer/bag'], '')
+        # the default profile is reference_code, and its file is the one loaded
+        self.assertEqual(params['/cemsac_trainer/profile'], 'reference_code')
+        self.assertEqual(params['/cemsac_trainer/alpha'], 0.2)
+        self.assertEqual(params['/cemsac_trainer/stop_rule'], 'blocks')
         with open(os.path.join(PKG_DIR, 'config', 'tasks', 'InvertedPendulum-v2.yaml')) as f:
             task = yaml.safe_load(f)
         self.assertEqual(params['/cemsac_trainer/budget'], task['budget'])

@@ -1,7 +1,8 @@
 #!/usr/bin/python3
-"""rostest: `roslaunch cemsac_ros train.launch` on a small budget ends by itself with exit 0,
-publishes fitness, learning-curve and status messages, and leaves a self-describing bag holding
-exactly what was published."""
+"""rostest: `roslaunch cemsac_ros train.launch` on a small budget, in the default profile
+(reference_code: no profile:= given), ends by itself with exit 0, publishes fitness,
+learning-curve and status messages, and leaves a self-describing bag holding exactly what was
+published."""
 import os
 import shutil
 import sys
@@ -69,9 +70,10 @@ class TrainLaunch(unittest.TestCase):
         config = bag['/cemsac/config']
         self.assertEqual(len(config), 1)
         self.assertEqual((config[0].env_id, config[0].algo, config[0].profile, config[0].budget, config[0].seed),
-                         ('InvertedPendulum-v2', 'cem_sac', 'paper', 1200, 2))
+                         ('InvertedPendulum-v2', 'cem_sac', 'reference_code', 1200, 2))
         values = dict(zip(config[0].keys, config[0].values))
-        self.assertEqual(values['alpha'], '0.05')
+        # the reference_code profile's values (the paper profile: 0.05, beat_cem, no warm-up)
+        self.assertEqual(values['alpha'], '0.2')
         self.assertEqual(values['env_slots'], '3')
         # the bag names the backend `auto` resolved to on this machine, and the CPU that decided
         self.assertEqual(values['gemm_backend'], 'auto')
@@ -79,7 +81,8 @@ class TrainLaunch(unittest.TestCase):
         self.assertEqual(values['gemm_backend_resolved'], 'onednn' if avx512 else 'openblas')
         self.assertEqual(int(values['cpu_family']), cpu_family())
         resolved = yaml.safe_load(config[0].yaml)
-        self.assertEqual(resolved['stop_rule'], 'beat_cem')
+        self.assertEqual(resolved['stop_rule'], 'blocks')
+        self.assertEqual(resolved['warmup_steps'], 10000)
         self.assertEqual(resolved['budget'], 1200)
         self.assertEqual(resolved['env_id'], 'InvertedPendulum-v2')
         # the bag holds everything that was published, from the first message on; the live
@@ -92,7 +95,10 @@ class TrainLaunch(unittest.TestCase):
         self.assertEqual([(m.total_steps, m.return_mean) for m in bag_curve[len(bag_curve) - len(curve):]],
                          [(m.total_steps, m.return_mean) for m in curve])
         kinds = {m.kind for m in bag['/cemsac/episode']}
-        self.assertTrue({'cem', 'rl_train', 'rl_score', 'eval'} <= kinds, kinds)
+        self.assertTrue({'warmup', 'cem', 'rl_train', 'rl_score', 'eval'} <= kinds, kinds)
+        # the 10k random warm-up steps ran first and are not counted
+        warmup = [m for m in bag['/cemsac/episode'] if m.kind == 'warmup']
+        self.assertGreaterEqual(sum(m.length for m in warmup), 10000)
         counted = sum(m.length for m in bag['/cemsac/episode'] if m.kind in ('cem', 'rl_train', 'rl_score'))
         self.assertEqual(counted, curve[-1].total_steps)
         end = bag['/cemsac/run_end']

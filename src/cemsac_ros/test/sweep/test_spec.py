@@ -2,8 +2,10 @@
 arms, the shipped specs, and the analysis tools telling arms apart."""
 import os
 import shutil
+import subprocess
 import tempfile
 import unittest
+import xml.etree.ElementTree as ET
 
 import yaml
 
@@ -68,11 +70,16 @@ class SpecTest(unittest.TestCase):
         s = self._spec({'tasks': ['Hopper-v3'], 'seeds': 1, 'overrides': {'cem_sac': {
             'eval_episodes': 3}}, 'arms': [
                 {'name': 'base', 'algo': 'cem_sac'},
-                {'name': 'alpha02', 'algo': 'cem_sac', 'overrides': {'alpha': 0.2}},
+                {'name': 'alpha02', 'algo': 'cem_sac', 'profile': 'paper', 'overrides': {'alpha': 0.2}},
+                {'name': 'paper', 'algo': 'cem_sac', 'profile': 'paper'},
                 {'name': 'warm', 'algo': 'cem_sac', 'config': 'warm.yaml'}]})
         runs = {r['arm']: r for r in s.runs(self.tmp)}
         self.assertEqual(runs['alpha02']['expected']['alpha'], 0.2)
-        self.assertEqual(runs['base']['expected']['alpha'], 0.05)
+        self.assertEqual(runs['paper']['expected']['alpha'], 0.05)
+        # an arm without a profile gets the default one, reference_code
+        self.assertEqual(runs['base']['profile'], 'reference_code')
+        self.assertEqual(runs['base']['expected']['alpha'], 0.2)
+        self.assertEqual(runs['base']['expected']['stop_rule'], 'blocks')
         self.assertEqual(runs['warm']['overrides'], {'eval_episodes': 3, 'warmup_steps': 10000,
                                                      'warmup_counted': False})
         self.assertTrue(runs['alpha02']['bag'].endswith('/Hopper-v3/alpha02/s0.bag'))
@@ -97,7 +104,7 @@ class SpecTest(unittest.TestCase):
         self._refused(self.base(overrides={'sac': {'late_trigger': 'sometimes'}}),
                       'one of buffer_fraction, counted_steps, never')
         self._refused({'tasks': ['Hopper-v3'], 'seeds': 1, 'arms': [
-            {'algo': 'sac'}, {'algo': 'sac'}]}, "the arm name 'sac_paper' is used twice")
+            {'algo': 'sac'}, {'algo': 'sac'}]}, "the arm name 'sac_reference_code' is used twice")
         self._refused({'tasks': ['Hopper-v3'], 'seeds': 1, 'arms': [
             {'algo': 'sac', 'overrides': {'alpha': 0}}]}, 'arms[0].overrides.alpha')
         self._refused({'tasks': ['Hopper-v3'], 'seeds': 1, 'arms': [
@@ -143,11 +150,26 @@ class SpecTest(unittest.TestCase):
         self.assertEqual(len(diffs), 1, diffs)
         self.assertIn('alpha', diffs[0])
 
+    def test_one_default_profile(self):
+        # the sweep's implicit profile, the trainer's (no ~profile, --print-defaults without
+        # one), train.launch's and run_one's are the same profile
+        out = subprocess.run([specmod._trainer_executable(), '--print-defaults', 'sac'],
+                             stdout=subprocess.PIPE, universal_newlines=True, check=True).stdout
+        self.assertIn('profile: "%s"' % specmod.DEFAULT_PROFILE, out)
+        launch = ET.parse(os.path.join(lib.PKG_DIR, 'launch', 'train.launch')).getroot()
+        arg = next(a for a in launch.iter('arg') if a.get('name') == 'profile')
+        self.assertEqual(arg.get('default'), specmod.DEFAULT_PROFILE)
+        from cemsac_sweep import cli
+        self.assertEqual(cli.run_one_parser().get_default('profile'), specmod.DEFAULT_PROFILE)
+        s = self._spec(self.base(algorithms=['cem']))
+        self.assertEqual([a['profile'] for a in s.arms], [specmod.DEFAULT_PROFILE])
+
     def test_shipped_specs(self):
         t3 = Spec.load(os.path.join(SWEEPS_DIR, 'table3.yaml'))
         self.assertEqual((len(t3.tasks), len(t3.arms), len(t3.seeds)), (6, 4, 30))
         self.assertEqual(len(t3.runs(self.tmp)), 720)
         self.assertEqual({r['budget'] for r in t3.runs(self.tmp)}, {1000000})
+        self.assertEqual({a['profile'] for a in t3.arms}, {specmod.DEFAULT_PROFILE})
         red = Spec.load(os.path.join(SWEEPS_DIR, 'table3_reduced.yaml'))
         self.assertEqual(sorted(red.tasks), ['HalfCheetah-v3', 'Hopper-v3'])
         self.assertEqual(sorted(a['name'] for a in red.arms),

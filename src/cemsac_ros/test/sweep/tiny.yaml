@@ -4,6 +4,7 @@
 name: tiny
 tasks: [InvertedPendulum-v2]
 algorithms: [cem, sac]
+profiles: [paper]    # the arms cem_paper and sac_paper (SAC's warm-up is set below)
 seeds: 2
 budget: 2500
 threads: 1

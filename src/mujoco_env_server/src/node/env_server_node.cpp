@@ -8,6 +8,7 @@
 
 #include <cemsac_msgs/EnvState.h>
 #include <cemsac_msgs/EpisodeSummary.h>
+#include <cemsac_common/param_text.hpp>
 
 namespace cemsac::env {
 namespace {
@@ -26,25 +27,6 @@ std::string firstNonFinite(const std::vector<double>& v, const char* name) {
     }
   }
   return "";
-}
-
-std::string typeName(const XmlRpc::XmlRpcValue& v) {
-  switch (v.getType()) {
-    case XmlRpc::XmlRpcValue::TypeBoolean:
-      return "a boolean";
-    case XmlRpc::XmlRpcValue::TypeInt:
-      return "an integer";
-    case XmlRpc::XmlRpcValue::TypeDouble:
-      return "a number";
-    case XmlRpc::XmlRpcValue::TypeString:
-      return "a string";
-    case XmlRpc::XmlRpcValue::TypeArray:
-      return "a list";
-    case XmlRpc::XmlRpcValue::TypeStruct:
-      return "a dictionary";
-    default:
-      return "an unsupported value";
-  }
 }
 
 // The value as the user gave it, short (a long string is cut; lists and dictionaries are not shown).
@@ -75,8 +57,8 @@ std::string shown(const XmlRpc::XmlRpcValue& value) {
 
 [[noreturn]] void wrongType(const std::string& key, const XmlRpc::XmlRpcValue& v, const char* wanted,
                             const std::string& doc) {
-  throw std::invalid_argument("parameter ~" + key + " is " + typeName(v) + shown(v) + " but must be " + wanted + " (" +
-                              doc + ")");
+  throw std::invalid_argument("parameter ~" + key + " is " + cemsac::common::paramTypeName(v) + shown(v) +
+                              " but must be " + wanted + " (" + doc + ")");
 }
 
 std::optional<int64_t> readInteger(const ros::NodeHandle& pnh, const std::string& key, const std::string& doc) {

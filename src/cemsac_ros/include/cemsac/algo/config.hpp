@@ -32,6 +32,13 @@ enum class StopRule { kBeatCem, kBlocks };
 enum class LateTrigger { kBufferFraction, kCountedSteps, kNever };
 const char* toString(Algo a);
 const char* toString(Profile p);
+
+// The profile of a run that names none (the trainer node without `~profile`, train.launch,
+// `--print-defaults ALGO`, a sweep arm without `profile:`). `reference_code` is what produced
+// the paper's Table III, and on the reduced Table III (3 seeds, 100k steps) it beat `paper` on
+// both tasks; docs/deviations.md "Which profile is the default" has the figures and the rule.
+// TrainerConfig's own initialisers below stay the `paper` values, which defaults() starts from.
+inline constexpr Profile kDefaultProfile = Profile::kReferenceCode;
 const char* toString(StopRule r);
 const char* toString(LateTrigger t);
 
@@ -78,7 +85,7 @@ struct TrainerConfig {
 
   // --- the run
   Algo algo = Algo::kCemSac;
-  Profile profile = Profile::kPaper;
+  Profile profile = Profile::kPaper;          // the initialisers' profile; runs default to kDefaultProfile
   int64_t seed = 0;                           // root of every random stream of the run
   int64_t budget = 1000000;                   // interaction steps counted towards the stopping rule
   int64_t eval_episodes = 10;                 // deterministic episodes per learning-curve point (not counted)
