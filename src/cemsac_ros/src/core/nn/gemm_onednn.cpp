@@ -323,8 +323,8 @@ class OneDnnKernels final : public MlpKernels {
 bool inLibraryCall() { return t_in_library; }
 
 void roundToBf16(const float* src, uint16_t* dst, size_t n, bool vectorised) {
-  if (vectorised && cpuHasAvx512bw()) {
-    toBf16Avx512(src, dst, n);
+  if (vectorised) {
+    toBf16(src, dst, n);  // the kernels' own conversion
   } else {
     toBf16Generic(src, dst, n);
   }
