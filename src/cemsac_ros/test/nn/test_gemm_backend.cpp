@@ -143,14 +143,22 @@ TEST(GemmBackend, OneDnnFp32MatchesOpenBlasOnEveryPlannedRangeAndActivation) {
     fill(dy, 3);
     MlpWorkspace<float> wb(net, rows, GemmConfig{});
     MlpWorkspace<float> wd(net, rows, oneDnn(Precision::kFp32, 2));
+    // the input-gradient columns run() asks for, declared: that product alone (a critic's way)
+    MlpWorkspace<float> wc(net, rows, oneDnn(Precision::kFp32, 2), 2, 3);
     ASSERT_NE(wd.kernels(), nullptr);
     EXPECT_EQ(wd.kernels()->describe().find("ref"), std::string::npos) << wd.kernels()->describe();
+    EXPECT_EQ(wc.kernels()->describe().find("ref"), std::string::npos) << wc.kernels()->describe();
     for (auto [r0, r1] : {std::pair{0, rows}, std::pair{0, rows / 2}, std::pair{rows / 2, rows}, std::pair{3, 17}}) {
       const Result a = run(net, wb, p, x, dy, r0, r1), b = run(net, wd, p, x, dy, r0, r1);
       EXPECT_LT(maxRelDiff(b.y, a.y), 1e-5) << r0 << " " << r1;
       EXPECT_LT(maxRelDiff(b.grad, a.grad), 1e-5) << r0 << " " << r1;
       EXPECT_LT(maxRelDiff(b.dx, a.dx), 1e-5) << r0 << " " << r1;
+      const Result c = run(net, wc, p, x, dy, r0, r1);
+      EXPECT_EQ(c.y, b.y) << r0 << " " << r1;
+      EXPECT_LT(maxRelDiff(c.grad, a.grad), 1e-5) << r0 << " " << r1;
+      EXPECT_LT(maxRelDiff(c.dx, a.dx), 1e-5) << r0 << " " << r1;
     }
+    EXPECT_THROW(MlpWorkspace<float>(net, rows, oneDnn(Precision::kFp32, 2), nc.in - 1, 2), std::invalid_argument);
     // a copy has its own primitives and computes the same
     MlpWorkspace<float> copy(wd);
     const Result a = run(net, wd, p, x, dy, 0, rows), c = run(net, copy, p, x, dy, 0, rows);

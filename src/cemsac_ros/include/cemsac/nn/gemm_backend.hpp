@@ -116,6 +116,9 @@ void roundToBf16(const float* src, uint16_t* dst, size_t n, bool vectorised = tr
 struct MlpShape {
   std::vector<int> sizes;  // in, hidden..., out
   int activation = 0;      // nn::Activation as int (0 relu, 1 tanh, 2 leaky relu)
+  // The input-gradient columns [dx_first, dx_first + dx_count) the workspace's owner asks for
+  // (a critic: its action columns); dx_count = 0: none declared.
+  int dx_first = 0, dx_count = 0;
 };
 
 class MlpKernels {
@@ -129,6 +132,11 @@ class MlpKernels {
   // next = delta W (rows x in, if next). delta: rows x out, contiguous.
   virtual void backwardLayer(int e, int l, const float* delta, const float* x, const float* w, float* gw,
                              float* next) = 0;
+  // Layer 0 (out > 1) of a shape that declares input-gradient columns: gw as backwardLayer's,
+  // and dxc (rows x dx_count, contiguous) = columns [dx_first, dx_first + dx_count) of delta W,
+  // without the product for the other columns (a Humanoid-v3 critic: 17 of its 393 inputs).
+  virtual void backwardInputColumns(int e, const float* delta, const float* x, const float* w, float* gw,
+                                    float* dxc) = 0;
   // A copy for another workspace (its own buffers; shares nothing mutable).
   virtual std::unique_ptr<MlpKernels> clone() const = 0;
   virtual std::string describe() const = 0;

@@ -114,6 +114,14 @@ class MlpWorkspace {
   MlpWorkspace(const MlpT<S>& net, int max_rows);
   // The given backend (resolved here; float only, double ignores it).
   MlpWorkspace(const MlpT<S>& net, int max_rows, const GemmConfig& gemm);
+  // The backend of currentGemm(), for an owner whose backward() calls ask for the input gradient
+  // of columns [dx_first, dx_first + dx_count) (a critic: its action columns): oneDNN then
+  // computes those columns of the first layer's delta W alone, not all of them. Other column
+  // ranges still work (the whole product, then the copy). Throws std::invalid_argument when the
+  // range is not inside [0, inputSize()).
+  MlpWorkspace(const MlpT<S>& net, int max_rows, int dx_first, int dx_count);
+  // Both: the given backend and the declared columns.
+  MlpWorkspace(const MlpT<S>& net, int max_rows, const GemmConfig& gemm, int dx_first, int dx_count);
   // Copies get their own primitives and buffers (nothing mutable is shared).
   MlpWorkspace(const MlpWorkspace& o);
   MlpWorkspace& operator=(const MlpWorkspace& o);
@@ -137,7 +145,8 @@ class MlpWorkspace {
   std::vector<S> out_grad_;
   std::vector<S> delta_a_, delta_b_;
   std::unique_ptr<MlpKernels> kernels_;
-  std::vector<S> dx_full_;  // oneDNN: the full input gradient of layer 0 (its columns are then copied)
+  std::vector<S> dx_full_;           // oneDNN: the full input gradient of layer 0 (its columns are then copied)
+  int dx_first_ = 0, dx_count_ = 0;  // the declared input-gradient columns (0 columns: none)
 };
 
 using Mlp = MlpT<float>;

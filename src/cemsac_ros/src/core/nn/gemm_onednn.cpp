@@ -210,6 +210,15 @@ class OneDnnKernels final : public MlpKernels {
           ly.dw = makeOp(d, out, in, rows, {1, out}, {in, 1}, false, 0, false, &scratch);
           // delta W
           ly.dx = makeOp(d, rows, in, out, {out, 1}, {in, 1}, false, 0, false, &scratch);
+          // the declared input-gradient columns of the first layer alone: delta W[:, c0 .. c0+n),
+          // from a dense copy of those weight columns (oneDNN 2.6's brgemm takes no weights with
+          // a leading dimension above their width; it would fall back to gemm:jit, which
+          // allocates inside every call)
+          if (l == 0 && shape_.dx_count > 0) {
+            const memory::dim nc = shape_.dx_count;
+            ly.dxc = makeOp(d, rows, nc, out, {out, 1}, {nc, 1}, false, 0, false, &scratch);
+            ly.has_dxc = true;
+          }
           ly.valid = true;
         }
         e.layers.push_back(std::move(ly));
@@ -219,6 +228,15 @@ class OneDnnKernels final : public MlpKernels {
       for (Layer& ly : e.layers) {
         if (!ly.valid) continue;
         for (Op* op : {&ly.fwd, &ly.dw, &ly.dx}) op->mems.back().set_data_handle(sp);
+        if (ly.has_dxc) ly.dxc.mems.back().set_data_handle(sp);
+      }
+      if (shape_.dx_count > 0) {
+        const size_t n = static_cast<size_t>(shape_.sizes[1]) * shape_.dx_count;
+        if (bf16_) {
+          e.wcol_bf.assign(n, 0);
+        } else {
+          e.wcol.assign(n, 0.0f);
+        }
       }
       if (bf16_) {
         e.wbf.assign(wtotal, 0);
@@ -276,6 +294,30 @@ class OneDnnKernels final : public MlpKernels {
     }
   }
 
+  void backwardInputColumns(int ei, const float* delta, const float* x, const float* w, float* gw,
+                            float* dxc) override {
+    Entry& e = entries_[ei];
+    Layer& ly = e.layers[0];
+    if (!ly.has_dxc) throw std::logic_error("oneDNN: backwardInputColumns on a shape without input-gradient columns");
+    const int rows = e.r1 - e.r0, in = shape_.sizes[0], out = shape_.sizes[1];
+    const size_t c0 = static_cast<size_t>(shape_.dx_first), nc = static_cast<size_t>(shape_.dx_count);
+    if (!bf16_) {
+      if (gw) ly.dw.run(e.stream.get(), delta, x, nullptr, gw);
+      for (int k = 0; k < out; ++k) std::copy_n(w + k * static_cast<size_t>(in) + c0, nc, e.wcol.data() + k * nc);
+      ly.dxc.run(e.stream.get(), delta, e.wcol.data(), nullptr, dxc);
+      return;
+    }
+    toBf16(delta, e.dbf.data(), static_cast<size_t>(rows) * out);
+    if (gw) ly.dw.run(e.stream.get(), e.dbf.data(), xbf_[0].data() + static_cast<size_t>(e.r0) * in, nullptr, gw);
+    uint16_t* wb = e.wbf.data() + w_off_[0];
+    if (e.wsrc[0] != w) {  // as in backwardLayer
+      toBf16(w, wb, static_cast<size_t>(out) * in);
+      e.wsrc[0] = w;
+    }
+    for (int k = 0; k < out; ++k) std::copy_n(wb + k * static_cast<size_t>(in) + c0, nc, e.wcol_bf.data() + k * nc);
+    ly.dxc.run(e.stream.get(), e.dbf.data(), e.wcol_bf.data(), nullptr, dxc);
+  }
+
   std::unique_ptr<MlpKernels> clone() const override {
     return std::make_unique<OneDnnKernels>(shape_, max_rows_, cfg_);
   }
@@ -286,6 +328,7 @@ class OneDnnKernels final : public MlpKernels {
     if (!entries_.empty()) {
       for (const Layer& ly : entries_[0].layers) {
         if (ly.valid) s += " " + ly.fwd.impl + "/" + ly.dw.impl + "/" + ly.dx.impl;
+        if (ly.has_dxc) s += "/" + ly.dxc.impl;
       }
     }
     return s;
@@ -294,7 +337,8 @@ class OneDnnKernels final : public MlpKernels {
  private:
   struct Layer {
     Op fwd, dw, dx;
-    bool valid = false;
+    Op dxc;  // layer 0 of a shape with input-gradient columns: those columns of delta W
+    bool valid = false, has_dxc = false;
   };
   struct Entry {
     int r0 = 0, r1 = 0;
@@ -302,6 +346,8 @@ class OneDnnKernels final : public MlpKernels {
     std::vector<char> scratch;
     std::vector<uint16_t> wbf, dbf;  // bf16: this range's copy of the weights, of a delta
     std::vector<const float*> wsrc;  // bf16: whose weights wbf holds, per layer
+    std::vector<float> wcol;         // input-gradient columns: their first-layer weights, dense
+    std::vector<uint16_t> wcol_bf;   // the same in bf16
     dnnl::stream stream;
   };
   static void* alignedScratch(Entry& e) {

@@ -314,6 +314,12 @@ void MlpT<S>::backward(const S* params, const S* x, int ldx, int r0, int r1, Mlp
           gradMask(activation_, next, ws.act_[l - 1].data() + static_cast<size_t>(r0) * in, rows, in,
                    grad ? grad + biasOffset(l - 1) : nullptr);
           delta = next;
+        } else if (dx && nxc > 0 && xc0 == ws.dx_first_ && nxc == ws.dx_count_) {
+          // the declared columns alone (rows x nxc, then into dx's leading dimension)
+          S* cols = ws.dx_full_.data() + static_cast<size_t>(r0) * nxc;
+          ws.kernels_->backwardInputColumns(e, delta, xin, w, gw, cols);
+          maps::rows(dx + static_cast<size_t>(r0) * lddx, rows, nxc, lddx) =
+              maps::rows(static_cast<const S*>(cols), rows, nxc, nxc);
         } else {
           const bool want_dx = dx && nxc > 0;
           S* full = want_dx ? ws.dx_full_.data() + static_cast<size_t>(r0) * in : nullptr;
@@ -374,7 +380,9 @@ MlpWorkspace<S>::MlpWorkspace(const MlpWorkspace& o)
       delta_a_(o.delta_a_),
       delta_b_(o.delta_b_),
       kernels_(o.kernels_ ? o.kernels_->clone() : nullptr),
-      dx_full_(o.dx_full_) {}
+      dx_full_(o.dx_full_),
+      dx_first_(o.dx_first_),
+      dx_count_(o.dx_count_) {}
 
 template <class S>
 MlpWorkspace<S>& MlpWorkspace<S>::operator=(const MlpWorkspace& o) {
@@ -383,9 +391,23 @@ MlpWorkspace<S>& MlpWorkspace<S>::operator=(const MlpWorkspace& o) {
 }
 
 template <class S>
-MlpWorkspace<S>::MlpWorkspace(const MlpT<S>& net, int max_rows, const GemmConfig& gemm) : max_rows_(max_rows) {
+MlpWorkspace<S>::MlpWorkspace(const MlpT<S>& net, int max_rows, int dx_first, int dx_count)
+    : MlpWorkspace(net, max_rows, currentGemm(), dx_first, dx_count) {}
+
+template <class S>
+MlpWorkspace<S>::MlpWorkspace(const MlpT<S>& net, int max_rows, const GemmConfig& gemm)
+    : MlpWorkspace(net, max_rows, gemm, 0, 0) {}
+
+template <class S>
+MlpWorkspace<S>::MlpWorkspace(const MlpT<S>& net, int max_rows, const GemmConfig& gemm, int dx_first, int dx_count)
+    : max_rows_(max_rows), dx_first_(dx_first), dx_count_(dx_count) {
   if (max_rows <= 0) {
     throw std::invalid_argument("MlpWorkspace: max_rows = " + std::to_string(max_rows) + " must be > 0");
+  }
+  if (dx_first < 0 || dx_count < 0 || dx_first + dx_count > net.inputSize()) {
+    throw std::invalid_argument("MlpWorkspace: input-gradient columns [" + std::to_string(dx_first) + ", " +
+                                std::to_string(dx_first + dx_count) + ") are not inside the network's " +
+                                std::to_string(net.inputSize()) + " inputs");
   }
   for (int l = 0; l < net.numLayers(); ++l) {
     act_.emplace_back(static_cast<size_t>(max_rows) * net.layerOut(l), S(0));
@@ -402,6 +424,8 @@ MlpWorkspace<S>::MlpWorkspace(const MlpT<S>& net, int max_rows, const GemmConfig
       shape.sizes.push_back(net.inputSize());
       for (int l = 0; l < net.numLayers(); ++l) shape.sizes.push_back(net.layerOut(l));
       shape.activation = static_cast<int>(net.activation());
+      shape.dx_first = dx_first;
+      shape.dx_count = dx_count;
       kernels_ = makeMlpKernels(shape, max_rows, r);
       dx_full_.assign(static_cast<size_t>(max_rows) * net.inputSize(), S(0));
     }

@@ -22,8 +22,9 @@ TwinCriticT<S>::TwinCriticT(int obs_dim, int act_dim, const std::vector<int>& hi
       params_(2 * net_.paramCount(), S(0)),
       target_(2 * net_.paramCount(), S(0)),
       adam_(2 * net_.paramCount(), adam),
-      ws1_(net_, max_rows),
-      ws2_(net_, max_rows),
+      // backwardActions() asks for the action columns of the input gradient only
+      ws1_(net_, max_rows, obs_dim, act_dim),
+      ws2_(net_, max_rows, obs_dim, act_dim),
       dact2_(static_cast<size_t>(max_rows) * act_dim, S(0)) {
   if (obs_dim <= 0 || act_dim <= 0) {
     throw std::invalid_argument("TwinCritic: obs_dim = " + std::to_string(obs_dim) +
