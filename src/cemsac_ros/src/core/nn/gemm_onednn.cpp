@@ -285,12 +285,7 @@ class OneDnnKernels final : public MlpKernels {
     toBf16(delta, e.dbf.data(), static_cast<size_t>(rows) * out);
     if (gw) ly.dw.run(e.stream.get(), e.dbf.data(), xbf_[l].data() + static_cast<size_t>(e.r0) * in, nullptr, gw);
     if (next) {
-      uint16_t* wb = e.wbf.data() + w_off_[l];
-      if (e.wsrc[l] != w) {  // backward with other weights than the last forward's (not in the update)
-        toBf16(w, wb, static_cast<size_t>(out) * in);
-        e.wsrc[l] = w;
-      }
-      ly.dx.run(e.stream.get(), e.dbf.data(), wb, nullptr, next);
+      ly.dx.run(e.stream.get(), e.dbf.data(), bf16Weights(e, l, w), nullptr, next);
     }
   }
 
@@ -309,11 +304,7 @@ class OneDnnKernels final : public MlpKernels {
     }
     toBf16(delta, e.dbf.data(), static_cast<size_t>(rows) * out);
     if (gw) ly.dw.run(e.stream.get(), e.dbf.data(), xbf_[0].data() + static_cast<size_t>(e.r0) * in, nullptr, gw);
-    uint16_t* wb = e.wbf.data() + w_off_[0];
-    if (e.wsrc[0] != w) {  // as in backwardLayer
-      toBf16(w, wb, static_cast<size_t>(out) * in);
-      e.wsrc[0] = w;
-    }
+    const uint16_t* wb = bf16Weights(e, 0, w);
     for (int k = 0; k < out; ++k) std::copy_n(wb + k * static_cast<size_t>(in) + c0, nc, e.wcol_bf.data() + k * nc);
     ly.dxc.run(e.stream.get(), e.dbf.data(), e.wcol_bf.data(), nullptr, dxc);
   }
@@ -350,6 +341,16 @@ class OneDnnKernels final : public MlpKernels {
     std::vector<uint16_t> wcol_bf;   // the same in bf16
     dnnl::stream stream;
   };
+  // bf16: layer l's weights w as the last forward of this entry rounded them, rounded again if
+  // w are other weights than that forward's (a backward without its forward; not in an update).
+  const uint16_t* bf16Weights(Entry& e, int l, const float* w) {
+    uint16_t* wb = e.wbf.data() + w_off_[l];
+    if (e.wsrc[l] != w) {
+      toBf16(w, wb, static_cast<size_t>(shape_.sizes[l + 1]) * shape_.sizes[l]);
+      e.wsrc[l] = w;
+    }
+    return wb;
+  }
   static void* alignedScratch(Entry& e) {
     const uintptr_t p = reinterpret_cast<uintptr_t>(e.scratch.data());
     return reinterpret_cast<void*>((p + 63) & ~uintptr_t(63));
