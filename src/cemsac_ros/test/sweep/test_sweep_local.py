@@ -55,9 +55,15 @@ class LocalSweepTest(unittest.TestCase):
             for b in bags:
                 states[b] = bagstate.read_state(b).state if os.path.exists(b) else 'missing'
             finished = [b for b in bags if states[b] == bagstate.FINISHED]
+            # a partial run far from its budget: one close to it may finish its last episodes
+            # while it stops after the kill, and then no run is left partial
             partial = [b for b in bags if states[b] != bagstate.FINISHED
-                       and os.path.exists(b[:-4] + '.ckpt')]
+                       and os.path.exists(b[:-4] + '.ckpt') and far_from_done(b)]
             return finished and partial
+
+        def far_from_done(bag):
+            st = bagstate.read_state(bag)
+            return st.budget > 0 and st.total_steps < st.budget // 2
         try:
             ok = lib.wait_for(mid_way, 240, period=0.1)
             if not ok:
