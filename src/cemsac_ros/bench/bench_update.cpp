@@ -6,6 +6,7 @@
 //
 //   rosrun cemsac_ros bench_update [--torch | --torch-runsh] [--reps R] [--seconds S]
 //                                  [--replay-capacity N] [--torch-script PATH] [--no-td3] [--no-replay]
+//                                  [--tasks T,..] [--threads 1,2] [--backends openblas/fp32,..] [--no-peaks]
 //
 // Timing: a monotonic clock; each case warms up (30 updates), then R repetitions, each running
 // batches of 10 updates until S seconds have passed; the printed ms is the median repetition.
@@ -25,7 +26,11 @@
 // bf16, one line each (backend=, precision=); the oneDNN f32 and bf16 1024^3 matmul peaks of the
 // same run are printed as yardsticks next to OpenBLAS's. --torch also runs the peer with bf16
 // autocast (its --bf16, as run.sh with BF16=1), the fair peer of our bf16. Every line names the
-// CPU family (/proc/cpuinfo: 25 = Zen 4, 26 = Zen 5). --tasks Hopper,Ant limits the sizes.
+// CPU family (/proc/cpuinfo: 25 = Zen 4, 26 = Zen 5). --tasks Hopper,Ant limits the sizes,
+// --threads 1 the thread counts, --backends onednn/bf16 the backends; --no-peaks skips the
+// yardsticks. With them one case runs alone for as long as --seconds says: the way to profile
+// one update, e.g. perf record -g -- bench_update --tasks Humanoid --threads 1 --backends
+// onednn/bf16 --no-peaks --no-td3 --no-replay --reps 1 --seconds 20.
 // bf16_convert: the fp32 -> bf16 rounding of 65,536 values in its generic and AVX-512 builds.
 // The BLAS kernel family is printed; OPENBLAS_CORETYPE (set before the process starts) selects
 // it and the peer inherits it, so both sides always run the same kernels.
@@ -69,6 +74,9 @@ const Task kTasks[] = {
 struct Options {
   bool torch = false, torch_runsh = false, td3 = true, replay = true;
   std::string tasks;  // comma-separated names; empty = all four
+  std::vector<int> threads{1, 2};
+  std::string backends;  // comma-separated backend/precision pairs; empty = all three
+  bool peaks = true;
   int reps = 5;
   double seconds = 0.5;
   long replay_capacity = 1000000;
@@ -321,7 +329,8 @@ std::map<std::string, double> runTorch(const Options& o) {
 void usage() {
   std::printf(
       "usage: bench_update [--torch | --torch-runsh] [--torch-script PATH] [--reps R] [--seconds S]\n"
-      "                    [--replay-capacity N] [--no-td3] [--no-replay] [--tasks Hopper,HalfCheetah,Ant,Humanoid]\n");
+      "                    [--replay-capacity N] [--no-td3] [--no-replay] [--tasks Hopper,HalfCheetah,Ant,Humanoid]\n"
+      "                    [--threads 1,2] [--backends openblas/fp32,onednn/fp32,onednn/bf16] [--no-peaks]\n");
 }
 
 }  // namespace
@@ -357,6 +366,20 @@ int main(int argc, char** argv) {
       o.replay = false;
     else if (a == "--tasks")
       o.tasks = next();
+    else if (a == "--threads") {
+      o.threads.clear();
+      const std::string list = next();
+      for (const std::string& v : {std::string("1"), std::string("2")}) {
+        if (("," + list + ",").find("," + v + ",") != std::string::npos) o.threads.push_back(std::stoi(v));
+      }
+      if (o.threads.empty()) {
+        std::printf("# --threads %s names neither 1 nor 2\n", list.c_str());
+        return 2;
+      }
+    } else if (a == "--backends")
+      o.backends = next();
+    else if (a == "--no-peaks")
+      o.peaks = false;
     else {
       usage();
       return a == "--help" || a == "-h" ? 0 : 2;
@@ -386,23 +409,37 @@ int main(int argc, char** argv) {
     std::printf("# --tasks %s names none of Hopper, HalfCheetah, Ant, Humanoid\n", o.tasks.c_str());
     return 2;
   }
-  const double peak1 = peakGflops(1), peak2 = peakGflops(2);
-  std::printf("peak_sgemm n=1024 threads=1 gflops=%.1f cpu_family=%d\n", peak1, F);
-  std::printf("peak_sgemm n=1024 threads=2 gflops=%.1f cpu_family=%d\n", peak2, F);
-  for (int threads : {1, 2}) {
-    std::printf("peak_onednn precision=fp32 n=1024 threads=%d gflops=%.1f cpu_family=%d\n", threads,
-                oneDnnPeak(false, threads), F);
-    std::printf("peak_onednn precision=bf16 n=1024 threads=%d gflops=%.1f cpu_family=%d\n", threads,
-                oneDnnPeak(true, threads), F);
+  std::vector<Backend> backends;
+  for (const Backend& be : kBackends) {
+    const std::string name = std::string(be.backend) + "/" + be.precision;
+    if (o.backends.empty() || ("," + o.backends + ",").find("," + name + ",") != std::string::npos) {
+      backends.push_back(be);
+    }
   }
-  {
-    const size_t n = 256 * 256;
-    const double generic = bf16ConvertUs(false, n), vec = bf16ConvertUs(true, n);
-    std::printf("bf16_convert n=%zu generic_us=%.2f vectorised_us=%.2f speedup=%.2f cpu_family=%d\n", n, generic, vec,
-                generic / vec, F);
+  if (backends.empty()) {
+    std::printf("# --backends %s names none of openblas/fp32, onednn/fp32, onednn/bf16\n", o.backends.c_str());
+    return 2;
   }
-  std::fflush(stdout);
-
+  double peak1 = 0, peak2 = 0;
+  if (o.peaks) {
+    peak1 = peakGflops(1);
+    peak2 = peakGflops(2);
+    std::printf("peak_sgemm n=1024 threads=1 gflops=%.1f cpu_family=%d\n", peak1, F);
+    std::printf("peak_sgemm n=1024 threads=2 gflops=%.1f cpu_family=%d\n", peak2, F);
+    for (int threads : {1, 2}) {
+      std::printf("peak_onednn precision=fp32 n=1024 threads=%d gflops=%.1f cpu_family=%d\n", threads,
+                  oneDnnPeak(false, threads), F);
+      std::printf("peak_onednn precision=bf16 n=1024 threads=%d gflops=%.1f cpu_family=%d\n", threads,
+                  oneDnnPeak(true, threads), F);
+    }
+    {
+      const size_t n = 256 * 256;
+      const double generic = bf16ConvertUs(false, n), vec = bf16ConvertUs(true, n);
+      std::printf("bf16_convert n=%zu generic_us=%.2f vectorised_us=%.2f speedup=%.2f cpu_family=%d\n", n, generic, vec,
+                  generic / vec, F);
+    }
+    std::fflush(stdout);
+  }
   std::map<std::string, std::vector<double>> reps;
   std::map<std::string, double> torch, peak;
   auto key = [](const Task& t, int threads, const Backend& b) {
@@ -412,11 +449,11 @@ int main(int argc, char** argv) {
   if (o.torch) {
     // interleaved, round by round: the peak, the peer (fp32, bf16), ours on each backend
     for (const Task& t : tasks) {
-      for (int threads : {1, 2}) {
+      for (int threads : o.threads) {
         std::vector<std::unique_ptr<rl::Sac>> sacs;
         rl::SacConfig c;
         c.threads = threads;
-        for (const Backend& be : kBackends) {
+        for (const Backend& be : backends) {
           Rng init = Rng::stream(1, "bench_init");
           const cemsac::nn::ScopedGemm scope(gemmOf(be, threads));
           sacs.push_back(std::make_unique<rl::Sac>(t.obs, rl::ActionBox::symmetric(t.act, t.bound), c, init));
@@ -438,11 +475,11 @@ int main(int argc, char** argv) {
           for (size_t b = 0; b < sacs.size(); ++b) {
             rl::Sac& sac = *sacs[b];
             const Timing tm = timeIt([&] { sac.update(batches[k++ % 8].view(), noise); }, single, r == 0 ? 30 : 10);
-            reps[key(t, threads, kBackends[b])].push_back(tm.median_ms);
+            reps[key(t, threads, backends[b])].push_back(tm.median_ms);
             std::printf(
                 "# round %d %s threads=%d backend=%s precision=%s ours_ms=%.3f torch_ms=%.3f torch_bf16_ms=%.3f "
                 "peak_gflops=%.1f load=%.2f\n",
-                r, t.name, threads, kBackends[b].backend, kBackends[b].precision, tm.median_ms, tt, tb, pk.back(),
+                r, t.name, threads, backends[b].backend, backends[b].precision, tm.median_ms, tt, tb, pk.back(),
                 loadAverage());
             std::fflush(stdout);
           }
@@ -454,8 +491,8 @@ int main(int argc, char** argv) {
     }
   } else {
     for (const Task& t : tasks) {
-      for (int threads : {1, 2}) {
-        for (const Backend& be : kBackends) sacTime(t, threads, be, o, reps[key(t, threads, be)]);
+      for (int threads : o.threads) {
+        for (const Backend& be : backends) sacTime(t, threads, be, o, reps[key(t, threads, be)]);
         peak[std::string(t.name) + "/" + std::to_string(threads)] = threads == 1 ? peak1 : peak2;
       }
     }
@@ -463,8 +500,8 @@ int main(int argc, char** argv) {
   }
   std::map<std::string, double> ours;
   for (const Task& t : tasks) {
-    for (int threads : {1, 2}) {
-      for (const Backend& be : kBackends) {
+    for (int threads : o.threads) {
+      for (const Backend& be : backends) {
         const Timing tm = summarize(reps[key(t, threads, be)]);
         const double flops = cemsac::bench::sacUpdateFlops(t.obs, t.act, {256, 256}, 256);
         std::printf(
@@ -479,11 +516,13 @@ int main(int argc, char** argv) {
   std::fflush(stdout);
   if (o.td3) {
     for (const Task& t : tasks) {
-      for (int threads : {1, 2}) td3Ms(t, threads, o);
+      for (int threads : o.threads) td3Ms(t, threads, o);
     }
   }
-  if (o.replay) {
+  if (o.replay && ours.count(key(tasks[0], 1, blas)) && ours.count(key(tasks[0], 2, blas))) {
     for (const Task& t : tasks) replayUs(t, o, ours[key(t, 1, blas)], ours[key(t, 2, blas)]);
+  } else if (o.replay) {
+    std::printf("# replay_sample needs openblas/fp32 on 1 and 2 threads (its fractions): skipped\n");
   }
   std::printf("# load average at the end: %.2f\n", loadAverage());
   if (!o.torch && !o.torch_runsh) return 0;
@@ -494,6 +533,7 @@ int main(int argc, char** argv) {
   // peer's best 2-thread setting. On Zen 4 (family 25) the goal is bf16 >= 2.5x the peer's fp32.
   bool all = !torch.empty();
   auto goal = [&](const Task& t, int threads, const Backend& be, const char* peer, double need) {
+    if (!ours.count(key(t, threads, be))) return;  // a case --threads / --backends left out
     const auto it = torch.find(std::string(peer) + std::to_string(threads) + " " + t.name);
     if (it == torch.end()) {
       std::printf("# no %s figure for %s threads=%d\n", peer, t.name, threads);
@@ -510,8 +550,8 @@ int main(int argc, char** argv) {
         met ? "yes" : "no", F);
   };
   for (const Task& t : tasks) {
-    for (int threads : {1, 2}) {
-      for (const Backend& be : kBackends) {
+    for (int threads : o.threads) {
+      for (const Backend& be : backends) {
         const auto it = torch.find("torch-threads" + std::to_string(threads) + " " + t.name);
         if (it != torch.end()) {
           std::printf(

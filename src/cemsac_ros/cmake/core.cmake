@@ -64,6 +64,9 @@ endif()
 # traps) let sqrt inline and masked loops such as the ReLU backward vectorise. Neither is
 # -ffast-math: results stay IEEE, NaNs and infinities propagate as before.
 target_compile_options(cemsac_core PRIVATE -fno-math-errno -fno-trapping-math)
+# Adam's pass has an AVX-512 build (target attribute), where g++ would otherwise fuse its
+# multiply-adds and change the bits; no build of it fuses one, so both builds agree bit for bit.
+set_source_files_properties(${CEMSAC_PKG_DIR}/src/core/nn/adam.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_include_directories(cemsac_core PUBLIC ${CEMSAC_PKG_DIR}/include)
 target_include_directories(cemsac_core PRIVATE ${CEMSAC_ROS_FREE_INCLUDE_DIR} ${CEMSAC_CBLAS_INCLUDE_DIR}
                            ${CEMSAC_DNNL_INCLUDE_DIR})

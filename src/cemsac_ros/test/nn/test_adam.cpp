@@ -1,10 +1,13 @@
 // nn/adam.hpp: two steps against hand-computed values, the split/threaded form, reset,
-// validation messages, checkpoints.
+// validation messages, checkpoints; the AVX-512 and generic builds of the pass bit for bit, and
+// the fused Polyak average against the formula.
 #include "cemsac/nn/adam.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <sstream>
 #include <vector>
 
@@ -98,6 +101,88 @@ TEST(Adam, ThreeGradientBuffersOverManyBlocks) {
   }
   EXPECT_EQ(p1, p2);
   for (size_t i = 0; i < n; ++i) ASSERT_NEAR(p2[i], pd[i], 2e-6) << i;
+}
+
+// Same bits as a float array (== would call two NaNs different and -0 equal to 0).
+bool sameBits(const std::vector<float>& a, const std::vector<float>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+}
+
+// Values over many magnitudes: tiny and huge gradients, zeros, denormals, alternating signs, so
+// that sqrt, the division and the eps floor all see their edge cases.
+float spread(size_t i, int step) {
+  const float mags[] = {0.0f, 1e-30f, 1e-8f, 3e-4f, 0.5f, 7.0f, 1e6f, 1e-40f};
+  const float sign = ((i * 7 + static_cast<size_t>(step)) % 3 == 0) ? -1.0f : 1.0f;
+  return sign * mags[(i + static_cast<size_t>(step)) % 8] * (1.0f + 0.001f * static_cast<float>(i % 17));
+}
+
+// The AVX-512 build (where this CPU has AVX-512F; else both calls run the generic build and the
+// test still checks the fused paths against each other) and the generic build of the pass: the
+// same bits for 1, 2 and 3 gradient buffers, with and without the fused Polyak average, over a
+// length that leaves a tail after the 16-lane loop and a range that starts off the lane grid.
+TEST(Adam, VectorisedAndGenericBuildsGiveTheSameBits) {
+  const size_t n = 1000 + 13;
+  for (int num_grads : {1, 2, 3}) {
+    for (bool polyak : {false, true}) {
+      std::vector<float> pa(n), pb(n), ta(n), tb(n);
+      std::vector<std::vector<float>> g(num_grads, std::vector<float>(n));
+      for (size_t i = 0; i < n; ++i) pa[i] = pb[i] = ta[i] = tb[i] = spread(i, 11) + 0.25f;
+      Adam va(n, AdamConfig()), ge(n, AdamConfig());
+      for (int step = 1; step <= 4; ++step) {
+        for (int k = 0; k < num_grads; ++k) {
+          for (size_t i = 0; i < n; ++i) g[k][i] = spread(i + 31 * k, step);
+        }
+        const float* gs[3] = {g[0].data(), g[num_grads > 1 ? 1 : 0].data(), g[num_grads > 2 ? 2 : 0].data()};
+        va.beginStep();
+        ge.beginStep();
+        for (const auto& [b, e] : {std::pair<size_t, size_t>{0, 5}, {5, 600}, {600, n}}) {
+          if (polyak) {
+            va.applyRangeWithPolyak(pa.data(), gs, num_grads, b, e, ta.data(), 0.005, true);
+            ge.applyRangeWithPolyak(pb.data(), gs, num_grads, b, e, tb.data(), 0.005, false);
+          } else {
+            va.applyRange(pa.data(), gs, num_grads, b, e, true);
+            ge.applyRange(pb.data(), gs, num_grads, b, e, false);
+          }
+        }
+      }
+      const std::vector<float> ma(va.firstMoment(), va.firstMoment() + n), mb(ge.firstMoment(), ge.firstMoment() + n);
+      const std::vector<float> sa(va.secondMoment(), va.secondMoment() + n),
+          sb(ge.secondMoment(), ge.secondMoment() + n);
+      EXPECT_TRUE(sameBits(pa, pb)) << num_grads << " buffers, polyak " << polyak;
+      EXPECT_TRUE(sameBits(ma, mb)) << num_grads << " buffers, polyak " << polyak;
+      EXPECT_TRUE(sameBits(sa, sb)) << num_grads << " buffers, polyak " << polyak;
+      EXPECT_TRUE(sameBits(ta, tb)) << num_grads << " buffers, polyak " << polyak;
+      for (size_t i = 0; i < n; ++i) ASSERT_TRUE(std::isfinite(pa[i])) << i;
+    }
+  }
+}
+
+// applyRangeWithPolyak = applyRange, then target = target (1 - tau) + tau p in float, bit for bit.
+TEST(Adam, FusedPolyakIsTheStepThenTheAverage) {
+  const size_t n = 777;
+  const double tau = 0.005;
+  std::vector<float> p1(n), p2(n), t1(n), t2(n), ga(n), gb(n);
+  for (size_t i = 0; i < n; ++i) {
+    p1[i] = p2[i] = 0.01f * static_cast<float>(i % 50) - 0.2f;
+    t1[i] = t2[i] = p1[i] + 0.03f;
+  }
+  Adam fused(n, AdamConfig()), plain(n, AdamConfig());
+  const float keep = static_cast<float>(1.0 - tau), mix = static_cast<float>(tau);
+  for (int step = 1; step <= 3; ++step) {
+    for (size_t i = 0; i < n; ++i) {
+      ga[i] = std::sin(0.02f * static_cast<float>(i) * step);
+      gb[i] = 0.1f * std::cos(0.05f * static_cast<float>(i));
+    }
+    const float* gs[2] = {ga.data(), gb.data()};
+    fused.beginStep();
+    fused.applyRangeWithPolyak(p1.data(), gs, 2, 0, n, t1.data(), tau);
+    plain.beginStep();
+    plain.applyRange(p2.data(), gs, 2, 0, n);
+    for (size_t i = 0; i < n; ++i) t2[i] = t2[i] * keep + mix * p2[i];
+  }
+  EXPECT_TRUE(sameBits(p1, p2));
+  EXPECT_TRUE(sameBits(t1, t2));
+  EXPECT_FALSE(sameBits(t1, p1));  // the target lags: the average really ran
 }
 
 TEST(Adam, ResetStartsAFreshOptimiser) {

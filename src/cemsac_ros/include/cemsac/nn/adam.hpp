@@ -7,7 +7,12 @@
 // The step is split in two for threads: beginStep() once (advances t, computes the
 // coefficients), then applyRange() on disjoint ranges, possibly from several threads. applyRange
 // sums several gradient buffers (one per thread, in a fixed order, so results are deterministic)
-// while it updates, which fuses the gradient reduction into the optimiser's single pass.
+// while it updates, which fuses the gradient reduction into the optimiser's single pass;
+// applyRangeWithPolyak() fuses a target network's Polyak average into the same pass.
+//
+// Float runs an AVX-512 build of the pass where the CPU has AVX-512F, a generic build otherwise;
+// both give the same bits (no fused multiply-add, IEEE sqrt and division), so a run's results do
+// not depend on which CPU it ran on. vectorised = false forces the generic build (tests).
 #pragma once
 
 #include <cstddef>
@@ -46,7 +51,11 @@ class AdamT {
   // Split form (see the header comment): beginStep(), then applyRange() over [begin, end) with
   // g = grads[0] + grads[1] + ... (num_grads >= 1 buffers of size()).
   void beginStep();
-  void applyRange(S* params, const S* const* grads, int num_grads, size_t begin, size_t end);
+  void applyRange(S* params, const S* const* grads, int num_grads, size_t begin, size_t end, bool vectorised = true);
+  // applyRange(), then target = (1 - tau) target + tau params on the same range, in one pass
+  // (polyakUpdate()'s formula, on the stepped parameters).
+  void applyRangeWithPolyak(S* params, const S* const* grads, int num_grads, size_t begin, size_t end, S* target,
+                            double tau, bool vectorised = true);
 
   // Zero moments and step count: a fresh optimiser (CEM-SAC/CEM-TD3 give each actor one).
   void reset();
@@ -56,6 +65,9 @@ class AdamT {
   void load(std::istream& is);
 
  private:
+  void pass(S* params, const S* const* grads, int num_grads, size_t begin, size_t end, S* target, double tau,
+            bool vectorised);
+
   AdamConfig config_;
   std::vector<S> m_, v_;
   int64_t t_ = 0;

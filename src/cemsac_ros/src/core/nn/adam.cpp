@@ -4,10 +4,10 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 
 #include "../core_support.hpp"
 #include "cemsac/util/binary_io.hpp"
-#include "cemsac/util/eigen_maps.hpp"
 
 namespace cemsac::nn {
 
@@ -62,40 +62,122 @@ void AdamT<S>::beginStep() {
 }
 
 namespace {
-// Elements per block: the update is three array assignments (m, v, then p), so the range is
-// walked in blocks whose p, m, v and g stay in L1 between them; elementwise, so the block size
-// does not change a bit of the result.
-constexpr size_t kAdamBlock = 512;
+// The step's coefficients, as S.
+template <class S>
+struct Coef {
+  S b1, c1, b2, c2, ss, bc2, eps, keep, mix;
+};
 
-// The Adam update of one block with the gradient expression g (a map, or a sum of maps).
-template <class S, class G>
-void adamBlock(maps::Vec<S> p, maps::Vec<S> m, maps::Vec<S> v, const G& g, S b1, S c1, S b2, S c2, S ss, S bc2, S eps) {
-  m = m * b1 + g * c1;
-  v = v * b2 + c2 * g * g;
-  p -= ss * m / (v.unaryExpr(maps::StdSqrt()) / bc2 + eps);
+// One fused pass over n elements: g = g0 (+ g1), m, v and p updated, then (kPolyak) the target
+// t = keep t + mix p. The formula is written exactly as the header states it, each product and
+// sum in that order; the file is compiled with -ffp-contract=off, so no build fuses a
+// multiply-add, and sqrt and division are IEEE-exact in every build: the generic and the AVX-512
+// builds below give the same bits. A plain loop, not Eigen: Eigen's packet width is fixed when a
+// file is compiled (SSE2 here, the core targets plain x86-64), and a target attribute cannot
+// widen it; the compiler vectorises this loop at the width of the build it is in.
+template <class S, int NG, bool kPolyak>
+[[gnu::always_inline]] inline void adamLoop(S* __restrict p, S* __restrict m, S* __restrict v, S* __restrict t,
+                                            const S* __restrict g0, const S* __restrict g1, size_t n,
+                                            const Coef<S>& coef) {
+  const Coef<S> c = coef;
+  for (size_t i = 0; i < n; ++i) {
+    const S g = NG == 2 ? g0[i] + g1[i] : g0[i];
+    const S mi = m[i] * c.b1 + g * c.c1;
+    const S vi = v[i] * c.b2 + c.c2 * g * g;
+    const S pi = p[i] - c.ss * mi / (std::sqrt(vi) / c.bc2 + c.eps);
+    m[i] = mi;
+    v[i] = vi;
+    p[i] = pi;
+    if constexpr (kPolyak) t[i] = t[i] * c.keep + c.mix * pi;
+  }
 }
+
+using FloatLoop = void (*)(float*, float*, float*, float*, const float*, const float*, size_t, const Coef<float>&);
+
+// The float loop in an AVX-512 build (16 lanes; Adam walks every parameter of both critics and the
+// actor once per update, about 10 % of a Humanoid-v3 bf16 update at SSE2 width) and a generic one.
+template <int NG, bool kPolyak>
+__attribute__((target("avx512f"))) void adamAvx512(float* p, float* m, float* v, float* t, const float* g0,
+                                                   const float* g1, size_t n, const Coef<float>& c) {
+  adamLoop<float, NG, kPolyak>(p, m, v, t, g0, g1, n, c);
+}
+template <int NG, bool kPolyak>
+void adamGeneric(float* p, float* m, float* v, float* t, const float* g0, const float* g1, size_t n,
+                 const Coef<float>& c) {
+  adamLoop<float, NG, kPolyak>(p, m, v, t, g0, g1, n, c);
+}
+
+bool cpuHasAvx512f() {
+  static const bool yes = __builtin_cpu_supports("avx512f");
+  return yes;
+}
+
+template <int NG, bool kPolyak>
+FloatLoop floatLoop(bool vectorised) {
+  return vectorised && cpuHasAvx512f() ? &adamAvx512<NG, kPolyak> : &adamGeneric<NG, kPolyak>;
+}
+
+// S = float: the build chosen above; double (the gradient checks): the generic code.
+template <class S>
+void adamPass(S* p, S* m, S* v, S* t, const S* g0, const S* g1, size_t n, const Coef<S>& c, bool vectorised) {
+  if constexpr (std::is_same_v<S, float>) {
+    const FloatLoop f = g1 ? (t ? floatLoop<2, true>(vectorised) : floatLoop<2, false>(vectorised))
+                           : (t ? floatLoop<1, true>(vectorised) : floatLoop<1, false>(vectorised));
+    f(p, m, v, t, g0, g1, n, c);
+  } else {
+    (void)vectorised;
+    if (g1) {
+      t ? adamLoop<S, 2, true>(p, m, v, t, g0, g1, n, c) : adamLoop<S, 2, false>(p, m, v, t, g0, g1, n, c);
+    } else {
+      t ? adamLoop<S, 1, true>(p, m, v, t, g0, g1, n, c) : adamLoop<S, 1, false>(p, m, v, t, g0, g1, n, c);
+    }
+  }
+}
+
+// More than two gradient buffers: summed in slot order into a block on the stack, then the
+// one-buffer pass on the block (elementwise, so the block size changes no bit).
+constexpr size_t kSumBlock = 512;
 }  // namespace
 
 template <class S>
-void AdamT<S>::applyRange(S* params, const S* const* grads, int num_grads, size_t begin, size_t end) {
-  const S b1 = beta1_, c1 = one_minus_beta1_, b2 = beta2_, c2 = one_minus_beta2_;
-  const S ss = step_size_, bc2 = bc2_sqrt_, eps = eps_;
-  // more than two thread slots: the gradients summed in slot order into a block on the stack
-  Eigen::Array<S, static_cast<int>(kAdamBlock), 1> gsum;
-  for (size_t i = begin; i < end; i += kAdamBlock) {
-    const Eigen::Index n = static_cast<Eigen::Index>(std::min(kAdamBlock, end - i));
-    maps::Vec<S> p = maps::vec(params + i, n), m = maps::vec(m_.data() + i, n), v = maps::vec(v_.data() + i, n);
-    const maps::ConstVec<S> g0 = maps::vec(grads[0] + i, n);
-    if (num_grads == 1) {
-      adamBlock<S>(p, m, v, g0, b1, c1, b2, c2, ss, bc2, eps);
-    } else if (num_grads == 2) {
-      adamBlock<S>(p, m, v, g0 + maps::vec(grads[1] + i, n), b1, c1, b2, c2, ss, bc2, eps);
-    } else {
-      auto g = gsum.head(n);
-      g = g0;
-      for (int k = 1; k < num_grads; ++k) g += maps::vec(grads[k] + i, n);
-      adamBlock<S>(p, m, v, g, b1, c1, b2, c2, ss, bc2, eps);
+void AdamT<S>::applyRange(S* params, const S* const* grads, int num_grads, size_t begin, size_t end, bool vectorised) {
+  pass(params, grads, num_grads, begin, end, nullptr, 0.0, vectorised);
+}
+
+template <class S>
+void AdamT<S>::applyRangeWithPolyak(S* params, const S* const* grads, int num_grads, size_t begin, size_t end,
+                                    S* target, double tau, bool vectorised) {
+  pass(params, grads, num_grads, begin, end, target, tau, vectorised);
+}
+
+template <class S>
+void AdamT<S>::pass(S* params, const S* const* grads, int num_grads, size_t begin, size_t end, S* target, double tau,
+                    bool vectorised) {
+  if (begin >= end) return;
+  const Coef<S> c{beta1_,
+                  one_minus_beta1_,
+                  beta2_,
+                  one_minus_beta2_,
+                  step_size_,
+                  bc2_sqrt_,
+                  eps_,
+                  static_cast<S>(1.0 - tau),
+                  static_cast<S>(tau)};
+  S* t = target ? target + begin : nullptr;
+  if (num_grads <= 2) {
+    adamPass<S>(params + begin, m_.data() + begin, v_.data() + begin, t, grads[0] + begin,
+                num_grads == 2 ? grads[1] + begin : nullptr, end - begin, c, vectorised);
+    return;
+  }
+  S gsum[kSumBlock];
+  for (size_t i = begin; i < end; i += kSumBlock) {
+    const size_t n = std::min(kSumBlock, end - i);
+    for (size_t j = 0; j < n; ++j) gsum[j] = grads[0][i + j];
+    for (int k = 1; k < num_grads; ++k) {
+      for (size_t j = 0; j < n; ++j) gsum[j] += grads[k][i + j];
     }
+    adamPass<S>(params + i, m_.data() + i, v_.data() + i, target ? target + i : nullptr, gsum, nullptr, n, c,
+                vectorised);
   }
 }
 

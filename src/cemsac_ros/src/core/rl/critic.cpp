@@ -103,8 +103,7 @@ void TwinCriticT<S>::stepRange(size_t begin, size_t end, int num_slots, double t
   const S* g[kMaxSlots];
   const int n = std::min<int>(num_slots, kMaxSlots);
   for (int k = 0; k < n; ++k) g[k] = grads_[k].data();
-  adam_.applyRange(params_.data(), g, n, begin, end);
-  polyakUpdate(target_.data(), params_.data(), begin, end, tau);
+  adam_.applyRangeWithPolyak(params_.data(), g, n, begin, end, target_.data(), tau);
 }
 
 template <class S>

@@ -170,8 +170,7 @@ Td3ActorStats Td3T<S>::updateActor(const BatchView<S>& b) {
   auto step = [&](int slot) {
     int64_t p0, p1;
     util::ThreadTeam::share(static_cast<int64_t>(actor_params_.size()), slot, T, &p0, &p1);
-    actor_adam_.applyRange(actor_params_.data(), grads, T, p0, p1);
-    polyakUpdate(actor_target_.data(), actor_params_.data(), p0, p1, tau);
+    actor_adam_.applyRangeWithPolyak(actor_params_.data(), grads, T, p0, p1, actor_target_.data(), tau);
   };
   critic_.parallel(step);
   Td3ActorStats st;
