@@ -75,6 +75,23 @@ TEST(Rng, NormalMoments) {
   EXPECT_NEAR(s4 / n, 3.0, 0.1);  // kurtosis of a normal
 }
 
+// normal() is normalFromWords() of its two words, in order: the words drawn alone and turned into
+// normals later (SAC's update does, on the threads that use them) are the same values, bit for
+// bit, and leave the stream where normal() would.
+TEST(Rng, NormalIsItsTwoWordsTransformed) {
+  Rng a(11), b(11);
+  for (int i = 0; i < 10000; ++i) {
+    const uint64_t w1 = b.nextU64();
+    const uint64_t w2 = b.nextU64();
+    const double expected = a.normal();
+    ASSERT_EQ(Rng::normalFromWords(w1, w2), expected) << i;
+  }
+  EXPECT_EQ(a.nextU64(), b.nextU64());
+  // the extreme words: u1 = 1 - 0 (log 0 never happens) and the largest u2
+  EXPECT_EQ(Rng::normalFromWords(0, 0), 0.0);
+  EXPECT_TRUE(std::isfinite(Rng::normalFromWords(~0ULL, ~0ULL)));
+}
+
 TEST(Rng, UniformIntIsUnbiasedAndInRange) {
   Rng r(5);
   std::vector<int> counts(7, 0);

@@ -92,10 +92,19 @@ class Rng {
     return static_cast<uint64_t>(m >> 64);
   }
   // Standard normal by Box-Muller. No cached second value, so the state is the 4 words only.
+  // Each draw takes exactly two nextU64() words, a then b: normal() == normalFromWords(a, b).
   double normal() {
+    const uint64_t a = nextU64();
+    const uint64_t b = nextU64();
+    return normalFromWords(a, b);
+  }
+  // The normal that two words give, so that a caller can take the words in stream order (cheap)
+  // and transform them elsewhere (log, sqrt and cos are most of a draw's cost), e.g. on the
+  // threads that use the values.
+  static double normalFromWords(uint64_t a, uint64_t b) {
     // 1 - u lies in (0, 1], so the log is finite.
-    const double u1 = 1.0 - uniform();
-    const double u2 = uniform();
+    const double u1 = 1.0 - static_cast<double>(a >> 11) * 0x1.0p-53;
+    const double u2 = static_cast<double>(b >> 11) * 0x1.0p-53;
     return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
   }
   double normal(double mean, double stddev) { return mean + stddev * normal(); }

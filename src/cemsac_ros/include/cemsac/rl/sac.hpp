@@ -128,7 +128,9 @@ class SacT {
   // a' ~ pi(.|s') of rows [r0, r1) into the critics' target input, log pi into logp_next_
   void targetActions(const BatchView<S>& b, int r0, int r1);
   void actorRows(const BatchView<S>& b, S alpha, int r0, int r1, int slot, bool obs_ready);
-  void actorTwoThreads(const BatchView<S>& b, S alpha);
+  void actorTwoThreads(const BatchView<S>& b, S alpha, const uint64_t* words_pi);
+  // eps rows [r0, r1) (act_dim values each) from their Rng words (Rng::normalFromWords).
+  void noiseRows(S* eps, const uint64_t* words, int r0, int r1) const;
 
   int obs_dim_, act_dim_;
   SacConfig config_;
@@ -140,6 +142,8 @@ class SacT {
   Temperature temperature_;
   GaussianActorWorkspace<S> ws_next_, ws_pi_;
   std::vector<S> eps_next_, eps_pi_;
+  // update()'s noise as Rng words: eps' then eps, two words per value, in stream order
+  std::vector<uint64_t> noise_words_;
   std::vector<S> logp_next_, logp_pi_, dact_, dact2_;
   std::vector<Partial> partial_;
 };

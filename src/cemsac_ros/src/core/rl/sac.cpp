@@ -64,6 +64,7 @@ SacT<S>::SacT(int obs_dim, const ActionBox& box, const SacConfig& config, Rng& i
   const size_t B = config.batch_size, A = act_dim_;
   eps_next_.assign(B * A, S(0));
   eps_pi_.assign(B * A, S(0));
+  noise_words_.assign(4 * B * A, 0);
   for (auto* v : {&logp_next_, &logp_pi_}) v->assign(B, S(0));
   dact_.assign(B * A, S(0));
   dact2_.assign(B * A, S(0));
@@ -138,21 +139,29 @@ SacUpdateStats SacT<S>::update(const BatchView<S>& b, Rng& rng) {
   checkBatch(b);
   const int B = b.size, A = act_dim_;
   const int T = config_.threads;
-  // all noise first, in a fixed order (independent of the thread count)
-  for (int i = 0; i < B * A; ++i) eps_next_[i] = static_cast<S>(rng.normal());
-  for (int i = 0; i < B * A; ++i) eps_pi_[i] = static_cast<S>(rng.normal());
+  // all noise first, in a fixed order (independent of the thread count): eps' then eps, as
+  // rng.normal() would draw them, but only the words here; the threads turn their own rows'
+  // words into normals where they use them (log, sqrt and cos are most of a draw's cost, and
+  // serial work here is time the second thread waits)
+  const size_t words = static_cast<size_t>(4) * B * A;
+  for (size_t i = 0; i < words; ++i) noise_words_[i] = rng.nextU64();
+  const uint64_t* words_pi = noise_words_.data() + words / 2;
   const S alpha = static_cast<S>(temperature_.alpha());
 
   // 1. the critic step (loss, gradients, Adam and Polyak), a' ~ pi(.|s') as its target actions
-  auto target_actions = [&](int r0, int r1) { targetActions(b, r0, r1); };
+  auto target_actions = [&](int r0, int r1) {
+    noiseRows(eps_next_.data(), noise_words_.data(), r0, r1);
+    targetActions(b, r0, r1);
+  };
   critic_.update(b, target_actions, logp_next_.data(), alpha);
   // 2. actor loss and gradients with the updated critics
   if (T == 2) {
-    actorTwoThreads(b, alpha);
+    actorTwoThreads(b, alpha, words_pi);
   } else {
     auto actor_rows = [&](int slot) {
       int64_t r0, r1;
       util::ThreadTeam::share(B, slot, T, &r0, &r1);
+      noiseRows(eps_pi_.data(), words_pi, static_cast<int>(r0), static_cast<int>(r1));
       actorRows(b, alpha, static_cast<int>(r0), static_cast<int>(r1), slot, true);
     };
     critic_.parallel(actor_rows);
@@ -186,7 +195,15 @@ SacUpdateStats SacT<S>::update(const BatchView<S>& b, Rng& rng) {
 // Two threads, after the critic step (CriticEnsembleT: thread k owns critic k): the actor's
 // work is split by rows, the critics' passes by critic (each core reads one critic's weights).
 template <class S>
-void SacT<S>::actorTwoThreads(const BatchView<S>& b, S alpha) {
+void SacT<S>::noiseRows(S* eps, const uint64_t* words, int r0, int r1) const {
+  const size_t A = static_cast<size_t>(act_dim_);
+  for (size_t i = static_cast<size_t>(r0) * A; i < static_cast<size_t>(r1) * A; ++i) {
+    eps[i] = static_cast<S>(Rng::normalFromWords(words[2 * i], words[2 * i + 1]));
+  }
+}
+
+template <class S>
+void SacT<S>::actorTwoThreads(const BatchView<S>& b, S alpha, const uint64_t* words_pi) {
   const int B = b.size, O = obs_dim_, A = act_dim_, W = O + A;
   S* xc = critic_.input();
   S *q1 = critic_.q1(), *q2 = critic_.q2();
@@ -195,6 +212,7 @@ void SacT<S>::actorTwoThreads(const BatchView<S>& b, S alpha) {
   auto pi_actor = [&](int slot) {
     int64_t r0, r1;
     util::ThreadTeam::share(B, slot, 2, &r0, &r1);
+    noiseRows(eps_pi_.data(), words_pi, static_cast<int>(r0), static_cast<int>(r1));
     actor_.sample(actor_params_.data(), b.obs, O, r0, r1, eps_pi_.data(), ws_pi_, xc + O, W, logp_pi_.data());
   };
   critic_.parallel(pi_actor);
