@@ -3,6 +3,8 @@
 // the fused Polyak average against the formula.
 #include "cemsac/nn/adam.hpp"
 
+#include "cemsac/nn/gemm_backend.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -118,13 +120,15 @@ float spread(size_t i, int step) {
 
 // The AVX-512 build (where this CPU has AVX-512F; else both calls run the generic build and the
 // test still checks the fused paths against each other) and the generic build of the pass: the
-// same bits for 1, 2 and 3 gradient buffers, with and without the fused Polyak average, over a
-// length that leaves a tail after the 16-lane loop and a range that starts off the lane grid.
+// same bits for 1, 2 and 3 gradient buffers, plain, with the fused Polyak average and with it and
+// the bf16 roundings, over a length that leaves a tail after the 16-lane loop and a range that
+// starts off the lane grid. The roundings are nn::roundToBf16 of the stepped values.
 TEST(Adam, VectorisedAndGenericBuildsGiveTheSameBits) {
   const size_t n = 1000 + 13;
   for (int num_grads : {1, 2, 3}) {
-    for (bool polyak : {false, true}) {
+    for (int mode : {0, 1, 2}) {  // plain, Polyak, Polyak and the roundings
       std::vector<float> pa(n), pb(n), ta(n), tb(n);
+      std::vector<uint16_t> rpa(n, 0), rpb(n, 1), rta(n, 2), rtb(n, 3);
       std::vector<std::vector<float>> g(num_grads, std::vector<float>(n));
       for (size_t i = 0; i < n; ++i) pa[i] = pb[i] = ta[i] = tb[i] = spread(i, 11) + 0.25f;
       Adam va(n, AdamConfig()), ge(n, AdamConfig());
@@ -135,29 +139,46 @@ TEST(Adam, VectorisedAndGenericBuildsGiveTheSameBits) {
         const float* gs[3] = {g[0].data(), g[num_grads > 1 ? 1 : 0].data(), g[num_grads > 2 ? 2 : 0].data()};
         va.beginStep();
         ge.beginStep();
+        AdamAlso<float> xa, xb;
+        if (mode >= 1) {
+          xa.target = ta.data();
+          xb.target = tb.data();
+          xa.tau = xb.tau = 0.005;
+        }
+        if (mode == 2) {
+          xa.params_bf16 = rpa.data();
+          xa.target_bf16 = rta.data();
+          xb.params_bf16 = rpb.data();
+          xb.target_bf16 = rtb.data();
+        }
         for (const auto& [b, e] : {std::pair<size_t, size_t>{0, 5}, {5, 600}, {600, n}}) {
-          if (polyak) {
-            va.applyRangeWithPolyak(pa.data(), gs, num_grads, b, e, ta.data(), 0.005, true);
-            ge.applyRangeWithPolyak(pb.data(), gs, num_grads, b, e, tb.data(), 0.005, false);
-          } else {
-            va.applyRange(pa.data(), gs, num_grads, b, e, true);
-            ge.applyRange(pb.data(), gs, num_grads, b, e, false);
-          }
+          va.applyRangeWith(pa.data(), gs, num_grads, b, e, xa, true);
+          ge.applyRangeWith(pb.data(), gs, num_grads, b, e, xb, false);
         }
       }
       const std::vector<float> ma(va.firstMoment(), va.firstMoment() + n), mb(ge.firstMoment(), ge.firstMoment() + n);
       const std::vector<float> sa(va.secondMoment(), va.secondMoment() + n),
           sb(ge.secondMoment(), ge.secondMoment() + n);
-      EXPECT_TRUE(sameBits(pa, pb)) << num_grads << " buffers, polyak " << polyak;
-      EXPECT_TRUE(sameBits(ma, mb)) << num_grads << " buffers, polyak " << polyak;
-      EXPECT_TRUE(sameBits(sa, sb)) << num_grads << " buffers, polyak " << polyak;
-      EXPECT_TRUE(sameBits(ta, tb)) << num_grads << " buffers, polyak " << polyak;
+      EXPECT_TRUE(sameBits(pa, pb)) << num_grads << " buffers, mode " << mode;
+      EXPECT_TRUE(sameBits(ma, mb)) << num_grads << " buffers, mode " << mode;
+      EXPECT_TRUE(sameBits(sa, sb)) << num_grads << " buffers, mode " << mode;
+      EXPECT_TRUE(sameBits(ta, tb)) << num_grads << " buffers, mode " << mode;
+      if (mode == 2) {
+        std::vector<uint16_t> want_p(n), want_t(n);
+        roundToBf16(pa.data(), want_p.data(), n);
+        roundToBf16(ta.data(), want_t.data(), n);
+        EXPECT_EQ(rpa, want_p) << num_grads << " buffers";
+        EXPECT_EQ(rpb, want_p) << num_grads << " buffers";
+        EXPECT_EQ(rta, want_t) << num_grads << " buffers";
+        EXPECT_EQ(rtb, want_t) << num_grads << " buffers";
+      }
       for (size_t i = 0; i < n; ++i) ASSERT_TRUE(std::isfinite(pa[i])) << i;
     }
   }
 }
 
-// applyRangeWithPolyak = applyRange, then target = target (1 - tau) + tau p in float, bit for bit.
+// applyRangeWith a target = applyRange, then target = target (1 - tau) + tau p in float, bit for
+// bit. A rounding of the parameters without the target's, with a target, is refused.
 TEST(Adam, FusedPolyakIsTheStepThenTheAverage) {
   const size_t n = 777;
   const double tau = 0.005;
@@ -168,6 +189,9 @@ TEST(Adam, FusedPolyakIsTheStepThenTheAverage) {
   }
   Adam fused(n, AdamConfig()), plain(n, AdamConfig());
   const float keep = static_cast<float>(1.0 - tau), mix = static_cast<float>(tau);
+  AdamAlso<float> also;
+  also.target = t1.data();
+  also.tau = tau;
   for (int step = 1; step <= 3; ++step) {
     for (size_t i = 0; i < n; ++i) {
       ga[i] = std::sin(0.02f * static_cast<float>(i) * step);
@@ -175,7 +199,7 @@ TEST(Adam, FusedPolyakIsTheStepThenTheAverage) {
     }
     const float* gs[2] = {ga.data(), gb.data()};
     fused.beginStep();
-    fused.applyRangeWithPolyak(p1.data(), gs, 2, 0, n, t1.data(), tau);
+    fused.applyRangeWith(p1.data(), gs, 2, 0, n, also);
     plain.beginStep();
     plain.applyRange(p2.data(), gs, 2, 0, n);
     for (size_t i = 0; i < n; ++i) t2[i] = t2[i] * keep + mix * p2[i];
@@ -183,6 +207,11 @@ TEST(Adam, FusedPolyakIsTheStepThenTheAverage) {
   EXPECT_TRUE(sameBits(p1, p2));
   EXPECT_TRUE(sameBits(t1, t2));
   EXPECT_FALSE(sameBits(t1, p1));  // the target lags: the average really ran
+  std::vector<uint16_t> r(n);
+  also.params_bf16 = r.data();
+  const float* gs[2] = {ga.data(), gb.data()};
+  fused.beginStep();
+  EXPECT_THROW(fused.applyRangeWith(p1.data(), gs, 2, 0, n, also), std::logic_error);
 }
 
 TEST(Adam, ResetStartsAFreshOptimiser) {

@@ -13,6 +13,7 @@
 
 #include "cemsac/nn/mlp.hpp"
 #include "cemsac/rl/sac.hpp"
+#include "cemsac/rl/td3.hpp"
 #include "cemsac/util/blas.hpp"
 
 namespace cemsac::nn {
@@ -269,7 +270,10 @@ rl::Batch randomBatch(int n, int obs, int act, uint64_t seed) {
   return b;
 }
 
-std::vector<float> trainedState(const GemmConfig& g, int threads, int updates, uint64_t seed = 1) {
+// keep_rounded = false: the critics hand out write access first (nothing is written), so they
+// stop keeping their bf16 rounding and the layers round the weights at every forward.
+std::vector<float> trainedState(const GemmConfig& g, int threads, int updates, uint64_t seed = 1,
+                                bool keep_rounded = true) {
   ScopedGemm scope(g);
   rl::SacConfig c;
   c.hidden = {64, 64};
@@ -278,6 +282,8 @@ std::vector<float> trainedState(const GemmConfig& g, int threads, int updates, u
   c.alpha_strategy = rl::AlphaStrategy::kAuto;
   Rng init(seed), noise(seed + 100);
   rl::Sac sac(11, rl::ActionBox::symmetric(3, 1.0), c, init);
+  if (!keep_rounded) sac.critics().mutableParams();
+  EXPECT_EQ(sac.critics().keepsRoundedWeights(), keep_rounded && g.precision == Precision::kBf16);
   const rl::Batch b = randomBatch(64, 11, 3, 7);
   for (int u = 0; u < updates; ++u) sac.update(b.view(), noise);
   std::vector<float> s(sac.actorParameters(), sac.actorParameters() + sac.actorParamCount());
@@ -308,6 +314,45 @@ TEST(GemmBackend, EachBackendPrecisionAndThreadCountIsBitReproducible) {
   // the OpenBLAS path is the networks' unchanged code: the default and an explicit one agree bitwise
   const std::vector<float> again = trainedState(blas, 1, 10);
   EXPECT_EQ(std::memcmp(again.data(), ref.data(), ref.size() * 4), 0);
+}
+
+std::vector<float> trainedTd3State(const GemmConfig& g, int threads, int updates, bool keep_rounded) {
+  ScopedGemm scope(g);
+  rl::Td3Config c;
+  c.hidden = {64, 64};
+  c.batch_size = 64;
+  c.threads = threads;
+  Rng init(3), noise(4);
+  rl::Td3 td3(11, rl::ActionBox::symmetric(3, 1.0), c, init);
+  if (!keep_rounded) td3.critics().mutableTargetParams();
+  EXPECT_EQ(td3.critics().keepsRoundedWeights(), keep_rounded && g.precision == Precision::kBf16);
+  const rl::Batch b = randomBatch(64, 11, 3, 9);
+  for (int u = 0; u < updates; ++u) {
+    td3.updateCritic(b.view(), noise);
+    if (u % 2) td3.updateActor(b.view());
+  }
+  std::vector<float> s(td3.actorParameters(), td3.actorParameters() + td3.actorParamCount());
+  s.insert(s.end(), td3.critics().params(), td3.critics().params() + td3.critics().totalParamCount());
+  s.insert(s.end(), td3.critics().targetParams(), td3.critics().targetParams() + td3.critics().totalParamCount());
+  return s;
+}
+
+// bf16 critics round each weight version once (in the optimiser's pass and at every other write,
+// rl/critic.hpp) and the forwards take that rounding: the same bits as the layers rounding the
+// weights themselves at every forward, for SAC and TD3, on 1 thread, 2 (a critic per thread) and
+// 3 (row blocks, the step split across both critics' ranges).
+TEST(GemmBackend, Bf16CriticsKeptRoundingGivesTheBitsOfRoundingInTheLayers) {
+  for (int threads : {1, 2, 3}) {
+    const GemmConfig g = oneDnn(Precision::kBf16, threads);
+    const std::vector<float> kept = trainedState(g, threads, 12, 1, true), per = trainedState(g, threads, 12, 1, false);
+    ASSERT_EQ(kept.size(), per.size());
+    EXPECT_EQ(std::memcmp(kept.data(), per.data(), kept.size() * 4), 0) << "sac, threads " << threads;
+    const std::vector<float> tk = trainedTd3State(g, threads, 12, true), tp = trainedTd3State(g, threads, 12, false);
+    ASSERT_EQ(tk.size(), tp.size());
+    EXPECT_EQ(std::memcmp(tk.data(), tp.data(), tk.size() * 4), 0) << "td3, threads " << threads;
+  }
+  // fp32 workspaces keep nothing
+  trainedState(oneDnn(Precision::kFp32, 1), 1, 1, 1, true);
 }
 
 int threadCount() {

@@ -51,7 +51,7 @@ TEST(TwinCritic, ParameterGradientMatchesFiniteDifferences) {
   f.loss();
   f.q.backwardParams(f.x.data(), 0, Fixture::kRows, f.c1.data(), f.c2.data(), 1);
   std::vector<double> g(f.q.slotGrad(1), f.q.slotGrad(1) + f.q.totalParamCount());
-  test::expectGradientOk(test::checkGradient(f.q.params(), g.data(), g.size(), [&] { return f.loss(); }),
+  test::expectGradientOk(test::checkGradient(f.q.mutableParams(), g.data(), g.size(), [&] { return f.loss(); }),
                          "twin critic parameters");
 }
 
@@ -96,7 +96,7 @@ TEST(TwinCritic, StepIsAdamOverBothSlotsThenExactPolyak) {
   q.initialize(nn::Init::kTorchDefault, rng);
   const size_t n = q.totalParamCount();
   // perturb the online parameters so that online and target differ
-  for (size_t i = 0; i < n; ++i) q.params()[i] += 0.01f * static_cast<float>(i % 7);
+  for (size_t i = 0; i < n; ++i) q.mutableParams()[i] += 0.01f * static_cast<float>(i % 7);
   for (size_t i = 0; i < n; ++i) {
     q.slotGrad(0)[i] = 0.1f * static_cast<float>(i % 5) - 0.2f;
     q.slotGrad(1)[i] = 0.05f;

@@ -129,7 +129,7 @@ TEST(CriticEnsemble, LossGradientMatchesFiniteDifferences) {
     const TwinCriticT<double>& twin = e.c.twin();
     std::vector<double> g(twin.slotGrad(0), twin.slotGrad(0) + twin.paramCount() * 2);
     // y is a fixed target (no gradient through Q'): only the online parameters matter
-    test::expectGradientOk(test::checkGradient(e.c.twin().params(), g.data(), g.size(),
+    test::expectGradientOk(test::checkGradient(e.c.twin().mutableParams(), g.data(), g.size(),
                                                [&] {
                                                  std::vector<double> y;
                                                  double loss;

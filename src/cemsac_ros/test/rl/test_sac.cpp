@@ -82,7 +82,7 @@ TEST(Sac, TargetOnAHandBuiltBatchMasksTerminatedOnly) {
   const size_t ab = sac.actor().net().biasOffset(1);
   ap[ab + 0] = 0.2;
   ap[ab + 1] = -1.0;
-  double* tp = sac.critics().targetParams();
+  double* tp = sac.critics().mutableTargetParams();
   std::fill(tp, tp + sac.critics().totalParamCount(), 0.0);
   const size_t qb = sac.critics().net().biasOffset(1);
   tp[qb] = 1.5;
@@ -112,7 +112,7 @@ TEST(Sac, CriticLossGradientMatchesFiniteDifferences) {
   for (auto& e : eps) e = noise.normal();
   std::vector<double> g(sac.critics().totalParamCount());
   sac.criticLoss(b.view(), eps.data(), g.data());
-  test::expectGradientOk(test::checkGradient(sac.critics().params(), g.data(), g.size(),
+  test::expectGradientOk(test::checkGradient(sac.critics().mutableParams(), g.data(), g.size(),
                                              [&] { return sac.criticLoss(b.view(), eps.data(), nullptr); }),
                          "SAC critic loss");
 }
@@ -159,7 +159,7 @@ TEST(Sac, UpdateIsItsDocumentedPiecesInTheDocumentedRngOrder) {
   nn::AdamT<double> qadam(nq, nn::AdamConfig());
   qadam.step(q.data(), gq.data());
   polyakUpdate(qt.data(), q.data(), 0, nq, c.tau);
-  std::copy(q.begin(), q.end(), b.critics().params());
+  std::copy(q.begin(), q.end(), b.critics().mutableParams());
   // actor step by hand with the stepped critics
   const size_t na = b.actorParamCount();
   std::vector<double> ga(na), pa(b.actorParameters(), b.actorParameters() + na);

@@ -63,7 +63,7 @@ TEST(Td3, TargetPolicySmoothingOnAHandBuiltBatch) {
   genome[td3.actor().net().biasOffset(1)] = 1.0;
   td3.setActorParameters(genome.data());  // actor and target actor
   // each target critic: h = relu(0 * s + 1 * a + 1), Q = 1 * h - 1 = a (a > -1)
-  double* tp = td3.critics().targetParams();
+  double* tp = td3.critics().mutableTargetParams();
   const auto& net = td3.critics().net();
   for (int k = 0; k < 2; ++k) {
     double* q = tp + k * td3.critics().paramCount();
@@ -97,7 +97,7 @@ TEST(Td3, CriticLossGradientMatchesFiniteDifferences) {
   for (auto& v : n) v = rng.normal();
   std::vector<double> g(td3.critics().totalParamCount());
   td3.criticLoss(b.view(), n.data(), g.data());
-  test::expectGradientOk(test::checkGradient(td3.critics().params(), g.data(), g.size(),
+  test::expectGradientOk(test::checkGradient(td3.critics().mutableParams(), g.data(), g.size(),
                                              [&] { return td3.criticLoss(b.view(), n.data(), nullptr); }),
                          "TD3 critic loss");
 }

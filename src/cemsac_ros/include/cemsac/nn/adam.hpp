@@ -8,7 +8,8 @@
 // coefficients), then applyRange() on disjoint ranges, possibly from several threads. applyRange
 // sums several gradient buffers (one per thread, in a fixed order, so results are deterministic)
 // while it updates, which fuses the gradient reduction into the optimiser's single pass;
-// applyRangeWithPolyak() fuses a target network's Polyak average into the same pass.
+// applyRangeWith() fuses a target network's Polyak average and the bf16 roundings of both into
+// the same pass.
 //
 // Float runs an AVX-512 build of the pass where the CPU has AVX-512F, a generic build otherwise;
 // both give the same bits (no fused multiply-add, IEEE sqrt and division), so a run's results do
@@ -33,6 +34,21 @@ struct AdamConfig {
   void validate(const std::string& owner = "adam") const;
 };
 
+// What applyRangeWith() also does in its pass, element by element after the step (arrays indexed
+// as the parameters):
+//   target       target = (1 - tau) target + tau params (polyakUpdate()'s formula, on the
+//                stepped parameters): a target network's Polyak average;
+//   params_bf16  float only: nn::toBf16Bits of each stepped parameter, and target_bf16 (required
+//                with a target) of each averaged target value: the bf16 copies a bf16 network
+//                forwards with, made where the values are already in registers.
+template <class S>
+struct AdamAlso {
+  S* target = nullptr;
+  double tau = 0;
+  uint16_t* params_bf16 = nullptr;
+  uint16_t* target_bf16 = nullptr;
+};
+
 template <class S>
 class AdamT {
  public:
@@ -52,10 +68,9 @@ class AdamT {
   // g = grads[0] + grads[1] + ... (num_grads >= 1 buffers of size()).
   void beginStep();
   void applyRange(S* params, const S* const* grads, int num_grads, size_t begin, size_t end, bool vectorised = true);
-  // applyRange(), then target = (1 - tau) target + tau params on the same range, in one pass
-  // (polyakUpdate()'s formula, on the stepped parameters).
-  void applyRangeWithPolyak(S* params, const S* const* grads, int num_grads, size_t begin, size_t end, S* target,
-                            double tau, bool vectorised = true);
+  // applyRange() with the work of AdamAlso in the same pass, on the same range.
+  void applyRangeWith(S* params, const S* const* grads, int num_grads, size_t begin, size_t end,
+                      const AdamAlso<S>& also, bool vectorised = true);
 
   // Zero moments and step count: a fresh optimiser (CEM-SAC/CEM-TD3 give each actor one).
   void reset();
@@ -65,9 +80,6 @@ class AdamT {
   void load(std::istream& is);
 
  private:
-  void pass(S* params, const S* const* grads, int num_grads, size_t begin, size_t end, S* target, double tau,
-            bool vectorised);
-
   AdamConfig config_;
   std::vector<S> m_, v_;
   int64_t t_ = 0;

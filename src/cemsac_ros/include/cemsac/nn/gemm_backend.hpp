@@ -35,6 +35,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <memory>
 #include <string>
 #include <vector>
@@ -109,6 +110,17 @@ bool inLibraryCall();
 // same bits (integer arithmetic only).
 void roundToBf16(const float* src, uint16_t* dst, size_t n, bool vectorised = true);
 
+// The rounding of one value (roundToBf16's loop body), for loops that round as they go (Adam's
+// pass writes the bf16 copy of the parameters it steps). Integer arithmetic only: the same bits
+// in every build.
+[[gnu::always_inline]] inline uint16_t toBf16Bits(float x) {
+  uint32_t u;
+  std::memcpy(&u, &x, sizeof(u));
+  const bool nan = (u & 0x7fffffffu) > 0x7f800000u;
+  const uint32_t rounded = (u + 0x7fffu + ((u >> 16) & 1u)) >> 16;
+  return static_cast<uint16_t>(nan ? ((u >> 16) | 0x40u) : rounded);
+}
+
 // --- the per-layer kernels a float workspace uses --------------------------------------------
 // One object per MlpWorkspace (created from the network's layer sizes and activation); calls for
 // disjoint row ranges may run concurrently. entry(r0, r1, ldx) returns a handle for a planned
@@ -127,7 +139,10 @@ class MlpKernels {
   virtual int entry(int r0, int r1, int ldx) const = 0;
   // Layer l (out > 1) on the rows of entry e: y (rows x out, contiguous) = act(x W^T + b),
   // activation for hidden layers only. x: the rows' input (leading dimension = layer width).
-  virtual void forwardLayer(int e, int l, const float* x, const float* w, const float* b, float* y) = 0;
+  // wbf (bf16 kernels; nullptr: round w here): w already rounded to bf16 by its owner, valid
+  // until the backward of this forward has run.
+  virtual void forwardLayer(int e, int l, const float* x, const float* w, const float* b, float* y,
+                            const uint16_t* wbf) = 0;
   // Layer l (out > 1) after forwardLayer of the same entry and rows: gw = delta^T X (if gw),
   // next = delta W (rows x in, if next). delta: rows x out, contiguous.
   virtual void backwardLayer(int e, int l, const float* delta, const float* x, const float* w, float* gw,
@@ -139,6 +154,8 @@ class MlpKernels {
                                     float* dxc) = 0;
   // A copy for another workspace (its own buffers; shares nothing mutable).
   virtual std::unique_ptr<MlpKernels> clone() const = 0;
+  // True when the matmuls take bf16 inputs.
+  virtual bool bf16() const = 0;
   virtual std::string describe() const = 0;
 };
 

@@ -22,6 +22,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <istream>
 #include <memory>
 #include <ostream>
@@ -88,8 +89,12 @@ class MlpT {
   void loadParameters(std::istream& is, S* params) const;
 
   // Forward rows [r0, r1) of x (leading dimension ldx >= inputSize()). The output lands in
-  // ws.output() rows [r0, r1) (leading dimension outputSize()).
-  void forward(const S* params, const S* x, int ldx, int r0, int r1, MlpWorkspace<S>& ws) const;
+  // ws.output() rows [r0, r1) (leading dimension outputSize()). rounded (float, a bf16
+  // workspace; ignored otherwise): the parameters already rounded to bf16 by their owner
+  // (paramCount() values, params' layout; nn::toBf16Bits of each), so that the layers do not
+  // round the weights again; it must stay unchanged until the backward of this forward has run.
+  void forward(const S* params, const S* x, int ldx, int r0, int r1, MlpWorkspace<S>& ws,
+               const uint16_t* rounded = nullptr) const;
 
   // Backward for rows [r0, r1) after forward() of the same rows; ws.outputGrad() rows [r0, r1)
   // must hold dL/dy. Writes dL/dparams into grad (paramCount(), overwritten; nullptr: skip)
@@ -131,6 +136,9 @@ class MlpWorkspace {
   int maxRows() const { return max_rows_; }
   // The oneDNN kernels, or nullptr when the networks' OpenBLAS code runs.
   const MlpKernels* kernels() const { return kernels_.get(); }
+  // True when the layers run bf16 matmuls (the owner of the parameters may then keep their
+  // rounding and pass it to forward()).
+  bool bf16() const { return kernels_ && kernels_->bf16(); }
   S* output() { return act_.back().data(); }
   const S* output() const { return act_.back().data(); }
   S* outputGrad() { return out_grad_.data(); }

@@ -12,6 +12,15 @@
 //
 // Polyak (tau): target <- (1 - tau) * target + tau * online, elementwise in S as
 // target * S(1 - tau) + S(tau) * online.
+//
+// bf16 (workspaces built under a bf16 GEMM config): the critics keep the bf16 rounding of their
+// online and target parameters beside them, made in the optimiser's pass (Adam and Polyak round
+// the values they write, nn::AdamAlso) and by every other writer here (initialize, load,
+// copyOnlineToTarget, polyakRange), so each weight version is rounded once, not at each of the
+// three forwards an update makes with it. The forwards take that rounding (MlpT::forward's
+// `rounded`): the same bits as rounding in the layers. Only this class writes the parameters
+// while it keeps the rounding; mutableParams() hands out write access and ends the keeping for
+// good (the layers then round on every forward, as without it).
 #pragma once
 
 #include <istream>
@@ -43,10 +52,22 @@ class TwinCriticT {
   size_t paramCount() const { return net_.paramCount(); }
   size_t totalParamCount() const { return 2 * net_.paramCount(); }
 
-  S* params() { return params_.data(); }
   const S* params() const { return params_.data(); }
-  S* targetParams() { return target_.data(); }
   const S* targetParams() const { return target_.data(); }
+  // Write access to the parameters (gradient checks, tests). After the first call the forwards
+  // round the weights on every call again (bf16), so that any write through the pointer, at any
+  // time, is seen; see "bf16" above.
+  S* mutableParams() {
+    keep_rounded_ = false;
+    return params_.data();
+  }
+  S* mutableTargetParams() {
+    keep_rounded_ = false;
+    return target_.data();
+  }
+  // True while the bf16 roundings of the parameters are kept (bf16 workspaces, no write access
+  // handed out).
+  bool keepsRoundedWeights() const { return keep_rounded_; }
   S* slotGrad(int slot) { return grads_[slot].data(); }
   const S* slotGrad(int slot) const { return grads_[slot].data(); }
   nn::AdamT<S>& optimizer() { return adam_; }
@@ -94,6 +115,11 @@ class TwinCriticT {
   nn::AdamT<S> adam_;
   nn::MlpWorkspace<S> ws1_, ws2_;
   std::vector<S> dact2_;
+  // bf16: the roundings of params_ and target_ (same layout), kept while keep_rounded_
+  std::vector<uint16_t> rounded_, rounded_target_;
+  bool keep_rounded_ = false;
+  // Rounds params_ and target_ whole (after a write that did not round as it went).
+  void roundAll();
 };
 
 using TwinCritic = TwinCriticT<float>;

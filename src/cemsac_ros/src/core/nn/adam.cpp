@@ -1,5 +1,7 @@
 #include "cemsac/nn/adam.hpp"
 
+#include "cemsac/nn/gemm_backend.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -68,17 +70,31 @@ struct Coef {
   S b1, c1, b2, c2, ss, bc2, eps, keep, mix;
 };
 
+// Where one pass writes: the moments, the parameters, and optionally the target and the bf16
+// roundings of both.
+template <class S>
+struct Out {
+  S *p, *m, *v, *t;
+  uint16_t *pb, *tb;
+};
+
 // One fused pass over n elements: g = g0 (+ g1), m, v and p updated, then (kPolyak) the target
-// t = keep t + mix p. The formula is written exactly as the header states it, each product and
-// sum in that order; the file is compiled with -ffp-contract=off, so no build fuses a
-// multiply-add, and sqrt and division are IEEE-exact in every build: the generic and the AVX-512
-// builds below give the same bits. A plain loop, not Eigen: Eigen's packet width is fixed when a
-// file is compiled (SSE2 here, the core targets plain x86-64), and a target attribute cannot
-// widen it; the compiler vectorises this loop at the width of the build it is in.
-template <class S, int NG, bool kPolyak>
-[[gnu::always_inline]] inline void adamLoop(S* __restrict p, S* __restrict m, S* __restrict v, S* __restrict t,
-                                            const S* __restrict g0, const S* __restrict g1, size_t n,
+// t = keep t + mix p, then (kRound) the bf16 roundings of p (and t). The formula is written
+// exactly as the header states it, each product and sum in that order; the file is compiled with
+// -ffp-contract=off, so no build fuses a multiply-add, and sqrt and division are IEEE-exact in
+// every build: the generic and the AVX-512 builds below give the same bits. A plain loop, not
+// Eigen: Eigen's packet width is fixed when a file is compiled (SSE2 here, the core targets
+// plain x86-64), and a target attribute cannot widen it; the compiler vectorises this loop at the
+// width of the build it is in.
+template <class S, int NG, bool kPolyak, bool kRound>
+[[gnu::always_inline]] inline void adamLoop(const Out<S>& o, const S* __restrict g0, const S* __restrict g1, size_t n,
                                             const Coef<S>& coef) {
+  S* __restrict p = o.p;
+  S* __restrict m = o.m;
+  S* __restrict v = o.v;
+  S* __restrict t = o.t;
+  uint16_t* __restrict pb = o.pb;
+  uint16_t* __restrict tb = o.tb;
   const Coef<S> c = coef;
   for (size_t i = 0; i < n; ++i) {
     const S g = NG == 2 ? g0[i] + g1[i] : g0[i];
@@ -88,23 +104,27 @@ template <class S, int NG, bool kPolyak>
     m[i] = mi;
     v[i] = vi;
     p[i] = pi;
-    if constexpr (kPolyak) t[i] = t[i] * c.keep + c.mix * pi;
+    if constexpr (kRound) pb[i] = toBf16Bits(pi);
+    if constexpr (kPolyak) {
+      const S ti = t[i] * c.keep + c.mix * pi;
+      t[i] = ti;
+      if constexpr (kRound) tb[i] = toBf16Bits(ti);
+    }
   }
 }
 
-using FloatLoop = void (*)(float*, float*, float*, float*, const float*, const float*, size_t, const Coef<float>&);
+using FloatLoop = void (*)(const Out<float>&, const float*, const float*, size_t, const Coef<float>&);
 
 // The float loop in an AVX-512 build (16 lanes; Adam walks every parameter of both critics and the
 // actor once per update, about 10 % of a Humanoid-v3 bf16 update at SSE2 width) and a generic one.
-template <int NG, bool kPolyak>
-__attribute__((target("avx512f"))) void adamAvx512(float* p, float* m, float* v, float* t, const float* g0,
-                                                   const float* g1, size_t n, const Coef<float>& c) {
-  adamLoop<float, NG, kPolyak>(p, m, v, t, g0, g1, n, c);
+template <int NG, bool kPolyak, bool kRound>
+__attribute__((target("avx512f"))) void adamAvx512(const Out<float>& o, const float* g0, const float* g1, size_t n,
+                                                   const Coef<float>& c) {
+  adamLoop<float, NG, kPolyak, kRound>(o, g0, g1, n, c);
 }
-template <int NG, bool kPolyak>
-void adamGeneric(float* p, float* m, float* v, float* t, const float* g0, const float* g1, size_t n,
-                 const Coef<float>& c) {
-  adamLoop<float, NG, kPolyak>(p, m, v, t, g0, g1, n, c);
+template <int NG, bool kPolyak, bool kRound>
+void adamGeneric(const Out<float>& o, const float* g0, const float* g1, size_t n, const Coef<float>& c) {
+  adamLoop<float, NG, kPolyak, kRound>(o, g0, g1, n, c);
 }
 
 bool cpuHasAvx512f() {
@@ -112,24 +132,30 @@ bool cpuHasAvx512f() {
   return yes;
 }
 
-template <int NG, bool kPolyak>
+template <int NG, bool kPolyak, bool kRound>
 FloatLoop floatLoop(bool vectorised) {
-  return vectorised && cpuHasAvx512f() ? &adamAvx512<NG, kPolyak> : &adamGeneric<NG, kPolyak>;
+  return vectorised && cpuHasAvx512f() ? &adamAvx512<NG, kPolyak, kRound> : &adamGeneric<NG, kPolyak, kRound>;
 }
 
-// S = float: the build chosen above; double (the gradient checks): the generic code.
+template <int NG, bool kPolyak>
+FloatLoop floatLoop(bool round, bool vectorised) {
+  return round ? floatLoop<NG, kPolyak, true>(vectorised) : floatLoop<NG, kPolyak, false>(vectorised);
+}
+
+// S = float: the build chosen above; double (the gradient checks; never rounded): the generic code.
 template <class S>
-void adamPass(S* p, S* m, S* v, S* t, const S* g0, const S* g1, size_t n, const Coef<S>& c, bool vectorised) {
+void adamPass(const Out<S>& o, const S* g0, const S* g1, size_t n, const Coef<S>& c, bool vectorised) {
   if constexpr (std::is_same_v<S, float>) {
-    const FloatLoop f = g1 ? (t ? floatLoop<2, true>(vectorised) : floatLoop<2, false>(vectorised))
-                           : (t ? floatLoop<1, true>(vectorised) : floatLoop<1, false>(vectorised));
-    f(p, m, v, t, g0, g1, n, c);
+    const bool r = o.pb != nullptr;
+    const FloatLoop f = g1 ? (o.t ? floatLoop<2, true>(r, vectorised) : floatLoop<2, false>(r, vectorised))
+                           : (o.t ? floatLoop<1, true>(r, vectorised) : floatLoop<1, false>(r, vectorised));
+    f(o, g0, g1, n, c);
   } else {
     (void)vectorised;
     if (g1) {
-      t ? adamLoop<S, 2, true>(p, m, v, t, g0, g1, n, c) : adamLoop<S, 2, false>(p, m, v, t, g0, g1, n, c);
+      o.t ? adamLoop<S, 2, true, false>(o, g0, g1, n, c) : adamLoop<S, 2, false, false>(o, g0, g1, n, c);
     } else {
-      t ? adamLoop<S, 1, true>(p, m, v, t, g0, g1, n, c) : adamLoop<S, 1, false>(p, m, v, t, g0, g1, n, c);
+      o.t ? adamLoop<S, 1, true, false>(o, g0, g1, n, c) : adamLoop<S, 1, false, false>(o, g0, g1, n, c);
     }
   }
 }
@@ -141,19 +167,17 @@ constexpr size_t kSumBlock = 512;
 
 template <class S>
 void AdamT<S>::applyRange(S* params, const S* const* grads, int num_grads, size_t begin, size_t end, bool vectorised) {
-  pass(params, grads, num_grads, begin, end, nullptr, 0.0, vectorised);
+  applyRangeWith(params, grads, num_grads, begin, end, AdamAlso<S>(), vectorised);
 }
 
 template <class S>
-void AdamT<S>::applyRangeWithPolyak(S* params, const S* const* grads, int num_grads, size_t begin, size_t end,
-                                    S* target, double tau, bool vectorised) {
-  pass(params, grads, num_grads, begin, end, target, tau, vectorised);
-}
-
-template <class S>
-void AdamT<S>::pass(S* params, const S* const* grads, int num_grads, size_t begin, size_t end, S* target, double tau,
-                    bool vectorised) {
+void AdamT<S>::applyRangeWith(S* params, const S* const* grads, int num_grads, size_t begin, size_t end,
+                              const AdamAlso<S>& also, bool vectorised) {
   if (begin >= end) return;
+  if (also.params_bf16 && (!std::is_same_v<S, float> || (also.target && !also.target_bf16))) {
+    throw std::logic_error(
+        "Adam: a bf16 rounding is for float parameters, and with a target it needs the target's rounding too");
+  }
   const Coef<S> c{beta1_,
                   one_minus_beta1_,
                   beta2_,
@@ -161,12 +185,18 @@ void AdamT<S>::pass(S* params, const S* const* grads, int num_grads, size_t begi
                   step_size_,
                   bc2_sqrt_,
                   eps_,
-                  static_cast<S>(1.0 - tau),
-                  static_cast<S>(tau)};
-  S* t = target ? target + begin : nullptr;
+                  static_cast<S>(1.0 - also.tau),
+                  static_cast<S>(also.tau)};
+  auto out = [&](size_t i) {
+    return Out<S>{params + i,
+                  m_.data() + i,
+                  v_.data() + i,
+                  also.target ? also.target + i : nullptr,
+                  also.params_bf16 ? also.params_bf16 + i : nullptr,
+                  also.params_bf16 && also.target ? also.target_bf16 + i : nullptr};
+  };
   if (num_grads <= 2) {
-    adamPass<S>(params + begin, m_.data() + begin, v_.data() + begin, t, grads[0] + begin,
-                num_grads == 2 ? grads[1] + begin : nullptr, end - begin, c, vectorised);
+    adamPass<S>(out(begin), grads[0] + begin, num_grads == 2 ? grads[1] + begin : nullptr, end - begin, c, vectorised);
     return;
   }
   S gsum[kSumBlock];
@@ -176,8 +206,7 @@ void AdamT<S>::pass(S* params, const S* const* grads, int num_grads, size_t begi
     for (int k = 1; k < num_grads; ++k) {
       for (size_t j = 0; j < n; ++j) gsum[j] += grads[k][i + j];
     }
-    adamPass<S>(params + i, m_.data() + i, v_.data() + i, target ? target + i : nullptr, gsum, nullptr, n, c,
-                vectorised);
+    adamPass<S>(out(i), gsum, nullptr, n, c, vectorised);
   }
 }
 

@@ -81,13 +81,7 @@ void execute(dnnl_primitive_t p, dnnl_stream_t s, int nargs, const dnnl_exec_arg
 // Integer arithmetic only, so every build below gives the same bits (the AVX512_BF16
 // instruction vcvtneps2bf16 would be faster still but flushes denormal inputs to zero).
 [[gnu::always_inline]] inline void toBf16Loop(const float* __restrict src, uint16_t* __restrict dst, size_t n) {
-  for (size_t i = 0; i < n; ++i) {
-    uint32_t u;
-    std::memcpy(&u, &src[i], sizeof(u));
-    const bool nan = (u & 0x7fffffffu) > 0x7f800000u;
-    const uint32_t rounded = (u + 0x7fffu + ((u >> 16) & 1u)) >> 16;
-    dst[i] = static_cast<uint16_t>(nan ? ((u >> 16) | 0x40u) : rounded);
-  }
+  for (size_t i = 0; i < n; ++i) dst[i] = toBf16Bits(src[i]);
 }
 
 // The same loop compiled for AVX-512 (16 lanes): the build targets plain x86-64, where it runs
@@ -242,6 +236,7 @@ class OneDnnKernels final : public MlpKernels {
         e.wbf.assign(wtotal, 0);
         e.dbf.assign(static_cast<size_t>(rows) * maxw, 0);
         e.wsrc.assign(L, nullptr);
+        e.wext.assign(L, nullptr);
       }
       e.stream = dnnl::stream(cpuEngine());
       entries_.push_back(std::move(e));
@@ -256,7 +251,8 @@ class OneDnnKernels final : public MlpKernels {
     return -1;
   }
 
-  void forwardLayer(int ei, int l, const float* x, const float* w, const float* b, float* y) override {
+  void forwardLayer(int ei, int l, const float* x, const float* w, const float* b, float* y,
+                    const uint16_t* wbf) override {
     Entry& e = entries_[ei];
     Layer& ly = e.layers[l];
     const int rows = e.r1 - e.r0, in = shape_.sizes[l], out = shape_.sizes[l + 1];
@@ -266,9 +262,14 @@ class OneDnnKernels final : public MlpKernels {
     }
     uint16_t* xb = xbf_[l].data() + static_cast<size_t>(e.r0) * in;
     toBf16(x, xb, static_cast<size_t>(rows) * in);
-    uint16_t* wb = e.wbf.data() + w_off_[l];
-    toBf16(w, wb, static_cast<size_t>(out) * in);
+    const uint16_t* wb = wbf;
+    if (!wb) {
+      uint16_t* own = e.wbf.data() + w_off_[l];
+      toBf16(w, own, static_cast<size_t>(out) * in);
+      wb = own;
+    }
     e.wsrc[l] = w;
+    e.wext[l] = wbf;
     ly.fwd.run(e.stream.get(), xb, wb, b, y);
   }
 
@@ -313,6 +314,8 @@ class OneDnnKernels final : public MlpKernels {
     return std::make_unique<OneDnnKernels>(shape_, max_rows_, cfg_);
   }
 
+  bool bf16() const override { return bf16_; }
+
   std::string describe() const override {
     std::string s = std::string("onednn ") + toString(cfg_.precision) + " rows";
     for (const Entry& e : entries_) s += " [" + std::to_string(e.r0) + "," + std::to_string(e.r1) + ")";
@@ -335,21 +338,24 @@ class OneDnnKernels final : public MlpKernels {
     int r0 = 0, r1 = 0;
     std::vector<Layer> layers;
     std::vector<char> scratch;
-    std::vector<uint16_t> wbf, dbf;  // bf16: this range's copy of the weights, of a delta
-    std::vector<const float*> wsrc;  // bf16: whose weights wbf holds, per layer
-    std::vector<float> wcol;         // input-gradient columns: their first-layer weights, dense
-    std::vector<uint16_t> wcol_bf;   // the same in bf16
+    std::vector<uint16_t> wbf, dbf;     // bf16: this range's copy of the weights, of a delta
+    std::vector<const float*> wsrc;     // bf16: whose weights the last forward used, per layer
+    std::vector<const uint16_t*> wext;  // bf16: their rounding as the owner gave it (nullptr: in wbf)
+    std::vector<float> wcol;            // input-gradient columns: their first-layer weights, dense
+    std::vector<uint16_t> wcol_bf;      // the same in bf16
     dnnl::stream stream;
   };
-  // bf16: layer l's weights w as the last forward of this entry rounded them, rounded again if
-  // w are other weights than that forward's (a backward without its forward; not in an update).
+  // bf16: layer l's weights w as the last forward of this entry used them (rounded here, or the
+  // owner's rounding), rounded again if w are other weights than that forward's (a backward
+  // without its forward; not in an update).
   const uint16_t* bf16Weights(Entry& e, int l, const float* w) {
     uint16_t* wb = e.wbf.data() + w_off_[l];
     if (e.wsrc[l] != w) {
       toBf16(w, wb, static_cast<size_t>(shape_.sizes[l + 1]) * shape_.sizes[l]);
       e.wsrc[l] = w;
+      e.wext[l] = nullptr;
     }
-    return wb;
+    return e.wext[l] ? e.wext[l] : wb;
   }
   static void* alignedScratch(Entry& e) {
     const uintptr_t p = reinterpret_cast<uintptr_t>(e.scratch.data());

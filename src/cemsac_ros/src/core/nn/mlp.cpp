@@ -252,7 +252,9 @@ void MlpT<S>::loadParameters(std::istream& is, S* params) const {
 }
 
 template <class S>
-void MlpT<S>::forward(const S* params, const S* x, int ldx, int r0, int r1, MlpWorkspace<S>& ws) const {
+void MlpT<S>::forward(const S* params, const S* x, int ldx, int r0, int r1, MlpWorkspace<S>& ws,
+                      const uint16_t* rounded) const {
+  (void)rounded;  // double: never rounded
   const int rows = r1 - r0;
   if (rows <= 0) return;
   const int L = numLayers();
@@ -268,7 +270,7 @@ void MlpT<S>::forward(const S* params, const S* x, int ldx, int r0, int r1, MlpW
     if constexpr (std::is_same_v<S, float>) {
       if (e >= 0 && out > 1) {
         // bias and activation fused into the matmul
-        ws.kernels_->forwardLayer(e, l, xin, w, b, y);
+        ws.kernels_->forwardLayer(e, l, xin, w, b, y, rounded ? rounded + weightOffset(l) : nullptr);
         continue;
       }
     }

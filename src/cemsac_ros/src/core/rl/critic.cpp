@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <type_traits>
 
 #include "cemsac/util/binary_io.hpp"
 
@@ -35,6 +36,21 @@ TwinCriticT<S>::TwinCriticT(int obs_dim, int act_dim, const std::vector<int>& hi
                                 std::to_string(kMaxSlots));
   }
   grads_.assign(slots, std::vector<S>(2 * net_.paramCount(), S(0)));
+  if (ws1_.bf16()) {
+    // zeros round to zeros: the roundings match the (zero) parameters from here on
+    rounded_.assign(2 * net_.paramCount(), 0);
+    rounded_target_.assign(2 * net_.paramCount(), 0);
+    keep_rounded_ = true;
+  }
+}
+
+template <class S>
+void TwinCriticT<S>::roundAll() {
+  if constexpr (std::is_same_v<S, float>) {
+    if (!keep_rounded_) return;
+    nn::roundToBf16(params_.data(), rounded_.data(), params_.size());
+    nn::roundToBf16(target_.data(), rounded_target_.data(), target_.size());
+  }
 }
 
 template <class S>
@@ -47,13 +63,16 @@ void TwinCriticT<S>::initialize(nn::Init init, Rng& rng) {
 template <class S>
 void TwinCriticT<S>::copyOnlineToTarget() {
   std::copy(params_.begin(), params_.end(), target_.begin());
+  roundAll();
 }
 
 template <class S>
 void TwinCriticT<S>::forwardOne(int k, bool target, const S* x, int r0, int r1, S* q) {
-  const S* p = (target ? target_.data() : params_.data()) + k * paramCount();
+  const size_t off = k * paramCount();
+  const S* p = (target ? target_.data() : params_.data()) + off;
+  const uint16_t* rounded = keep_rounded_ ? (target ? rounded_target_.data() : rounded_.data()) + off : nullptr;
   nn::MlpWorkspace<S>& ws = k == 0 ? ws1_ : ws2_;
-  net_.forward(p, x, inputSize(), r0, r1, ws);
+  net_.forward(p, x, inputSize(), r0, r1, ws, rounded);
   const S* o = ws.output();
   for (int r = r0; r < r1; ++r) q[r] = o[r];
 }
@@ -103,12 +122,23 @@ void TwinCriticT<S>::stepRange(size_t begin, size_t end, int num_slots, double t
   const S* g[kMaxSlots];
   const int n = std::min<int>(num_slots, kMaxSlots);
   for (int k = 0; k < n; ++k) g[k] = grads_[k].data();
-  adam_.applyRangeWithPolyak(params_.data(), g, n, begin, end, target_.data(), tau);
+  nn::AdamAlso<S> also;
+  also.target = target_.data();
+  also.tau = tau;
+  if (keep_rounded_) {
+    also.params_bf16 = rounded_.data();
+    also.target_bf16 = rounded_target_.data();
+  }
+  adam_.applyRangeWith(params_.data(), g, n, begin, end, also);
 }
 
 template <class S>
 void TwinCriticT<S>::polyakRange(size_t begin, size_t end, double tau) {
   polyakUpdate(target_.data(), params_.data(), begin, end, tau);
+  if constexpr (std::is_same_v<S, float>) {
+    if (keep_rounded_ && begin < end)
+      nn::roundToBf16(target_.data() + begin, rounded_target_.data() + begin, end - begin);
+  }
 }
 
 template <class S>
@@ -139,6 +169,7 @@ void TwinCriticT<S>::load(std::istream& is) {
   adam_.load(is);
   params_.swap(p);
   target_.swap(t);
+  roundAll();
 }
 
 template class TwinCriticT<float>;

@@ -170,7 +170,10 @@ Td3ActorStats Td3T<S>::updateActor(const BatchView<S>& b) {
   auto step = [&](int slot) {
     int64_t p0, p1;
     util::ThreadTeam::share(static_cast<int64_t>(actor_params_.size()), slot, T, &p0, &p1);
-    actor_adam_.applyRangeWithPolyak(actor_params_.data(), grads, T, p0, p1, actor_target_.data(), tau);
+    nn::AdamAlso<S> also;
+    also.target = actor_target_.data();
+    also.tau = tau;
+    actor_adam_.applyRangeWith(actor_params_.data(), grads, T, p0, p1, also);
   };
   critic_.parallel(step);
   Td3ActorStats st;
