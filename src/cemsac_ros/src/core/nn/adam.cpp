@@ -86,15 +86,13 @@ struct Out {
 // Eigen: Eigen's packet width is fixed when a file is compiled (SSE2 here, the core targets
 // plain x86-64), and a target attribute cannot widen it; the compiler vectorises this loop at the
 // width of the build it is in.
+// (The arrays are restrict parameters, not struct members: g++ honours restrict on parameters,
+// and without it the six outputs need more runtime alias checks than it versions a loop for.)
 template <class S, int NG, bool kPolyak, bool kRound>
-[[gnu::always_inline]] inline void adamLoop(const Out<S>& o, const S* __restrict g0, const S* __restrict g1, size_t n,
-                                            const Coef<S>& coef) {
-  S* __restrict p = o.p;
-  S* __restrict m = o.m;
-  S* __restrict v = o.v;
-  S* __restrict t = o.t;
-  uint16_t* __restrict pb = o.pb;
-  uint16_t* __restrict tb = o.tb;
+[[gnu::always_inline]] inline void adamArrays(S* __restrict p, S* __restrict m, S* __restrict v, S* __restrict t,
+                                              uint16_t* __restrict pb, uint16_t* __restrict tb,
+                                              const S* __restrict g0, const S* __restrict g1, size_t n,
+                                              const Coef<S>& coef) {
   const Coef<S> c = coef;
   for (size_t i = 0; i < n; ++i) {
     const S g = NG == 2 ? g0[i] + g1[i] : g0[i];
@@ -111,6 +109,11 @@ template <class S, int NG, bool kPolyak, bool kRound>
       if constexpr (kRound) tb[i] = toBf16Bits(ti);
     }
   }
+}
+
+template <class S, int NG, bool kPolyak, bool kRound>
+[[gnu::always_inline]] inline void adamLoop(const Out<S>& o, const S* g0, const S* g1, size_t n, const Coef<S>& c) {
+  adamArrays<S, NG, kPolyak, kRound>(o.p, o.m, o.v, o.t, o.pb, o.tb, g0, g1, n, c);
 }
 
 using FloatLoop = void (*)(const Out<float>&, const float*, const float*, size_t, const Coef<float>&);
