@@ -90,9 +90,8 @@ struct Out {
 // and without it the six outputs need more runtime alias checks than it versions a loop for.)
 template <class S, int NG, bool kPolyak, bool kRound>
 [[gnu::always_inline]] inline void adamArrays(S* __restrict p, S* __restrict m, S* __restrict v, S* __restrict t,
-                                              uint16_t* __restrict pb, uint16_t* __restrict tb,
-                                              const S* __restrict g0, const S* __restrict g1, size_t n,
-                                              const Coef<S>& coef) {
+                                              uint16_t* __restrict pb, uint16_t* __restrict tb, const S* __restrict g0,
+                                              const S* __restrict g1, size_t n, const Coef<S>& coef) {
   const Coef<S> c = coef;
   for (size_t i = 0; i < n; ++i) {
     const S g = NG == 2 ? g0[i] + g1[i] : g0[i];
