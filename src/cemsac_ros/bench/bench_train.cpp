@@ -52,6 +52,8 @@
 #include "../src/node/ros_env.hpp"
 #include "cemsac/algo/trainer.hpp"
 #include "cemsac/env/mujoco_env.hpp"
+#include "cemsac/nn/gemm_backend.hpp"
+#include "cemsac/util/cpu.hpp"
 
 namespace {
 
@@ -168,10 +170,11 @@ Result runOne(const std::string& env_id, const std::string& server, const std::s
   std::printf(
       "train_bench task=%s algo=%s counted_steps=%ld env_steps=%ld wall_s=%.1f env_steps_per_s=%.0f "
       "updates=%ld updates_per_s=%.1f ms_per_update=%.3f share_env_server=%.3f share_transport=%.3f "
-      "share_updates=%.3f share_policy=%.3f share_other=%.3f\n",
+      "share_updates=%.3f share_policy=%.3f share_other=%.3f %s\n",
       env_id.c_str(), algo_name.c_str(), static_cast<long>(trainer->totalSteps()), static_cast<long>(all_steps), r.wall,
       all_steps / r.wall, static_cast<long>(updates), updates / r.wall, updates ? 1e3 * t.updates / updates : 0.0,
-      env_server / r.wall, transport / r.wall, t.updates / r.wall, t.policy / r.wall, other / r.wall);
+      env_server / r.wall, transport / r.wall, t.updates / r.wall, t.policy / r.wall, other / r.wall,
+      util::cpuLabel().c_str());
   std::fflush(stdout);
   r.updates_per_counted = static_cast<double>(updates) / trainer->totalSteps();
   r.ms_per_update = updates ? 1e3 * t.updates / updates : 0.0;
@@ -203,8 +206,9 @@ void project(const std::string& env_id, const std::string& algo_name, const std:
   r.hours_1e6 = seconds / 3600.0;
   std::printf(
       "train_projection task=%s algo=%s profile=%s steps=1000000 hours=%.2f updates=%.0f ms_per_update=%.3f "
-      "seconds_per_interaction_without_updates=%.6f\n",
-      env_id.c_str(), algo_name.c_str(), profile.c_str(), r.hours_1e6, updates, r.ms_per_update, r.nonupdate_per_step);
+      "seconds_per_interaction_without_updates=%.6f %s\n",
+      env_id.c_str(), algo_name.c_str(), profile.c_str(), r.hours_1e6, updates, r.ms_per_update, r.nonupdate_per_step,
+      util::cpuLabel().c_str());
   std::fflush(stdout);
 }
 
@@ -246,8 +250,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bench_train: --profile: %s\n", e.what());
     return 2;
   }
-  std::printf("# bench_train: %s configurations, %d env slots, %d update thread(s)\n", opt.profile.c_str(),
-              opt.num_envs, opt.threads);
+  // the CPU by family and AVX-512 flags (family 25 came with and without AVX-512), and the
+  // backend gemm_backend: auto resolves to there
+  std::printf("# bench_train: %s configurations, %d env slots, %d update thread(s), %s\n# cpu: %s; %s\n",
+              opt.profile.c_str(), opt.num_envs, opt.threads, util::cpuLabel().c_str(),
+              util::cpuDescription().c_str(), nn::autoBackendReason().c_str());
   auto runTask = [&](const std::string& env_id, int64_t budget, const std::vector<std::string>& algos) {
     const double step_seconds = inprocessStepSeconds(env_id);
     std::printf("# %s: in-process env step %.1f us\n", env_id.c_str(), 1e6 * step_seconds);

@@ -25,8 +25,12 @@
 // Backends (nn/gemm_backend.hpp): every SAC case runs on openblas fp32, onednn fp32 and onednn
 // bf16, one line each (backend=, precision=); the oneDNN f32 and bf16 1024^3 matmul peaks of the
 // same run are printed as yardsticks next to OpenBLAS's. --torch also runs the peer with bf16
-// autocast (its --bf16, as run.sh with BF16=1), the fair peer of our bf16. Every line names the
-// CPU family (/proc/cpuinfo: 25 = Zen 4, 26 = Zen 5). --tasks Hopper,Ant limits the sizes,
+// autocast (its --bf16, as run.sh with BF16=1), the fair peer of our bf16, where the CPU has
+// AVX512_BF16 (elsewhere the peer's bf16 is emulated and neither it nor a bf16 ratio is shown).
+// Every figure line names the CPU by family and AVX-512 flags (util/cpu.hpp's label: family 25
+// came with and without AVX-512). Only the backends asked for are checked at start; one this
+// machine cannot run (bf16 without AVX-512) is skipped with a line saying why, as is its peak.
+// --tasks Hopper,Ant limits the sizes,
 // --threads 1 the thread counts, --backends onednn/bf16 the backends; --no-peaks skips the
 // yardsticks. With them one case runs alone for as long as --seconds says: the way to profile
 // one update, e.g. perf record -g -- bench_update --tasks Humanoid --threads 1 --backends
@@ -51,6 +55,7 @@
 #include "cemsac/rl/sac.hpp"
 #include "cemsac/rl/td3.hpp"
 #include "cemsac/util/blas.hpp"
+#include "cemsac/util/cpu.hpp"
 #include "flop_count.hpp"
 
 #ifndef CEMSAC_DEFAULT_TORCH_SCRIPT
@@ -162,7 +167,6 @@ struct Backend {
   const char* precision;
 };
 const Backend kBackends[] = {{"openblas", "fp32"}, {"onednn", "fp32"}, {"onednn", "bf16"}};
-int g_cpu_family = -1;
 
 cemsac::nn::GemmConfig gemmOf(const Backend& b, int threads) {
   cemsac::nn::GemmConfig g;
@@ -385,19 +389,21 @@ int main(int argc, char** argv) {
       return a == "--help" || a == "-h" ? 0 : 2;
     }
   }
-  g_cpu_family = cemsac::nn::cpuFamily();
-  const int F = g_cpu_family;
+  const cemsac::util::CpuFeatures& cpu = cemsac::util::cpu();
+  // every figure line ends with the CPU's label: family, AVX-512 flags, oneDNN's ISA (and limit)
+  const std::string label = cemsac::util::cpuLabel();
+  const char* F = label.c_str();
   std::printf(
-      "# bench_update: openblas_core=%s (OPENBLAS_CORETYPE=%s) onednn_isa=%s cpu_family=%d reps=%d seconds=%.2f "
-      "load=%.2f\n",
-      cemsac::blas::coreName(), std::getenv("OPENBLAS_CORETYPE") ? std::getenv("OPENBLAS_CORETYPE") : "unset",
-      cemsac::nn::oneDnnIsa().c_str(), F, o.reps, o.seconds, loadAverage());
-  for (const Backend& be : kBackends) {
-    const std::string problem = cemsac::nn::gemmSelfCheck(gemmOf(be, 1));
-    if (!problem.empty()) {
-      std::printf("# %s %s fails its start-up check: %s\n", be.backend, be.precision, problem.c_str());
-      return 1;
-    }
+      "# bench_update: openblas_core=%s (OPENBLAS_CORETYPE=%s) %s reps=%d seconds=%.2f load=%.2f\n# cpu: %s; %s\n",
+      cemsac::blas::coreName(), std::getenv("OPENBLAS_CORETYPE") ? std::getenv("OPENBLAS_CORETYPE") : "unset", F,
+      o.reps, o.seconds, loadAverage(), cemsac::util::cpuDescription().c_str(),
+      cemsac::nn::autoBackendReason().c_str());
+  const bool bf16_ok = cemsac::nn::bf16Unavailable().empty();
+  // the peer's bf16 autocast is emulated without AVX512_BF16 (Hopper 293 ms against 13.7 fp32 on
+  // an AVX2-only VM): it runs, and bf16 ratios are printed, only where the CPU has the instructions
+  const bool bf16_native = cpu.avx512_bf16 && cpu.onednn_avx512_bf16;
+  if ((o.torch || o.torch_runsh) && !bf16_native) {
+    std::printf("# bf16 ratios against the peer are reported only where the CPU has AVX512_BF16 (%s)\n", F);
   }
   std::vector<Task> tasks;
   for (const Task& t : kTasks) {
@@ -410,33 +416,52 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::vector<Backend> backends;
+  bool named = false;
   for (const Backend& be : kBackends) {
     const std::string name = std::string(be.backend) + "/" + be.precision;
-    if (o.backends.empty() || ("," + o.backends + ",").find("," + name + ",") != std::string::npos) {
+    if (!o.backends.empty() && ("," + o.backends + ",").find("," + name + ",") == std::string::npos) continue;
+    named = true;
+    // only the backends asked for are checked; one this machine cannot run is skipped, saying why
+    const std::string problem = cemsac::nn::gemmSelfCheck(gemmOf(be, 1));
+    if (problem.empty()) {
       backends.push_back(be);
+    } else {
+      std::printf("# skipped backend=%s precision=%s: %s\n", be.backend, be.precision, problem.c_str());
     }
   }
-  if (backends.empty()) {
+  if (!named) {
     std::printf("# --backends %s names none of openblas/fp32, onednn/fp32, onednn/bf16\n", o.backends.c_str());
     return 2;
+  }
+  if (backends.empty()) {
+    std::printf("# none of the backends asked for runs on this machine (above)\n");
+    return 1;
   }
   double peak1 = 0, peak2 = 0;
   if (o.peaks) {
     peak1 = peakGflops(1);
     peak2 = peakGflops(2);
-    std::printf("peak_sgemm n=1024 threads=1 gflops=%.1f cpu_family=%d\n", peak1, F);
-    std::printf("peak_sgemm n=1024 threads=2 gflops=%.1f cpu_family=%d\n", peak2, F);
+    std::printf("peak_sgemm n=1024 threads=1 gflops=%.1f %s\n", peak1, F);
+    std::printf("peak_sgemm n=1024 threads=2 gflops=%.1f %s\n", peak2, F);
     for (int threads : {1, 2}) {
-      std::printf("peak_onednn precision=fp32 n=1024 threads=%d gflops=%.1f cpu_family=%d\n", threads,
-                  oneDnnPeak(false, threads), F);
-      std::printf("peak_onednn precision=bf16 n=1024 threads=%d gflops=%.1f cpu_family=%d\n", threads,
-                  oneDnnPeak(true, threads), F);
+      std::printf("peak_onednn precision=fp32 n=1024 threads=%d gflops=%.1f %s\n", threads, oneDnnPeak(false, threads),
+                  F);
+      if (bf16_ok) {
+        std::printf("peak_onednn precision=bf16 n=1024 threads=%d gflops=%.1f %s\n", threads,
+                    oneDnnPeak(true, threads), F);
+      }
     }
+    if (!bf16_ok) std::printf("# skipped peak_onednn precision=bf16: %s\n", cemsac::nn::bf16Unavailable().c_str());
     {
       const size_t n = 256 * 256;
       const double generic = bf16ConvertUs(false, n), vec = bf16ConvertUs(true, n);
-      std::printf("bf16_convert n=%zu generic_us=%.2f vectorised_us=%.2f speedup=%.2f cpu_family=%d\n", n, generic, vec,
-                  generic / vec, F);
+      if (cemsac::util::useAvx512()) {
+        std::printf("bf16_convert n=%zu generic_us=%.2f vectorised_us=%.2f speedup=%.2f %s\n", n, generic, vec,
+                    generic / vec, F);
+      } else {
+        std::printf("bf16_convert n=%zu generic_us=%.2f %s\n# bf16_convert: no AVX-512 build here (%s)\n", n, generic,
+                    F, cpu.avx512f ? "the ISA limit rules it out" : "this CPU lacks AVX-512");
+      }
     }
     std::fflush(stdout);
   }
@@ -469,7 +494,7 @@ int main(int argc, char** argv) {
           // the peak first: OpenBLAS's own threads spin for a while after it, and the peer's
           // interpreter start-up, not our timing, absorbs that
           pk.push_back(peakGflops(threads, 3));
-          const double tt = torchOnce(o, t, threads), tb = torchOnce(o, t, threads, true);
+          const double tt = torchOnce(o, t, threads), tb = bf16_native ? torchOnce(o, t, threads, true) : -1;
           if (tt > 0) tms.push_back(tt);
           if (tb > 0) tbs.push_back(tb);
           for (size_t b = 0; b < sacs.size(); ++b) {
@@ -506,7 +531,7 @@ int main(int argc, char** argv) {
         const double flops = cemsac::bench::sacUpdateFlops(t.obs, t.act, {256, 256}, 256);
         std::printf(
             "sac_update obs=%d act=%d batch=256 threads=%d backend=%s precision=%s ms=%.3f gflops=%.1f "
-            "peak_gflops=%.1f cpu_family=%d\n",
+            "peak_gflops=%.1f %s\n",
             t.obs, t.act, threads, be.backend, be.precision, tm.median_ms, flops / (tm.median_ms * 1e6),
             peak[std::string(t.name) + "/" + std::to_string(threads)], F);
         ours[key(t, threads, be)] = tm.median_ms;
@@ -526,7 +551,7 @@ int main(int argc, char** argv) {
   }
   std::printf("# load average at the end: %.2f\n", loadAverage());
   if (!o.torch && !o.torch_runsh) return 0;
-  for (const auto& kv : torch) std::printf("torch %s median_ms=%.4f cpu_family=%d\n", kv.first.c_str(), kv.second, F);
+  for (const auto& kv : torch) std::printf("torch %s median_ms=%.4f %s\n", kv.first.c_str(), kv.second, F);
 
   // issue 12's goals (Zen 5), for every size: 1 thread onednn fp32 >= 2.4x the peer's fp32;
   // 1 thread bf16 >= 3.8x the peer's fp32 and >= 3x its bf16; 2 threads onednn fp32 >= 4.2x the
@@ -545,13 +570,14 @@ int main(int argc, char** argv) {
     all = all && met;
     std::printf(
         "goal obs=%d act=%d threads=%d backend=%s precision=%s vs=%s%d torch_ms=%.3f ours_ms=%.3f need=%.1fx "
-        "got=%.2fx met=%s cpu_family=%d\n",
+        "got=%.2fx met=%s %s\n",
         t.obs, t.act, threads, be.backend, be.precision, peer, threads, it->second, mine, need, speedup,
         met ? "yes" : "no", F);
   };
   for (const Task& t : tasks) {
     for (int threads : o.threads) {
       for (const Backend& be : backends) {
+        if (std::strcmp(be.precision, "bf16") == 0 && !bf16_native) continue;
         const auto it = torch.find("torch-threads" + std::to_string(threads) + " " + t.name);
         if (it != torch.end()) {
           std::printf(
@@ -561,7 +587,11 @@ int main(int argc, char** argv) {
         }
       }
     }
-    if (F == 25) {
+    if (!cpu.onednn_avx512 || !bf16_native) {
+      // issue 12's goals were set for Zen 4 and Zen 5 with AVX-512 and AVX512_BF16
+      if (&t == &tasks[0]) std::printf("# no speed goals are set for this CPU class (%s): ratios only\n", F);
+      all = false;
+    } else if (cpu.family == 25) {
       goal(t, 1, kBackends[2], "torch-threads", 2.5);
     } else {
       goal(t, 1, kBackends[1], "torch-threads", 2.4);
@@ -570,6 +600,6 @@ int main(int argc, char** argv) {
       goal(t, 2, kBackends[1], "torch-threads", 4.2);
     }
   }
-  std::printf("goals %s\n", all ? "all_met" : "not_all_met");
+  std::printf("goals %s\n", !cpu.onednn_avx512 || !bf16_native ? "none_for_this_cpu" : all ? "all_met" : "not_all_met");
   return 0;
 }

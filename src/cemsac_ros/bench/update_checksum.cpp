@@ -11,6 +11,7 @@
 #include "cemsac/rl/batch.hpp"
 #include "cemsac/rl/sac.hpp"
 #include "cemsac/rl/td3.hpp"
+#include "cemsac/util/cpu.hpp"
 using namespace cemsac;
 
 namespace {
@@ -83,6 +84,13 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  // a backend this machine cannot run (bf16 without AVX-512) is one line, not a crash: its
+  // checksums exist only where it runs, and two builds are compared on the same machine
+  if (g.precision == nn::Precision::kBf16 && !nn::bf16Unavailable().empty()) {
+    std::printf("# skipped --bf16: %s\n", nn::bf16Unavailable().c_str());
+    return 0;
+  }
+  std::printf("# %s\n", util::cpuLabel().c_str());
   for (int th : {1, 2}) {
     g.threads = th;
     const nn::ScopedGemm scope(nn::resolve(g));

@@ -37,6 +37,7 @@ add_library(cemsac_core
   ${CEMSAC_PKG_DIR}/src/core/util/blas.cpp
   ${CEMSAC_PKG_DIR}/src/core/util/binary_io.cpp
   ${CEMSAC_PKG_DIR}/src/core/util/checksum.cpp
+  ${CEMSAC_PKG_DIR}/src/core/util/cpu.cpp
   ${CEMSAC_PKG_DIR}/src/core/util/thread_team.cpp
   ${CEMSAC_PKG_DIR}/src/core/nn/mlp.cpp
   ${CEMSAC_PKG_DIR}/src/core/nn/gemm_backend.cpp

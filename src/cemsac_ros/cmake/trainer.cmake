@@ -87,6 +87,17 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_cemsac_learning cemsac_core gtest_main)
   set_tests_properties(_ctest_cemsac_ros_gtest_test_cemsac_learning PROPERTIES LABELS "learning")
 
+  # The CPU-dependent paths once more with oneDNN limited to AVX2 (ONEDNN_MAX_CPU_ISA, which the
+  # project's own checks honour, util/cpu.hpp): on an AVX-512 machine this runs what an AVX2-only
+  # CPU runs (auto's choice, the generic Adam and rounding loops, bf16 refused and its tests
+  # skipped with the reason); on an AVX2-only machine it repeats the plain runs. Seconds each.
+  foreach(isa_test test_cemsac_core test_cemsac_core_no_alloc test_cemsac_algo)
+    add_test(NAME ${isa_test}_isa_avx2 COMMAND ${isa_test})
+    set_tests_properties(${isa_test}_isa_avx2 PROPERTIES ENVIRONMENT "ONEDNN_MAX_CPU_ISA=AVX2")
+  endforeach()
+  add_test(NAME test_cemsac_learning_bf16_isa_avx2 COMMAND test_cemsac_learning --gtest_filter=*Bf16*)
+  set_tests_properties(test_cemsac_learning_bf16_isa_avx2 PROPERTIES ENVIRONMENT "ONEDNN_MAX_CPU_ISA=AVX2")
+
   # where a run's files are and which checkpoint resume:=true picks (no master)
   catkin_add_gtest(test_run_files test/node/test_run_files.cpp)
   target_include_directories(test_run_files PRIVATE src/node)

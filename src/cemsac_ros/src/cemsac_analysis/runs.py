@@ -56,11 +56,13 @@ RUN_TOPICS = {
 
 # stored configuration keys that differ between the seeds of one experiment, or change no
 # result: left out when runs are grouped by configuration. The fp32 GEMM backend and the machine
-# that resolved it (gemm_backend, gemm_backend_resolved, cpu_family, onednn_isa) change the
+# that resolved it (gemm_backend, gemm_backend_resolved, cpu_family, avx512f, avx512_bf16,
+# onednn_isa) change the
 # rounding of the matmuls, not the algorithm: seeds run on OpenBLAS and on oneDNN are seeds of
 # one configuration. `precision` (fp32 or bf16) is not among them: bf16 runs are grouped apart.
 RUN_ONLY_KEYS = frozenset(('seed', 'budget', 'threads', 'env_timeout', 'checkpoint_replay',
-                           'gemm_backend', 'gemm_backend_resolved', 'cpu_family', 'onednn_isa'))
+                           'gemm_backend', 'gemm_backend_resolved', 'cpu_family', 'avx512f', 'avx512_bf16',
+                           'onednn_isa'))
 # keys that bags recorded before the key existed lack, with the value those runs were made with
 LEGACY_VALUES = {'precision': 'fp32'}
 

@@ -16,6 +16,7 @@
 #include "cemsac/nn/gemm_backend.hpp"
 #include "cemsac/util/blas.hpp"
 #include "cemsac/util/checksum.hpp"
+#include "cemsac/util/cpu.hpp"
 #include "checkpoint_file.hpp"
 #include "param_loader.hpp"
 #include "run_files.hpp"
@@ -157,8 +158,10 @@ void TrainerNode::publishConfig() {
   const std::vector<std::pair<std::string, std::string>> resolved = {
       {"env_slots", std::to_string(env_->spec().num_slots)},
       {"gemm_backend_resolved", nn::toString(used.backend)},
-      {"cpu_family", std::to_string(nn::cpuFamily())},
-      {"onednn_isa", nn::oneDnnIsa()}};
+      {"cpu_family", std::to_string(util::cpu().family)},
+      {"avx512f", util::cpu().avx512f ? "true" : "false"},
+      {"avx512_bf16", util::cpu().avx512_bf16 ? "true" : "false"},
+      {"onednn_isa", util::cpu().onednn_isa}};
   m.yaml = config_.yaml() + "env_id: " + m.env_id + "\ncontact_forces: " + m.contact_forces + "\n";
   for (const auto& [k, v] : resolved) {
     m.keys.push_back(k);

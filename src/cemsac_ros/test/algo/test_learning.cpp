@@ -11,6 +11,7 @@
 
 #include "cemsac/algo/trainer.hpp"
 #include "cemsac/env/mujoco_env.hpp"
+#include "../bf16_support.hpp"
 
 using namespace cemsac::algo;
 
@@ -33,8 +34,8 @@ double bestReturn(TrainerConfig c) {
 }  // namespace
 
 // The step counts above were measured on OpenBLAS fp32, pinned here (gemm_backend: auto picks
-// oneDNN on AVX-512 CPUs, whose fp32 sums in another order); the bf16 variants below check that
-// bf16 matmuls (oneDNN, fp32 master weights) learn too, with the same budgets.
+// oneDNN, whose fp32 sums in another order); the bf16 variants below check that bf16 matmuls
+// (oneDNN, fp32 master weights) learn too, with the same budgets, where the CPU can run them.
 TrainerConfig sacConfig(const char* precision) {
   TrainerConfig c = TrainerConfig::defaults("sac", "paper");
   c.seed = 1;
@@ -63,6 +64,12 @@ TEST(Learning, SacSolvesInvertedPendulum) { EXPECT_GE(bestReturn(sacConfig("fp32
 
 TEST(Learning, CemSacSolvesInvertedPendulum) { EXPECT_GE(bestReturn(cemSacConfig("fp32")), 900.0); }
 
-TEST(Learning, SacSolvesInvertedPendulumInBf16) { EXPECT_GE(bestReturn(sacConfig("bf16")), 900.0); }
+TEST(Learning, SacSolvesInvertedPendulumInBf16) {
+  CEMSAC_SKIP_WITHOUT_BF16();
+  EXPECT_GE(bestReturn(sacConfig("bf16")), 900.0);
+}
 
-TEST(Learning, CemSacSolvesInvertedPendulumInBf16) { EXPECT_GE(bestReturn(cemSacConfig("bf16")), 900.0); }
+TEST(Learning, CemSacSolvesInvertedPendulumInBf16) {
+  CEMSAC_SKIP_WITHOUT_BF16();
+  EXPECT_GE(bestReturn(cemSacConfig("bf16")), 900.0);
+}

@@ -15,6 +15,8 @@
 #include "cemsac/rl/sac.hpp"
 #include "cemsac/rl/td3.hpp"
 #include "cemsac/util/blas.hpp"
+#include "cemsac/util/cpu.hpp"
+#include "../bf16_support.hpp"
 
 namespace cemsac::nn {
 namespace {
@@ -37,29 +39,89 @@ TEST(GemmBackend, NamesParseAndResolve) {
   c.precision = Precision::kBf16;
   EXPECT_THROW(resolve(c), std::invalid_argument);
   c.backend = GemmBackend::kAuto;
-  EXPECT_EQ(resolve(c).backend, GemmBackend::kOneDnn);  // bf16 is oneDNN's only
+  if (bf16Unavailable().empty()) {
+    EXPECT_EQ(resolve(c).backend, GemmBackend::kOneDnn);  // bf16 is oneDNN's only
+  } else {
+    EXPECT_THROW(resolve(c), std::invalid_argument);  // bf16Unavailable()'s text (next test)
+  }
   c.precision = Precision::kFp32;
-  const bool avx512 = oneDnnIsa().rfind("avx512", 0) == 0;
-  EXPECT_EQ(resolve(c).backend, avx512 ? GemmBackend::kOneDnn : GemmBackend::kOpenBlas) << oneDnnIsa();
+  // auto: oneDNN on its AVX-512 and AVX2 ISAs (faster than OpenBLAS on both, docs/benchmarks.md)
+  const util::CpuFeatures& cpu = util::cpu();
+  const bool onednn = cpu.onednn_avx512 || cpu.onednn_isa == "avx2" || cpu.onednn_isa == "avx2_vnni";
+  EXPECT_EQ(resolve(c).backend, onednn ? GemmBackend::kOneDnn : GemmBackend::kOpenBlas) << util::cpuLabel();
+  EXPECT_EQ(autoBackend(), resolve(c).backend);
+  EXPECT_NE(autoBackendReason().find(toString(autoBackend())), std::string::npos) << autoBackendReason();
   c.threads = 9;
   EXPECT_THROW(resolve(c), std::invalid_argument);
   // the process default is OpenBLAS (the behaviour before backends), and a scope restores it
   EXPECT_EQ(currentGemm().backend, GemmBackend::kOpenBlas);
   {
-    ScopedGemm s(oneDnn(Precision::kBf16, 2));
-    EXPECT_EQ(currentGemm().precision, Precision::kBf16);
+    ScopedGemm s(oneDnn(Precision::kFp32, 2));
+    EXPECT_EQ(currentGemm().backend, GemmBackend::kOneDnn);
     EXPECT_EQ(currentGemm().threads, 2);
   }
   EXPECT_EQ(currentGemm().backend, GemmBackend::kOpenBlas);
+}
+
+// What the project's CPU checks see agrees with oneDNN's own dispatch, under any ISA limit: the
+// AVX-512 loops run only where oneDNN's ISA is an AVX-512 one, and bf16 is refused exactly where
+// oneDNN has no AVX-512 ISA, with a text that names the CPU's flags, the ISA and the fix.
+TEST(GemmBackend, CpuChecksFollowOneDnnsIsaAndLimit) {
+  const util::CpuFeatures& cpu = util::cpu();
+  std::printf("%s\n%s\n%s\n", util::cpuDescription().c_str(), util::cpuLabel().c_str(), autoBackendReason().c_str());
+  EXPECT_NE(util::cpuLabel().find("cpu_family="), std::string::npos);
+  EXPECT_NE(util::cpuLabel().find(cpu.avx512f ? "avx512f=1" : "avx512f=0"), std::string::npos);
+  EXPECT_EQ(util::useAvx512(), cpu.avx512f && cpu.avx512bw && cpu.onednn_avx512);
+  if (!cpu.avx512f) {
+    EXPECT_FALSE(cpu.onednn_avx512) << cpu.onednn_isa;
+    EXPECT_FALSE(cpu.avx512_bf16);
+  }
+  // a limit at or below AVX2 takes every AVX-512 path away, as it does oneDNN's
+  const std::string limit = cpu.isa_limit;
+  if (limit == "AVX2" || limit == "avx2" || limit == "AVX" || limit == "SSE41") {
+    EXPECT_FALSE(cpu.onednn_avx512) << cpu.onednn_isa;
+    EXPECT_FALSE(util::useAvx512());
+    EXPECT_NE(util::cpuLabel().find("isa_limit=" + cpu.isa_limit_var + "=" + limit), std::string::npos);
+  }
+  const std::string& why = bf16Unavailable();
+  EXPECT_EQ(why.empty(), cpu.onednn_avx512) << why;
+  if (!why.empty()) {
+    EXPECT_NE(why.find("precision = fp32"), std::string::npos) << why;
+    EXPECT_NE(why.find("oneDNN ISA " + cpu.onednn_isa), std::string::npos) << why;
+    EXPECT_NE(why.find(cpu.avx512f ? "limits oneDNN" : "lacks AVX-512 and AVX512_BF16"), std::string::npos) << why;
+    EXPECT_NE(gemmSelfCheck(oneDnn(Precision::kBf16)), "");
+    EXPECT_EQ(gemmSelfCheck(oneDnn(Precision::kBf16)), why);
+    // a workspace asked for bf16 is refused with that text
+    Mlp net(7, {16}, 3);
+    try {
+      MlpWorkspace<float> ws(net, 8, GemmConfig{GemmBackend::kOneDnn, Precision::kBf16, 1});
+      ADD_FAILURE() << "a bf16 workspace was built without bf16 kernels";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(std::string(e.what()), why);
+    }
+    // and kernels built past that check get oneDNN's refusal as a message naming shape and ISA
+    try {
+      makeMlpKernels(MlpShape{{7, 16, 3}, 0}, 8, GemmConfig{GemmBackend::kOneDnn, Precision::kBf16, 1});
+      ADD_FAILURE() << "bf16 kernels were built without bf16 support";
+    } catch (const std::runtime_error& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("bf16 matmul (8 x 7) * (7 x 16), layer 0 of a 7-input network, rows [0, 8), forward"),
+                std::string::npos)
+          << m;
+      EXPECT_NE(m.find("oneDNN ISA " + cpu.onednn_isa), std::string::npos) << m;
+      EXPECT_NE(m.find("no kernel"), std::string::npos) << m;
+    }
+  }
 }
 
 TEST(GemmBackend, SelfChecksPassForEveryBackendAndPrecision) {
   GemmConfig blas;
   EXPECT_EQ(gemmSelfCheck(blas), "");
   EXPECT_EQ(gemmSelfCheck(oneDnn(Precision::kFp32)), "");
-  EXPECT_EQ(gemmSelfCheck(oneDnn(Precision::kBf16)), "");
   blas.precision = Precision::kBf16;
   EXPECT_NE(gemmSelfCheck(blas).find("needs gemm_backend"), std::string::npos);
+  CEMSAC_SKIP_WITHOUT_BF16();
+  EXPECT_EQ(gemmSelfCheck(oneDnn(Precision::kBf16)), "");
 }
 
 // The bf16 check is tight enough to matter: the real bf16 product fails the fp32 tolerance, and
@@ -86,6 +148,7 @@ void fiveBits(blas::Trans ta, blas::Trans tb, int m, int n, int k, float alpha, 
 }
 
 TEST(GemmBackend, Bf16CheckToleranceIsTightEnoughToCatchACoarserProduct) {
+  CEMSAC_SKIP_WITHOUT_BF16();
   EXPECT_EQ(blas::checkSgemm(&bf16Real, blas::kBf16Tolerance, blas::kBf16TolerancePerTerm), "");
   EXPECT_NE(blas::checkSgemm(&bf16Real), "");  // fp32's 1e-4
   const std::string coarse =
@@ -172,6 +235,7 @@ TEST(GemmBackend, OneDnnFp32MatchesOpenBlasOnEveryPlannedRangeAndActivation) {
 // each input rounded to bf16 is off by at most 2^-8 (relative), a product of two by 2^-7 + 2^-16,
 // and the fp32 sum of K terms adds at most K 2^-24: |err| <= (2^-7 + 2^-16 + (K + 2) 2^-24) S.
 TEST(GemmBackend, Bf16LayerIsWithinTheBf16BoundOfTheExactProduct) {
+  CEMSAC_SKIP_WITHOUT_BF16();
   const int rows = 32, in = 40, out = 24;
   Mlp net(in, {}, out);
   std::vector<float> p(net.paramCount()), x(rows * in), dy(rows * out);
@@ -295,7 +359,13 @@ std::vector<float> trainedState(const GemmConfig& g, int threads, int updates, u
 TEST(GemmBackend, EachBackendPrecisionAndThreadCountIsBitReproducible) {
   GemmConfig blas;
   const std::vector<float> ref = trainedState(blas, 1, 10);
-  for (Precision p : {Precision::kFp32, Precision::kBf16}) {
+  std::vector<Precision> precisions{Precision::kFp32};
+  if (bf16Unavailable().empty()) {
+    precisions.push_back(Precision::kBf16);
+  } else {
+    std::printf("bf16 left out: %s\n", bf16Unavailable().c_str());
+  }
+  for (Precision p : precisions) {
     for (int threads : {1, 2}) {
       const GemmConfig g = oneDnn(p, threads);
       const std::vector<float> a = trainedState(g, threads, 10), b = trainedState(g, threads, 10);
@@ -342,6 +412,7 @@ std::vector<float> trainedTd3State(const GemmConfig& g, int threads, int updates
 // weights themselves at every forward, for SAC and TD3, on 1 thread, 2 (a critic per thread) and
 // 3 (row blocks, the step split across both critics' ranges).
 TEST(GemmBackend, Bf16CriticsKeptRoundingGivesTheBitsOfRoundingInTheLayers) {
+  CEMSAC_SKIP_WITHOUT_BF16();
   for (int threads : {1, 2, 3}) {
     const GemmConfig g = oneDnn(Precision::kBf16, threads);
     const std::vector<float> kept = trainedState(g, threads, 12, 1, true), per = trainedState(g, threads, 12, 1, false);

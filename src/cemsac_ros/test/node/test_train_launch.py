@@ -16,13 +16,16 @@ import yaml
 from run_helpers import Collector, launch, read_bag
 
 
-def cpu_family():
-    """/proc/cpuinfo's `cpu family` of the first CPU, -1 when it has none."""
+def cpuinfo():
+    """(`cpu family`, set of flags) of the first CPU in /proc/cpuinfo; -1 for no family."""
+    family, flags = -1, set()
     with open('/proc/cpuinfo') as f:
         for line in f:
-            if line.startswith('cpu family'):
-                return int(line.split(':')[1])
-    return -1
+            if line.startswith('cpu family') and family == -1:
+                family = int(line.split(':')[1])
+            elif line.startswith('flags') and not flags:
+                flags = set(line.split(':')[1].split())
+    return family, flags
 
 
 class TrainLaunch(unittest.TestCase):
@@ -77,9 +80,15 @@ class TrainLaunch(unittest.TestCase):
         self.assertEqual(values['env_slots'], '3')
         # the bag names the backend `auto` resolved to on this machine, and the CPU that decided
         self.assertEqual(values['gemm_backend'], 'auto')
-        avx512 = values['onednn_isa'].startswith('avx512')
-        self.assertEqual(values['gemm_backend_resolved'], 'onednn' if avx512 else 'openblas')
-        self.assertEqual(int(values['cpu_family']), cpu_family())
+        # (oneDNN on its AVX-512 and AVX2 ISAs: docs/benchmarks.md, "Which backend auto chooses")
+        isa = values['onednn_isa']
+        self.assertEqual(values['gemm_backend_resolved'],
+                         'onednn' if isa.startswith('avx512') or isa.startswith('avx2') else 'openblas')
+        family, flags = cpuinfo()
+        self.assertEqual(int(values['cpu_family']), family)
+        # the CPU named by its AVX-512 flags, not by its family alone (25 came with and without)
+        self.assertEqual(values['avx512f'], 'true' if 'avx512f' in flags else 'false')
+        self.assertEqual(values['avx512_bf16'], 'true' if 'avx512_bf16' in flags else 'false')
         resolved = yaml.safe_load(config[0].yaml)
         self.assertEqual(resolved['stop_rule'], 'blocks')
         self.assertEqual(resolved['warmup_steps'], 10000)

@@ -125,11 +125,23 @@ TEST(NoAllocation, SacUpdateFromTheFirstCall) {
   }
 }
 
-// The same update on oneDNN, fp32 and bf16, 1 and 2 threads (primitives for the 2-thread
-// split built with the networks): nothing allocated by our code; oneDNN itself ran (its
-// argument maps were counted) and allocated at most its few blocks per matmul.
+// The same update on oneDNN, fp32 and bf16 (where the CPU runs it), 1 and 2 threads (primitives
+// for the 2-thread split built with the networks): nothing allocated by our code; oneDNN itself
+// ran (its allocations were counted apart) and allocated at most what its kernel path does.
+// Two paths, told apart by the implementation oneDNN chose (printed):
+// - brgemm (AVX-512 ISAs): the argument map of each execute, 6 to 8 blocks per matmul;
+// - gemm:jit (oneDNN 2.6's f32 matmul on AVX2, which auto chooses there as the faster backend,
+//   docs/benchmarks.md): in a process's first calls its GEMM driver generates its JIT code
+//   (measured: about 24,000 blocks over the first 5 updates), and after that it allocates what
+//   brgemm does. So both paths are held to the argument maps once the kernels exist.
 TEST(NoAllocation, SacUpdateOnOneDnnFromTheFirstCall) {
-  for (nn::Precision p : {nn::Precision::kFp32, nn::Precision::kBf16}) {
+  std::vector<nn::Precision> precisions{nn::Precision::kFp32};
+  if (nn::bf16Unavailable().empty()) {
+    precisions.push_back(nn::Precision::kBf16);
+  } else {
+    std::printf("bf16 left out: %s\n", nn::bf16Unavailable().c_str());
+  }
+  for (nn::Precision p : precisions) {
     for (int threads : {1, 2}) {
       nn::GemmConfig g;
       g.backend = nn::GemmBackend::kOneDnn;
@@ -151,12 +163,24 @@ TEST(NoAllocation, SacUpdateOnOneDnnFromTheFirstCall) {
       });
       const long library = g_library_allocations.load();
       EXPECT_EQ(ours, 0) << nn::toString(p) << " " << threads << " threads";
-      // one update runs about 30 matmuls (actor 8 per pass, critics 6); oneDNN 2.6 allocates
-      // 6 to 8 blocks in each execute
+      // once the kernels exist (gemm:jit generates its code in the first calls of a process)
+      EXPECT_EQ(allocationsDuring([&] {
+                  for (int u = 0; u < 5; ++u) sac.update(b.view(), rng);
+                }),
+                0);
+      const long steady = g_library_allocations.load();
+      // the kernels a critic-sized layer stack gets with this configuration
+      const nn::Mlp probe(17 + 6, c.hidden, 1);
+      const nn::MlpWorkspace<float> probe_ws(probe, c.batch_size, g);
+      const std::string impl = probe_ws.kernels()->describe();
+      const bool brgemm = impl.find("brg") != std::string::npos;
+      // one update runs about 30 matmuls (actor 8 per pass, critics 6)
       EXPECT_GT(library, 0) << "oneDNN did not run";
-      EXPECT_LE(library, 5 * 40 * 10) << library;
-      std::printf("%s, %d threads: oneDNN's own per-execute blocks over 5 updates: %ld\n", nn::toString(p), threads,
-                  library);
+      EXPECT_LE(library, 5 * 40 * (brgemm ? 10 : 200)) << library << " on " << impl;
+      EXPECT_LE(steady, 5 * 40 * 10) << steady << " on " << impl;
+      std::printf(
+          "%s, %d threads, %s path (%s): oneDNN's own blocks over the first 5 updates: %ld, over the next 5: %ld\n",
+          nn::toString(p), threads, brgemm ? "brgemm" : "gemm:jit", impl.c_str(), library, steady);
     }
   }
 }

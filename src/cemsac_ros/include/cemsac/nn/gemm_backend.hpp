@@ -28,7 +28,10 @@
 //
 // Allocation: our code allocates nothing per call. oneDNN 2.6's primitive execute itself builds
 // a small std::unordered_map of its arguments (6 to 8 blocks of a few dozen bytes, freed before
-// it returns); that is inside the library and cannot be avoided through its public API.
+// it returns); that is inside the library and cannot be avoided through its public API. On AVX2
+// (no brgemm matmul in 2.6) the f32 matmuls run gemm:jit, whose driver also generates its JIT
+// code in the process's first calls (about 24,000 blocks over a small SAC's first 5 updates,
+// once), then allocates as brgemm does (test_no_alloc prints both).
 // inLibraryCall() is true on a thread while it is inside oneDNN (the allocation test uses it to
 // tell the library's bookkeeping from ours, and counts both).
 #pragma once
@@ -57,16 +60,22 @@ struct GemmConfig {
   int threads = 1;
 };
 
-// The CPU's `cpu family` (/proc/cpuinfo; 25 = AMD Zen 4, 26 = Zen 5; 6 = most Intel), -1 unknown.
-int cpuFamily();
-// oneDNN's kernel ISA on this CPU as oneDNN names it, e.g. "avx512_core_bf16".
-std::string oneDnnIsa();
+// Why this machine cannot run bf16 matmuls, or "" where it can. oneDNN 2.6 has bf16 matmul
+// kernels only for its AVX-512 ISAs (avx512_core emulates the bf16 dot products, AVX512_BF16
+// runs them natively); on an AVX2-only CPU, or under ONEDNN_MAX_CPU_ISA=AVX2, it has none. The
+// text names the CPU's flags, oneDNN's ISA and any limit, and the fix (precision: fp32).
+// Where oneDNN's ISA is an AVX-512 one, a small bf16 primitive is built once to be sure.
+const std::string& bf16Unavailable();
 
-// The backend actually used. auto's rule: oneDNN when oneDNN dispatches AVX-512 (avx512_core or
-// better: Zen 4, Zen 5, Intel since Skylake-SP), where its brgemm kernels run at about twice
-// OpenBLAS's forced Haswell kernels (the issue 12 table, bench_update's peaks); OpenBLAS
-// otherwise. bf16 always resolves to oneDNN. Throws std::invalid_argument for openblas + bf16
-// (OpenBLAS has no bf16 GEMM here) and for threads outside 1..8.
+// The backend `auto` chooses on this CPU (util/cpu.hpp's view of it, so under any ISA limit),
+// and why, in one line: oneDNN where its ISA is AVX-512 or AVX2, OpenBLAS otherwise. The
+// measurements behind the rule are in docs/benchmarks.md ("Which backend auto chooses").
+GemmBackend autoBackend();
+std::string autoBackendReason();
+
+// The backend actually used: auto resolves to autoBackend(); bf16 always resolves to oneDNN.
+// Throws std::invalid_argument for openblas + bf16 (OpenBLAS has no bf16 GEMM here), for bf16 on
+// a machine that cannot run it (bf16Unavailable()'s text) and for threads outside 1..8.
 GemmConfig resolve(const GemmConfig& c);
 
 // The configuration newly built float workspaces take (resolved). Process-wide; the default is
@@ -88,7 +97,8 @@ class ScopedGemm {
 // Start-up check of a backend and precision (OpenBLAS: blas::selfCheck(); oneDNN: the same
 // small cases through oneDNN matmul, fp32 within 1e-4 and bf16 within the bound stated in
 // blas::checkSgemm's bf16 tolerance). "" when it computes correctly, else what went wrong and
-// the fix. The trainer refuses to train otherwise.
+// the fix. The trainer refuses to train otherwise. A configuration this machine cannot run at
+// all (bf16 without AVX-512) returns resolve()'s text, which says so.
 std::string gemmSelfCheck(const GemmConfig& c);
 
 // A GEMM with blas::gemm<float>'s signature, computed by one oneDNN matmul created for the call

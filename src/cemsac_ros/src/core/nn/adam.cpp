@@ -10,6 +10,7 @@
 
 #include "../core_support.hpp"
 #include "cemsac/util/binary_io.hpp"
+#include "cemsac/util/cpu.hpp"
 
 namespace cemsac::nn {
 
@@ -129,8 +130,10 @@ void adamGeneric(const Out<float>& o, const float* g0, const float* g1, size_t n
   adamLoop<float, NG, kPolyak, kRound>(o, g0, g1, n, c);
 }
 
+// util::useAvx512(): the CPU has AVX-512 and no ONEDNN_MAX_CPU_ISA limit rules it out (so CI's
+// AVX2 pass on an AVX-512 machine runs the generic build, as an AVX2-only CPU does)
 bool cpuHasAvx512f() {
-  static const bool yes = __builtin_cpu_supports("avx512f");
+  static const bool yes = cemsac::util::useAvx512();
   return yes;
 }
 

@@ -1,9 +1,9 @@
 #include "cemsac/nn/gemm_backend.hpp"
 
-#include <fstream>
 #include <stdexcept>
 
 #include "cemsac/util/blas.hpp"
+#include "cemsac/util/cpu.hpp"
 
 namespace cemsac::nn {
 
@@ -34,27 +34,43 @@ Precision precisionFromString(const std::string& name) {
   throw std::invalid_argument("precision = '" + name + "' is unknown; use fp32 or bf16");
 }
 
-int cpuFamily() {
-  std::ifstream in("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("cpu family", 0) == 0) {
-      const size_t colon = line.find(':');
-      if (colon == std::string::npos) return -1;
-      try {
-        return std::stoi(line.substr(colon + 1));
-      } catch (const std::exception&) {
-        return -1;
-      }
+namespace detail {
+// gemm_onednn.cpp: "" where oneDNN builds a small bf16 matmul, else oneDNN's message
+std::string oneDnnBf16Probe();
+}  // namespace detail
+
+const std::string& bf16Unavailable() {
+  static const std::string why = [] {
+    const util::CpuFeatures& f = util::cpu();
+    if (f.onednn_avx512) {
+      const std::string probe = detail::oneDnnBf16Probe();
+      if (probe.empty()) return std::string();
+      return "precision = bf16: oneDNN (ISA " + f.onednn_isa + ") could not build a bf16 matmul on " +
+             util::cpuDescription() + ": " + probe + ". Use precision = fp32";
     }
-  }
-  return -1;
+    std::string s = "precision = bf16 needs oneDNN's AVX-512 kernels (oneDNN 2.6 has no bf16 matmul for AVX2), and ";
+    if (!f.avx512f) {
+      s += "this CPU lacks AVX-512 and AVX512_BF16: " + util::cpuDescription() + ". Use precision = fp32";
+    } else {
+      s += f.isa_limit_var + "=" + f.isa_limit + " limits oneDNN to " + f.onednn_isa + " on " +
+           util::cpuDescription() + ". Use precision = fp32, or unset " + f.isa_limit_var;
+    }
+    return s;
+  }();
+  return why;
 }
 
-namespace detail {
-// oneDNN's view of the CPU (gemm_onednn.cpp): true when its AVX-512 kernels are dispatched
-bool oneDnnHasAvx512Core();
-}  // namespace detail
+GemmBackend autoBackend() {
+  const util::CpuFeatures& f = util::cpu();
+  return f.onednn_avx512 || f.onednn_isa == "avx2" || f.onednn_isa == "avx2_vnni" ? GemmBackend::kOneDnn
+                                                                                   : GemmBackend::kOpenBlas;
+}
+
+std::string autoBackendReason() {
+  const util::CpuFeatures& f = util::cpu();
+  const std::string chosen = toString(autoBackend());
+  return "gemm_backend auto = " + chosen + " on oneDNN ISA " + f.onednn_isa + " (" + util::cpuLabel() + ")";
+}
 
 namespace {
 GemmConfig& current() {
@@ -74,9 +90,10 @@ GemmConfig resolve(const GemmConfig& c) {
           "precision = bf16 needs gemm_backend = onednn or auto (OpenBLAS has no bf16 GEMM here); use precision = "
           "fp32 with openblas");
     }
+    if (!bf16Unavailable().empty()) throw std::invalid_argument(bf16Unavailable());
     r.backend = GemmBackend::kOneDnn;
   } else if (c.backend == GemmBackend::kAuto) {
-    r.backend = detail::oneDnnHasAvx512Core() ? GemmBackend::kOneDnn : GemmBackend::kOpenBlas;
+    r.backend = autoBackend();
   }
   return r;
 }
@@ -114,10 +131,11 @@ std::string gemmSelfCheck(const GemmConfig& c) {
                                                                  blas::kBf16TolerancePerTerm, "oneDNN bf16 matmul")
                                               : blas::checkSgemm(&checkF32, 1e-4, 0, "oneDNN f32 matmul");
   } catch (const std::exception& e) {
-    problem = e.what();
+    // it did not compute at all (oneDNN refused a primitive): its message names shape, ISA, cause
+    return std::string(e.what()) + ". Refusing to train. Use gemm_backend = openblas and precision = fp32";
   }
   if (problem.empty()) return "";
-  return "oneDNN (ISA " + oneDnnIsa() + ") computes wrong results in " + toString(r.precision) + ": " + problem +
+  return "oneDNN (ISA " + util::cpu().onednn_isa + ") computes wrong results in " + toString(r.precision) + ": " + problem +
          ". Refusing to train. Use gemm_backend = openblas and precision = fp32";
 }
 

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "cemsac/nn/gemm_backend.hpp"
+#include "cemsac/util/cpu.hpp"
 #include "cemsac/util/thread_team.hpp"
 
 // libgomp (Debian's oneDNN runs on OpenMP); declared here so no -fopenmp is needed to compile.
@@ -19,39 +20,6 @@ void omp_set_num_threads(int n);
 }
 
 namespace cemsac::nn {
-
-namespace detail {
-bool oneDnnHasAvx512Core() {
-  return static_cast<int>(dnnl_get_effective_cpu_isa()) >= static_cast<int>(dnnl_cpu_isa_avx512_core);
-}
-}  // namespace detail
-
-std::string oneDnnIsa() {
-  switch (dnnl_get_effective_cpu_isa()) {
-    case dnnl_cpu_isa_sse41:
-      return "sse41";
-    case dnnl_cpu_isa_avx:
-      return "avx";
-    case dnnl_cpu_isa_avx2:
-      return "avx2";
-    case dnnl_cpu_isa_avx512_mic:
-      return "avx512_mic";
-    case dnnl_cpu_isa_avx512_mic_4ops:
-      return "avx512_mic_4ops";
-    case dnnl_cpu_isa_avx512_core:
-      return "avx512_core";
-    case dnnl_cpu_isa_avx512_core_vnni:
-      return "avx512_core_vnni";
-    case dnnl_cpu_isa_avx512_core_bf16:
-      return "avx512_core_bf16";
-    case dnnl_cpu_isa_avx512_core_amx:
-      return "avx512_core_amx";
-    case dnnl_cpu_isa_avx2_vnni:
-      return "avx2_vnni";
-    default:
-      return "other";
-  }
-}
 
 namespace {
 
@@ -86,8 +54,8 @@ void execute(dnnl_primitive_t p, dnnl_stream_t s, int nargs, const dnnl_exec_arg
 
 // The same loop compiled for AVX-512 (16 lanes): the build targets plain x86-64, where it runs
 // 4 wide, and the bf16 kernels convert every layer's weights on each forward and every input
-// and delta (bench_update's bf16_convert line times both builds). Every CPU oneDNN runs bf16 on here
-// has AVX-512BW.
+// and delta (bench_update's bf16_convert line times both builds). Every CPU oneDNN runs bf16 on
+// has AVX-512BW; elsewhere (and under an AVX2 ISA limit) the generic build runs.
 __attribute__((target("avx512f,avx512bw"))) void toBf16Avx512(const float* __restrict src, uint16_t* __restrict dst,
                                                               size_t n) {
   toBf16Loop(src, dst, n);
@@ -95,13 +63,9 @@ __attribute__((target("avx512f,avx512bw"))) void toBf16Avx512(const float* __res
 
 void toBf16Generic(const float* __restrict src, uint16_t* __restrict dst, size_t n) { toBf16Loop(src, dst, n); }
 
-bool cpuHasAvx512bw() {
-  static const bool yes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw");
-  return yes;
-}
-
 void toBf16(const float* __restrict src, uint16_t* __restrict dst, size_t n) {
-  if (cpuHasAvx512bw()) {
+  static const bool avx512 = util::useAvx512();  // honours ONEDNN_MAX_CPU_ISA, as oneDNN does
+  if (avx512) {
     toBf16Avx512(src, dst, n);
   } else {
     toBf16Generic(src, dst, n);
@@ -125,9 +89,34 @@ struct Op {
   }
 };
 
+// What a oneDNN status means for the user (dnnl::error's own text is one generic sentence).
+std::string statusCause(dnnl_status_t st) {
+  switch (st) {
+    case dnnl_unimplemented:
+      return "oneDNN has no kernel for this data type and shape on this ISA";
+    case dnnl_out_of_memory:
+      return "out of memory";
+    case dnnl_invalid_arguments:
+      return "invalid arguments";
+    default:
+      return "status " + std::to_string(static_cast<int>(st));
+  }
+}
+
+// A oneDNN error where a primitive is built, as a message naming the shape, the ISA and the
+// cause (`what` says which matmul: "layer 0 forward, rows [0, 256)").
+[[noreturn]] void buildFailed(const dnnl::error& e, dt d, memory::dim m, memory::dim n, memory::dim k,
+                              const std::string& what) {
+  throw std::runtime_error(std::string("oneDNN could not build a ") + (d == dt::bf16 ? "bf16" : "f32") + " matmul (" +
+                           std::to_string(m) + " x " + std::to_string(k) + ") * (" + std::to_string(k) + " x " +
+                           std::to_string(n) + ")" + (what.empty() ? "" : ", " + what) + ", on oneDNN ISA " +
+                           util::cpu().onednn_isa + " (" + util::cpuLabel() + "): " + statusCause(e.status) + " (" +
+                           e.what() + ")");
+}
+
 // dst (m x n, row-major f32) = src (m x k, strides sa) * wei (k x n, strides sb) [+ bias] [act]
 Op makeOp(dt d, memory::dim m, memory::dim n, memory::dim k, const memory::dims& sa, const memory::dims& sb, bool bias,
-          int activation, bool fuse_activation, size_t* scratch) {
+          int activation, bool fuse_activation, size_t* scratch, const std::string& what = "") try {
   dnnl::engine& eng = cpuEngine();
   const memory::desc a({m, k}, d, sa), b({k, n}, d, sb), c({m, n}, dt::f32, memory::dims{n, 1});
   const memory::desc bmd({1, n}, dt::f32, tag::ab);
@@ -161,6 +150,8 @@ Op makeOp(dt d, memory::dim m, memory::dim n, memory::dim k, const memory::dims&
   op.mems.emplace_back(pd.scratchpad_desc(), eng, nullptr);
   op.args.push_back({DNNL_ARG_SCRATCHPAD, op.mems.back().get()});
   return op;
+} catch (const dnnl::error& e) {
+  buildFailed(e, d, m, n, k, what);
 }
 
 class OneDnnKernels final : public MlpKernels {
@@ -198,19 +189,23 @@ class OneDnnKernels final : public MlpKernels {
         const memory::dim in = shape_.sizes[l], out = shape_.sizes[l + 1];
         Layer ly;
         if (out > 1) {
+          const std::string at = "layer " + std::to_string(l) + " of a " + std::to_string(in) + "-input network, rows [" +
+                                 std::to_string(r0) + ", " + std::to_string(r1) + ")";
           // forward: X (rows x in) W^T (W stored out x in) + b, activation on hidden layers
-          ly.fwd = makeOp(d, rows, out, in, {in, 1}, {1, in}, true, shape_.activation, l + 1 < L, &scratch);
+          ly.fwd =
+              makeOp(d, rows, out, in, {in, 1}, {1, in}, true, shape_.activation, l + 1 < L, &scratch, at + ", forward");
           // weight gradient: delta^T (delta stored rows x out) X
-          ly.dw = makeOp(d, out, in, rows, {1, out}, {in, 1}, false, 0, false, &scratch);
+          ly.dw = makeOp(d, out, in, rows, {1, out}, {in, 1}, false, 0, false, &scratch, at + ", weight gradient");
           // delta W
-          ly.dx = makeOp(d, rows, in, out, {out, 1}, {in, 1}, false, 0, false, &scratch);
+          ly.dx = makeOp(d, rows, in, out, {out, 1}, {in, 1}, false, 0, false, &scratch, at + ", input gradient");
           // the declared input-gradient columns of the first layer alone: delta W[:, c0 .. c0+n),
           // from a dense copy of those weight columns (oneDNN 2.6's brgemm takes no weights with
           // a leading dimension above their width; it would fall back to gemm:jit, which
           // allocates inside every call)
           if (l == 0 && shape_.dx_count > 0) {
             const memory::dim nc = shape_.dx_count;
-            ly.dxc = makeOp(d, rows, nc, out, {out, 1}, {nc, 1}, false, 0, false, &scratch);
+            ly.dxc = makeOp(d, rows, nc, out, {out, 1}, {nc, 1}, false, 0, false, &scratch,
+                            at + ", input-gradient columns");
             ly.has_dxc = true;
           }
           ly.valid = true;
@@ -375,6 +370,19 @@ class OneDnnKernels final : public MlpKernels {
 
 bool inLibraryCall() { return t_in_library; }
 
+namespace detail {
+std::string oneDnnBf16Probe() {
+  try {
+    const memory::desc a({4, 4}, dt::bf16, tag::ab), c({4, 4}, dt::f32, tag::ab);
+    const dnnl::matmul::primitive_desc pd(dnnl::matmul::desc(a, a, c), cpuEngine());
+    const char* impl = pd.impl_info_str();
+    return impl && *impl ? "" : "no implementation";
+  } catch (const dnnl::error& e) {
+    return statusCause(e.status) + " (" + e.what() + ")";
+  }
+}
+}  // namespace detail
+
 void roundToBf16(const float* src, uint16_t* dst, size_t n, bool vectorised) {
   if (vectorised) {
     toBf16(src, dst, n);  // the kernels' own conversion
@@ -402,7 +410,12 @@ void oneDnnSgemm(bool bf16, bool ta, bool tb, int m, int n, int k, float alpha, 
     po.append_sum(beta);
     attr.set_post_ops(po);
   }
-  const dnnl::matmul::primitive_desc pd(dnnl::matmul::desc(amd, bmd, cmd), attr, eng);
+  dnnl::matmul::primitive_desc pd;
+  try {
+    pd = dnnl::matmul::primitive_desc(dnnl::matmul::desc(amd, bmd, cmd), attr, eng);
+  } catch (const dnnl::error& e) {
+    buildFailed(e, d, m, n, k, "a one-off GEMM");
+  }
   const size_t na = static_cast<size_t>(ta ? k : m) * lda, nb = static_cast<size_t>(tb ? n : k) * ldb;
   std::vector<uint16_t> ab, bb;
   const void* ap = a;
@@ -424,7 +437,7 @@ void oneDnnSgemm(bool bf16, bool ta, bool tb, int m, int n, int k, float alpha, 
 
 double oneDnnPeakGflops(bool bf16, int n, int reps) {
   size_t scratch = 0;
-  Op op = makeOp(bf16 ? dt::bf16 : dt::f32, n, n, n, {n, 1}, {n, 1}, false, 0, false, &scratch);
+  Op op = makeOp(bf16 ? dt::bf16 : dt::f32, n, n, n, {n, 1}, {n, 1}, false, 0, false, &scratch, "the peak's matmul");
   std::vector<char> sp(scratch + 64);
   op.mems.back().set_data_handle(sp.data());
   const size_t nn = static_cast<size_t>(n) * n;
