@@ -253,8 +253,8 @@ int main(int argc, char** argv) {
   // the CPU by family and AVX-512 flags (family 25 came with and without AVX-512), and the
   // backend gemm_backend: auto resolves to there
   std::printf("# bench_train: %s configurations, %d env slots, %d update thread(s), %s\n# cpu: %s; %s\n",
-              opt.profile.c_str(), opt.num_envs, opt.threads, util::cpuLabel().c_str(),
-              util::cpuDescription().c_str(), nn::autoBackendReason().c_str());
+              opt.profile.c_str(), opt.num_envs, opt.threads, util::cpuLabel().c_str(), util::cpuDescription().c_str(),
+              nn::autoBackendReason().c_str());
   auto runTask = [&](const std::string& env_id, int64_t budget, const std::vector<std::string>& algos) {
     const double step_seconds = inprocessStepSeconds(env_id);
     std::printf("# %s: in-process env step %.1f us\n", env_id.c_str(), 1e6 * step_seconds);

@@ -447,8 +447,8 @@ int main(int argc, char** argv) {
       std::printf("peak_onednn precision=fp32 n=1024 threads=%d gflops=%.1f %s\n", threads, oneDnnPeak(false, threads),
                   F);
       if (bf16_ok) {
-        std::printf("peak_onednn precision=bf16 n=1024 threads=%d gflops=%.1f %s\n", threads,
-                    oneDnnPeak(true, threads), F);
+        std::printf("peak_onednn precision=bf16 n=1024 threads=%d gflops=%.1f %s\n", threads, oneDnnPeak(true, threads),
+                    F);
       }
     }
     if (!bf16_ok) std::printf("# skipped peak_onednn precision=bf16: %s\n", cemsac::nn::bf16Unavailable().c_str());

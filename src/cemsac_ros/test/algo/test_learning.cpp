@@ -9,9 +9,9 @@
 #include <cstdio>
 #include <string>
 
+#include "../bf16_support.hpp"
 #include "cemsac/algo/trainer.hpp"
 #include "cemsac/env/mujoco_env.hpp"
-#include "../bf16_support.hpp"
 
 using namespace cemsac::algo;
 

@@ -11,12 +11,12 @@
 #include <stdexcept>
 #include <vector>
 
+#include "../bf16_support.hpp"
 #include "cemsac/nn/mlp.hpp"
 #include "cemsac/rl/sac.hpp"
 #include "cemsac/rl/td3.hpp"
 #include "cemsac/util/blas.hpp"
 #include "cemsac/util/cpu.hpp"
-#include "../bf16_support.hpp"
 
 namespace cemsac::nn {
 namespace {

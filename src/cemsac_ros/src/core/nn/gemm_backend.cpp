@@ -52,8 +52,8 @@ const std::string& bf16Unavailable() {
     if (!f.avx512f) {
       s += "this CPU lacks AVX-512 and AVX512_BF16: " + util::cpuDescription() + ". Use precision = fp32";
     } else {
-      s += f.isa_limit_var + "=" + f.isa_limit + " limits oneDNN to " + f.onednn_isa + " on " +
-           util::cpuDescription() + ". Use precision = fp32, or unset " + f.isa_limit_var;
+      s += f.isa_limit_var + "=" + f.isa_limit + " limits oneDNN to " + f.onednn_isa + " on " + util::cpuDescription() +
+           ". Use precision = fp32, or unset " + f.isa_limit_var;
     }
     return s;
   }();
@@ -63,7 +63,7 @@ const std::string& bf16Unavailable() {
 GemmBackend autoBackend() {
   const util::CpuFeatures& f = util::cpu();
   return f.onednn_avx512 || f.onednn_isa == "avx2" || f.onednn_isa == "avx2_vnni" ? GemmBackend::kOneDnn
-                                                                                   : GemmBackend::kOpenBlas;
+                                                                                  : GemmBackend::kOpenBlas;
 }
 
 std::string autoBackendReason() {
@@ -135,8 +135,8 @@ std::string gemmSelfCheck(const GemmConfig& c) {
     return std::string(e.what()) + ". Refusing to train. Use gemm_backend = openblas and precision = fp32";
   }
   if (problem.empty()) return "";
-  return "oneDNN (ISA " + util::cpu().onednn_isa + ") computes wrong results in " + toString(r.precision) + ": " + problem +
-         ". Refusing to train. Use gemm_backend = openblas and precision = fp32";
+  return "oneDNN (ISA " + util::cpu().onednn_isa + ") computes wrong results in " + toString(r.precision) + ": " +
+         problem + ". Refusing to train. Use gemm_backend = openblas and precision = fp32";
 }
 
 }  // namespace cemsac::nn

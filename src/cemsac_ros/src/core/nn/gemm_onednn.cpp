@@ -189,11 +189,11 @@ class OneDnnKernels final : public MlpKernels {
         const memory::dim in = shape_.sizes[l], out = shape_.sizes[l + 1];
         Layer ly;
         if (out > 1) {
-          const std::string at = "layer " + std::to_string(l) + " of a " + std::to_string(in) + "-input network, rows [" +
-                                 std::to_string(r0) + ", " + std::to_string(r1) + ")";
+          const std::string at = "layer " + std::to_string(l) + " of a " + std::to_string(in) +
+                                 "-input network, rows [" + std::to_string(r0) + ", " + std::to_string(r1) + ")";
           // forward: X (rows x in) W^T (W stored out x in) + b, activation on hidden layers
-          ly.fwd =
-              makeOp(d, rows, out, in, {in, 1}, {1, in}, true, shape_.activation, l + 1 < L, &scratch, at + ", forward");
+          ly.fwd = makeOp(d, rows, out, in, {in, 1}, {1, in}, true, shape_.activation, l + 1 < L, &scratch,
+                          at + ", forward");
           // weight gradient: delta^T (delta stored rows x out) X
           ly.dw = makeOp(d, out, in, rows, {1, out}, {in, 1}, false, 0, false, &scratch, at + ", weight gradient");
           // delta W
@@ -204,8 +204,8 @@ class OneDnnKernels final : public MlpKernels {
           // allocates inside every call)
           if (l == 0 && shape_.dx_count > 0) {
             const memory::dim nc = shape_.dx_count;
-            ly.dxc = makeOp(d, rows, nc, out, {out, 1}, {nc, 1}, false, 0, false, &scratch,
-                            at + ", input-gradient columns");
+            ly.dxc =
+                makeOp(d, rows, nc, out, {out, 1}, {nc, 1}, false, 0, false, &scratch, at + ", input-gradient columns");
             ly.has_dxc = true;
           }
           ly.valid = true;

@@ -121,8 +121,8 @@ std::string cpuLabel() {
 
 std::string cpuDescription() {
   const CpuFeatures& f = cpu();
-  std::string s = (f.model.empty() ? std::string("unknown CPU") : f.model) + " (cpu family " +
-                  std::to_string(f.family) + "; ";
+  std::string s =
+      (f.model.empty() ? std::string("unknown CPU") : f.model) + " (cpu family " + std::to_string(f.family) + "; ";
   s += f.avx2 ? "AVX2" : "no AVX2";
   if (f.fma) s += ", FMA";
   if (f.avx512f) {
