@@ -20,7 +20,7 @@
 // update, and the algorithm's update schedule from its configuration. CEM-SAC and SAC
 // update after each training step: updates_per_step until late_trigger fires, then
 // updates_per_step_late (CEM-SAC `paper`: 2 until the buffer holds 10 % of its 1e6 capacity,
-// then 3; `reference_code`: 1 until 100k counted steps, then 2), so
+// then 3; `reference_code`: 1 until the first generation start past 10 % of the budget, then 2), so
 // updates(1e6) = u * (T + (1e6 - T) * late / early) with u the measured updates per counted step
 // (still in the early phase at these budgets) and T the counted step where the trigger fires
 // (the buffer fraction read as counted steps). CEM-TD3's updates follow the generation's steps
@@ -192,6 +192,9 @@ double projectedUpdates(const std::string& algo_name, const std::string& profile
   const algo::TrainerConfig c = algo::TrainerConfig::defaults(algo_name, profile);
   double trigger = steps;  // "never"
   if (c.late_trigger == algo::LateTrigger::kCountedSteps) trigger = std::min(steps, c.late_trigger_value);
+  // at the first generation start past the fraction: read as the fraction itself (a generation
+  // is a few thousand of the 1e6 steps)
+  if (c.late_trigger == algo::LateTrigger::kBudgetFraction) trigger = std::min(steps, c.late_trigger_value * steps);
   if (c.late_trigger == algo::LateTrigger::kBufferFraction)
     trigger = std::min(steps, c.late_trigger_value * c.replay_capacity);
   const double late = c.updates_per_step > 0 ? static_cast<double>(c.updates_per_step_late) / c.updates_per_step : 1.0;

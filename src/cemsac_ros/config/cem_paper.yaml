@@ -10,6 +10,8 @@
 seed: 0
 # interaction steps counted towards the stopping rule (paper: 1e6) ([1, 1099511627776])
 budget: 1000000
+# CEM-SAC: check the budget before each clone and training episode, cutting the last generation (cut_generation, Algorithm 4), or only when a generation starts (finish_generation, the published code); CEM and CEM-TD3 always finish a generation (cut_generation | finish_generation)
+budget_rule: "finish_generation"
 # deterministic, uncounted episodes per learning-curve point ([1, 1000])
 eval_episodes: 10
 # counted steps between learning-curve points; 0 = after every generation ([0, 1099511627776])
@@ -18,7 +20,7 @@ eval_every: 0
 max_generations: 0
 # threads per gradient update (2 on a 2-core machine) ([1, 8])
 threads: 1
-# GEMM kernels of the networks; auto: onednn where oneDNN runs AVX-512 kernels, else openblas (auto | openblas | onednn)
+# GEMM kernels of the networks; auto: onednn where oneDNN runs AVX-512 or AVX2 kernels, else openblas (auto | openblas | onednn)
 gemm_backend: "auto"
 # matmul inputs of the networks: fp32, or bf16 with fp32 accumulation and fp32 master weights (onednn or auto) (fp32 | bf16)
 precision: "fp32"
@@ -86,9 +88,9 @@ learning_starts: 256
 updates_per_step: 2
 # updates per step once late_trigger fires ([0, 1000])
 updates_per_step_late: 3
-# when updates_per_step_late takes over (buffer_fraction | counted_steps | never)
+# when updates_per_step_late takes over: buffer_fraction of its capacity stored (paper), counted_steps counted, budget_fraction of the budget counted at a generation start (code), never (buffer_fraction | counted_steps | never | budget_fraction)
 late_trigger: "buffer_fraction"
-# buffer fraction (paper: 0.1) or counted steps (code: 100000) of the late trigger ([0, 1e+12])
+# buffer fraction (paper: 0.1), counted steps, or budget fraction (code: 0.1) of the late trigger ([0, 1e+12])
 late_trigger_value: 0.1
 # CEM-SAC: stop training an actor when f_RL > f_CEM after an episode (paper), or per block (code) (beat_cem | blocks)
 stop_rule: "beat_cem"

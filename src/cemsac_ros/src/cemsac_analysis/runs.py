@@ -64,7 +64,17 @@ RUN_ONLY_KEYS = frozenset(('seed', 'budget', 'threads', 'env_timeout', 'checkpoi
                            'gemm_backend', 'gemm_backend_resolved', 'cpu_family', 'avx512f', 'avx512_bf16',
                            'onednn_isa'))
 # keys that bags recorded before the key existed lack, with the value those runs were made with
-LEGACY_VALUES = {'precision': 'fp32'}
+# (a dict: per algorithm). budget_rule: CEM-SAC and SAC runs before it checked the budget inside
+# a generation; CEM and CEM-TD3 always finished theirs.
+LEGACY_VALUES = {'precision': 'fp32',
+                 'budget_rule': {'cem_sac': 'cut_generation', 'sac': 'cut_generation',
+                                 'cem': 'finish_generation', 'cem_td3': 'finish_generation'}}
+
+
+def legacy_value(key, algo, table=None):
+    """The value a bag of `algo` without `key` was made with (None: no such legacy key)."""
+    value = (LEGACY_VALUES if table is None else table).get(key)
+    return value.get(algo) if isinstance(value, dict) else value
 
 # run status values
 FINISHED = 'finished'        # RunEnd.finished == true: the budget was reached
@@ -159,7 +169,7 @@ class Run:
         """The stored configuration without the keys that change no result (RUN_ONLY_KEYS:
         seed, budget, threads, the fp32 GEMM backend ...), a missing key read as LEGACY_VALUES
         says: runs with equal fingerprints are seeds of one configuration."""
-        params = dict(LEGACY_VALUES)
+        params = {k: legacy_value(k, self.algo) for k in LEGACY_VALUES}
         params.update(self.params)
         return tuple(sorted((k, v) for k, v in params.items() if k not in RUN_ONLY_KEYS))
 

@@ -19,6 +19,8 @@ import subprocess
 
 import yaml
 
+from cemsac_analysis import runs as _runs
+
 TASKS = ('Hopper-v3', 'Walker2d-v3', 'HalfCheetah-v3', 'Ant-v3', 'Humanoid-v3',
          'HumanoidStandup-v2', 'InvertedPendulum-v2', 'InvertedDoublePendulum-v2')
 ALGOS = ('cem_sac', 'sac', 'cem', 'cem_td3')
@@ -39,7 +41,8 @@ OPERATIONAL_KEYS = ('env_timeout',)
 # was made with: a spec that asks for that value accepts such a bag (gemm_backend: openblas,
 # precision: fp32 continue a sweep recorded before the GEMM backends existed); any other value
 # is a different run and is refused as usual.
-LEGACY_VALUES = {'gemm_backend': 'openblas', 'precision': 'fp32'}
+# budget_rule: per algorithm, cemsac_analysis.runs.LEGACY_VALUES says which.
+LEGACY_VALUES = dict(_runs.LEGACY_VALUES, gemm_backend='openblas')
 
 TOP_KEYS = ('name', 'description', 'tasks', 'algorithms', 'profiles', 'arms', 'seeds', 'budget',
             'threads', 'env_slots', 'env_timeout', 'contact_forces', 'overrides', 'slurm')
@@ -297,7 +300,7 @@ def config_differences(run, stored):
     for key, want in sorted(run['expected'].items()):
         if key in OPERATIONAL_KEYS:
             continue
-        text = stored.config.get(key, LEGACY_VALUES.get(key))
+        text = stored.config.get(key, _runs.legacy_value(key, run['algo'], LEGACY_VALUES))
         if text is None:
             diffs.append('%s: the bag has no such parameter, the spec asks for %s' % (key, want))
             continue

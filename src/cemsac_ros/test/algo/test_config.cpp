@@ -7,6 +7,7 @@
 
 #include "cemsac/algo/config.hpp"
 
+using cemsac::algo::BudgetRule;
 using cemsac::algo::LateTrigger;
 using cemsac::algo::StopRule;
 using cemsac::algo::TrainerConfig;
@@ -104,8 +105,10 @@ TEST(TrainerConfig, CemSacReferenceCodeProfileIsThePublishedCode) {
   EXPECT_EQ(c.actor_step_budget, 5000);
   EXPECT_EQ(c.updates_per_step, 1);
   EXPECT_EQ(c.updates_per_step_late, 2);
-  EXPECT_EQ(c.late_trigger, LateTrigger::kCountedSteps);
-  EXPECT_EQ(c.late_trigger_value, 100000);
+  // `if env_step >= 0.1 * max_step` at the top of each generation; the budget checked there only
+  EXPECT_EQ(c.late_trigger, LateTrigger::kBudgetFraction);
+  EXPECT_EQ(c.late_trigger_value, 0.1);
+  EXPECT_EQ(c.budget_rule, BudgetRule::kFinishGeneration);
   EXPECT_EQ(c.warmup_steps, 10000);
   EXPECT_FALSE(c.warmup_counted);
   EXPECT_FALSE(c.elitism);
@@ -302,10 +305,12 @@ TEST(TrainerConfig, EveryChoiceRoundTripsAndABadNameListsTheValidOnes) {
       {"alpha_strategy", {"fixed", "auto"}},
       {"variance_rule", {"paper", "cemrl_code"}},
       {"eps_order", {"add_then_decay", "decay_then_add"}},
-      {"late_trigger", {"buffer_fraction", "counted_steps", "never"}},
+      {"late_trigger", {"buffer_fraction", "counted_steps", "never", "budget_fraction"}},
+      {"budget_rule", {"cut_generation", "finish_generation"}},
       {"stop_rule", {"beat_cem", "blocks"}},
   };
-  // CEM-TD3 accepts every value of every choice but algo (SAC's networks are ReLU only)
+  // CEM-TD3 accepts every value of every choice but algo (SAC's networks are ReLU only) and
+  // budget_rule: cut_generation (it always finishes a generation)
   const TrainerConfig base = TrainerConfig::defaults("cem_td3", "paper");
   ChoiceCollector all;
   TrainerConfig(base).visit(all);
@@ -326,7 +331,7 @@ TEST(TrainerConfig, EveryChoiceRoundTripsAndABadNameListsTheValidOnes) {
           EXPECT_EQ(g.text, name) << f.key;
         }
       }
-      if (f.key == "algo") continue;
+      if (f.key == "algo" || (f.key == "budget_rule" && name == "cut_generation")) continue;
       const auto entries = withEntry(base, f.key, name).entries();
       for (const auto& [k, v] : entries) {
         if (k == f.key) {

@@ -358,6 +358,109 @@ TEST(CemSacTrainer, UpdateScheduleTwoThenThreeAtTenPercentOfTheBuffer) {
   EXPECT_EQ(t.updates(), expected);
 }
 
+// The two budget rules on a budget that ends inside the first generation: cut_generation
+// (Algorithm 4, `paper`) stops the generation at the first clone or training episode that starts
+// with the budget used, so fewer than N/2 clones report; finish_generation (the published code's
+// check at the top of its loop, `reference_code`) trains, scores and merges every clone, updates
+// the CEM and evaluates the mean, overshooting the budget, and starts no further generation.
+TEST(CemSacTrainer, BudgetRulesOnABudgetThatEndsInsideAGeneration) {
+  EXPECT_EQ(TrainerConfig::defaults("cem_sac", "paper").budget_rule, BudgetRule::kCutGeneration);
+  EXPECT_EQ(TrainerConfig::defaults("cem_sac", "reference_code").budget_rule, BudgetRule::kFinishGeneration);
+  for (const char* algo : {"cem", "cem_td3"}) {
+    for (const char* profile : {"paper", "reference_code"}) {
+      TrainerConfig c = TrainerConfig::defaults(algo, profile);
+      EXPECT_EQ(c.budget_rule, BudgetRule::kFinishGeneration) << algo << " " << profile;
+      c.budget_rule = BudgetRule::kCutGeneration;
+      EXPECT_THROW(c.validate(), std::invalid_argument) << algo;  // they cannot cut a generation
+    }
+  }
+  for (BudgetRule rule : {BudgetRule::kCutGeneration, BudgetRule::kFinishGeneration}) {
+    FakeEnv env(fake());
+    TrainerConfig c = small("cem_sac");
+    c.budget = 150;  // 5 CEM episodes of at most 20 steps, then into the first clone's training
+    c.budget_rule = rule;
+    CemSacTrainer t(c, env);
+    Log log;
+    t.setObserver(&log);
+    ASSERT_FALSE(t.done());
+    const StepStats s = t.step();
+    EXPECT_TRUE(t.done()) << toString(rule);
+    EXPECT_EQ(t.generation(), 1);
+    EXPECT_TRUE(s.evaluated);  // both rules end the generation with the CEM update and evaluation
+    size_t clones = 0;
+    for (const FitnessEvent& f : log.fitness) clones += f.origin == "rl";
+    EXPECT_EQ(log.episodes.back().kind, "eval");  // the mean's evaluation comes last
+    if (rule == BudgetRule::kCutGeneration) {
+      EXPECT_LT(clones, 5u);
+      // nothing started after the budget was used: it ends within the last episode
+      int64_t counted = 0;
+      for (const EpisodeEvent& e : log.episodes) {
+        if (e.kind == "eval") continue;
+        EXPECT_LT(counted, c.budget) << "an episode started with the budget used";
+        counted += e.length;
+      }
+    } else {
+      EXPECT_EQ(clones, 5u);
+      EXPECT_GT(t.totalSteps(), c.budget);
+      ASSERT_EQ(t.lastFitness().size(), 10u);  // N/2 samples and N/2 trained clones merged
+    }
+  }
+}
+
+// reference_code's 1 -> 2 updates per step happens at the first generation start with at least
+// 0.1 x budget steps counted (esrl_trainer_v3.py: `env_step >= 0.1 * max_step` at the top of a
+// generation), not at the step where the count passes it: a generation that crosses the mark
+// keeps 1 update per step to its end.
+TEST(CemSacTrainer, CodeScheduleSwitchesAtTheFirstGenerationStartPastTenPercentOfTheBudget) {
+  TrainerConfig c = small("cem_sac", "reference_code");
+  c.warmup_steps = 40;
+  c.actor_step_budget = 100;
+  c.budget = 1000000;
+  int64_t first = 0;
+  {
+    FakeEnv env(fake());
+    CemSacTrainer probe(c, env);
+    probe.step();
+    first = probe.totalSteps();  // the first generation's counted steps (independent of the budget)
+  }
+  // 0.1 x budget falls 50 steps before the first generation ends: past the last clone's last
+  // scoring episode (20 steps) into its training episodes
+  ASSERT_GT(first, 100);
+  c.budget = 10 * (first - 50);
+  FakeEnv env(fake());
+  CemSacTrainer t(c, env);
+  Log log;
+  t.setObserver(&log);
+  EXPECT_EQ(t.updatesPerStep(), 1);
+  t.step();
+  ASSERT_EQ(t.totalSteps(), first);
+  EXPECT_EQ(t.updatesPerStep(), 1);  // past the mark, but no generation has started since
+  const size_t episodes_of_first = log.episodes.size();
+  const int64_t updates_of_first = t.updates();
+  t.step();
+  EXPECT_EQ(t.updatesPerStep(), 2);
+  // replay the accounting: each stored step adds a transition, then rl_train steps update
+  int64_t size = 0, expected = 0;
+  for (size_t i = 0; i < log.episodes.size(); ++i) {
+    const EpisodeEvent& e = log.episodes[i];
+    if (e.kind == "eval") continue;
+    for (int k = 0; k < e.length; ++k) {
+      ++size;
+      if (e.kind == "rl_train" && size >= c.learning_starts) expected += i < episodes_of_first ? 1 : 2;
+    }
+  }
+  EXPECT_EQ(t.updates(), expected);
+  // the paper's counted-steps trigger, for contrast, fires mid-generation
+  TrainerConfig mid = c;
+  mid.late_trigger = LateTrigger::kCountedSteps;
+  mid.late_trigger_value = static_cast<double>(c.budget) / 10;
+  FakeEnv env2(fake());
+  CemSacTrainer m(mid, env2);
+  m.step();
+  EXPECT_EQ(m.updatesPerStep(), 2);
+  EXPECT_GT(m.updates(), updates_of_first);  // its last training steps of the first generation updated twice
+}
+
 TEST(SacTrainer, WarmupUncountedEvaluationEveryEvalEvery) {
   FakeEnv env(fake());
   SacTrainer t(small("sac"), env);

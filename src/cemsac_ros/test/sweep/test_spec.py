@@ -150,6 +150,31 @@ class SpecTest(unittest.TestCase):
         self.assertEqual(len(diffs), 1, diffs)
         self.assertIn('alpha', diffs[0])
 
+    def test_bags_from_before_the_budget_rule(self):
+        # bags recorded before budget_rule existed: CEM-SAC and SAC checked the budget inside a
+        # generation, CEM and CEM-TD3 finished theirs (cemsac_analysis.runs.LEGACY_VALUES); so
+        # a paper CEM-SAC bag continues a paper spec, and a reference_code CEM-SAC bag of that
+        # time is not a run of today's reference_code (it cut its last generation)
+        from cemsac_analysis import runs
+        from cemsac_sweep import bagstate
+        for algo in ('cem', 'cem_td3'):
+            for profile in specmod.PROFILES:
+                self.assertEqual(specmod.trainer_defaults(algo, profile)['budget_rule'].parse_stored(
+                    runs.legacy_value('budget_rule', algo)), 'finish_generation')
+        self.assertEqual(runs.legacy_value('budget_rule', 'cem_sac'), 'cut_generation')
+        self.assertIsNone(runs.legacy_value('alpha', 'sac'))
+        results = os.path.join(lib.PKG_DIR, '..', '..', 'docs', 'results', 'table3_reduced', 'Hopper-v3')
+        for arm, profile, want in (('cem_sac_paper', 'paper', []),
+                                   ('cem_sac_reference_code', 'reference_code',
+                                    ['budget_rule', 'late_trigger', 'late_trigger_value'])):
+            bag = os.path.join(results, arm, 's0.bag')
+            stored = bagstate.read_state(bag)
+            self.assertNotIn('budget_rule', stored.config)
+            run = specmod.single_run('Hopper-v3', 'cem_sac', profile, 0, 100000, 1, 5, 60.0,
+                                     'benchmark', {'gemm_backend': 'openblas', 'precision': 'fp32'}, bag)
+            diffs = specmod.config_differences(run, stored)
+            self.assertEqual(sorted(d.split(':')[0] for d in diffs), want, diffs)
+
     def test_one_default_profile(self):
         # the sweep's implicit profile, the trainer's (no ~profile, --print-defaults without
         # one), train.launch's and run_one's are the same profile
@@ -193,7 +218,11 @@ class SpecTest(unittest.TestCase):
                 self.assertEqual(changed, set())
                 continue
             self.assertTrue(changed, arm['name'])
-            for k in changed - {'variance_rule', 'block_episodes', 'block_factor'}:
+            # the schedule arm ran (docs/results/ablation) with the code's switch read as 100k
+            # counted steps; reference_code now reads it as the code does (budget_fraction 0.1,
+            # 10k of a 100k budget), and the arm stays what its bags hold
+            kept = {'late_trigger', 'late_trigger_value'} if arm['name'] == 'schedule_reference_code' else set()
+            for k in changed - {'variance_rule', 'block_episodes', 'block_factor'} - kept:
                 self.assertEqual(exp[k], ref[k], '%s: %s' % (arm['name'], k))
 
 

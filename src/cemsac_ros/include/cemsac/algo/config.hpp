@@ -29,7 +29,12 @@ namespace cemsac::algo {
 enum class Algo { kCemSac, kSac, kCem, kCemTd3 };
 enum class Profile { kPaper, kReferenceCode };
 enum class StopRule { kBeatCem, kBlocks };
-enum class LateTrigger { kBufferFraction, kCountedSteps, kNever };
+enum class LateTrigger { kBufferFraction, kCountedSteps, kNever, kBudgetFraction };
+// When CEM-SAC checks its budget: before each clone and training episode, cutting the last
+// generation short (Algorithm 4, `paper`), or only when a generation starts, so that a started
+// generation always finishes (the published code's `while env_step < max_step` at the top of
+// its loop, `reference_code`). CEM and CEM-TD3 always finish a generation (CEM-RL's rule).
+enum class BudgetRule { kCutGeneration, kFinishGeneration };
 const char* toString(Algo a);
 const char* toString(Profile p);
 
@@ -41,6 +46,7 @@ const char* toString(Profile p);
 inline constexpr Profile kDefaultProfile = Profile::kReferenceCode;
 const char* toString(StopRule r);
 const char* toString(LateTrigger t);
+const char* toString(BudgetRule r);
 
 // A choice field as a visitor sees it: an enum whose values are 0 .. n-1 in the order of its
 // names (the names are the enum's toString() texts), read and written as text. The text is
@@ -85,13 +91,14 @@ struct TrainerConfig {
 
   // --- the run
   Algo algo = Algo::kCemSac;
-  Profile profile = Profile::kPaper;          // the initialisers' profile; runs default to kDefaultProfile
-  int64_t seed = 0;                           // root of every random stream of the run
-  int64_t budget = 1000000;                   // interaction steps counted towards the stopping rule
-  int64_t eval_episodes = 10;                 // deterministic episodes per learning-curve point (not counted)
-  int64_t eval_every = 0;                     // counted steps between evaluations; 0 = after every generation
-  int64_t max_generations = 0;                // 0 = no limit (reference code: 200)
-  int64_t threads = rl::SacConfig{}.threads;  // threads per gradient update
+  Profile profile = Profile::kPaper;                    // the initialisers' profile; runs default to kDefaultProfile
+  int64_t seed = 0;                                     // root of every random stream of the run
+  int64_t budget = 1000000;                             // interaction steps counted towards the stopping rule
+  BudgetRule budget_rule = BudgetRule::kCutGeneration;  // where the budget is checked (above)
+  int64_t eval_episodes = 10;                           // deterministic episodes per learning-curve point (not counted)
+  int64_t eval_every = 0;                               // counted steps between evaluations; 0 = after every generation
+  int64_t max_generations = 0;                          // 0 = no limit (reference code: 200)
+  int64_t threads = rl::SacConfig{}.threads;            // threads per gradient update
   // GEMM kernels of the float networks (nn/gemm_backend.hpp): auto | openblas | onednn, and
   // fp32 | bf16 (bf16 matmul inputs, fp32 accumulation and master weights; oneDNN only)
   nn::GemmBackend gemm_backend = nn::GemmBackend::kAuto;
@@ -142,6 +149,10 @@ struct TrainerConfig {
   // --- gradient updates per env step (SAC training)
   int64_t updates_per_step = 2;
   int64_t updates_per_step_late = 3;
+  // buffer_fraction: the buffer holds late_trigger_value of its capacity (paper); counted_steps:
+  // late_trigger_value steps counted; budget_fraction: at the first generation start with at
+  // least late_trigger_value x budget steps counted (the published code's `env_step >= 0.1 *
+  // max_step`, tested at the top of each generation); never
   LateTrigger late_trigger = LateTrigger::kBufferFraction;
   double late_trigger_value = 0.1;
 

@@ -132,6 +132,9 @@ class Trainer {
   // Warm-up: uniform random episodes until warmup_steps transitions are stored (first step()).
   void runWarmup();
   bool warmupPending() const { return config_.warmup_steps > 0 && !warmup_done_; }
+  // Inside a generation: the budget is used up and budget_rule says to cut the generation
+  // there (cut_generation); finish_generation never cuts (done() is checked between generations).
+  bool budgetCutsGeneration() const;
 
   // The end of a CEM-based generation: the CEM mean's learning-curve point when due (acted
   // with act_with(genome), and the CEM spread), then the generation count and the statistics.

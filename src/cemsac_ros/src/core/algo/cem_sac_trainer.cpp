@@ -59,15 +59,15 @@ double CemSacTrainer::trainClone(std::vector<float>& genome, double f_cem, int& 
   int episodes = 0;
   trained = false;
   const bool blocks = config_.stop_rule == StopRule::kBlocks;
-  while (!done()) {
+  while (!budgetCutsGeneration()) {
     progress("rl_train");
     const int block = blocks ? static_cast<int>(config_.block_episodes) : 1;
-    for (int b = 0; b < block && !done(); ++b) {
+    for (int b = 0; b < block && !budgetCutsGeneration(); ++b) {
       trained_steps += runEpisode(train, train_opts).length;
       ++episodes;
       trained = true;
     }
-    if (done() && !trained) break;
+    if (budgetCutsGeneration() && !trained) break;
     const EpisodeResult r = runEpisode(score, score_opts);
     f_rl = r.ret;
     score_length = r.length;
@@ -85,6 +85,7 @@ double CemSacTrainer::trainClone(std::vector<float>& genome, double f_cem, int& 
 StepStats CemSacTrainer::step() {
   StepStats stats = beginStats();
   if (warmupPending()) runWarmup();
+  updater_.atGenerationStart(total_steps_);
   const int half = static_cast<int>(config_.population / 2);
 
   // 1. sample N/2 actors and evaluate them (f_CEM), stored and counted
@@ -104,7 +105,7 @@ StepStats CemSacTrainer::step() {
 
   // 2. clone and train each (f_RL), until the stop rule fires or the budget is used
   std::vector<std::vector<float>> merged = genomes;
-  for (int i = 0; i < half && !done(); ++i) {
+  for (int i = 0; i < half && !budgetCutsGeneration(); ++i) {
     std::vector<float> clone = genomes[i];
     int length = 0;
     bool trained = false;

@@ -130,8 +130,14 @@ const char* toString(LateTrigger t) {
       return "counted_steps";
     case LateTrigger::kNever:
       return "never";
+    case LateTrigger::kBudgetFraction:
+      return "budget_fraction";
   }
   return "?";
+}
+
+const char* toString(BudgetRule r) {
+  return r == BudgetRule::kFinishGeneration ? "finish_generation" : "cut_generation";
 }
 
 void ChoiceRef::set(const char* key, const std::string& name, const char* doc) {
@@ -151,13 +157,17 @@ void TrainerConfig::visit(ParamVisitor& v) {
            "paper: the paper's text and Table II; reference_code: the published code");
   v.integer("seed", seed, 0, big, "root seed of every random stream of the run");
   v.integer("budget", budget, 1, big, "interaction steps counted towards the stopping rule (paper: 1e6)");
+  v.choice("budget_rule", {budget_rule, namesOf<BudgetRule, 2>()},
+           "CEM-SAC: check the budget before each clone and training episode, cutting the last generation "
+           "(cut_generation, Algorithm 4), or only when a generation starts (finish_generation, the published code); "
+           "CEM and CEM-TD3 always finish a generation");
   v.integer("eval_episodes", eval_episodes, 1, 1000, "deterministic, uncounted episodes per learning-curve point");
   v.integer("eval_every", eval_every, 0, big,
             "counted steps between learning-curve points; 0 = after every generation");
   v.integer("max_generations", max_generations, 0, big, "stop after this many generations; 0 = no limit");
   v.integer("threads", threads, 1, 8, "threads per gradient update (2 on a 2-core machine)");
   v.choice("gemm_backend", {gemm_backend, namesOf<nn::GemmBackend, 3>()},
-           "GEMM kernels of the networks; auto: onednn where oneDNN runs AVX-512 kernels, else openblas");
+           "GEMM kernels of the networks; auto: onednn where oneDNN runs AVX-512 or AVX2 kernels, else openblas");
   v.choice(
       "precision", {precision, namesOf<nn::Precision, 2>()},
       "matmul inputs of the networks: fp32, or bf16 with fp32 accumulation and fp32 master weights (onednn or auto)");
@@ -200,9 +210,11 @@ void TrainerConfig::visit(ParamVisitor& v) {
   v.integer("learning_starts", learning_starts, 1, big, "stored transitions needed before the first update");
   v.integer("updates_per_step", updates_per_step, 0, 1000, "gradient updates per SAC training step");
   v.integer("updates_per_step_late", updates_per_step_late, 0, 1000, "updates per step once late_trigger fires");
-  v.choice("late_trigger", {late_trigger, namesOf<LateTrigger, 3>()}, "when updates_per_step_late takes over");
+  v.choice("late_trigger", {late_trigger, namesOf<LateTrigger, 4>()},
+           "when updates_per_step_late takes over: buffer_fraction of its capacity stored (paper), counted_steps "
+           "counted, budget_fraction of the budget counted at a generation start (code), never");
   v.real("late_trigger_value", late_trigger_value, 0.0, 1e12,
-         "buffer fraction (paper: 0.1) or counted steps (code: 100000) of the late trigger");
+         "buffer fraction (paper: 0.1), counted steps, or budget fraction (code: 0.1) of the late trigger");
   v.choice("stop_rule", {stop_rule, namesOf<StopRule, 2>()},
            "CEM-SAC: stop training an actor when f_RL > f_CEM after an episode (paper), or per block (code)");
   v.integer("max_training_episodes", max_training_episodes, 0, 1000000,
@@ -251,8 +263,11 @@ TrainerConfig TrainerConfig::defaults(Algo algo, Profile profile) {
       c.warmup_counted = false;
       c.updates_per_step = 1;
       c.updates_per_step_late = 2;
-      c.late_trigger = LateTrigger::kCountedSteps;
-      c.late_trigger_value = 100000;
+      // `if env_step >= 0.1 * max_step` at the top of each generation (esrl_trainer_v3.py): 100k
+      // for 1e6 steps, 10k for a 100k-step run
+      c.late_trigger = LateTrigger::kBudgetFraction;
+      c.late_trigger_value = 0.1;
+      c.budget_rule = BudgetRule::kFinishGeneration;
       c.stop_rule = StopRule::kBlocks;
       c.max_training_episodes = 0;
       c.cem_eval_stochastic = true;
@@ -269,9 +284,11 @@ TrainerConfig TrainerConfig::defaults(Algo algo, Profile profile) {
     c.eval_every = 5000;
     c.elitism = false;
   } else if (algo == Algo::kCem) {
+    c.budget_rule = BudgetRule::kFinishGeneration;
     c.elitism = false;
     c.eval_every = code ? 5000 : 0;
   } else {  // cem_td3
+    c.budget_rule = BudgetRule::kFinishGeneration;
     c.batch_size = rl::Td3Config{}.batch_size;
     c.elitism = false;
     c.eval_every = code ? 5000 : 0;
@@ -298,6 +315,17 @@ void TrainerConfig::validate() const {
     };
     reluOnly("actor_activation", actor_activation);
     reluOnly("critic_activation", critic_activation);
+  }
+  if ((algo == Algo::kCem || algo == Algo::kCemTd3) && budget_rule != BudgetRule::kFinishGeneration) {
+    throw std::invalid_argument("parameter 'budget_rule' = 'cut_generation' is not allowed for " +
+                                std::string(toString(algo)) +
+                                ": CEM and CEM-TD3 always finish a started generation (CEM-RL's rule); set it to "
+                                "finish_generation or leave it out");
+  }
+  if (late_trigger == LateTrigger::kBudgetFraction && late_trigger_value > 1.0) {
+    throw std::invalid_argument("parameter 'late_trigger_value' = " + numberText(late_trigger_value) +
+                                " is a fraction of the budget with late_trigger: budget_fraction; use a value in "
+                                "[0, 1] (the code's 0.1)");
   }
   if (precision == nn::Precision::kBf16 && gemm_backend == nn::GemmBackend::kOpenBlas) {
     throw std::invalid_argument(

@@ -23,6 +23,7 @@ void SacTrainer::runUpdates() {
 StepStats SacTrainer::step() {
   StepStats stats = beginStats();
   if (warmupPending()) runWarmup();
+  updater_.atGenerationStart(total_steps_);
   const float* live = sac_->actorParameters();
   rl::GaussianPolicy* p = &policy_;
   const PolicyFn train = [p, live](int, const double* obs, double* a, Rng& rng) { p->act(live, obs, a, rng); };

@@ -5,12 +5,20 @@ namespace cemsac::algo {
 SacUpdater::SacUpdater(const TrainerConfig& config, int obs_dim, int act_dim)
     : config_(config), batch_(static_cast<int>(config.batch_size), obs_dim, act_dim) {}
 
+void SacUpdater::atGenerationStart(int64_t counted_steps) {
+  late_since_generation_start_ =
+      late_since_generation_start_ ||
+      static_cast<double>(counted_steps) >= config_.late_trigger_value * static_cast<double>(config_.budget);
+}
+
 int SacUpdater::updatesPerStep(int64_t counted_steps, const rl::ReplayBuffer& replay) const {
   bool late = false;
   if (config_.late_trigger == LateTrigger::kBufferFraction) {
     late = static_cast<double>(replay.size()) >= config_.late_trigger_value * static_cast<double>(replay.capacity());
   } else if (config_.late_trigger == LateTrigger::kCountedSteps) {
     late = static_cast<double>(counted_steps) >= config_.late_trigger_value;
+  } else if (config_.late_trigger == LateTrigger::kBudgetFraction) {
+    late = late_since_generation_start_;
   }
   return static_cast<int>(late ? config_.updates_per_step_late : config_.updates_per_step);
 }

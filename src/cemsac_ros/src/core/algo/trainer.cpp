@@ -65,6 +65,8 @@ bool Trainer::done() const {
   return config_.max_generations > 0 && generation_ >= config_.max_generations;
 }
 
+bool Trainer::budgetCutsGeneration() const { return config_.budget_rule == BudgetRule::kCutGeneration && done(); }
+
 double Trainer::wallTime() const {
   return wall_offset_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
 }
