@@ -46,7 +46,7 @@ LEGACY_VALUES = dict(_runs.LEGACY_VALUES, gemm_backend='openblas')
 
 TOP_KEYS = ('name', 'description', 'tasks', 'algorithms', 'profiles', 'arms', 'seeds', 'budget',
             'threads', 'env_slots', 'env_timeout', 'contact_forces', 'overrides', 'slurm')
-ARM_KEYS = ('name', 'algo', 'profile', 'config', 'overrides', 'tasks')
+ARM_KEYS = ('name', 'algo', 'profile', 'config', 'overrides', 'tasks', 'priority')
 SLURM_KEYS = ('partition', 'time', 'cpus_per_task', 'mem', 'max_parallel', 'signal_seconds',
               'extra_args', 'job_name')
 
@@ -502,8 +502,12 @@ class Spec:
         tasks = self.tasks
         if arm.get('tasks') is not None:
             tasks = _str_list(where + '.tasks', arm['tasks'], TASKS)
+        priority = arm.get('priority', 0)
+        if isinstance(priority, bool) or not isinstance(priority, int):
+            raise SpecError('%s.priority: must be an integer (lower runs first; default 0), got %r'
+                            % (where, priority))
         return {'name': name, 'algo': algo, 'profile': profile, 'overrides': overrides,
-                'tasks': tasks, 'where': '%s (arm %s)' % (where, name)}
+                'tasks': tasks, 'priority': priority, 'where': '%s (arm %s)' % (where, name)}
 
     def _slurm(self, s):
         if not isinstance(s, dict):
@@ -555,12 +559,19 @@ class Spec:
                                                self.env_timeout)
                     rel = os.path.join(env, arm['name'], 's%d' % seed)
                     runs.append({
+                        'priority': arm['priority'],
                         'id': rel, 'env': env, 'arm': arm['name'], 'algo': arm['algo'],
                         'profile': arm['profile'], 'seed': seed, 'budget': expected['budget'],
                         'threads': self.threads, 'env_slots': self.env_slots,
                         'env_timeout': self.env_timeout, 'contact_forces': self.contact_forces,
                         'overrides': arm['overrides'], 'expected': expected,
                     })
+        # tasks in the spec's order, arms in theirs within a task; an arm's `priority:` (lower
+        # first, stable) moves its runs ahead of or behind the others': the order the local
+        # engine starts them in
+        runs.sort(key=lambda r: r['priority'])
+        for r in runs:
+            del r['priority']
         return runs
 
     def runs(self, out_dir):

@@ -189,6 +189,24 @@ class SpecTest(unittest.TestCase):
         s = self._spec(self.base(algorithms=['cem']))
         self.assertEqual([a['profile'] for a in s.arms], [specmod.DEFAULT_PROFILE])
 
+    def test_six_tasks_order_and_priority(self):
+        # the experiment's spec: every task x algorithm once, CEM-SAC and SAC on every task
+        # (Humanoid-v3 and Ant-v3 first) before any CEM-TD3 or CEM run
+        six = Spec.load(os.path.join(SWEEPS_DIR, 'six_tasks.yaml'))
+        runs = six.runs(self.tmp)
+        self.assertEqual(len(runs), 24)
+        self.assertEqual({r['budget'] for r in runs}, {1000000})
+        self.assertEqual({r['profile'] for r in runs}, {specmod.DEFAULT_PROFILE})
+        order = [(r['env'], r['algo']) for r in runs]
+        self.assertEqual(order[:4], [('Humanoid-v3', 'cem_sac'), ('Humanoid-v3', 'sac'),
+                                     ('Ant-v3', 'cem_sac'), ('Ant-v3', 'sac')])
+        self.assertEqual({a for _, a in order[:12]}, {'cem_sac', 'sac'})
+        self.assertEqual({a for _, a in order[12:]}, {'cem_td3', 'cem'})
+        with self.assertRaises(specmod.SpecError) as e:
+            self._spec({'tasks': ['Hopper-v3'], 'arms': [{'algo': 'sac', 'priority': 'high'}],
+                        'seeds': 1, 'budget': 1000})
+        self.assertIn('priority', str(e.exception))
+
     def test_shipped_specs(self):
         t3 = Spec.load(os.path.join(SWEEPS_DIR, 'table3.yaml'))
         self.assertEqual((len(t3.tasks), len(t3.arms), len(t3.seeds)), (6, 4, 30))
