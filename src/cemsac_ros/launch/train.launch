@@ -7,7 +7,7 @@
   <arg name="env" default="InvertedPendulum-v2"
        doc="task id: Hopper-v3, Walker2d-v3, HalfCheetah-v3, Ant-v3, Humanoid-v3, HumanoidStandup-v2, InvertedPendulum-v2 (default: trains to its maximum return in a few minutes), InvertedDoublePendulum-v2"/>
   <arg name="algo" default="cem_sac" doc="cem_sac (the method), or a baseline: sac, cem, cem_td3"/>
-  <arg name="profile" default="reference_code" doc="reference_code (the published code, which produced the paper's Table III; the default, see docs/deviations.md) or paper (the paper's text and Table II)"/>
+  <arg name="profile" default="reference_code" doc="reference_code (the published code's defaults, budget rule and update switch; the default; not known to be what produced Table III, see docs/deviations.md) or paper (the paper's text and Table II)"/>
   <arg name="seed" default="0" doc="root seed of the run (>= 0)"/>
   <!-- (not empty defaults: roslaunch lists an arg with an empty default as required) -->
   <arg name="budget" default="config" doc="interaction steps; config: the configuration's (1e6, or the task file's)"/>

@@ -39,9 +39,10 @@ const char* toString(Algo a);
 const char* toString(Profile p);
 
 // The profile of a run that names none (the trainer node without `~profile`, train.launch,
-// `--print-defaults ALGO`, a sweep arm without `profile:`). `reference_code` is what produced
-// the paper's Table III, and on the reduced Table III (3 seeds, 100k steps) it beat `paper` on
-// both tasks; docs/deviations.md "Which profile is the default" has the figures and the rule.
+// `--print-defaults ALGO`, a sweep arm without `profile:`). `reference_code` is the published
+// code's defaults (not known to be what produced Table III: the repository holds no Table III
+// configuration, docs/deviations.md), and on the reduced Table III (3 seeds, 100k steps) it beat
+// `paper` on both tasks; docs/deviations.md "Which profile is the default" has the figures and the rule.
 // TrainerConfig's own initialisers below stay the `paper` values, which defaults() starts from.
 inline constexpr Profile kDefaultProfile = Profile::kReferenceCode;
 const char* toString(StopRule r);

@@ -154,7 +154,7 @@ void TrainerConfig::visit(ParamVisitor& v) {
   const int64_t big = int64_t(1) << 40;
   v.choice("algo", {algo, algos()}, "the algorithm: CEM-SAC (Algorithm 4) or a baseline");
   v.choice("profile", {profile, profiles()},
-           "paper: the paper's text and Table II; reference_code: the published code");
+           "paper: the paper's text and Table II; reference_code: the published code's defaults");
   v.integer("seed", seed, 0, big, "root seed of every random stream of the run");
   v.integer("budget", budget, 1, big, "interaction steps counted towards the stopping rule (paper: 1e6)");
   v.choice("budget_rule", {budget_rule, namesOf<BudgetRule, 2>()},
