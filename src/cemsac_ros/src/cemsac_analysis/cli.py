@@ -189,7 +189,28 @@ def summarize_parser():
                    help='also write one CSV row per run (final score, status) to PATH')
     p.add_argument('--alpha', type=float, default=0.05,
                    help='significance level of the marker; default %(default)s')
+    p.add_argument('--published', action='append', default=[], metavar='ENV:ALGO=MEAN,SD,N[,SOURCE]',
+                   help="a published final score to test the cell of that task and algorithm "
+                        "against (Welch's t-test from the figures), e.g. "
+                        "Hopper-v3:sac=2614,991,10,Tianshou; repeatable")
     return p
+
+
+def _parse_published(texts):
+    out = []
+    for text in texts:
+        where, _, figures = text.partition('=')
+        env_id, _, algo = where.partition(':')
+        parts = figures.split(',')
+        try:
+            if not env_id or not algo or len(parts) not in (3, 4):
+                raise ValueError
+            mean, sd, n = float(parts[0]), float(parts[1]), int(parts[2])
+        except ValueError:
+            raise UsageError('--published %r: expected ENV:ALGO=MEAN,SD,N[,SOURCE], e.g. '
+                             'Hopper-v3:sac=2614,991,10,Tianshou' % text)
+        out.append((env_id, algo, mean, sd, n, parts[3] if len(parts) == 4 else 'published'))
+    return out
 
 
 def summarize_main(argv=None):
@@ -206,9 +227,10 @@ def _write_text(path, text):
 
 
 def _summarize(args):
-    from .stats import format_csv, format_markdown, format_runs_csv, summarize
+    from .stats import format_csv, format_markdown, format_runs_csv, published_lines, summarize
     if not 0.0 < args.alpha < 1.0:
         raise UsageError('--alpha must lie in (0, 1)')
+    published = _parse_published(args.published)
     runs = _load(args)
     summary = summarize(runs, alpha=args.alpha)
     for note in summary.notes:
@@ -223,6 +245,9 @@ def _summarize(args):
         sys.stdout.write('\n```csv\n' + csv_text + '```\n')
     elif args.format == 'csv':
         sys.stdout.write(csv_text)
+    if published:
+        lines = published_lines(summary, published)
+        sys.stdout.write(('\n' if args.format != 'csv' else '') + '\n'.join(lines) + '\n')
     if args.csv:
         _write_text(args.csv, csv_text)
     if args.runs_csv:

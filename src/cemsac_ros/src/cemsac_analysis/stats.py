@@ -93,6 +93,40 @@ def welch(a, b):
     return float(res.statistic), float(res.pvalue)
 
 
+def welch_from_stats(scores, mean, sd, n):
+    """(t, p) of Welch's t-test of final scores against a published mean, SD and n (a paper's
+    or a library's table: scipy.stats.ttest_ind_from_stats, equal_var=False), or (None, None)
+    with fewer than 2 scores or n < 2."""
+    from scipy import stats
+    a = np.asarray(scores, dtype=np.float64)
+    if len(a) < 2 or n < 2:
+        return None, None
+    with warnings.catch_warnings(), np.errstate(all='ignore'):
+        warnings.simplefilter('ignore')
+        res = stats.ttest_ind_from_stats(float(a.mean()), float(a.std(ddof=1)), len(a),
+                                         float(mean), float(sd), int(n), equal_var=False)
+    return float(res.statistic), float(res.pvalue)
+
+
+def published_lines(summary, published):
+    """One line per published figure (env_id, algo, mean, sd, n, source) and each cell of that
+    task and algorithm: ours against it, with Welch's t-test."""
+    lines = []
+    for env_id, algo, mean, sd, n, source in published:
+        cells = [c for (e, a, _), c in sorted(summary.cells.items()) if e == env_id and a == algo]
+        if not cells:
+            lines.append('%s %s: no runs to compare with %s' % (env_id, algo, source))
+            continue
+        for c in cells:
+            t, pv = welch_from_stats(c.scores, mean, sd, n)
+            ours = ('%.1f +- %.1f' % (c.mean, c.sd)) if c.n >= 2 else (
+                '%.1f' % c.mean if c.n == 1 else 'n/a')
+            lines.append('%s %s: %s (n=%d) against %s %.1f +- %.1f (n=%d): Welch t=%s, p=%s%s'
+                         % (env_id, c.label, ours, c.n, source, mean, sd, n, _num(t), _num(pv),
+                            ' *' if pv is not None and pv < summary.alpha else ''))
+    return lines
+
+
 def _reference(cells, env_id, algo, profile):
     """The CEM-SAC cell a (env, algo, profile) cell is tested against, or None."""
     ref_algo = naming.REFERENCE_ALGO

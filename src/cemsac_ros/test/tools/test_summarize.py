@@ -204,6 +204,31 @@ class SummarizeTest(unittest.TestCase):
         labels = sorted(r['profile'] for r in rows)
         self.assertEqual(labels, ['paper [precision=bf16]', 'paper [precision=fp32]'], res.stdout)
 
+    def test_published_figures_are_tested_with_welch(self):
+        # five SAC seeds against a published mean +- SD (n): the t and p of
+        # scipy.stats.ttest_ind_from_stats, one line per figure; a bad figure is a usage error
+        from cemsac_analysis.testing import write_run_bag
+        from scipy import stats
+        d = tempfile.mkdtemp(prefix='cemsac_summarize_published_')
+        self.addCleanup(shutil.rmtree, d, True)
+        finals = [3000.0, 2500.0, 1000.0, 3300.0, 2900.0]
+        for i, final in enumerate(finals):
+            write_run_bag(os.path.join(d, 's%d.bag' % i), env_id='Hopper-v3', algo='sac', seed=i,
+                          budget=BUDGET, returns=[final / 2, final])
+        res = lib.run_tool('summarize_runs', '--format', 'markdown', d,
+                           '--published', 'Hopper-v3:sac=2614,991,10,Tianshou',
+                           '--published', 'Ant-v3:sac=1,1,10')
+        self.assertEqual(res.returncode, 0, res.stderr)
+        want = stats.ttest_ind_from_stats(np.mean(finals), np.std(finals, ddof=1), 5,
+                                          2614, 991, 10, equal_var=False)
+        line = next(l for l in res.stdout.splitlines() if l.startswith('Hopper-v3'))
+        self.assertIn('(n=5) against Tianshou 2614.0 +- 991.0 (n=10)', line)
+        self.assertIn('t=%.3f, p=%.3f' % (want.statistic, want.pvalue), line)
+        self.assertIn('Ant-v3 sac: no runs to compare with published', res.stdout)
+        bad = lib.run_tool('summarize_runs', d, '--published', 'Hopper-v3=2614')
+        self.assertEqual(bad.returncode, 2, bad.stdout + bad.stderr)
+        self.assertIn('ENV:ALGO=MEAN,SD,N', bad.stderr)
+
     def test_default_prints_markdown_then_csv(self):
         both = lib.run_tool('summarize_runs', *self.bags)
         self.assertEqual(both.returncode, 0, both.stderr)
