@@ -216,12 +216,17 @@ void sacTime(const Task& t, int threads, const Backend& be, const Options& o, st
   for (int i = 0; i < 8; ++i) batches.push_back(randomBatch(c.batch_size, t, 100 + i));
   Rng noise = Rng::stream(1, "bench_noise");
   int k = 0;
+  // the first update of these networks on its own: where a kernel path builds its code on first
+  // use (oneDNN's gemm:jit on AVX2), that one-time cost shows here and not in the median
+  const auto f0 = Clock::now();
+  sac.update(batches[k++ % 8].view(), noise);
+  const double first_ms = 1e3 * std::chrono::duration<double>(Clock::now() - f0).count();
   const Timing tm = timeIt([&] { sac.update(batches[k++ % 8].view(), noise); }, o);
   reps.insert(reps.end(), tm.reps_ms.begin(), tm.reps_ms.end());
   std::printf(
       "# sac_update obs=%d act=%d threads=%d backend=%s precision=%s pass_median_ms=%.3f pass_min_ms=%.3f "
-      "load=%.2f\n",
-      t.obs, t.act, threads, be.backend, be.precision, tm.median_ms, tm.min_ms, loadAverage());
+      "first_update_ms=%.3f load=%.2f\n",
+      t.obs, t.act, threads, be.backend, be.precision, tm.median_ms, tm.min_ms, first_ms, loadAverage());
   std::fflush(stdout);
 }
 
