@@ -2,9 +2,10 @@ cmake_minimum_required(VERSION 3.10)
 project(cemsac_common)
 
 ## What both other packages use: the RNG streams (the learning core, the tasks' reset noise), the
-## wording of a ROS parameter's type in the nodes' errors, and the benchmark commands' process
-## helpers. No ROS and no MuJoCo here, so neither package's core
-## has to include the other's headers to share them.
+## strict reader of every node's ROS parameters (param_reader.hpp; its ROS source,
+## ros_param_source.hpp, is a template the nodes instantiate), and the benchmark commands'
+## process helpers. No ROS and no MuJoCo here, so neither package's core has to include the
+## other's headers to share them.
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 if(NOT CMAKE_BUILD_TYPE)
@@ -20,7 +21,7 @@ find_package(catkin REQUIRED)
 catkin_package(INCLUDE_DIRS include)
 
 # Targets for the packages of this workspace (linked by target, so they bring this include
-# directory and nothing else). cemsac_rng is the public RNG and param_text.hpp (one include
+# directory and nothing else). cemsac_rng is the public RNG and the parameter reader (one include
 # directory, so one target); cemsac_bench_support is for the
 # benchmark commands (bench_env, bench_train) only: it is neither exported nor installed.
 add_library(cemsac_rng INTERFACE)
@@ -33,6 +34,11 @@ install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_rng test/test_rng.cpp)
   target_link_libraries(test_rng cemsac_rng gtest_main)
-  catkin_add_gtest(test_param_text test/test_param_text.cpp)
-  target_link_libraries(test_param_text cemsac_rng gtest_main)
+  catkin_add_gtest(test_param_reader test/test_param_reader.cpp)
+  target_link_libraries(test_param_reader cemsac_rng gtest_main)
+  # the ROS source with XmlRpc's real value type (the library only, no master)
+  find_package(xmlrpcpp REQUIRED)
+  catkin_add_gtest(test_ros_param_source test/test_ros_param_source.cpp)
+  target_include_directories(test_ros_param_source PRIVATE ${xmlrpcpp_INCLUDE_DIRS})
+  target_link_libraries(test_ros_param_source cemsac_rng ${xmlrpcpp_LIBRARIES} gtest_main)
 endif()

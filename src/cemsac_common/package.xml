@@ -3,11 +3,13 @@
   <name>cemsac_common</name>
   <version>0.1.0</version>
   <description>What both cemsac_ros and mujoco_env_server build on without depending on each
-    other: the explicit, reproducible random number streams (header-only, no ROS, no MuJoCo),
-    and, for the benchmark commands of both packages only, process helpers (not installed).</description>
+    other: the explicit, reproducible random number streams and the strict reader of the nodes'
+    ROS parameters (header-only, no ROS, no MuJoCo), and, for the benchmark commands of both
+    packages only, process helpers (not installed).</description>
   <maintainer email="dev@cemsac.example.org">cemsac developers</maintainer>
   <license>MIT</license>
 
   <buildtool_depend>catkin</buildtool_depend>
   <test_depend>gtest</test_depend>
+  <test_depend>xmlrpcpp</test_depend>
 </package>

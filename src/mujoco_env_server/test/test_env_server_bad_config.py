@@ -88,7 +88,12 @@ class BadConfig(unittest.TestCase):
         self.assertRefused('parameter ~seed must be >= 0, got -1', '', '_env:=Hopper-v3', '_seed:=-1')
 
     def test_unknown_parameter_is_refused(self):
-        self.assertRefused('unknown parameter ~num_env', '~num_envs', '_env:=Hopper-v3', '_num_env:=4')
+        # the message guesses the key meant and lists every key the server reads (the view's too)
+        self.assertRefused('unknown parameter ~num_env (did you mean ~num_envs?): env_server reads ~env, ~num_envs, '
+                           '~seed, ~contact_forces, ~publish_state, ~threads, ~view_slot, ~view_rate', '--ros-args',
+                           '_env:=Hopper-v3', '_num_env:=4')
+        # a typo of the required key is named as a typo, not as a missing ~env
+        self.assertRefused('unknown parameter ~evn (did you mean ~env?)', '', '_evn:=Hopper-v3')
 
     def test_good_parameters_of_every_type_are_served(self):
         # the negative control: the strict getters accept every parameter given with its type

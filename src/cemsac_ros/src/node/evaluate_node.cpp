@@ -11,6 +11,7 @@
 #include <cemsac_msgs/EnvState.h>
 #include <cemsac_msgs/EpisodeSummary.h>
 #include <cemsac_msgs/RunConfig.h>
+#include <cemsac_common/ros_param_source.hpp>
 
 #include "bag_recorder.hpp"
 #include "cemsac/algo/trainer.hpp"
@@ -41,27 +42,31 @@ struct TopicRecorder {
 }  // namespace
 
 int runEvaluation(ros::NodeHandle& pnh) {
-  std::string checkpoint, server = "/env", expected_env, which = "mean", bag_path;
-  int episodes = 10;
-  bool record = true, realtime = false;
-  double connect_timeout = 60;
-  if (!pnh.getParam("checkpoint", checkpoint) || checkpoint.empty()) {
+  common::ParamReader params =
+      common::rosParamReader(pnh, "cemsac_evaluate", "`roslaunch cemsac_ros evaluate.launch --ros-args`");
+  const std::string checkpoint = params.text("checkpoint", "the .ckpt file beside a run's bag").value_or("");
+  const std::string server = params.text("env_server", "the namespace of the env server's services").value_or("/env");
+  const std::string expected_env = params.text("env", "the task the env server must serve; \"\": any").value_or("");
+  const std::string which = params.text("policy", "mean, elite or actor").value_or("mean");
+  const int episodes = static_cast<int>(
+      params.integer("episodes", "the number of deterministic episodes, 1..100000", 1, 100000).value_or(10));
+  const bool record = params.flag("record", "record the env server's topics in ~bag").value_or(true);
+  const double connect_timeout =
+      params.real("connect_timeout", "seconds to wait for the env server, 0..86400").value_or(60.0);
+  common::checkInRange("connect_timeout", connect_timeout, 0.0, 86400.0, "seconds");
+  const bool realtime =
+      params.flag("realtime", "step no faster than the task's dt, for watching in rviz").value_or(false);
+  std::string bag_path = params.text("bag", "the output bag; \"\": CHECKPOINT_eval_POLICY.bag").value_or("");
+  // after every read, so that a typo of a key (_checkpiont:=...) is named as one
+  params.rejectUnknown();
+  if (checkpoint.empty()) {
     throw std::invalid_argument(
         "parameter ~checkpoint is required: the .ckpt file beside a run's bag "
         "(for example checkpoint:=~/.ros/cemsac/RUN.ckpt)");
   }
-  pnh.getParam("env_server", server);
-  pnh.getParam("env", expected_env);
-  pnh.getParam("policy", which);
-  pnh.getParam("episodes", episodes);
-  pnh.getParam("record", record);
-  pnh.getParam("connect_timeout", connect_timeout);
-  pnh.getParam("realtime", realtime);
-  if (episodes < 1 || episodes > 100000) throw std::invalid_argument("parameter ~episodes must be in [1, 100000]");
   const std::string stem = checkpoint.size() > 5 && checkpoint.compare(checkpoint.size() - 5, 5, ".ckpt") == 0
                                ? checkpoint.substr(0, checkpoint.size() - 5)
                                : checkpoint;
-  pnh.getParam("bag", bag_path);
   if (bag_path.empty()) bag_path = stem + "_eval_" + which + ".bag";
 
   {

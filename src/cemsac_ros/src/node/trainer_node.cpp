@@ -12,6 +12,7 @@
 #include <cemsac_msgs/RunConfig.h>
 #include <cemsac_msgs/RunEnd.h>
 #include <cemsac_msgs/TrainerStatus.h>
+#include <cemsac_common/ros_param_source.hpp>
 
 #include "cemsac/nn/gemm_backend.hpp"
 #include "cemsac/util/blas.hpp"
@@ -25,34 +26,19 @@ namespace cemsac::node {
 
 // --- options ------------------------------------------------------------------------------------
 
-const std::set<std::string>& NodeOptions::keys() {
-  static const std::set<std::string> k = {"env",    "env_server", "bag",          "record",
-                                          "resume", "checkpoint", "status_period"};
-  return k;
-}
-
-NodeOptions NodeOptions::fromParameters(const ros::NodeHandle& pnh) {
+NodeOptions NodeOptions::read(common::ParamReader& params) {
   NodeOptions o;
-  pnh.getParam("env", o.env);
-  pnh.getParam("env_server", o.env_server);
-  pnh.getParam("bag", o.bag);
-  pnh.getParam("checkpoint", o.checkpoint);
-  auto getBool = [&](const char* key, bool& value) {
-    XmlRpc::XmlRpcValue v;
-    if (!pnh.getParam(key, v)) return;
-    if (v.getType() == XmlRpc::XmlRpcValue::TypeBoolean) {
-      value = v;
-    } else if (v.getType() == XmlRpc::XmlRpcValue::TypeString &&
-               (std::string(v) == "true" || std::string(v) == "false")) {
-      value = std::string(v) == "true";
-    } else {
-      throw std::invalid_argument(std::string("parameter ~") + key + " must be true or false");
-    }
-  };
-  getBool("record", o.record);
-  getBool("resume", o.resume);
-  pnh.getParam("status_period", o.status_period);
-  if (!(o.status_period > 0)) throw std::invalid_argument("parameter ~status_period must be > 0 seconds");
+  o.env = params.text("env", "the task the env server must serve; \"\": whatever it serves").value_or(o.env);
+  o.env_server = params.text("env_server", "the namespace of the env server's services").value_or(o.env_server);
+  o.bag = params.text("bag", "the run bag's path; \"\": ~/.ros/cemsac/ENV_ALGO_sSEED_TIME.bag").value_or(o.bag);
+  o.record = params.flag("record", "write the run bag").value_or(o.record);
+  o.resume = params.flag("resume", "continue from the checkpoint of ~bag, or of the newest run of env, algo and seed")
+                 .value_or(o.resume);
+  o.checkpoint =
+      params.text("checkpoint", "the checkpoint's path; \"\": the bag's path with .ckpt").value_or(o.checkpoint);
+  if (auto p = params.real("status_period", "seconds between /cemsac/status messages")) {
+    o.status_period = common::checkAbove("status_period", *p, 0.0, "seconds");
+  }
   if (o.env_server.empty() || o.env_server[0] != '/') o.env_server = "/" + o.env_server;
   return o;
 }
@@ -63,8 +49,13 @@ TrainerNode::TrainerNode(const ros::NodeHandle& pnh, const std::atomic<bool>* st
     : pnh_(pnh), nh_("cemsac"), stop_(stop) {}
 
 void TrainerNode::setUp() {
-  options_ = NodeOptions::fromParameters(pnh_);
-  config_ = loadTrainerConfig(pnh_, NodeOptions::keys());
+  // one reader for the node's options and the configuration: it knows every key the node reads
+  common::ParamReader params = common::rosParamReader(
+      pnh_, "cemsac_trainer",
+      "`rosrun cemsac_ros cemsac_trainer --print-defaults` and `roslaunch cemsac_ros train.launch --ros-args`");
+  options_ = NodeOptions::read(params);
+  config_ = loadTrainerConfig(params);
+  params.rejectUnknown();
   // the arithmetic every update rests on: refuse to train on a BLAS that computes wrong results
   const std::string blas_problem = blas::selfCheck();
   if (!blas_problem.empty()) throw std::runtime_error(blas_problem);

@@ -12,8 +12,9 @@
 #include <atomic>
 #include <memory>
 #include <optional>
-#include <set>
 #include <string>
+
+#include <cemsac_common/param_reader.hpp>
 
 #include "bag_recorder.hpp"
 #include "cemsac/algo/trainer.hpp"
@@ -31,8 +32,8 @@ struct NodeOptions {
   std::string checkpoint;           // ~checkpoint: checkpoint path ("" = the bag path with .ckpt)
   double status_period = 1.0;       // ~status_period: seconds between /cemsac/status messages
 
-  static const std::set<std::string>& keys();
-  static NodeOptions fromParameters(const ros::NodeHandle& pnh);
+  // Reads the options above that are set; throws std::invalid_argument naming a wrong one.
+  static NodeOptions read(common::ParamReader& params);
 };
 
 class TrainerNode : public algo::TrainerObserver {

@@ -56,7 +56,30 @@ class BadConfig(unittest.TestCase):
     def test_unknown_parameter_is_a_typo(self):
         rc, out = run_trainer('_alpah:=0.1')
         self.assertEqual(rc, 1, out)
-        self.assertIn('unknown parameter ~alpah', out)
+        self.assertIn('unknown parameter ~alpah (did you mean ~alpha?)', out)
+        # the node's own options are known keys too, and are listed with the configuration's
+        rc, out = run_trainer('_bagg:=x')
+        self.assertEqual(rc, 1, out)
+        self.assertIn('unknown parameter ~bagg (did you mean ~bag?): cemsac_trainer reads ~env, ~env_server, ~bag, '
+                      '~record, ~resume, ~checkpoint, ~status_period, ~algo, ~profile, ~seed', out)
+        self.assertIn('--print-defaults', out)
+
+    def test_node_options_of_the_wrong_type(self):
+        # before the strict reader: _bag:=5 and _algo:=5 were ignored (a run with the default bag
+        # and algorithm started), _resume:=maybe was refused without saying what it was
+        for param, expected in [
+                ('_bag:=5', "parameter ~bag is an integer (5) but must be a string (the run bag's path"),
+                ('_resume:=maybe', "parameter ~resume is a string ('maybe') but must be true or false (continue"),
+                ('_record:=1', 'parameter ~record is an integer (1) but must be true or false (write the run bag)'),
+                ('_checkpoint:=7', 'parameter ~checkpoint is an integer (7) but must be a string'),
+                ('_status_period:=0', 'parameter ~status_period must be a finite number > 0, got 0 (seconds)'),
+                ('_status_period:=often', "parameter ~status_period is a string ('often') but must be a number"),
+                ('_algo:=5', 'parameter ~algo is an integer (5) but must be a string (the algorithm: one of cem_sac, '
+                             'sac, cem, cem_td3)')]:
+            rc, out = run_trainer('_budget:=10', param, timeout=30)
+            self.assertEqual(rc, 1, param + ': ' + out)
+            self.assertIn(expected, out, param)
+            self.assertNotIn('terminate called', out, param)
 
     def test_wrong_task_for_the_server(self):
         rc, out = run_trainer('_env:=Hopper-v3')

@@ -14,7 +14,49 @@ import rostest
 from run_helpers import launch, read_bag
 
 
+_runs = [0]
+
+
+def run_evaluate(*params):
+    _runs[0] += 1  # a fresh node name per run: private parameters stay on the master
+    p = subprocess.run(['rosrun', 'cemsac_ros', 'cemsac_evaluate', '__name:=bad_evaluate_%d' % _runs[0]] + list(params),
+                       capture_output=True, text=True, timeout=60)
+    return p.returncode, p.stdout + p.stderr
+
+
 class Evaluate(unittest.TestCase):
+    def test_bad_parameters_stop_it_at_start(self):
+        # refused before the checkpoint is opened (it need not exist) and before any env server is
+        # looked for; before the strict reader, each was ignored and the defaults were used
+        ckpt = '_checkpoint:=/nonexistent/run.ckpt'
+        for params, expected in [
+                ((ckpt, '_episodes:=abc'), "parameter ~episodes is a string ('abc') but must be an integer (the "
+                                           "number of deterministic episodes, 1..100000)"),
+                ((ckpt, '_episodes:=2.5'), 'parameter ~episodes is a number (2.5) but must be an integer'),
+                ((ckpt, '_episodes:=0'), 'parameter ~episodes must be in [1, 100000], got 0'),
+                ((ckpt, '_record:=maybe'), "parameter ~record is a string ('maybe') but must be true or false"),
+                ((ckpt, '_realtime:=1'), 'parameter ~realtime is an integer (1) but must be true or false'),
+                ((ckpt, '_connect_timeout:=soon'), "parameter ~connect_timeout is a string ('soon') but must be a "
+                                                   "number"),
+                ((ckpt, '_policy:=3'), 'parameter ~policy is an integer (3) but must be a string (mean, elite or '
+                                       'actor)'),
+                (('_checkpoint:=5',), 'parameter ~checkpoint is an integer (5) but must be a string'),
+                ((ckpt, '_episode:=3'), 'unknown parameter ~episode (did you mean ~episodes?): cemsac_evaluate reads '
+                                        '~checkpoint, ~env_server, ~env, ~policy, ~episodes, ~record, '
+                                        '~connect_timeout, ~realtime, ~bag (see `roslaunch cemsac_ros '
+                                        'evaluate.launch --ros-args`)'),
+                (('_checkpiont:=/x.ckpt',), 'unknown parameter ~checkpiont (did you mean ~checkpoint?)'),
+                ((), 'parameter ~checkpoint is required')]:
+            rc, out = run_evaluate(*params)
+            self.assertEqual(rc, 1, '%s: %s' % (params, out))
+            self.assertIn(expected, out, params)
+            self.assertNotIn('terminate called', out, params)
+        # the control: good values of every type get as far as the checkpoint
+        rc, out = run_evaluate(ckpt, '_episodes:=3', '_record:=false', '_connect_timeout:=1.5', '_policy:=elite',
+                               '_env:=InvertedPendulum-v2')
+        self.assertEqual(rc, 1, out)
+        self.assertIn('checkpoint /nonexistent/run.ckpt cannot be read', out)
+
     def test_policy_replay_from_a_checkpoint(self):
         work = tempfile.mkdtemp()
         bag = os.path.join(work, 'run.bag')

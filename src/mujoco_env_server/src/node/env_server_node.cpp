@@ -1,14 +1,12 @@
 #include "env_server_node.hpp"
 
-#include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <optional>
 #include <stdexcept>
 
 #include <cemsac_msgs/EnvState.h>
 #include <cemsac_msgs/EpisodeSummary.h>
-#include <cemsac_common/param_text.hpp>
+#include <cemsac_common/ros_param_source.hpp>
 
 namespace cemsac::env {
 namespace {
@@ -29,142 +27,43 @@ std::string firstNonFinite(const std::vector<double>& v, const char* name) {
   return "";
 }
 
-// The value as the user gave it, short (a long string is cut; lists and dictionaries are not shown).
-std::string shown(const XmlRpc::XmlRpcValue& value) {
-  XmlRpc::XmlRpcValue v = value;  // XmlRpcValue's conversions are not const
-  std::string text;
-  switch (v.getType()) {
-    case XmlRpc::XmlRpcValue::TypeBoolean:
-      text = static_cast<bool>(v) ? "true" : "false";
-      break;
-    case XmlRpc::XmlRpcValue::TypeInt:
-      text = std::to_string(static_cast<int>(v));
-      break;
-    case XmlRpc::XmlRpcValue::TypeDouble: {
-      char buf[32];
-      std::snprintf(buf, sizeof(buf), "%g", static_cast<double>(v));
-      text = buf;
-      break;
-    }
-    case XmlRpc::XmlRpcValue::TypeString:
-      text = "'" + static_cast<std::string>(v) + "'";
-      break;
-    default:
-      return "";
-  }
-  return " (" + (text.size() > 60 ? text.substr(0, 57) + "..." : text) + ")";
-}
-
-[[noreturn]] void wrongType(const std::string& key, const XmlRpc::XmlRpcValue& v, const char* wanted,
-                            const std::string& doc) {
-  throw std::invalid_argument("parameter ~" + key + " is " + cemsac::common::paramTypeName(v) + shown(v) +
-                              " but must be " + wanted + " (" + doc + ")");
-}
-
-std::optional<int64_t> readInteger(const ros::NodeHandle& pnh, const std::string& key, const std::string& doc) {
-  XmlRpc::XmlRpcValue v;
-  if (!pnh.getParam(key, v)) return std::nullopt;
-  if (v.getType() == XmlRpc::XmlRpcValue::TypeInt) return static_cast<int>(v);
-  if (v.getType() == XmlRpc::XmlRpcValue::TypeDouble) {
-    // 1e3 in YAML is a float; 2.5 is not an integer
-    const double d = v;
-    if (std::floor(d) == d && std::abs(d) < 9e15) return static_cast<int64_t>(d);
-    wrongType(key, v, "an integer", doc);
-  }
-  if (v.getType() == XmlRpc::XmlRpcValue::TypeString) {
-    // XmlRpc integers are 32-bit: a larger seed arrives as a string (<param type="str">)
-    const std::string text = v;
-    size_t used = 0;
-    try {
-      const int64_t n = std::stoll(text, &used);
-      if (used == text.size()) return n;
-    } catch (const std::exception&) {
-    }
-  }
-  wrongType(key, v, "an integer", doc);
-}
-
-std::optional<std::string> readString(const ros::NodeHandle& pnh, const std::string& key, const std::string& doc) {
-  XmlRpc::XmlRpcValue v;
-  if (!pnh.getParam(key, v)) return std::nullopt;
-  if (v.getType() != XmlRpc::XmlRpcValue::TypeString) wrongType(key, v, "a string", doc);
-  return static_cast<std::string>(v);
-}
-
-std::optional<bool> readBool(const ros::NodeHandle& pnh, const std::string& key, const std::string& doc) {
-  XmlRpc::XmlRpcValue v;
-  if (!pnh.getParam(key, v)) return std::nullopt;
-  if (v.getType() != XmlRpc::XmlRpcValue::TypeBoolean) wrongType(key, v, "true or false", doc);
-  return static_cast<bool>(v);
-}
-
-// Every private parameter must be one the server reads: a typo (_num_env:=4) would otherwise
-// be ignored and the server would run with the default.
-void rejectUnknownParameters(const ros::NodeHandle& pnh) {
-  // view_slot and view_rate are read (with their own type checks) by the view publisher
-  static const char* const known[] = {"env",           "num_envs", "seed",      "contact_forces",
-                                      "publish_state", "threads",  "view_slot", "view_rate"};
-  std::vector<std::string> names;
-  if (!ros::param::getParamNames(names)) return;
-  const std::string prefix = pnh.getNamespace() + "/";
-  for (const auto& full : names) {
-    if (full.rfind(prefix, 0) != 0) continue;
-    const std::string key = full.substr(prefix.size());
-    const std::string top = key.substr(0, key.find('/'));
-    if (std::find(std::begin(known), std::end(known), top) == std::end(known)) {
-      throw std::invalid_argument("unknown parameter ~" + key +
-                                  ": the env server reads ~env, ~num_envs, ~seed, ~contact_forces, ~publish_state, "
-                                  "~threads, ~view_slot and ~view_rate");
-    }
-  }
-}
-
 }  // namespace
 
 void EnvServerConfig::validate() const {
   if (env_id.empty()) throw std::invalid_argument("parameter ~env is required: one of " + validIds());
   findTaskSpec(env_id);  // throws with the list of valid ids
-  if (num_envs < 1 || num_envs > 1024) {
-    throw std::invalid_argument("parameter ~num_envs must be in [1, 1024], got " + std::to_string(num_envs));
-  }
-  if (seed < 0) throw std::invalid_argument("parameter ~seed must be >= 0, got " + std::to_string(seed));
-  if (threads < 0 || threads > 256) {
-    throw std::invalid_argument("parameter ~threads must be in [0, 256] (0 = one per core, at most num_envs), got " +
-                                std::to_string(threads));
-  }
+  common::checkInRange("num_envs", num_envs, 1, kMaxSlots);
+  common::checkAtLeast<int64_t>("seed", seed, 0);
+  common::checkInRange("threads", threads, 0, kMaxThreads, kThreadsNote);
 }
 
 EnvServerConfig EnvServerConfig::fromParameters(const ros::NodeHandle& pnh) {
-  // Strict getters: NodeHandle::param() would turn "abc" into the default, 2.5 into 3 and "maybe"
-  // into the default, all silently; a wrong type is the user's mistake and must be named.
+  common::ParamReader params =
+      common::rosParamReader(pnh, "env_server", "`roslaunch mujoco_env_server env_server.launch --ros-args`");
   EnvServerConfig c;
-  XmlRpc::XmlRpcValue v;
-  if (!pnh.getParam("env", v)) {
-    throw std::invalid_argument("parameter ~env is required (for example _env:=Hopper-v3): one of " + validIds());
-  }
-  c.env_id = readString(pnh, "env", "the task id: one of " + validIds()).value_or("");
-  if (auto n = readInteger(pnh, "num_envs", "the number of env slots, 1..1024")) {
-    if (*n < 1 || *n > 1024)
-      throw std::invalid_argument("parameter ~num_envs must be in [1, 1024], got " + std::to_string(*n));
+  const std::optional<std::string> env = params.text("env", "the task id: one of " + validIds());
+  if (env) c.env_id = *env;
+  if (auto n = params.integer("num_envs", "the number of env slots, 1..1024", 1, kMaxSlots)) {
     c.num_envs = static_cast<int>(*n);
   }
-  if (auto n = readInteger(pnh, "seed", "the root seed of the slots' reset noise, >= 0")) c.seed = *n;
-  if (auto s = readString(pnh, "contact_forces", "benchmark or computed")) {
+  if (auto n = params.integer("seed", "the root seed of the slots' reset noise, >= 0")) c.seed = *n;
+  if (auto s = params.text("contact_forces", "benchmark or computed")) {
     try {
       c.contact_forces = parseContactForces(*s);
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument(std::string("parameter ~") + e.what());
     }
   }
-  if (auto b = readBool(pnh, "publish_state", "publish ~state once per env step")) c.publish_state = *b;
-  if (auto n = readInteger(pnh, "threads", "stepping threads, 0..256, 0 = one per core")) {
-    if (*n < 0 || *n > 256) {
-      throw std::invalid_argument("parameter ~threads must be in [0, 256] (0 = one per core, at most num_envs), got " +
-                                  std::to_string(*n));
-    }
+  if (auto b = params.flag("publish_state", "publish ~state once per env step")) c.publish_state = *b;
+  if (auto n = params.integer("threads", "stepping threads, 0..256, 0 = one per core", 0, kMaxThreads, kThreadsNote)) {
     c.threads = static_cast<int>(*n);
   }
-  rejectUnknownParameters(pnh);
+  c.view = ViewConfig::read(params, c.num_envs);
+  // after every read, so that a typo of a key (_evn:=Hopper-v3) is named as one
+  params.rejectUnknown();
+  if (!env) {
+    throw std::invalid_argument("parameter ~env is required (for example _env:=Hopper-v3): one of " + validIds());
+  }
   c.validate();
   return c;
 }
@@ -187,7 +86,7 @@ EnvServerNode::EnvServerNode(const ros::NodeHandle& pnh, const EnvServerConfig& 
   step_batch_srv_ = pnh_.advertiseService("step_batch", &EnvServerNode::onStepBatch, this);
   get_state_srv_ = pnh_.advertiseService("get_state", &EnvServerNode::onGetState, this);
   set_state_srv_ = pnh_.advertiseService("set_state", &EnvServerNode::onSetState, this);
-  view_ = SlotView::create(pnh_, ViewConfig::fromParameters(pnh_, pool_->size()), pool_->env(0));
+  view_ = SlotView::create(pnh_, config_.view, pool_->env(0));
 
   const Env& e = pool_->env(0);
   ROS_INFO(

@@ -23,16 +23,21 @@ namespace cemsac::env {
 
 // The node's parameters, read from its private namespace, kept apart from the ROS loading.
 struct EnvServerConfig {
+  static constexpr int kMaxSlots = 1024, kMaxThreads = 256;
+  static constexpr const char* kThreadsNote = "0 = one per core, at most num_envs";
+
   std::string env_id;                                        // ~env, required
-  int num_envs = 1;                                          // ~num_envs, 1..1024
+  int num_envs = 1;                                          // ~num_envs, 1..kMaxSlots
   int64_t seed = 0;                                          // ~seed, >= 0
   ContactForces contact_forces = ContactForces::kBenchmark;  // ~contact_forces
   bool publish_state = true;                                 // ~publish_state
   int threads = 0;                                           // ~threads, 0 = min(num_envs, cores)
+  ViewConfig view;                                           // ~view_slot, ~view_rate
 
   // Throws std::invalid_argument naming the parameter and the allowed values.
   void validate() const;
-  // Reads the private parameters; throws std::invalid_argument on a missing or bad value.
+  // Reads the private parameters (the view's too) with the strict reader of cemsac_common;
+  // throws std::invalid_argument on a missing, bad or unknown one.
   static EnvServerConfig fromParameters(const ros::NodeHandle& pnh);
 };
 

@@ -6,13 +6,17 @@
 // Parameters (private): env (task id; default: the env_id of the bag's /cemsac/config), bag (the
 // bag being played, to read that id from), state_topic (/env/state), slot (the env slot to show,
 // 0), world_frame (world). Topics: /tf, ~view_markers (latched).
-// Exit codes: 0 on shutdown; 1 when the task cannot be known or loaded.
+// A parameter of the wrong type or an unknown one stops the node (cemsac_common/param_reader.hpp).
+// Exit codes: 0 on shutdown; 1 on a bad parameter or when the task cannot be known or loaded.
 #include <ros/ros.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 
+#include <cstdint>
+
 #include <cemsac_msgs/EnvState.h>
 #include <cemsac_msgs/RunConfig.h>
+#include <cemsac_common/ros_param_source.hpp>
 
 #include "mujoco_env_server/task.hpp"
 #include "view_publisher.hpp"
@@ -47,13 +51,15 @@ int main(int argc, char** argv) {
   ros::NodeHandle pnh("~"), nh;
   try {
     setWarningSink([](const std::string& msg) { ROS_WARN_THROTTLE(1.0, "%s", msg.c_str()); });
-    std::string env_id, bag, topic = "/env/state", world = "world";
-    int slot = 0;
-    pnh.getParam("env", env_id);
-    pnh.getParam("bag", bag);
-    pnh.getParam("state_topic", topic);
-    pnh.getParam("slot", slot);
-    pnh.getParam("world_frame", world);
+    cemsac::common::ParamReader params =
+        cemsac::common::rosParamReader(pnh, "state_view", "`roslaunch cemsac_ros replay.launch --ros-args`");
+    std::string env_id = params.text("env", "the task id; \"\": the one the bag names").value_or("");
+    const std::string bag = params.text("bag", "the bag being played, to read its task from").value_or("");
+    const std::string topic = params.text("state_topic", "the EnvState topic to show").value_or("/env/state");
+    const int64_t slot = cemsac::common::checkAtLeast<int64_t>(
+        "slot", params.integer("slot", "the env slot to show (the env_index of its states)").value_or(0), 0);
+    const std::string world = params.text("world_frame", "the TF frame of the world").value_or("world");
+    params.rejectUnknown();
     if (env_id.empty()) {
       if (bag.empty())
         throw std::invalid_argument(
@@ -73,7 +79,7 @@ int main(int argc, char** argv) {
     ros::WallDuration(0.2).sleep();
     ros::Subscriber sub =
         nh.subscribe<cemsac_msgs::EnvState>(topic, 1000, [&](const cemsac_msgs::EnvState::ConstPtr& s) {
-          if (static_cast<int>(s->env_index) != slot) return;
+          if (static_cast<int64_t>(s->env_index) != slot) return;
           if (s->qpos.size() != static_cast<size_t>(m->nq)) {
             if (!warned) {
               ROS_ERROR(
@@ -87,8 +93,9 @@ int main(int argc, char** argv) {
           // publish() is not throttled here (rate 0) but skips the work while nobody listens
           if (view.publish(s->qpos.data(), s->header.stamp)) ++shown;
         });
-    ROS_INFO("state_view: %s, slot %d of %s: TF of %zu bodies, %zu geoms on %s", env_id.c_str(), slot, topic.c_str(),
-             view.scene().bodies().size(), view.scene().geoms().size(), pnh.resolveName("view_markers").c_str());
+    ROS_INFO("state_view: %s, slot %ld of %s: TF of %zu bodies, %zu geoms on %s", env_id.c_str(),
+             static_cast<long>(slot), topic.c_str(), view.scene().bodies().size(), view.scene().geoms().size(),
+             pnh.resolveName("view_markers").c_str());
     ros::spin();
   } catch (const std::exception& e) {
     ROS_FATAL("state_view: %s", e.what());

@@ -1,31 +1,10 @@
 #include "view_publisher.hpp"
 
-#include <xmlrpcpp/XmlRpcValue.h>
-
 #include <cmath>
 #include <stdexcept>
 
 namespace cemsac::env {
 namespace {
-
-std::string typeName(const XmlRpc::XmlRpcValue& v) {
-  switch (v.getType()) {
-    case XmlRpc::XmlRpcValue::TypeBoolean:
-      return "a boolean";
-    case XmlRpc::XmlRpcValue::TypeInt:
-      return "an integer";
-    case XmlRpc::XmlRpcValue::TypeDouble:
-      return "a double";
-    case XmlRpc::XmlRpcValue::TypeString:
-      return "the string '" + static_cast<std::string>(v) + "'";
-    case XmlRpc::XmlRpcValue::TypeArray:
-      return "a list";
-    case XmlRpc::XmlRpcValue::TypeStruct:
-      return "a dictionary";
-    default:
-      return "a value of another type";
-  }
-}
 
 geometry_msgs::Pose toMsg(const Pose& p) {
   geometry_msgs::Pose m;
@@ -50,38 +29,15 @@ Pose alongZ(const Pose& local, double offset) {
 
 }  // namespace
 
-ViewConfig ViewConfig::fromParameters(const ros::NodeHandle& pnh, int num_envs) {
+ViewConfig ViewConfig::read(common::ParamReader& params, int num_envs) {
   ViewConfig c;
-  XmlRpc::XmlRpcValue v;
-  if (pnh.getParam("view_slot", v)) {
-    if (v.getType() != XmlRpc::XmlRpcValue::TypeInt) {
-      throw std::invalid_argument(
-          "parameter ~view_slot must be an integer (the env slot to show in rviz, or -1 for "
-          "none), got " +
-          typeName(v) + ": for example _view_slot:=0");
-    }
-    c.slot = static_cast<int>(v);
-    if (c.slot < -1 || c.slot >= num_envs) {
-      throw std::invalid_argument("parameter ~view_slot is " + std::to_string(c.slot) + " but this server has " +
-                                  std::to_string(num_envs) + " slot(s): give 0.." + std::to_string(num_envs - 1) +
-                                  ", or -1 to publish no view");
-    }
+  const std::string slots = "this server has " + std::to_string(num_envs) + " slot(s)";
+  if (auto n = params.integer("view_slot", "the env slot to show in rviz, or -1 for none: for example _view_slot:=0",
+                              -1, num_envs - 1, "-1 = no view; " + slots)) {
+    c.slot = static_cast<int>(*n);
   }
-  if (pnh.getParam("view_rate", v)) {
-    if (v.getType() == XmlRpc::XmlRpcValue::TypeInt) {
-      c.rate = static_cast<int>(v);
-    } else if (v.getType() == XmlRpc::XmlRpcValue::TypeDouble) {
-      c.rate = static_cast<double>(v);
-    } else {
-      throw std::invalid_argument(
-          "parameter ~view_rate must be a number (TF messages per second at most; 0 = the "
-          "task's real time, 1/dt), got " +
-          typeName(v));
-    }
-    if (!std::isfinite(c.rate) || c.rate < 0) {
-      throw std::invalid_argument("parameter ~view_rate must be a finite number >= 0 (0 = the task's real time), got " +
-                                  std::to_string(c.rate));
-    }
+  if (auto r = params.real("view_rate", "TF messages per second at most; 0 = the task's real time, 1/dt")) {
+    c.rate = common::checkAtLeast("view_rate", *r, 0.0, "0 = the task's real time");
   }
   return c;
 }

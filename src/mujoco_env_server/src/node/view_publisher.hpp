@@ -17,6 +17,8 @@
 #include <memory>
 #include <string>
 
+#include <cemsac_common/param_reader.hpp>
+
 #include "mujoco_env_server/env.hpp"
 #include "mujoco_env_server/scene.hpp"
 
@@ -30,10 +32,11 @@ struct ViewConfig {
   std::string world_frame = "world";
 
   bool enabled() const { return slot >= 0; }
-  // Throws std::invalid_argument naming the parameter: a value of the wrong type (a string or a
-  // double for ~view_slot, a string for ~view_rate), a slot the server does not have, a
-  // negative or non-finite rate.
-  static ViewConfig fromParameters(const ros::NodeHandle& pnh, int num_envs);
+  // Reads ~view_slot and ~view_rate with the env server's reader. Throws std::invalid_argument
+  // naming the parameter: a value of the wrong type (a string or a non-integral number for
+  // ~view_slot, a word for ~view_rate), a slot the server does not have, a negative or
+  // non-finite rate.
+  static ViewConfig read(common::ParamReader& params, int num_envs);
 };
 
 // The markers of a scene: one per shape (a capsule is a cylinder and two spheres), in namespace
