@@ -20,7 +20,7 @@ eval_every: 0
 max_generations: 0
 # threads per gradient update (2 on a 2-core machine) ([1, 8])
 threads: 1
-# GEMM kernels of the networks; auto: onednn where oneDNN runs AVX-512 or AVX2 kernels, else openblas (auto | openblas | onednn)
+# GEMM kernels of the networks; auto: onednn where oneDNN runs AVX-512 kernels, else openblas (auto | openblas | onednn)
 gemm_backend: "auto"
 # matmul inputs of the networks: fp32, or bf16 with fp32 accumulation and fp32 master weights (onednn or auto) (fp32 | bf16)
 precision: "fp32"

@@ -45,9 +45,9 @@ TEST(GemmBackend, NamesParseAndResolve) {
     EXPECT_THROW(resolve(c), std::invalid_argument);  // bf16Unavailable()'s text (next test)
   }
   c.precision = Precision::kFp32;
-  // auto: oneDNN on its AVX-512 and AVX2 ISAs (faster than OpenBLAS on both, docs/benchmarks.md)
+  // auto: oneDNN on its AVX-512 ISAs, OpenBLAS elsewhere (the README's backend table says why)
   const util::CpuFeatures& cpu = util::cpu();
-  const bool onednn = cpu.onednn_avx512 || cpu.onednn_isa == "avx2" || cpu.onednn_isa == "avx2_vnni";
+  const bool onednn = cpu.onednn_avx512;
   EXPECT_EQ(resolve(c).backend, onednn ? GemmBackend::kOneDnn : GemmBackend::kOpenBlas) << util::cpuLabel();
   EXPECT_EQ(autoBackend(), resolve(c).backend);
   EXPECT_NE(autoBackendReason().find(toString(autoBackend())), std::string::npos) << autoBackendReason();

@@ -80,10 +80,9 @@ class TrainLaunch(unittest.TestCase):
         self.assertEqual(values['env_slots'], '3')
         # the bag names the backend `auto` resolved to on this machine, and the CPU that decided
         self.assertEqual(values['gemm_backend'], 'auto')
-        # (oneDNN on its AVX-512 and AVX2 ISAs: docs/benchmarks.md, "Which backend auto chooses")
+        # (oneDNN on its AVX-512 ISAs: the README's backend table)
         isa = values['onednn_isa']
-        self.assertEqual(values['gemm_backend_resolved'],
-                         'onednn' if isa.startswith('avx512') or isa.startswith('avx2') else 'openblas')
+        self.assertEqual(values['gemm_backend_resolved'], 'onednn' if isa.startswith('avx512') else 'openblas')
         family, flags = cpuinfo()
         self.assertEqual(int(values['cpu_family']), family)
         # the CPU named by its AVX-512 flags, not by its family alone (25 came with and without)

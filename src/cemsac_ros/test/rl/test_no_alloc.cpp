@@ -130,8 +130,9 @@ TEST(NoAllocation, SacUpdateFromTheFirstCall) {
 // ran (its allocations were counted apart) and allocated at most what its kernel path does.
 // Two paths, told apart by the implementation oneDNN chose (printed):
 // - brgemm (AVX-512 ISAs): the argument map of each execute, 6 to 8 blocks per matmul;
-// - gemm:jit (oneDNN 2.6's f32 matmul on AVX2, which auto chooses there as the faster backend,
-//   docs/benchmarks.md): in a process's first calls its GEMM driver generates its JIT code
+// - gemm:jit (oneDNN 2.6's f32 matmul on AVX2 with gemm_backend: onednn; auto keeps OpenBLAS on
+//   AVX2, which SacUpdateFromTheFirstCall covers): in a process's first calls its GEMM driver
+//   generates its JIT code
 //   (measured: about 24,000 blocks over the first 5 updates), and after that it allocates what
 //   brgemm does. So both paths are held to the argument maps once the kernels exist.
 TEST(NoAllocation, SacUpdateOnOneDnnFromTheFirstCall) {

@@ -68,8 +68,9 @@ struct GemmConfig {
 const std::string& bf16Unavailable();
 
 // The backend `auto` chooses on this CPU (util/cpu.hpp's view of it, so under any ISA limit),
-// and why, in one line: oneDNN where its ISA is AVX-512 or AVX2, OpenBLAS otherwise. The
-// measurements behind the rule are in docs/benchmarks.md ("Which backend auto chooses").
+// and why, in one line: oneDNN where its ISA is an AVX-512 one, OpenBLAS otherwise (on AVX2
+// oneDNN's gemm:jit path measured faster but a corrupted heap was seen on it; the README's
+// backend table has the measurements).
 GemmBackend autoBackend();
 std::string autoBackendReason();
 

@@ -167,7 +167,7 @@ void TrainerConfig::visit(ParamVisitor& v) {
   v.integer("max_generations", max_generations, 0, big, "stop after this many generations; 0 = no limit");
   v.integer("threads", threads, 1, 8, "threads per gradient update (2 on a 2-core machine)");
   v.choice("gemm_backend", {gemm_backend, namesOf<nn::GemmBackend, 3>()},
-           "GEMM kernels of the networks; auto: onednn where oneDNN runs AVX-512 or AVX2 kernels, else openblas");
+           "GEMM kernels of the networks; auto: onednn where oneDNN runs AVX-512 kernels, else openblas");
   v.choice(
       "precision", {precision, namesOf<nn::Precision, 2>()},
       "matmul inputs of the networks: fp32, or bf16 with fp32 accumulation and fp32 master weights (onednn or auto)");

@@ -60,16 +60,17 @@ const std::string& bf16Unavailable() {
   return why;
 }
 
-GemmBackend autoBackend() {
-  const util::CpuFeatures& f = util::cpu();
-  return f.onednn_avx512 || f.onednn_isa == "avx2" || f.onednn_isa == "avx2_vnni" ? GemmBackend::kOneDnn
-                                                                                  : GemmBackend::kOpenBlas;
-}
+// oneDNN on its AVX-512 ISAs (brgemm kernels, about twice OpenBLAS's rate). On AVX2 oneDNN 2.6
+// runs gemm:jit, measured about 10 % faster than OpenBLAS there, but trainers on it interrupted
+// by SIGINT died of a corrupted heap in 5 of 34 runs (0 of 18 on OpenBLAS; docs/learning_core.md
+// "GEMM backends"), so auto keeps OpenBLAS there until that is understood.
+GemmBackend autoBackend() { return util::cpu().onednn_avx512 ? GemmBackend::kOneDnn : GemmBackend::kOpenBlas; }
 
 std::string autoBackendReason() {
   const util::CpuFeatures& f = util::cpu();
   const std::string chosen = toString(autoBackend());
-  return "gemm_backend auto = " + chosen + " on oneDNN ISA " + f.onednn_isa + " (" + util::cpuLabel() + ")";
+  return "gemm_backend auto = " + chosen + " on oneDNN ISA " + f.onednn_isa + " (" + util::cpuLabel() + ")" +
+         (f.onednn_avx512 ? "" : ": oneDNN only on its AVX-512 ISAs (gemm_backend: onednn forces it)");
 }
 
 namespace {
