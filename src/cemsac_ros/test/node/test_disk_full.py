@@ -35,7 +35,9 @@ def trainer(*params):
     """The trainer as a child process (stdout piped, read line by line by the caller)."""
     _runs[0] += 1
     cmd = ['rosrun', 'cemsac_ros', 'cemsac_trainer', '__name:=disk_trainer_%d' % _runs[0], '_env_server:=/env',
-           '_env_timeout:=30', '_env:=InvertedPendulum-v2', '_seed:=3', '_budget:=%d' % BUDGET] + list(params)
+           '_env_timeout:=30', '_env:=InvertedPendulum-v2', '_seed:=3', '_budget:=%d' % BUDGET,
+           # as short as before reference_code finished its last generation (short_runs.yaml; CI time)
+           '_budget_rule:=cut_generation', '_late_trigger:=never'] + list(params)
     return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                             start_new_session=True)
 

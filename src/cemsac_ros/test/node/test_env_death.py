@@ -19,8 +19,9 @@ SERVER = ['__name:=env', '_env:=InvertedPendulum-v2', '_num_envs:=2']
 
 
 def trainer(bag, *extra):
+    # budget_rule, late_trigger: as short as before reference_code finished its last generation
     return node('cemsac_ros', 'cemsac_trainer', '_env_server:=/env', '_budget:=1500', '_seed:=3',
-                '_bag:=' + bag, *extra)
+                '_budget_rule:=cut_generation', '_late_trigger:=never', '_bag:=' + bag, *extra)
 
 
 class EnvDeath(unittest.TestCase):

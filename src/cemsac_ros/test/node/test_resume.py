@@ -16,7 +16,9 @@ import rostest
 
 from run_helpers import Collector, launch, pid_of, read_bag, stop
 
-ARGS = ['env:=InvertedPendulum-v2', 'budget:=6000', 'seed:=5', 'num_envs:=2']
+# short_runs.yaml: the run as short as before reference_code finished its last generation (CI time)
+ARGS = ['env:=InvertedPendulum-v2', 'budget:=6000', 'seed:=5', 'num_envs:=2',
+        'config:=' + os.path.join(os.path.dirname(os.path.abspath(__file__)), 'short_runs.yaml')]
 
 
 def check_whole_run(test, bag, budget):
