@@ -14,6 +14,8 @@ packages=(
   libroscpp-dev python3-rospy rosout python3-rosmaster python3-roslaunch rosbash
   python3-rostopic python3-rosservice python3-rosnode python3-rosparam
   librosbag-dev python3-rosbag librostest-dev python3-rostest
+  # nodelets: the env server and the trainer in one process (train.launch transport:=nodelet)
+  libnodeletlib-dev libnodeletlib-tools
   libmujoco-dev libeigen3-dev libopenblas-dev libdnnl-dev
   python3-numpy python3-matplotlib python3-scipy python3-yaml python3-rosunit procps
   # the sweep tool's slurm engine test starts a throwaway single-node cluster of its own

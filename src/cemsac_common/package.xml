@@ -4,7 +4,8 @@
   <version>0.1.0</version>
   <description>What both cemsac_ros and mujoco_env_server build on without depending on each
     other: the explicit, reproducible random number streams and the strict reader of the nodes'
-    ROS parameters (header-only, no ROS, no MuJoCo), and, for the benchmark commands of both
+    ROS parameters (header-only, no ROS, no MuJoCo), the registry that nodelets in one process
+    share (env servers by name, running trainers), and, for the benchmark commands of both
     packages only, process helpers (not installed).</description>
   <maintainer email="dev@cemsac.example.org">cemsac developers</maintainer>
   <license>MIT</license>

@@ -25,4 +25,7 @@ add_service_files(FILES
 generate_messages(DEPENDENCIES std_msgs)
 
 ## Package
-catkin_package(CATKIN_DEPENDS message_runtime std_msgs)
+## The contract as a C++ interface for a client in the server's process (env_server_handle.h,
+## header-only): the nodelet transport calls the server with the services' own types
+catkin_package(INCLUDE_DIRS include CATKIN_DEPENDS message_runtime std_msgs)
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})

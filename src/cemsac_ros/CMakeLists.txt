@@ -11,7 +11,8 @@ endif()
 add_compile_options(-Wall -Wextra)
 
 ## Dependencies
-find_package(catkin REQUIRED COMPONENTS roscpp rosbag std_msgs cemsac_msgs cemsac_common mujoco_env_server)
+find_package(catkin REQUIRED COMPONENTS roscpp rosbag std_msgs cemsac_msgs cemsac_common mujoco_env_server nodelet
+             pluginlib)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
 
@@ -21,7 +22,7 @@ catkin_python_setup()
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES cemsac_core
-  CATKIN_DEPENDS roscpp rosbag std_msgs cemsac_msgs cemsac_common mujoco_env_server
+  CATKIN_DEPENDS roscpp rosbag std_msgs cemsac_msgs cemsac_common mujoco_env_server nodelet pluginlib
 )
 
 # Include directories are per target: the learning core (cemsac_core, its gtests and benchmarks)

@@ -15,6 +15,8 @@
   <depend>cemsac_msgs</depend>
   <depend>mujoco_env_server</depend>
   <depend>cemsac_common</depend>
+  <depend>nodelet</depend>
+  <depend>pluginlib</depend>
   <build_depend>eigen</build_depend>
   <build_depend>libopenblas-dev</build_depend>
   <exec_depend>python3-rospy</exec_depend>
@@ -39,4 +41,7 @@
   <test_depend>x11-utils</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
+  <export>
+    <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
+  </export>
 </package>

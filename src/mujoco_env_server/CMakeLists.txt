@@ -12,7 +12,7 @@ add_compile_options(-Wall -Wextra)
 
 ## Dependencies
 find_package(catkin REQUIRED COMPONENTS roscpp std_msgs cemsac_msgs cemsac_common rosbag geometry_msgs tf2_msgs
-             visualization_msgs)
+             visualization_msgs nodelet pluginlib)
 find_package(Threads REQUIRED)
 # Debian's mujoco CMake config is broken (it names a missing qhull include dir and needs
 # OpenGL), so find the header and the library directly.
@@ -24,7 +24,7 @@ set(MUJOCO_LIBRARIES ${MUJOCO_LIBRARY})
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES mujoco_env_core
-  CATKIN_DEPENDS roscpp std_msgs cemsac_msgs cemsac_common geometry_msgs tf2_msgs visualization_msgs
+  CATKIN_DEPENDS roscpp std_msgs cemsac_msgs cemsac_common geometry_msgs tf2_msgs visualization_msgs nodelet pluginlib
   DEPENDS MUJOCO
 )
 
@@ -61,17 +61,30 @@ if(NOT TARGET cemsac_rng)
 endif()
 target_link_libraries(mujoco_env_core cemsac_rng ${MUJOCO_LIBRARY} Threads::Threads)
 
-## Node
-add_executable(env_server src/node/env_server_node.cpp src/node/env_server_main.cpp src/node/view_publisher.cpp)
-add_dependencies(env_server ${catkin_EXPORTED_TARGETS})
+## Node: one library, run as a process of its own (env_server) or as a nodelet
+## (mujoco_env_server/EnvServer, nodelet_plugins.xml) that also offers the contract in-process
+add_library(env_server_node src/node/env_server_node.cpp src/node/view_publisher.cpp)
+add_dependencies(env_server_node ${catkin_EXPORTED_TARGETS})
+target_include_directories(env_server_node PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(env_server_node mujoco_env_core ${catkin_LIBRARIES})
+
+add_executable(env_server src/node/env_server_main.cpp)
 target_include_directories(env_server PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(env_server mujoco_env_core ${catkin_LIBRARIES})
+target_link_libraries(env_server env_server_node ${catkin_LIBRARIES})
+
+if(NOT TARGET cemsac_in_process)
+  message(FATAL_ERROR "the env server nodelet needs cemsac_common's cemsac_in_process target: build the packages "
+                      "in one catkin_make workspace (src/cemsac_common beside src/mujoco_env_server)")
+endif()
+add_library(mujoco_env_server_nodelet src/node/env_server_nodelet.cpp)
+target_include_directories(mujoco_env_server_nodelet PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(mujoco_env_server_nodelet env_server_node cemsac_in_process ${catkin_LIBRARIES})
 
 ## Replay of recorded states in rviz (replay.launch view:=true)
-add_executable(state_view src/node/state_view_main.cpp src/node/view_publisher.cpp)
+add_executable(state_view src/node/state_view_main.cpp)
 add_dependencies(state_view ${catkin_EXPORTED_TARGETS})
 target_include_directories(state_view PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(state_view mujoco_env_core ${catkin_LIBRARIES})
+target_link_libraries(state_view env_server_node ${catkin_LIBRARIES})
 
 ## Benchmark (a command, not a test): rosrun mujoco_env_server bench_env
 add_executable(bench_env src/bench/bench_env.cpp)
@@ -85,12 +98,13 @@ endif()
 target_link_libraries(bench_env mujoco_env_core cemsac_bench_support ${catkin_LIBRARIES})
 
 ## Install
-install(TARGETS mujoco_env_core env_server state_view bench_env
+install(TARGETS mujoco_env_core env_server_node mujoco_env_server_nodelet env_server state_view bench_env
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY models launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 catkin_install_python(PROGRAMS scripts/random_episodes
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 

@@ -3,12 +3,17 @@
 //
 //   rosrun cemsac_ros bench_train [--env Hopper-v3] [--budget 20000] [--algos cem_sac,sac,cem,cem_td3]
 //                                 [--humanoid-budget 3000] [--num-envs 5] [--threads 1]
-//                                 [--profile reference_code|paper]
+//                                 [--profile reference_code|paper] [--transport service,nodelet]
 //
 // Each algorithm runs its configuration of the profile (default: the trainer's default profile)
 // for `budget` counted steps (after the profile's uncounted random warm-up, if it has one) against an env_server child
-// over ROS, exactly as cemsac_trainer does (same RosEnv client, same trainer), without recording. One line per run:
-//   train_bench task=... algo=... counted_steps=... env_steps=... wall_s=... env_steps_per_s=...
+// exactly as cemsac_trainer does (same env clients, same trainer), without recording, over each transport
+// of --transport in turn, side by side (default both):
+//   service  an env_server process of its own, called over its services (RosEnv);
+//   nodelet  the env server nodelet (mujoco_env_server/EnvServer) loaded into this process with
+//            nodelet::Loader, called in-process (InProcessEnv), as train.launch transport:=nodelet runs it.
+// One line per run:
+//   train_bench task=... transport=... algo=... counted_steps=... env_steps=... wall_s=... env_steps_per_s=...
 //     updates=... updates_per_s=... ms_per_update=... share_env_server=... share_transport=...
 //     share_updates=... share_policy=... share_other=...
 // env_steps counts every interaction (counted, warm-up and evaluation). The env server's share
@@ -26,7 +31,7 @@
 // (the buffer fraction read as counted steps). CEM-TD3's updates follow the generation's steps
 // (u * 1e6); CEM makes none. The uncounted warm-up happens once, so it is taken out of the
 // measured evaluation steps per counted step and added once:
-//   train_projection task=... algo=... steps=1000000 hours=... updates=... ms_per_update=...
+//   train_projection task=... transport=... algo=... steps=1000000 hours=... updates=... ms_per_update=...
 //
 // With every algorithm measured on the first task and CEM-SAC on Humanoid-v3, the cost of the
 // paper's Table III (config/sweeps/table3.yaml: 6 tasks x 4 algorithms x 30 seeds x 1e6 steps)
@@ -36,11 +41,13 @@
 // the measured Humanoid-v3 / first-task ratio of CEM-SAC (an upper bound for Ant-v3). A run keeps
 // one core busy (its update thread; the env server idles during updates), so busy core-hours
 // are run-hours; a Slurm allocation of cpus_per_task cores per run books that many times more:
-//   table3_projection algo=... runs=... hours_per_run_small=... hours_per_run_large=... core_hours=...
-//   table3_projection total runs=720 core_hours=... allocated_core_hours(cpus_per_task=2)=...
+//   table3_projection transport=... algo=... runs=... hours_per_run_small=... hours_per_run_large=... core_hours=...
+//   table3_projection transport=... total runs=720 core_hours=... allocated_core_hours(cpus_per_task=2)=...
+#include <nodelet/loader.h>
 #include <ros/ros.h>
 
 #include <algorithm>
+#include <map>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -68,6 +75,7 @@ struct Options {
   int num_envs = 5;
   int threads = 1;
   std::string profile = algo::toString(algo::kDefaultProfile);
+  std::vector<std::string> transports = {"service", "nodelet"};
 };
 
 std::vector<std::string> split(const std::string& s) {
@@ -107,10 +115,20 @@ Options parse(int argc, char** argv) {
       o.threads = std::atoi(next().c_str());
     else if (a == "--profile")
       o.profile = next();
+    else if (a == "--transport") {
+      o.transports = split(next());
+      for (const auto& t : o.transports) {
+        if (t != "service" && t != "nodelet") {
+          std::fprintf(stderr, "bench_train: --transport %s: use service, nodelet or both (service,nodelet)\n",
+                       t.c_str());
+          std::exit(2);
+        }
+      }
+    }
     else if (a == "--help" || a == "-h") {
       std::printf(
           "usage: bench_train [--env ID] [--budget N] [--algos a,b] [--humanoid-budget N] [--num-envs N] "
-          "[--threads N] [--profile reference_code|paper]\n");
+          "[--threads N] [--profile reference_code|paper] [--transport service,nodelet]\n");
       std::exit(0);
     } else if (a.rfind("__", 0) != 0) {
       std::fprintf(stderr, "bench_train: unknown argument %s (see --help)\n", a.c_str());
@@ -149,12 +167,12 @@ struct Result {
   double hours_1e6 = 0;     // the projected 1e6-step run (project())
 };
 
-Result runOne(const std::string& env_id, const std::string& server, const std::string& algo_name,
-              const std::string& profile, int64_t budget, int threads, double step_seconds) {
+Result runOne(const std::string& env_id, node::ContractEnv& env, const std::string& transport_name,
+              const std::string& algo_name, const std::string& profile, int64_t budget, int threads,
+              double step_seconds) {
   algo::TrainerConfig c = algo::TrainerConfig::defaults(algo_name, profile);
   c.budget = budget;
   c.threads = threads;
-  node::RosEnv env(server, 30);
   auto trainer = algo::makeTrainer(c, env);
   const auto t0 = Clock::now();
   while (!trainer->done()) trainer->step();
@@ -168,10 +186,11 @@ Result runOne(const std::string& env_id, const std::string& server, const std::s
   const double other = std::max(0.0, r.wall - t.env - t.updates - t.policy);
   const int64_t updates = trainer->updates();
   std::printf(
-      "train_bench task=%s algo=%s counted_steps=%ld env_steps=%ld wall_s=%.1f env_steps_per_s=%.0f "
+      "train_bench task=%s transport=%s algo=%s counted_steps=%ld env_steps=%ld wall_s=%.1f env_steps_per_s=%.0f "
       "updates=%ld updates_per_s=%.1f ms_per_update=%.3f share_env_server=%.3f share_transport=%.3f "
       "share_updates=%.3f share_policy=%.3f share_other=%.3f %s\n",
-      env_id.c_str(), algo_name.c_str(), static_cast<long>(trainer->totalSteps()), static_cast<long>(all_steps), r.wall,
+      env_id.c_str(), transport_name.c_str(), algo_name.c_str(), static_cast<long>(trainer->totalSteps()),
+      static_cast<long>(all_steps), r.wall,
       all_steps / r.wall, static_cast<long>(updates), updates / r.wall, updates ? 1e3 * t.updates / updates : 0.0,
       env_server / r.wall, transport / r.wall, t.updates / r.wall, t.policy / r.wall, other / r.wall,
       util::cpuLabel().c_str());
@@ -201,37 +220,41 @@ double projectedUpdates(const std::string& algo_name, const std::string& profile
   return u * (trigger + (steps - trigger) * late);
 }
 
-void project(const std::string& env_id, const std::string& algo_name, const std::string& profile, Result& r) {
+void project(const std::string& env_id, const std::string& transport, const std::string& algo_name,
+             const std::string& profile, Result& r) {
   const double steps = 1e6;
   const double updates = projectedUpdates(algo_name, profile, r.updates_per_counted);
   const double seconds =
       (steps * (1 + r.eval_per_counted) + r.warmup_steps) * r.nonupdate_per_step + updates * r.ms_per_update * 1e-3;
   r.hours_1e6 = seconds / 3600.0;
   std::printf(
-      "train_projection task=%s algo=%s profile=%s steps=1000000 hours=%.2f updates=%.0f ms_per_update=%.3f "
+      "train_projection task=%s transport=%s algo=%s profile=%s steps=1000000 hours=%.2f updates=%.0f ms_per_update=%.3f "
       "seconds_per_interaction_without_updates=%.6f %s\n",
-      env_id.c_str(), algo_name.c_str(), profile.c_str(), r.hours_1e6, updates, r.ms_per_update, r.nonupdate_per_step,
+      env_id.c_str(), transport.c_str(), algo_name.c_str(), profile.c_str(), r.hours_1e6, updates, r.ms_per_update, r.nonupdate_per_step,
       util::cpuLabel().c_str());
   std::fflush(stdout);
 }
 
 // Table III's cost by the rule in the header, from the 1e6-step projections of this run.
-void projectTable3(const std::vector<std::pair<std::string, double>>& small_hours, double large_ratio) {
+void projectTable3(const std::string& transport, const std::vector<std::pair<std::string, double>>& small_hours,
+                   double large_ratio) {
   const int seeds = 30, tasks_per_class = 3;
   double total = 0;
   int runs = 0;
   for (const auto& [algo_name, hours] : small_hours) {
     const int n = 2 * tasks_per_class * seeds;
     const double core_hours = seeds * tasks_per_class * (hours + hours * large_ratio);
-    std::printf("table3_projection algo=%s runs=%d hours_per_run_small=%.2f hours_per_run_large=%.2f core_hours=%.0f\n",
-                algo_name.c_str(), n, hours, hours * large_ratio, core_hours);
+    std::printf(
+        "table3_projection transport=%s algo=%s runs=%d hours_per_run_small=%.2f hours_per_run_large=%.2f "
+        "core_hours=%.0f\n",
+        transport.c_str(), algo_name.c_str(), n, hours, hours * large_ratio, core_hours);
     total += core_hours;
     runs += n;
   }
   std::printf(
-      "table3_projection total runs=%d core_hours=%.0f allocated_core_hours(cpus_per_task=2)=%.0f "
+      "table3_projection transport=%s total runs=%d core_hours=%.0f allocated_core_hours(cpus_per_task=2)=%.0f "
       "large_task_ratio=%.2f\n",
-      runs, total, 2 * total, large_ratio);
+      transport.c_str(), runs, total, 2 * total, large_ratio);
   std::fflush(stdout);
 }
 
@@ -258,27 +281,49 @@ int main(int argc, char** argv) {
   std::printf("# bench_train: %s configurations, %d env slots, %d update thread(s), %s\n# cpu: %s; %s\n",
               opt.profile.c_str(), opt.num_envs, opt.threads, util::cpuLabel().c_str(), util::cpuDescription().c_str(),
               nn::autoBackendReason().c_str());
+  // the in-process env servers: nodelets of this process (no ROS API of the loader's own)
+  nodelet::Loader loader(false);
+  // hours of each algorithm's 1e6-step run, by transport
+  using Hours = std::map<std::string, std::vector<std::pair<std::string, double>>>;
   auto runTask = [&](const std::string& env_id, int64_t budget, const std::vector<std::string>& algos) {
     const double step_seconds = inprocessStepSeconds(env_id);
     std::printf("# %s: in-process env step %.1f us\n", env_id.c_str(), 1e6 * step_seconds);
-    const std::string server = "/bench_train_env_" + std::to_string(getpid());
+    const std::string tag = std::to_string(getpid()) + "_" + std::to_string(budget);
+    // service: an env server process of its own
+    const std::string server = "/bench_train_env_" + tag;
     bench::Child child(
         {server_bin, "__name:=" + server.substr(1), "_env:=" + env_id, "_num_envs:=" + std::to_string(opt.num_envs)});
-    std::vector<std::pair<std::string, double>> hours;
-    for (const auto& a : algos) {
-      Result r = runOne(env_id, server, a, opt.profile, budget, opt.threads, step_seconds);
-      project(env_id, a, opt.profile, r);
-      hours.emplace_back(a, r.hours_1e6);
+    // nodelet: the same server loaded into this process
+    const std::string in_process = "/bench_train_nodelet_" + tag;
+    ros::param::set(in_process + "/env", env_id);
+    ros::param::set(in_process + "/num_envs", opt.num_envs);
+    if (!loader.load(in_process, "mujoco_env_server/EnvServer", {}, {})) {
+      throw std::runtime_error("could not load the nodelet mujoco_env_server/EnvServer (is the workspace sourced?)");
     }
+    Hours hours;
+    for (const auto& a : algos) {
+      for (const auto& t : opt.transports) {
+        std::unique_ptr<node::ContractEnv> env =
+            t == "nodelet" ? node::connectEnv(in_process, 30, env_id, node::Transport::kInProcess, nullptr)
+                           : node::connectEnv(server, 30, env_id, node::Transport::kService, nullptr);
+        Result r = runOne(env_id, *env, t, a, opt.profile, budget, opt.threads, step_seconds);
+        project(env_id, t, a, opt.profile, r);
+        hours[t].emplace_back(a, r.hours_1e6);
+      }
+    }
+    loader.unload(in_process);
     return hours;
   };
   try {
-    const auto small = runTask(opt.env, opt.budget, opt.algos);
+    const Hours small = runTask(opt.env, opt.budget, opt.algos);
     if (opt.humanoid_budget > 0 && opt.env != "Humanoid-v3") {
-      const auto large = runTask("Humanoid-v3", opt.humanoid_budget, {"cem_sac"});
-      const auto cem_sac = std::find_if(small.begin(), small.end(), [](const auto& p) { return p.first == "cem_sac"; });
-      if (small.size() == 4 && cem_sac != small.end() && cem_sac->second > 0) {
-        projectTable3(small, large.front().second / cem_sac->second);
+      const Hours large = runTask("Humanoid-v3", opt.humanoid_budget, {"cem_sac"});
+      for (const auto& t : opt.transports) {
+        const auto& s = small.at(t);
+        const auto cem_sac = std::find_if(s.begin(), s.end(), [](const auto& p) { return p.first == "cem_sac"; });
+        if (s.size() == 4 && cem_sac != s.end() && cem_sac->second > 0) {
+          projectTable3(t, s, large.at(t).front().second / cem_sac->second);
+        }
       }
     }
   } catch (const std::exception& e) {

@@ -38,11 +38,27 @@ add_library(cemsac_node STATIC
 )
 add_dependencies(cemsac_node ${catkin_EXPORTED_TARGETS})
 target_include_directories(cemsac_node PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(cemsac_node cemsac_core ${catkin_LIBRARIES})
+# position-independent: the trainer nodelet is a shared library around it
+set_target_properties(cemsac_node PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# the in-process registry of env server nodelets (ros_env.hpp's in-process transport)
+if(NOT TARGET cemsac_in_process)
+  message(FATAL_ERROR "cemsac_ros needs cemsac_common's cemsac_in_process target: build the packages in one "
+                      "catkin_make workspace (src/cemsac_common beside src/cemsac_ros)")
+endif()
+target_link_libraries(cemsac_node cemsac_core cemsac_in_process ${catkin_LIBRARIES})
 
 add_executable(cemsac_trainer src/node/trainer_main.cpp)
 target_include_directories(cemsac_trainer PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(cemsac_trainer cemsac_node)
+
+# the trainer and the evaluation as nodelets (cemsac_ros/Trainer, cemsac_ros/Evaluate,
+# nodelet_plugins.xml), and the nodelet manager that exits with their status (transport:=nodelet)
+add_library(cemsac_ros_nodelets SHARED src/node/run_nodelets.cpp)
+target_include_directories(cemsac_ros_nodelets PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(cemsac_ros_nodelets cemsac_node)
+add_executable(cemsac_nodelet_manager src/node/nodelet_manager_main.cpp)
+target_include_directories(cemsac_nodelet_manager PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(cemsac_nodelet_manager cemsac_in_process ${catkin_LIBRARIES})
 
 # policy replay: evaluate.launch runs a trained policy from a checkpoint in the env server
 add_executable(cemsac_evaluate src/node/evaluate_main.cpp)
@@ -65,7 +81,9 @@ add_executable(run_fingerprint bench/run_fingerprint.cpp)
 target_include_directories(run_fingerprint PRIVATE ${CEMSAC_ROS_FREE_INCLUDE_DIR})
 target_link_libraries(run_fingerprint cemsac_core)
 
-install(TARGETS cemsac_trainer cemsac_evaluate bench_train bench_checkpoint run_fingerprint RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS cemsac_trainer cemsac_nodelet_manager cemsac_evaluate bench_train bench_checkpoint run_fingerprint RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS cemsac_ros_nodelets LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
@@ -117,6 +135,10 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/node/evaluate.test DEPENDENCIES cemsac_trainer cemsac_evaluate env_server)
   # a full disk under the bag and checkpoint, a damaged checkpoint, console output while running
   add_rostest(test/node/disk_full.test DEPENDENCIES cemsac_trainer env_server)
+  # train.launch transport:=nodelet against transport:=service: the same runs, bit for bit, for
+  # the four algorithms; the nodelet manager's exit status; SIGINT
+  add_rostest(test/node/transport.test DEPENDENCIES cemsac_trainer cemsac_ros_nodelets cemsac_nodelet_manager
+              env_server mujoco_env_server_nodelet)
   # train.launch / evaluate.launch arguments: a typo stops roslaunch naming the argument and
   # the valid values; --ros-args lists the defaulted ones as optional (no master needed)
   catkin_run_tests_target("pyunit" "launch_args" "pyunit-launch_args.xml"

@@ -12,13 +12,23 @@
   <arg name="record" default="true" doc="record the bag"/>
   <arg name="contact_forces" default="benchmark" doc="benchmark or computed (see env_server.launch)"/>
   <arg name="num_envs" default="1" doc="env server slots: the episodes run concurrently over them"/>
+  <arg name="transport" default="nodelet" doc="nodelet (the env server and the evaluation in one process, cemsac_nodelet_manager; the default) or service (two processes over the env server's services); the same episodes (docs/transport.md)"/>
   <arg name="view" default="false" doc="show the episodes (env slot 0) in rviz, played in real time (view.launch)"/>
 
   <!-- a typo in env stops roslaunch here with the valid task ids -->
   <param name="/cemsac/launch_arguments"
-         command="$(find cemsac_ros)/check_launch_args evaluate.launch --tasks $(find cemsac_ros)/config/tasks 'env:=$(arg env)'"/>
+         command="$(find cemsac_ros)/check_launch_args evaluate.launch --tasks $(find cemsac_ros)/config/tasks 'env:=$(arg env)' 'transport:=$(arg transport)'"/>
 
-  <node pkg="mujoco_env_server" type="env_server" name="env" output="log">
+  <!-- transport:=nodelet: one process (the manager) holds both nodelets; the <node> tags below are
+       then `nodelet load` clients. The manager ends with the evaluation's exit status. -->
+  <arg name="_nodelet" value="$(eval arg('transport') == 'nodelet')"/>
+  <node if="$(arg _nodelet)" pkg="cemsac_ros" type="cemsac_nodelet_manager" name="cemsac_manager" output="screen"
+        required="true"/>
+
+  <node pkg="$(eval 'nodelet' if arg('_nodelet') else 'mujoco_env_server')"
+        type="$(eval 'nodelet' if arg('_nodelet') else 'env_server')"
+        args="$(eval 'load mujoco_env_server/EnvServer cemsac_manager' if arg('_nodelet') else '')"
+        name="env" output="log">
     <param name="env" value="$(arg env)"/>
     <!-- every parameter set here, so that none is left over from an earlier launch on this master -->
     <param name="num_envs" value="$(arg num_envs)"/>
@@ -29,7 +39,10 @@
     <param name="view_slot" value="-1" unless="$(arg view)"/>
   </node>
   <include file="$(find cemsac_ros)/launch/view.launch" if="$(arg view)"><arg name="env" value="$(arg env)"/></include>
-  <node pkg="cemsac_ros" type="cemsac_evaluate" name="cemsac_evaluate" output="screen" required="true">
+  <node pkg="$(eval 'nodelet' if arg('_nodelet') else 'cemsac_ros')"
+        type="$(eval 'nodelet' if arg('_nodelet') else 'cemsac_evaluate')"
+        args="$(eval 'load cemsac_ros/Evaluate cemsac_manager' if arg('_nodelet') else '')"
+        name="cemsac_evaluate" output="screen" required="true">
     <param name="checkpoint" value="$(arg checkpoint)"/>
     <param name="env" value="$(arg env)"/>
     <param name="env_server" value="/env"/>
@@ -38,5 +51,6 @@
     <param name="bag" value="$(eval '' if arg('bag') in ('', 'auto') else arg('bag'))"/>
     <param name="record" value="$(arg record)"/>
     <param name="realtime" value="$(arg view)"/>
+    <param name="transport" value="$(eval 'in_process' if arg('_nodelet') else 'service')"/>
   </node>
 </launch>

@@ -19,14 +19,25 @@
   <arg name="contact_forces" default="benchmark" doc="benchmark (cfrc_ext zero, as published) or computed (mj_rnePostConstraint)"/>
   <arg name="config" default="$(find cemsac_ros)/config/empty.yaml" doc="a YAML file of hyperparameter overrides, loaded last"/>
   <arg name="env_timeout" default="60" doc="seconds the trainer waits for a vanished env server"/>
+  <arg name="transport" default="nodelet" doc="nodelet (the env server and the trainer in one process, cemsac_nodelet_manager: env steps are in-process calls, no service round trip; the default) or service (two processes over the env server's services); same runs, bit for bit (docs/transport.md)"/>
   <arg name="view" default="false" doc="show env slot 0 in rviz while training (view.launch; TF and markers at the task's real-time rate)"/>
 
   <!-- Before anything uses them: a typo in algo, profile or env stops roslaunch here with a message
        naming the argument and the valid values (not later as a missing YAML file). -->
   <param name="/cemsac/launch_arguments"
-         command="$(find cemsac_ros)/check_launch_args train.launch --tasks $(find cemsac_ros)/config/tasks --trainer $(find cemsac_ros)/cemsac_trainer 'algo:=$(arg algo)' 'profile:=$(arg profile)' 'env:=$(arg env)'"/>
+         command="$(find cemsac_ros)/check_launch_args train.launch --tasks $(find cemsac_ros)/config/tasks --trainer $(find cemsac_ros)/cemsac_trainer 'algo:=$(arg algo)' 'profile:=$(arg profile)' 'env:=$(arg env)' 'transport:=$(arg transport)'"/>
 
-  <node pkg="mujoco_env_server" type="env_server" name="env" output="log" respawn="false">
+  <!-- transport:=nodelet: one process (the manager) holds both nodelets; the two <node> tags below
+       then are `nodelet load` clients, whose parameters are the nodelets' own. The manager ends
+       with the trainer's exit status (required: its end ends the launch). -->
+  <arg name="_nodelet" value="$(eval arg('transport') == 'nodelet')"/>
+  <node if="$(arg _nodelet)" pkg="cemsac_ros" type="cemsac_nodelet_manager" name="cemsac_manager" output="screen"
+        required="true"/>
+
+  <node pkg="$(eval 'nodelet' if arg('_nodelet') else 'mujoco_env_server')"
+        type="$(eval 'nodelet' if arg('_nodelet') else 'env_server')"
+        args="$(eval 'load mujoco_env_server/EnvServer cemsac_manager' if arg('_nodelet') else '')"
+        name="env" output="log" respawn="false">
     <param name="env" value="$(arg env)"/>
     <param name="num_envs" value="$(arg num_envs)"/>
     <param name="seed" value="$(arg seed)"/>
@@ -37,7 +48,10 @@
   </node>
   <include file="$(find cemsac_ros)/launch/view.launch" if="$(arg view)"><arg name="env" value="$(arg env)"/></include>
 
-  <node pkg="cemsac_ros" type="cemsac_trainer" name="cemsac_trainer" output="screen" required="true">
+  <node pkg="$(eval 'nodelet' if arg('_nodelet') else 'cemsac_ros')"
+        type="$(eval 'nodelet' if arg('_nodelet') else 'cemsac_trainer')"
+        args="$(eval 'load cemsac_ros/Trainer cemsac_manager' if arg('_nodelet') else '')"
+        name="cemsac_trainer" output="screen" required="true">
     <rosparam command="load" file="$(find cemsac_ros)/config/$(arg algo)_$(arg profile).yaml"/>
     <rosparam command="load" file="$(find cemsac_ros)/config/tasks/$(arg env).yaml"/>
     <rosparam command="load" file="$(arg config)"/>
@@ -45,6 +59,7 @@
     <param name="profile" value="$(arg profile)"/>
     <param name="env" value="$(arg env)"/>
     <param name="env_server" value="/env"/>
+    <param name="transport" value="$(eval 'in_process' if arg('_nodelet') else 'service')"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="budget" value="$(arg budget)" type="int" unless="$(eval arg('budget') in ('', 'config'))"/>
     <param name="bag" value="$(eval '' if arg('bag') in ('', 'auto') else arg('bag'))"/>

@@ -317,7 +317,9 @@ class Runner:
             code, _, state = self.proxy.getSystemState('/run_one')
         except (OSError, xmlrpc.client.Error):
             return False
-        return code == 1 and any(t == '/cemsac/config' and '/cemsac_trainer' in nodes
+        # as a nodelet (transport:=nodelet) the trainer's topics are its manager's
+        return code == 1 and any(t == '/cemsac/config' and ('/cemsac_trainer' in nodes or
+                                                            '/cemsac_manager' in nodes)
                                  for t, nodes in state[0])
 
     def _pump(self, stream, log_file):
@@ -470,8 +472,9 @@ class Runner:
 
         after = bagstate.read_state(self.bag)
         wrote = _file_id(self.bag) != bag_before
-        trainer_code = next((c for cmd, c in self.exit_codes.items() if 'cemsac_trainer' in cmd),
-                            None)
+        # the trainer's status: its process's, or (transport:=nodelet) its nodelet manager's
+        trainer_code = next((c for cmd, c in self.exit_codes.items()
+                             if 'cemsac_trainer' in cmd or 'cemsac_nodelet_manager' in cmd), None)
         state, reason = after.state, after.reason
         if not wrote or after.state in (bagstate.MISSING, bagstate.EMPTY, bagstate.KILLED):
             if trainer_code not in (None, 0) or self.fatal:

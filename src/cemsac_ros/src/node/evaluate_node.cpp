@@ -3,6 +3,8 @@
 #include <ros/ros.h>
 #include <rosbag/bag.h>
 
+#include <ros/callback_queue.h>
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -57,6 +59,16 @@ int runEvaluation(ros::NodeHandle& pnh) {
   const bool realtime =
       params.flag("realtime", "step no faster than the task's dt, for watching in rviz").value_or(false);
   std::string bag_path = params.text("bag", "the output bag; \"\": CHECKPOINT_eval_POLICY.bag").value_or("");
+  Transport transport = Transport::kAuto;
+  if (auto t = params.text("transport",
+                           "auto (in-process when the env server is a nodelet in this process, else its services), "
+                           "service or in_process")) {
+    try {
+      transport = parseTransport(*t);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("parameter ~") + e.what());
+    }
+  }
   // after every read, so that a typo of a key (_checkpiont:=...) is named as one
   params.rejectUnknown();
   if (checkpoint.empty()) {
@@ -80,7 +92,8 @@ int runEvaluation(ros::NodeHandle& pnh) {
   std::ifstream& is = reader.stream;
   const algo::TrainerConfig config = algo::Trainer::peekConfig(is);
 
-  RosEnv env(server, connect_timeout);
+  const std::unique_ptr<ContractEnv> env_ptr = connectEnv(server, connect_timeout, expected_env, transport, nullptr);
+  ContractEnv& env = *env_ptr;
   if (!expected_env.empty() && expected_env != env.spec().env_id) {
     throw std::invalid_argument("parameter ~env is " + expected_env + " but the env server at " + server + " serves " +
                                 env.spec().env_id);
@@ -111,7 +124,10 @@ int runEvaluation(ros::NodeHandle& pnh) {
     rc.contact_forces = env.spec().contact_forces;
     bag.write("/cemsac/evaluated_run", rc.header.stamp, rc);
   }
+  // a queue of its own: as a nodelet, the manager's spinner serves the global one
+  ros::CallbackQueue queue;
   ros::NodeHandle nh;
+  nh.setCallbackQueue(&queue);
   const std::string state_topic = server + "/state", episode_topic = server + "/episode";
   ros::Subscriber s1 = nh.subscribe<cemsac_msgs::EnvState>(
       state_topic, 10000,
@@ -120,7 +136,7 @@ int runEvaluation(ros::NodeHandle& pnh) {
       episode_topic, 1000, [&rec, episode_topic](const ros::MessageEvent<cemsac_msgs::EpisodeSummary const>& e) {
         rec.onEpisode(e, episode_topic);
       });
-  ros::AsyncSpinner spinner(1);
+  ros::AsyncSpinner spinner(1, &queue);
   spinner.start();
   // a late subscription loses the first messages: wait until both are connected
   const ros::WallTime connect_end = ros::WallTime::now() + ros::WallDuration(10);

@@ -3,30 +3,66 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include <cemsac_common/in_process.hpp>
+
 #include "cemsac/algo/trainer.hpp"
 
-#include <cemsac_msgs/GetSpec.h>
-#include <cemsac_msgs/Reset.h>
-#include <cemsac_msgs/Step.h>
-
 namespace cemsac::node {
+namespace {
 
-RosEnv::RosEnv(const std::string& server, double connect_timeout, const std::string& env_hint) : server_(server) {
-  if (!ros::service::waitForService(server_ + "/get_spec", ros::Duration(connect_timeout))) {
-    char secs[32];
-    std::snprintf(secs, sizeof(secs), "%g", connect_timeout);
-    throw std::runtime_error("no env server at " + server_ + " after " + secs +
-                             " s (env_timeout): start one (rosrun mujoco_env_server env_server __name:=" +
-                             server_.substr(1) + " _env:=" + (env_hint.empty() ? std::string("TASK") : env_hint) +
-                             "), set ~env_server to the server's name, or raise env_timeout");
-  }
-  spec_ = fetchSpec();
-  connect();
+std::string seconds(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%g", s);
+  return buf;
 }
 
-algo::EnvSpec RosEnv::fetchSpec() {
+std::string startHint(const std::string& server, const std::string& env_hint) {
+  return "rosrun mujoco_env_server env_server __name:=" + server.substr(1) +
+         " _env:=" + (env_hint.empty() ? std::string("TASK") : env_hint);
+}
+
+// A handle reuses its response objects (the services give fresh ones): every field the server
+// may leave alone starts empty, vectors keep their capacity.
+void clearResponse(cemsac_msgs::GetSpec::Response& r) { r = cemsac_msgs::GetSpec::Response(); }
+void clearResponse(cemsac_msgs::Reset::Response& r) {
+  r.success = false;
+  r.message.clear();
+  r.observation.clear();
+}
+void clearResponse(cemsac_msgs::Step::Response& r) {
+  r.success = false;
+  r.status = 0;
+  r.message.clear();
+  r.observation.clear();
+  r.reward = 0;
+  r.terminated = r.truncated = false;
+  r.episode_step = 0;
+  r.info_keys.clear();
+  r.info_values.clear();
+}
+void clearResponse(cemsac_msgs::StepBatch::Response& r) {
+  r.success = false;
+  r.status = 0;
+  r.message.clear();
+  r.observations.clear();
+  r.rewards.clear();
+  r.terminated.clear();
+  r.truncated.clear();
+  r.episode_steps.clear();
+  r.diverged.clear();
+}
+
+std::shared_ptr<cemsac_msgs::EnvServerHandle> findHandle(const std::string& server) {
+  return common::in_process::findServerAs<cemsac_msgs::EnvServerHandle>(server);
+}
+
+}  // namespace
+
+// --- the contract ---------------------------------------------------------------------------------
+
+algo::EnvSpec ContractEnv::fetchSpec() {
   cemsac_msgs::GetSpec g;
-  if (!ros::service::call(server_ + "/get_spec", g)) throw algo::EnvUnavailable(server_ + "/get_spec failed");
+  if (!call(g)) throw algo::EnvUnavailable(server_ + "/get_spec failed");
   algo::EnvSpec s;
   s.env_id = g.response.env_id;
   s.obs_dim = static_cast<int>(g.response.observation_dim);
@@ -40,23 +76,24 @@ algo::EnvSpec RosEnv::fetchSpec() {
   return s;
 }
 
-void RosEnv::connect() {
-  reset_ = nh_.serviceClient<cemsac_msgs::Reset>(server_ + "/reset", true);
-  step_ = nh_.serviceClient<cemsac_msgs::Step>(server_ + "/step", true);
-  batch_ = nh_.serviceClient<cemsac_msgs::StepBatch>(server_ + "/step_batch", true);
-}
-
-template <class S>
-void RosEnv::call(ros::ServiceClient& client, S& srv, const char* what) {
-  ++calls_;
-  if (!client.isValid() || !client.call(srv)) {
-    throw algo::EnvUnavailable(server_ + "/" + what + " call failed (the env server is gone)");
+void ContractEnv::checkSameTask(const algo::EnvSpec& s) const {
+  if (s.env_id != spec_.env_id || s.obs_dim != spec_.obs_dim || s.act_dim != spec_.act_dim ||
+      s.num_slots != spec_.num_slots) {
+    throw std::runtime_error("the env server at " + server_ + " came back serving " + s.env_id + " with " +
+                             std::to_string(s.num_slots) + " slot(s), but the run uses " + spec_.env_id + " with " +
+                             std::to_string(spec_.num_slots) + ": restart it with the run's env and num_envs");
   }
 }
 
 template <class S>
-void RosEnv::callStep(ros::ServiceClient& client, S& srv, const char* what) {
-  call(client, srv, what);
+void ContractEnv::invoke(S& srv, const char* what) {
+  ++calls_;
+  if (!call(srv)) throw algo::EnvUnavailable(server_ + "/" + what + " call failed (the env server is gone)");
+}
+
+template <class S>
+void ContractEnv::invokeStep(S& srv, const char* what) {
+  invoke(srv, what);
   using Res = typename S::Response;
   switch (srv.response.status) {
     case Res::OK:
@@ -72,20 +109,20 @@ void RosEnv::callStep(ros::ServiceClient& client, S& srv, const char* what) {
   }
 }
 
-void RosEnv::reset(int slot, uint64_t seed, double* obs) {
+void ContractEnv::reset(int slot, uint64_t seed, double* obs) {
   cemsac_msgs::Reset r;
   r.request.env_index = slot;
   r.request.seed = static_cast<int64_t>(seed & 0x7fffffffffffffffULL);
-  call(reset_, r, "reset");
+  invoke(r, "reset");
   if (!r.response.success) throw std::runtime_error(server_ + "/reset refused the request: " + r.response.message);
   std::copy(r.response.observation.begin(), r.response.observation.end(), obs);
 }
 
-algo::StepOutcome RosEnv::step(int slot, const double* action, double* obs) {
+algo::StepOutcome ContractEnv::step(int slot, const double* action, double* obs) {
   cemsac_msgs::Step s;
   s.request.env_index = slot;
   s.request.action.assign(action, action + spec_.act_dim);
-  callStep(step_, s, "step");
+  invokeStep(s, "step");
   std::copy(s.response.observation.begin(), s.response.observation.end(), obs);
   algo::StepOutcome out;
   out.reward = s.response.reward;
@@ -95,13 +132,13 @@ algo::StepOutcome RosEnv::step(int slot, const double* action, double* obs) {
   return out;
 }
 
-void RosEnv::stepBatch(const double* actions, const std::vector<uint8_t>& active, double* obs,
-                       std::vector<algo::StepOutcome>& out) {
+void ContractEnv::stepBatch(const double* actions, const std::vector<uint8_t>& active, double* obs,
+                            std::vector<algo::StepOutcome>& out) {
   const int n = spec_.num_slots;
   auto& req = batch_srv_.request;
   req.actions.assign(actions, actions + static_cast<size_t>(n) * spec_.act_dim);
   req.active.assign(active.begin(), active.end());
-  callStep(batch_, batch_srv_, "step_batch");
+  invokeStep(batch_srv_, "step_batch");
   const auto& res = batch_srv_.response;
   out.resize(n);
   for (int i = 0; i < n; ++i) {
@@ -116,13 +153,34 @@ void RosEnv::stepBatch(const double* actions, const std::vector<uint8_t>& active
   }
 }
 
+// --- services -------------------------------------------------------------------------------------
+
+RosEnv::RosEnv(const std::string& server, double connect_timeout, const std::string& env_hint)
+    : ContractEnv(server) {
+  if (!ros::service::waitForService(server_ + "/get_spec", ros::Duration(connect_timeout))) {
+    throw std::runtime_error("no env server at " + server_ + " after " + seconds(connect_timeout) +
+                             " s (env_timeout): start one (" + startHint(server_, env_hint) +
+                             "), set ~env_server to the server's name, or raise env_timeout");
+  }
+  spec_ = fetchSpec();
+  connect();
+}
+
+bool RosEnv::call(cemsac_msgs::GetSpec& srv) { return ros::service::call(server_ + "/get_spec", srv); }
+
+void RosEnv::connect() {
+  reset_ = nh_.serviceClient<cemsac_msgs::Reset>(server_ + "/reset", true);
+  step_ = nh_.serviceClient<cemsac_msgs::Step>(server_ + "/step", true);
+  batch_ = nh_.serviceClient<cemsac_msgs::StepBatch>(server_ + "/step_batch", true);
+}
+
 bool RosEnv::waitUntilAvailable(double timeout_seconds) {
   ROS_WARN("cemsac_trainer: waiting up to %.0f s for the env server %s to come back", timeout_seconds, server_.c_str());
   // poll rather than block, so that a SIGINT during the wait still stops the run at once
   const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout_seconds);
   algo::EnvSpec s;
   for (;;) {
-    if (stop_ && stop_->load()) throw algo::Interrupted("stopped while waiting for the env server");
+    if (stopRequested()) throw algo::Interrupted("stopped while waiting for the env server");
     // the master may still list the services of a server that just died: only an answer
     // from get_spec counts, and a failed one means waiting on, not giving up
     if (ros::service::exists(server_ + "/step", false)) {
@@ -135,15 +193,121 @@ bool RosEnv::waitUntilAvailable(double timeout_seconds) {
     if (ros::WallTime::now() > end) return false;
     ros::WallDuration(0.2).sleep();
   }
-  if (s.env_id != spec_.env_id || s.obs_dim != spec_.obs_dim || s.act_dim != spec_.act_dim ||
-      s.num_slots != spec_.num_slots) {
-    throw std::runtime_error("the env server at " + server_ + " came back serving " + s.env_id + " with " +
-                             std::to_string(s.num_slots) + " slot(s), but the run uses " + spec_.env_id + " with " +
-                             std::to_string(spec_.num_slots) + ": restart it with the run's env and num_envs");
-  }
+  checkSameTask(s);
   connect();
   ROS_INFO("cemsac_trainer: env server %s is back; repeating the interrupted episode", server_.c_str());
   return true;
+}
+
+// --- in-process -----------------------------------------------------------------------------------
+
+InProcessEnv::InProcessEnv(const std::string& server) : ContractEnv(server), handle_(findHandle(server)) {
+  if (handle_.expired()) {
+    throw std::runtime_error("no env server nodelet " + server_ + " in this process: load mujoco_env_server/EnvServer " +
+                             "into the trainer's nodelet manager, or use ~transport service");
+  }
+  spec_ = fetchSpec();
+}
+
+namespace {
+template <class S>
+bool callHandle(const std::weak_ptr<cemsac_msgs::EnvServerHandle>& weak, S& srv,
+                bool (cemsac_msgs::EnvServerHandle::*method)(typename S::Request&, typename S::Response&)) {
+  // held for the call: a server unloaded meanwhile is destroyed after it answered
+  const std::shared_ptr<cemsac_msgs::EnvServerHandle> h = weak.lock();
+  if (!h) return false;
+  clearResponse(srv.response);
+  return ((*h).*method)(srv.request, srv.response);
+}
+}  // namespace
+
+bool InProcessEnv::call(cemsac_msgs::GetSpec& srv) {
+  return callHandle(handle_, srv, &cemsac_msgs::EnvServerHandle::getSpec);
+}
+bool InProcessEnv::call(cemsac_msgs::Reset& srv) { return callHandle(handle_, srv, &cemsac_msgs::EnvServerHandle::reset); }
+bool InProcessEnv::call(cemsac_msgs::Step& srv) { return callHandle(handle_, srv, &cemsac_msgs::EnvServerHandle::step); }
+bool InProcessEnv::call(cemsac_msgs::StepBatch& srv) {
+  return callHandle(handle_, srv, &cemsac_msgs::EnvServerHandle::stepBatch);
+}
+
+bool InProcessEnv::waitUntilAvailable(double timeout_seconds) {
+  ROS_WARN("cemsac_trainer: waiting up to %.0f s for the env server nodelet %s to be loaded again", timeout_seconds,
+           server_.c_str());
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout_seconds);
+  for (;;) {
+    if (stopRequested()) throw algo::Interrupted("stopped while waiting for the env server");
+    handle_ = findHandle(server_);
+    if (!handle_.expired()) {
+      try {
+        checkSameTask(fetchSpec());
+        break;
+      } catch (const algo::EnvUnavailable&) {
+      }
+    }
+    if (ros::WallTime::now() > end) return false;
+    ros::WallDuration(0.2).sleep();
+  }
+  ROS_INFO("cemsac_trainer: env server %s is back; repeating the interrupted episode", server_.c_str());
+  return true;
+}
+
+// --- choosing the transport -------------------------------------------------------------------------
+
+Transport parseTransport(const std::string& s) {
+  if (s == "auto") return Transport::kAuto;
+  if (s == "service") return Transport::kService;
+  if (s == "in_process") return Transport::kInProcess;
+  throw std::invalid_argument("transport is \"" + s +
+                              "\": use auto (in-process when the env server is a nodelet in this process, else "
+                              "its services), service or in_process");
+}
+
+const char* toString(Transport t) {
+  switch (t) {
+    case Transport::kAuto:
+      return "auto";
+    case Transport::kService:
+      return "service";
+    case Transport::kInProcess:
+      return "in_process";
+  }
+  return "?";
+}
+
+std::unique_ptr<ContractEnv> connectEnv(const std::string& server, double timeout, const std::string& env_hint,
+                                        Transport transport, const std::atomic<bool>* stop) {
+  std::unique_ptr<ContractEnv> env;
+  if (transport == Transport::kService) {
+    env = std::make_unique<RosEnv>(server, timeout, env_hint);
+  } else {
+    // a nodelet loaded into the same manager may come up after this one: wait for it (or, with
+    // auto, for its services), and look in-process first, where a nodelet registers before its
+    // services appear
+    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout);
+    for (;;) {
+      if (stop && stop->load()) throw algo::Interrupted("stopped while waiting for the env server");
+      if (findHandle(server)) {
+        env = std::make_unique<InProcessEnv>(server);
+        break;
+      }
+      if (transport == Transport::kAuto && ros::service::exists(server + "/get_spec", false)) {
+        env = std::make_unique<RosEnv>(server, timeout, env_hint);
+        break;
+      }
+      if (ros::WallTime::now() > end) {
+        throw std::runtime_error(
+            transport == Transport::kInProcess
+                ? "no env server nodelet " + server + " in this process after " + seconds(timeout) +
+                      " s (env_timeout): load mujoco_env_server/EnvServer into the trainer's nodelet manager "
+                      "(train.launch transport:=nodelet), or use ~transport service"
+                : "no env server at " + server + " after " + seconds(timeout) + " s (env_timeout): start one (" +
+                      startHint(server, env_hint) + "), set ~env_server to the server's name, or raise env_timeout");
+      }
+      ros::WallDuration(0.05).sleep();
+    }
+  }
+  env->setStopFlag(stop);
+  return env;
 }
 
 }  // namespace cemsac::node

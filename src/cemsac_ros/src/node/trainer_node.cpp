@@ -30,6 +30,15 @@ NodeOptions NodeOptions::read(common::ParamReader& params) {
   NodeOptions o;
   o.env = params.text("env", "the task the env server must serve; \"\": whatever it serves").value_or(o.env);
   o.env_server = params.text("env_server", "the namespace of the env server's services").value_or(o.env_server);
+  if (auto t = params.text("transport",
+                           "auto (in-process when the env server is a nodelet in this process, else its services), "
+                           "service or in_process")) {
+    try {
+      o.transport = parseTransport(*t);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("parameter ~") + e.what());
+    }
+  }
   o.bag = params.text("bag", "the run bag's path; \"\": ~/.ros/cemsac/ENV_ALGO_sSEED_TIME.bag").value_or(o.bag);
   o.record = params.flag("record", "write the run bag").value_or(o.record);
   o.resume = params.flag("resume", "continue from the checkpoint of ~bag, or of the newest run of env, algo and seed")
@@ -60,8 +69,7 @@ void TrainerNode::setUp() {
   const std::string blas_problem = blas::selfCheck();
   if (!blas_problem.empty()) throw std::runtime_error(blas_problem);
   // the start-up wait for the env server is env_timeout, as every later wait
-  env_ = std::make_unique<RosEnv>(options_.env_server, config_.env_timeout, options_.env);
-  env_->setStopFlag(stop_);
+  env_ = connectEnv(options_.env_server, config_.env_timeout, options_.env, options_.transport, stop_);
   if (!options_.env.empty() && options_.env != env_->spec().env_id) {
     throw std::invalid_argument("parameter ~env is " + options_.env + " but the env server at " + options_.env_server +
                                 " serves " + env_->spec().env_id + ": start the server with the same task");
@@ -162,10 +170,11 @@ void TrainerNode::publishConfig() {
   config_pub_.publish(m);
   if (bag_) bag_->add("/cemsac/config", m.header.stamp, m);
   ROS_INFO(
-      "cemsac_trainer: %s on %s (%s profile, seed %ld, budget %ld steps, %d env slot(s), contact_forces=%s)\n"
+      "cemsac_trainer: %s on %s (%s profile, seed %ld, budget %ld steps, %d env slot(s), contact_forces=%s, "
+      "env transport %s)\n"
       "  bag: %s\n  checkpoint: %s",
       toString(config_.algo), m.env_id.c_str(), toString(config_.profile), static_cast<long>(config_.seed),
-      static_cast<long>(config_.budget), env_->spec().num_slots, m.contact_forces.c_str(),
+      static_cast<long>(config_.budget), env_->spec().num_slots, m.contact_forces.c_str(), env_->transport(),
       bag_ ? bag_path_.c_str() : "(not recording)", checkpoint_path_.c_str());
 }
 
@@ -318,7 +327,7 @@ int TrainerNode::run() {
       publishStatus(phase_, true);
       if (bag_) bag_->commit();
       saveCheckpoint(stamp);
-      ROS_INFO("cemsac_trainer: %s", s.summary.c_str());
+      ROS_INFO("cemsac_trainer: %s state_crc=%08x", s.summary.c_str(), trainer_->stateChecksum());
     }
     finish(true, "budget_reached");
     ROS_INFO("cemsac_trainer: budget reached: %ld steps in %ld generations, %.0f s",

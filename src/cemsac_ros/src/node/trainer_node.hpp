@@ -26,6 +26,7 @@ namespace cemsac::node {
 struct NodeOptions {
   std::string env;                  // ~env: expected task id ("" = whatever the server serves)
   std::string env_server = "/env";  // ~env_server: namespace of the env server's services
+  Transport transport = Transport::kAuto;  // ~transport: auto, service or in_process (ros_env.hpp)
   std::string bag;                  // ~bag: run bag path ("" = ~/.ros/cemsac/ENV_ALGO_sSEED_TIME.bag)
   bool record = true;               // ~record: write the run bag
   bool resume = false;              // ~resume: continue from the checkpoint of ~bag (or the newest matching run)
@@ -63,7 +64,7 @@ class TrainerNode : public algo::TrainerObserver {
   const std::atomic<bool>* stop_;
   NodeOptions options_;
   algo::TrainerConfig config_;
-  std::unique_ptr<RosEnv> env_;
+  std::unique_ptr<ContractEnv> env_;
   std::unique_ptr<algo::Trainer> trainer_;
   std::optional<BagRecorder> bag_;
   std::string run_id_, bag_path_, checkpoint_path_;

@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
     cemsac::env::setWarningSink([](const std::string& msg) { ROS_WARN_THROTTLE(1.0, "%s", msg.c_str()); });
     const auto config = cemsac::env::EnvServerConfig::fromParameters(pnh);
     cemsac::env::EnvServerNode node(pnh, config);
+    node.advertise();
     ros::spin();
   } catch (const std::exception& e) {
     ROS_FATAL("env_server: %s", e.what());

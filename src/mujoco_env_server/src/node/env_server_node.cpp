@@ -74,16 +74,18 @@ EnvServerNode::EnvServerNode(const ros::NodeHandle& pnh, const EnvServerConfig& 
   pool_ = std::make_unique<EnvPool>(task, config_.num_envs, EnvOptions{config_.contact_forces},
                                     static_cast<uint64_t>(config_.seed), config_.threads);
   info_.resize(pool_->env(0).infoDim());
+}
 
+void EnvServerNode::advertise() {
   // deep queues: a step publishes at thousands per second, and a subscriber that records (a
   // bag of an evaluation) must not lose messages while the machine is busy; with no subscriber
   // nothing is queued
   state_pub_ = pnh_.advertise<cemsac_msgs::EnvState>("state", 20000);
   episode_pub_ = pnh_.advertise<cemsac_msgs::EpisodeSummary>("episode", 1000);
-  get_spec_srv_ = pnh_.advertiseService("get_spec", &EnvServerNode::onGetSpec, this);
-  reset_srv_ = pnh_.advertiseService("reset", &EnvServerNode::onReset, this);
-  step_srv_ = pnh_.advertiseService("step", &EnvServerNode::onStep, this);
-  step_batch_srv_ = pnh_.advertiseService("step_batch", &EnvServerNode::onStepBatch, this);
+  get_spec_srv_ = pnh_.advertiseService("get_spec", &EnvServerNode::getSpec, this);
+  reset_srv_ = pnh_.advertiseService("reset", &EnvServerNode::reset, this);
+  step_srv_ = pnh_.advertiseService("step", &EnvServerNode::step, this);
+  step_batch_srv_ = pnh_.advertiseService("step_batch", &EnvServerNode::stepBatch, this);
   get_state_srv_ = pnh_.advertiseService("get_state", &EnvServerNode::onGetState, this);
   set_state_srv_ = pnh_.advertiseService("set_state", &EnvServerNode::onSetState, this);
   view_ = SlotView::create(pnh_, config_.view, pool_->env(0));
@@ -122,7 +124,8 @@ uint8_t EnvServerNode::refusalStatus(const Env& e) {
                                              : cemsac_msgs::Step::Response::EPISODE_OVER;
 }
 
-bool EnvServerNode::onGetSpec(cemsac_msgs::GetSpec::Request&, cemsac_msgs::GetSpec::Response& res) {
+bool EnvServerNode::getSpec(cemsac_msgs::GetSpec::Request&, cemsac_msgs::GetSpec::Response& res) {
+  std::lock_guard<std::mutex> lock(mutex_);
   const Env& e = pool_->env(0);
   res.env_id = config_.env_id;
   res.observation_dim = e.observationDim();
@@ -140,7 +143,8 @@ bool EnvServerNode::onGetSpec(cemsac_msgs::GetSpec::Request&, cemsac_msgs::GetSp
   return true;
 }
 
-bool EnvServerNode::onReset(cemsac_msgs::Reset::Request& req, cemsac_msgs::Reset::Response& res) {
+bool EnvServerNode::reset(cemsac_msgs::Reset::Request& req, cemsac_msgs::Reset::Response& res) {
+  std::lock_guard<std::mutex> lock(mutex_);
   res.message = checkIndex(req.env_index);
   if (!res.message.empty()) return true;
   Env& e = pool_->env(req.env_index);
@@ -152,7 +156,8 @@ bool EnvServerNode::onReset(cemsac_msgs::Reset::Request& req, cemsac_msgs::Reset
   return true;
 }
 
-bool EnvServerNode::onStep(cemsac_msgs::Step::Request& req, cemsac_msgs::Step::Response& res) {
+bool EnvServerNode::step(cemsac_msgs::Step::Request& req, cemsac_msgs::Step::Response& res) {
+  std::lock_guard<std::mutex> lock(mutex_);
   using Res = cemsac_msgs::Step::Response;
   res.status = Res::BAD_REQUEST;
   res.message = checkIndex(req.env_index);
@@ -183,7 +188,8 @@ bool EnvServerNode::onStep(cemsac_msgs::Step::Request& req, cemsac_msgs::Step::R
   return true;
 }
 
-bool EnvServerNode::onStepBatch(cemsac_msgs::StepBatch::Request& req, cemsac_msgs::StepBatch::Response& res) {
+bool EnvServerNode::stepBatch(cemsac_msgs::StepBatch::Request& req, cemsac_msgs::StepBatch::Response& res) {
+  std::lock_guard<std::mutex> lock(mutex_);
   using Res = cemsac_msgs::StepBatch::Response;
   const int n = pool_->size();
   res.status = Res::BAD_REQUEST;
@@ -230,6 +236,7 @@ bool EnvServerNode::onStepBatch(cemsac_msgs::StepBatch::Request& req, cemsac_msg
 }
 
 bool EnvServerNode::onGetState(cemsac_msgs::GetState::Request& req, cemsac_msgs::GetState::Response& res) {
+  std::lock_guard<std::mutex> lock(mutex_);
   res.message = checkIndex(req.env_index);
   if (!res.message.empty()) return true;
   const PhysicsState s = pool_->env(req.env_index).getState();
@@ -241,6 +248,7 @@ bool EnvServerNode::onGetState(cemsac_msgs::GetState::Request& req, cemsac_msgs:
 }
 
 bool EnvServerNode::onSetState(cemsac_msgs::SetState::Request& req, cemsac_msgs::SetState::Response& res) {
+  std::lock_guard<std::mutex> lock(mutex_);
   res.message = checkIndex(req.env_index);
   if (!res.message.empty()) return true;
   Env& e = pool_->env(req.env_index);

@@ -2,12 +2,21 @@
 // for the contract). Service callbacks never throw on a client's mistake: they answer
 // success=false with a message saying what was wrong (and for ~step and ~step_batch a status
 // code saying which kind of wrong), and the slot is left unchanged.
+//
+// The same node runs as a process of its own (env_server) or as a nodelet
+// (mujoco_env_server/EnvServer). As a nodelet it also offers the contract in-process
+// (cemsac_msgs::EnvServerHandle): a trainer nodelet in the same manager calls these methods
+// directly, while the services and topics stay up for every other client. A mutex serialises
+// the calls, since a nodelet's service callbacks and an in-process client run on different threads.
 #pragma once
 
 #include <ros/ros.h>
 
 #include <memory>
+#include <mutex>
 #include <string>
+
+#include <cemsac_msgs/env_server_handle.h>
 
 #include <cemsac_msgs/GetSpec.h>
 #include <cemsac_msgs/GetState.h>
@@ -41,19 +50,24 @@ struct EnvServerConfig {
   static EnvServerConfig fromParameters(const ros::NodeHandle& pnh);
 };
 
-class EnvServerNode {
+class EnvServerNode : public cemsac_msgs::EnvServerHandle {
  public:
-  // Loads the task and advertises everything. Throws (with a message for the user) on a bad
-  // configuration or a model that does not load.
+  // Loads the task. Throws (with a message for the user) on a bad configuration or a model that
+  // does not load.
   EnvServerNode(const ros::NodeHandle& pnh, const EnvServerConfig& config);
+  // Advertises the topics and services (after an in-process registration, so that a client that
+  // sees the services can also find the handle).
+  void advertise();
 
   const EnvPool& pool() const { return *pool_; }
 
+  // The contract (the service callbacks, and the in-process handle)
+  bool getSpec(cemsac_msgs::GetSpec::Request& req, cemsac_msgs::GetSpec::Response& res) override;
+  bool reset(cemsac_msgs::Reset::Request& req, cemsac_msgs::Reset::Response& res) override;
+  bool step(cemsac_msgs::Step::Request& req, cemsac_msgs::Step::Response& res) override;
+  bool stepBatch(cemsac_msgs::StepBatch::Request& req, cemsac_msgs::StepBatch::Response& res) override;
+
  private:
-  bool onGetSpec(cemsac_msgs::GetSpec::Request& req, cemsac_msgs::GetSpec::Response& res);
-  bool onReset(cemsac_msgs::Reset::Request& req, cemsac_msgs::Reset::Response& res);
-  bool onStep(cemsac_msgs::Step::Request& req, cemsac_msgs::Step::Response& res);
-  bool onStepBatch(cemsac_msgs::StepBatch::Request& req, cemsac_msgs::StepBatch::Response& res);
   bool onGetState(cemsac_msgs::GetState::Request& req, cemsac_msgs::GetState::Response& res);
   bool onSetState(cemsac_msgs::SetState::Request& req, cemsac_msgs::SetState::Response& res);
 
@@ -68,6 +82,7 @@ class EnvServerNode {
 
   ros::NodeHandle pnh_;
   EnvServerConfig config_;
+  std::mutex mutex_;  // one call at a time: service callbacks and in-process calls
   std::unique_ptr<EnvPool> pool_;
   BatchResult batch_;
   std::vector<double> info_;

@@ -82,6 +82,12 @@ class Trainer {
   // attached log; without one, it leaves the buffer empty (enough to replay a policy).
   void save(std::ostream& os);
   void load(std::istream& is);
+  // CRC-32C of what decides the rest of the run: the counters, the RNG streams and the
+  // algorithm's state (networks, optimisers, the CEM distribution). Not the wall-clock times or
+  // the run's file names, which a checkpoint also holds: two runs of one seed and configuration
+  // (over two transports, on two builds) agree on it after every generation when they are the
+  // same run, bit for bit. The node prints it with each generation (state_crc=).
+  uint32_t stateChecksum() const;
   // The log the replay buffer is kept in from now on (replay_log.hpp); attach it before load()
   // when resuming. A fresh run's log starts empty (an older file at the path is overwritten).
   void attachReplayLog(std::unique_ptr<rl::ReplayLog> log);

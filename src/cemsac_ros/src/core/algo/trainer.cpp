@@ -7,6 +7,7 @@
 #include <set>
 
 #include "cemsac/util/binary_io.hpp"
+#include "cemsac/util/checksum.hpp"
 
 namespace cemsac::algo {
 namespace {
@@ -243,6 +244,26 @@ void Trainer::attachReplayLog(std::unique_ptr<rl::ReplayLog> log) {
 
 // How the replay buffer is kept in a checkpoint (one byte).
 enum class ReplayMode : uint8_t { kNone = 0, kInline = 1, kLog = 2 };
+
+uint32_t Trainer::stateChecksum() const {
+  // a sink that drops the bytes: only their checksum is kept
+  struct Discard : std::streambuf {
+    int_type overflow(int_type ch) override { return traits_type::not_eof(ch); }
+    std::streamsize xsputn(const char*, std::streamsize n) override { return n; }
+  } discard;
+  io::CrcStreambuf crc(&discard);
+  std::ostream os(&crc);
+  for (int64_t v :
+       {total_steps_, uncounted_steps_, generation_, updates_, episodes_, last_eval_steps_, dropped_transitions_}) {
+    io::writePod(os, v);
+  }
+  io::writePod<uint8_t>(os, warmup_done_);
+  io::writePod(os, best_fitness_);
+  for (const Rng* r : {&reset_rng_, &noise_rng_, &eval_rng_, &sample_rng_, &update_rng_, &cem_rng_}) writeRng(os, *r);
+  saveState(os);
+  os.flush();
+  return crc.crc();
+}
 
 void Trainer::save(std::ostream& os) {
   io::writeHeader(os, kMagic, kVersion);

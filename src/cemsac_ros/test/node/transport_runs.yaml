@@ -1,0 +1,3 @@
+# The transport test's runs: short (a 500-step warm-up, so that SAC's and CEM-SAC's updates run
+# in a 3000-step budget) and otherwise each algorithm's reference_code configuration.
+warmup_steps: 500
