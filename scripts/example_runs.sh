@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Real training runs for the README's example picture and table: every algorithm on
+# Real training runs for docs/analysis.md's example picture and table: every algorithm on
 # InvertedPendulum-v2 (the task's 25k-step budget), two seeds each, each through run_one (its own
 # ROS master, train.launch, the trainer's real outcome as exit status; an unfinished run resumes
 # from its checkpoint, a finished one is skipped); then plot_runs and summarize_runs on their

@@ -1,7 +1,7 @@
 # The paper's experiment (Table III, Fig. 2): the six MuJoCo tasks, CEM-SAC and its three
 # baselines in the default profile, reference_code (the published code's defaults; not known to
 # be what produced Table III: docs/deviations.md "What produced Table III"), 30 seeds, 1e6 interaction steps each: 720 runs of several
-# hours each (docs/sweeps.md has the projection). Run it on a cluster:
+# hours each (docs/benchmarks.md has the projection). Run it on a cluster:
 #   rosrun cemsac_ros sweep run config/sweeps/table3.yaml --out /shared/cemsac/table3 --engine slurm
 # and analyse it with summarize_runs / plot_runs on the same folder.
 name: table3

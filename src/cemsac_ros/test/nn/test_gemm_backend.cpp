@@ -45,7 +45,7 @@ TEST(GemmBackend, NamesParseAndResolve) {
     EXPECT_THROW(resolve(c), std::invalid_argument);  // bf16Unavailable()'s text (next test)
   }
   c.precision = Precision::kFp32;
-  // auto: oneDNN on its AVX-512 ISAs, OpenBLAS elsewhere (the README's backend table says why)
+  // auto: oneDNN on its AVX-512 ISAs, OpenBLAS elsewhere (docs/training.md's backend table says why)
   const util::CpuFeatures& cpu = util::cpu();
   const bool onednn = cpu.onednn_avx512;
   EXPECT_EQ(resolve(c).backend, onednn ? GemmBackend::kOneDnn : GemmBackend::kOpenBlas) << util::cpuLabel();

@@ -80,7 +80,7 @@ class TrainLaunch(unittest.TestCase):
         self.assertEqual(values['env_slots'], '3')
         # the bag names the backend `auto` resolved to on this machine, and the CPU that decided
         self.assertEqual(values['gemm_backend'], 'auto')
-        # (oneDNN on its AVX-512 ISAs: the README's backend table)
+        # (oneDNN on its AVX-512 ISAs: docs/training.md's backend table)
         isa = values['onednn_isa']
         self.assertEqual(values['gemm_backend_resolved'], 'onednn' if isa.startswith('avx512') else 'openblas')
         family, flags = cpuinfo()

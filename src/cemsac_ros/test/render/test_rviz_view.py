@@ -2,7 +2,7 @@
 """rostest: rviz started by view.launch with its saved config, under a private Xvfb, shows the
 robot that an env server publishes with ~view_slot: a screenshot is not blank and holds the
 Hopper's colour, where a screenshot of the same rviz before the env server started does not.
-CEMSAC_RVIZ_SCREENSHOT=PATH also saves the screenshot (for the README)."""
+CEMSAC_RVIZ_SCREENSHOT=PATH also saves the screenshot (for docs/viewer.md)."""
 import os
 import subprocess
 import sys

@@ -69,8 +69,8 @@ const std::string& bf16Unavailable();
 
 // The backend `auto` chooses on this CPU (util/cpu.hpp's view of it, so under any ISA limit),
 // and why, in one line: oneDNN where its ISA is an AVX-512 one, OpenBLAS otherwise (on AVX2
-// oneDNN's gemm:jit path measured faster but a corrupted heap was seen on it; the README's
-// backend table has the measurements).
+// oneDNN's gemm:jit path measured faster but a corrupted heap was seen on it; docs/training.md's
+// backend table, docs/benchmarks.md the measurements).
 GemmBackend autoBackend();
 std::string autoBackendReason();
 
