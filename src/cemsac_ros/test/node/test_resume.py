@@ -60,7 +60,9 @@ class Resume(unittest.TestCase):
         rospy.init_node('test_resume', anonymous=True)
         collector = Collector()
         proc = self.run_until_generations(collector, 2)
-        pid = pid_of('cemsac_trainer __name:=cemsac_trainer', proc)
+        # the process the trainer runs in: with train.launch's default transport (nodelet), the
+        # nodelet manager that holds it and the env server
+        pid = pid_of('cemsac_nodelet_manager __name:=cemsac_manager', proc)
         self.assertIsNotNone(pid)
         self.assertIsNone(proc.poll(), 'the run ended before it could be killed')
         os.kill(pid, signal.SIGKILL)

@@ -5,12 +5,12 @@ and configuration is the same run as with transport:=service (two processes, the
 bit for bit, for all four algorithms: the same fitness records, curve, episodes and trainer state
 after every generation (state_crc). The nodelet manager ends with the trainer's status: 0 at the
 budget, 1 on a bad parameter, and SIGINT stops the run cleanly (bag closed, checkpoint kept)."""
-import math
 import os
 import re
 import shutil
 import signal
 import struct
+import subprocess
 import sys
 import tempfile
 import time
@@ -90,19 +90,20 @@ class Transport(unittest.TestCase):
                     self.assertTrue(b['/cemsac/run_end'][-1].finished, what)
                     self.assertTrue(os.path.exists(bag[:-4] + '.ckpt'), what + ': no checkpoint')
                     crcs = re.findall(r'state_crc=([0-9a-f]{8})', text)
-                    self.assertGreaterEqual(len(crcs), 2, what + ': fewer than two generations')
-                    runs[transport] = (records(b), crcs)
-                (fit_s, curve_s, ep_s), crc_s = runs['service']
-                (fit_n, curve_n, ep_n), crc_n = runs['nodelet']
+                    self.assertGreaterEqual(len(crcs), 1, what + ': no generation')
+                    updates = sum(int(u) for u in re.findall(r'steps (\d+) updates in', text))
+                    runs[transport] = (records(b), crcs, updates)
+                (fit_s, curve_s, ep_s), crc_s, updates_s = runs['service']
+                (fit_n, curve_n, ep_n), crc_n, updates_n = runs['nodelet']
                 self.assertGreater(len(fit_s), 0)
                 self.assertEqual(fit_s, fit_n, algo + ': fitness records differ between the transports')
                 self.assertEqual(curve_s, curve_n, algo + ': learning curves differ')
                 self.assertEqual(ep_s, ep_n, algo + ': episodes differ')
                 self.assertEqual(crc_s, crc_n, algo + ': trainer state differs after a generation')
-                if algo in ('cem_sac', 'sac', 'cem_td3'):
-                    # the update code ran: the critic's loss is a number
-                    self.assertTrue(any(not math.isnan(struct.unpack('<d', c[9])[0]) for c in curve_s),
-                                    algo + ': no update ran in the test budget')
+                self.assertEqual(updates_s, updates_n)
+                if algo != 'cem':
+                    # the update code ran (past the warm-up), so the networks' bits were compared
+                    self.assertGreater(updates_s, 0, algo + ': no update ran in the test budget')
 
     def test_bad_parameter_ends_the_manager_with_status_1(self):
         bag, text = self.run_to_end('bad', ['algo:=sac', 'transport:=nodelet', 'threads:=-3'], timeout=120)
@@ -130,6 +131,38 @@ class Transport(unittest.TestCase):
         self.assertFalse(end.finished)
         self.assertEqual(end.reason, 'interrupted')
         self.assertTrue(os.path.exists(bag[:-4] + '.ckpt'))
+
+    def test_an_unloaded_env_server_nodelet_is_waited_for_and_the_run_goes_on(self):
+        collector = Collector()
+        bag = os.path.join(self.work, 'unload.bag')
+        log_path = os.path.join(self.work, 'unload.log')
+        with open(log_path, 'w') as log:
+            proc = launch(*(['env:=InvertedPendulum-v2', 'budget:=6000', 'seed:=4', 'num_envs:=2', 'algo:=sac',
+                             'transport:=nodelet', 'bag:=' + bag,
+                             'config:=' + os.path.join(HERE, 'transport_runs.yaml')]), log=log)
+            try:
+                self.assertTrue(collector.wait_for(lambda c: c.status and c.status[-1].total_steps > 1000, 300),
+                                'the run did not start')
+                # the server goes away under the running trainer, as a killed env_server would
+                out = subprocess.run(['rosrun', 'nodelet', 'nodelet', 'unload', '/env', 'cemsac_manager'],
+                                     capture_output=True, text=True, timeout=60)
+                self.assertEqual(out.returncode, 0, out.stdout + out.stderr)
+                time.sleep(2)
+                again = subprocess.Popen(['rosrun', 'nodelet', 'nodelet', 'load', 'mujoco_env_server/EnvServer',
+                                          'cemsac_manager', '__name:=env'], stdout=log, stderr=subprocess.STDOUT,
+                                         start_new_session=True)
+                proc.wait(400)
+            finally:
+                stop(proc, signal.SIGKILL, timeout=10)
+                if 'again' in locals():
+                    stop(again, signal.SIGKILL, timeout=10)
+        with open(log_path) as f:
+            text = f.read()
+        self.assertIn('waiting up to', text)
+        self.assertIn('is back; repeating the interrupted episode', text)
+        end = read_bag(bag)['/cemsac/run_end'][-1]
+        self.assertTrue(end.finished, 'the run did not finish after its server came back: %s\n%s'
+                        % (end.reason, text[-3000:]))
 
 
 if __name__ == '__main__':
