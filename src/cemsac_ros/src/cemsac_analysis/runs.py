@@ -24,6 +24,8 @@ from typing import List, Optional
 
 import numpy as np
 
+from . import reindex as _reindex
+
 try:
     import rosbag
     from rosbag.bag import ROSBagEncryptException, ROSBagEncryptNotSupportedException
@@ -210,31 +212,6 @@ def _find_topic(info, canonical):
     return candidates[0] if candidates else None
 
 
-def _reindexed_copy(path):
-    """Copy an unindexed bag to a temporary folder and rebuild its index there.
-
-    Returns (temporary folder, copy's path). The original file is not touched. Mirrors
-    `rosbag reindex`: messages of a truncated last chunk are lost, the rest are kept.
-    """
-    tmpdir = tempfile.mkdtemp(prefix='cemsac_reindex_')
-    copy = os.path.join(tmpdir, os.path.basename(path))
-    try:
-        shutil.copyfile(path, copy)
-        bag = rosbag.Bag(copy, 'a', allow_unindexed=True)
-        try:
-            for _ in bag.reindex():
-                pass
-        except (ROSBagEncryptNotSupportedException, ROSBagEncryptException):
-            raise
-        except Exception:  # a truncated last record ends the reindex, as in `rosbag reindex`
-            pass
-        bag.close()
-    except BaseException:
-        shutil.rmtree(tmpdir, ignore_errors=True)
-        raise
-    return tmpdir, copy
-
-
 def _open_bag(path, reindex, warnings):
     """Open a bag for reading; returns (bag, temporary folder or None)."""
     if rosbag is None:
@@ -263,9 +240,10 @@ def _open_bag(path, reindex, warnings):
         raise BagError(path, 'cannot read the file: %s' % (e.strerror or e))
     except Exception as e:  # rosbag raises assorted errors on garbage input
         raise BagError(path, 'not a readable rosbag (%s: %s)' % (type(e).__name__, e))
-    # unindexed and reindex requested
+    # unindexed and reindex requested: a repaired temporary copy (cemsac_analysis.reindex, the
+    # implementation the sweep tools use too)
     try:
-        tmpdir, copy = _reindexed_copy(path)
+        tmpdir, copy = _reindex.reindexed_copy(path)
         bag = rosbag.Bag(copy, 'r')
     except BagError:
         raise

@@ -211,6 +211,24 @@ def write_run_bag(path, env_id='Hopper-v3', algo='cem_sac', profile='paper', see
             'total_steps': total, 'budget': budget, 'num_fitness': num_fit, 'end': end}
 
 
+def cut_in_index(path, into=0):
+    """Truncate a closed bag inside its index: `into` bytes past the start of the index (the
+    connection and chunk info records after the last chunk), so that every chunk is intact but
+    the bag is unindexed, as an interrupted copy or a full disk during the close can leave it.
+    into < 0 counts from the end of the file. Returns the new size."""
+    from .reindex import header_index_pos
+    pos = header_index_pos(path)
+    size = os.path.getsize(path)
+    if not pos or pos >= size:
+        raise ValueError('%s: not a closed, indexed bag' % path)
+    cut = pos + into if into >= 0 else size + into
+    if not pos <= cut < size:
+        raise ValueError('%s: %d is not inside the index [%d, %d)' % (path, cut, pos, size))
+    with open(path, 'r+b') as f:
+        f.truncate(cut)
+    return cut
+
+
 SEPARATOR = '=' * 80
 
 

@@ -23,6 +23,7 @@ try:
 except ImportError:  # pragma: no cover - reported by read_state
     rosbag = None
 
+from cemsac_analysis import reindex as _reindex
 from cemsac_analysis import runs as _runs
 
 # states
@@ -132,9 +133,10 @@ def read_state(path):
         try:
             bag = rosbag.Bag(path, 'r')
         except rosbag.ROSBagUnindexedException:
-            # killed during a commit: read a reindexed copy, leave the file alone (the trainer
-            # repairs it itself when it resumes)
-            tmpdir, copy = _runs._reindexed_copy(path)
+            # killed during a commit, or cut inside its index: read a reindexed copy (the shared
+            # implementation, cemsac_analysis.reindex) and leave the file alone; run_one
+            # repairs the file in place, under the run's lock, before it resumes the run
+            tmpdir, copy = _reindex.reindexed_copy(path)
             bag = rosbag.Bag(copy, 'r')
             reindexed = True
     except Exception as e:  # rosbag raises assorted errors on garbage input
@@ -156,6 +158,10 @@ def _read(path, bag, reindexed):
     info = bag.get_type_and_topic_info()
     config_topic = _runs._find_topic(info, _runs.TOPIC_CONFIG)
     if config_topic is None:
+        if bag.get_message_count() == 0 and reindexed:
+            return RunState(path, EMPTY, 'the bag is not indexed and holds no complete chunk '
+                                         'even after reindexing: the trainer stopped before '
+                                         'committing its first generation', reindexed=reindexed)
         if bag.get_message_count() == 0:
             return RunState(path, EMPTY, 'the bag holds no message: the trainer stopped before '
                                          'writing its configuration', reindexed=reindexed)

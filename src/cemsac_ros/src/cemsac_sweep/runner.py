@@ -7,6 +7,9 @@ A run owns, beside its bag DIR/.../sSEED.bag (checkpoint sSEED.ckpt, written by 
   sSEED.run/ros/           ROS_HOME and ROS_LOG_DIR of the run's master and nodes
   sSEED.run/overrides.yaml the hyperparameter overrides (train.launch config:=)
   sSEED.run/sessions.jsonl one JSON line per session: start-up seconds, outcome, exit status
+  sSEED.orig.bag           the original of a bag that was not indexed (killed during a commit,
+                           cut inside its index), kept when run_one reindexed the bag in place
+                           before resuming the run
 
 Isolation: every session starts its own rosmaster on a free port and checks (getPid) that the
 master answering there is its own child before launching anything, so two runs never share a
@@ -41,6 +44,8 @@ import time
 import xmlrpc.client
 
 import yaml
+
+from cemsac_analysis import reindex as _reindex
 
 from . import bagstate
 from .spec import config_differences
@@ -379,6 +384,8 @@ class Runner:
         kill_run_processes(self.bag, self.log)
         before = bagstate.read_state(self.bag)
         ckpt = checkpoint_of(self.bag)
+        if before.reindexed and before.state not in (bagstate.FINISHED, bagstate.UNREADABLE):
+            before = self._repair(before)
         if before.state == bagstate.UNREADABLE:
             self.log('run_one: %s: %s; move the file away to start the run afresh'
                      % (self.bag, before.reason))
@@ -418,6 +425,22 @@ class Runner:
         finally:
             self._stop_master()
         return code
+
+    def _repair(self, before):
+        """The bag is not indexed (killed during a commit, or cut inside its index) and no
+        process writes it (the run's lock is held, leftovers were stopped): put a verified
+        reindexed copy in its place (the original kept as .orig.bag), so that the trainer
+        resumes from every chunk the file holds. Returns the bag's state afterwards."""
+        try:
+            backup, count = _reindex.repair_in_place(self.bag)
+        except (_reindex.ReindexError, OSError) as e:
+            self.log('run_one: %s is not indexed and could not be reindexed (%s); read as: %s'
+                     % (self.bag, e, before.describe()))
+            return before
+        self.log('run_one: %s was not indexed (killed during a commit, or cut inside its '
+                 'index): reindexed it in place, %d messages; the original is kept as %s'
+                 % (self.bag, count, backup))
+        return bagstate.read_state(self.bag)
 
     def _launch_and_wait(self, t0, resume, overrides_path, bag_before):
         env = self._env(self.port)

@@ -77,6 +77,49 @@ class RunOutcomeTest(unittest.TestCase):
         self.assertEqual(r.returncode, 1, r.stdout)
         self.assertIn('short of the budget', r.stdout)
 
+    def test_cut_inside_the_index(self):
+        # every chunk intact, the file cut in the index records after them: the bag reads as
+        # what it holds (here: interrupted at half the budget), never as empty / pending
+        from cemsac_analysis import reindex
+        from cemsac_analysis.testing import cut_in_index
+        whole = self._bag('whole', end='interrupted')
+        full = bagstate.read_state(whole)
+        self.assertEqual(full.state, bagstate.INTERRUPTED)
+        size = os.path.getsize(whole)
+        pos = reindex.header_index_pos(whole)
+        for into in (0, 5, 30, (size - pos) // 2, -40, -1):
+            path = os.path.join(self.tmp, 'cut_%d.bag' % into)
+            shutil.copyfile(whole, path)
+            cut_in_index(path, into)
+            original = lib.sha256(path)
+            st = bagstate.read_state(path)
+            self.assertEqual((st.state, st.total_steps, st.generation),
+                             (full.state, full.total_steps, full.generation),
+                             'cut %d bytes into the index: %s' % (into, st.describe()))
+            self.assertTrue(st.reindexed)
+            self.assertEqual(lib.sha256(path), original)     # reading leaves the file alone
+            r = lib.run_tool('run_outcome', path)
+            self.assertEqual(r.returncode, bagstate.EXIT_INTERRUPTED, r.stdout + r.stderr)
+            # the repair: a verified copy replaces the file, the original kept as .orig.bag
+            backup, count = reindex.repair_in_place(path)
+            self.assertEqual(backup, path[:-4] + '.orig.bag')
+            self.assertEqual(lib.sha256(backup), original)
+            self.assertEqual(count, reindex.count_messages(whole))
+            st = bagstate.read_state(path)
+            self.assertFalse(st.reindexed)
+            self.assertEqual(st.state, bagstate.INTERRUPTED)
+            self.assertEqual([n for n in os.listdir(self.tmp) if n.startswith('.reindex')], [])
+        # a bag without one complete chunk is not "repaired" into an empty one
+        stub = os.path.join(self.tmp, 'stub.bag')
+        shutil.copyfile(whole, stub)
+        with open(stub, 'r+b') as f:
+            f.truncate(200)
+        with self.assertRaises(reindex.ReindexError):
+            reindex.repair_in_place(stub)
+        self.assertEqual(os.path.getsize(stub), 200)
+        self.assertFalse(os.path.exists(stub[:-4] + '.orig.bag'))
+        self.assertEqual(bagstate.read_state(stub).state, bagstate.EMPTY)
+
     def test_run_one_good_and_bad(self):
         decoy = lib.DecoyMaster()
         env = lib.tool_env({'ROS_MASTER_URI': decoy.uri})

@@ -87,9 +87,20 @@ class LocalSweepTest(unittest.TestCase):
                         % {b: s.state for b, s in after_kill.items()})
         hashes = {b: lib.sha256(b) for b in finished}
         mtimes = {b: os.stat(b).st_mtime_ns for b in finished}
+        # a partial run's bag cut inside its index (every chunk intact): it reads as what it
+        # holds, not as an empty bag to start afresh, and the rerun resumes it
+        from cemsac_analysis.reindex import header_index_pos
+        from cemsac_analysis.testing import cut_in_index
+        cut = next(b for b in partial if header_index_pos(b))
+        cut_in_index(cut, 30)
+        cut_bytes = lib.sha256(cut)
+        self.assertEqual(bagstate.read_state(cut).state, after_kill[cut].state)
         st = lib.run_tool('sweep', 'status', self.out, env=self.env)
         self.assertEqual(st.returncode, 1, st.stdout + st.stderr)  # not all finished
         self.assertIn('total: 4 runs', st.stdout)
+        row = next(l for l in st.stdout.splitlines()
+                   if l.startswith(os.path.relpath(cut, self.out)[:-4] + ' '))
+        self.assertIn(after_kill[cut].state, row)
 
         # 2. the same command again completes the sweep
         again = lib.run_tool('sweep', 'run', lib.TINY_SPEC, '--out', self.out, '--workers', 2,
@@ -112,6 +123,10 @@ class LocalSweepTest(unittest.TestCase):
             sess = lib.sessions(b)
             self.assertTrue(any(s['resume'] for s in sess), '%s did not resume: %s' % (b, sess))
             self.assertEqual(sess[-1]['state'], 'finished')
+        # run_one reindexed the cut bag in place before resuming, keeping the original
+        self.assertEqual(lib.sha256(cut[:-4] + '.orig.bag'), cut_bytes)
+        with open(cut[:-4] + '.run/runner.log') as f:
+            self.assertIn('reindexed it in place', f.read())
         ports = [s['port'] for b in bags for s in lib.sessions(b)]
         self.assertNotIn(11311, ports)
         self.assertEqual(self.decoy.nodes(), set(),

@@ -37,6 +37,16 @@ class BadInputTest(unittest.TestCase):
         cls.truncated = testing.write_run_bag(os.path.join(d, 'truncated.bag'), seed=4,
                                               budget=20000, num_points=30,
                                               truncate=0.6)['path']
+        # every chunk intact, the file cut inside the index records after them
+        cls.cut_index = testing.write_run_bag(os.path.join(d, 'cut_index.bag'), seed=6,
+                                              budget=20000, num_points=30,
+                                              end='interrupted')
+        cls.cut_index_offsets = {}
+        for into in (0, 30, -1):
+            p = os.path.join(d, 'cut_index_%d.bag' % into)
+            shutil.copyfile(cls.cut_index['path'], p)
+            testing.cut_in_index(p, into)
+            cls.cut_index_offsets[into] = p
         cls.header_only = testing.write_run_bag(os.path.join(d, 'header_only.bag'), seed=5,
                                                 truncate=0.01)['path']
         from cemsac_msgs.msg import LearningCurve
@@ -129,6 +139,23 @@ class BadInputTest(unittest.TestCase):
         self.assertFalse(os.path.exists(self.truncated.replace('.bag', '.orig.bag')))
         res = self._run('plot_runs', '--reindex', self.truncated, self.good)
         self.assertEqual(res.returncode, 0, res.stderr)
+
+    def test_cut_inside_the_index_with_reindex(self):
+        # the reindexed copy keeps every chunk: the whole curve, not "delete the file"
+        for into, path in sorted(self.cut_index_offsets.items()):
+            size = os.path.getsize(path)
+            res = lib.run_tool('summarize_runs', '--reindex', '--format', 'markdown', path,
+                               self.good)
+            self.assertEqual(res.returncode, 0, '%d: %s' % (into, res.stderr))
+            self.assertNotIn('delete', res.stderr)
+            self.assertIn('warning: %s: the bag was not indexed' % path, res.stderr)
+            section = res.stdout.split('### Runs that did not finish')[1]
+            self.assertIn(path, section)
+            self.assertIn('interrupted', section)
+            from cemsac_analysis.runs import load_run
+            run = load_run(path, reindex=True)
+            self.assertEqual(list(run.steps), self.cut_index['steps'], into)
+            self.assertEqual(os.path.getsize(path), size)   # the file is not modified
 
     def test_every_bad_file_is_named(self):
         bad = [self.missing, self.empty, self.other, self.no_curve]
