@@ -6,7 +6,11 @@ budget is reached, finished=false reason "interrupted" after SIGINT/SIGTERM, fin
 reason "error: ..." after an error. A bag without /cemsac/run_end was killed (SIGKILL, a crash,
 a lost node) or is still being recorded. A resumed run's bag is rebuilt up to its checkpoint,
 which drops the previous session's run_end, so the last run_end always describes the last
-session.
+session. The rebuilt bag keeps the first session's /cemsac/config; a session resumed with
+another budget (budget:=) says so in its /cemsac/status messages, and a run is finished when
+its latest session's budget was reached. (A session resumed with a budget that its checkpoint
+has already passed ends at once, without a status message of its own: that run still reads as
+finished short of the first session's budget.)
 
 This is the one place that turns a bag into an outcome: run_outcome, run_one, the sweep engines
 and `sweep status` all use read_state().
@@ -27,7 +31,7 @@ from cemsac_analysis import reindex as _reindex
 from cemsac_analysis import runs as _runs
 
 # states
-FINISHED = 'finished'        # run_end finished=true and the budget reached
+FINISHED = 'finished'        # run_end finished=true and the latest session's budget reached
 FAILED = 'failed'            # run_end reason "error: ..." (or finished=true short of the budget)
 INTERRUPTED = 'interrupted'  # run_end finished=false, reason "interrupted" (SIGINT/SIGTERM)
 KILLED = 'killed'            # a bag without run_end: killed, crashed, or still recording
@@ -62,7 +66,8 @@ class RunState:
     state: str
     reason: str = ''              # run_end's reason, or what is wrong with the file
     total_steps: int = 0          # the furthest total_steps any message reports
-    budget: int = 0
+    budget: int = 0               # the latest session's budget (see _read)
+    config_budget: int = 0        # the budget in /cemsac/config: the first session's
     generation: int = -1          # last generation in run_end or status
     last_return: float = float('nan')   # the last learning-curve point's return_mean
     last_return_steps: int = -1
@@ -173,7 +178,7 @@ def _read(path, bag, reindexed):
     st.algo = str(config.algo)
     st.profile = str(config.profile)
     st.seed = int(config.seed)
-    st.budget = int(config.budget)
+    st.budget = st.config_budget = int(config.budget)
     st.run_id = str(config.run_id)
     st.contact_forces = str(getattr(config, 'contact_forces', ''))
     st.config = dict(zip(list(config.keys), list(config.values)))
@@ -185,6 +190,11 @@ def _read(path, bag, reindexed):
     status_topic = _runs._find_topic(info, _runs.TOPIC_STATUS)
     status = _runs._last_message(bag, status_topic) if status_topic else None
     if status is not None:
+        # the budget the latest session ran with: a resumed run keeps the first session's
+        # /cemsac/config (the bag is rebuilt up to the checkpoint), but every session's status
+        # messages carry its own budget (train.launch budget:= may differ on resume)
+        if int(getattr(status, 'budget', 0)) > 0:
+            st.budget = int(status.budget)
         steps = max(steps, int(status.total_steps))
         st.generation = int(status.generation)
         st.steps_per_second = float(status.steps_per_second)
@@ -206,6 +216,8 @@ def _read(path, bag, reindexed):
             st.state = FAILED
             st.reason = ('run_end says finished (%s) at %d steps, short of the budget %d'
                          % (end.reason, end.total_steps, st.budget))
+            if st.budget != st.config_budget:
+                st.reason += ' (the configuration\'s budget: %d)' % st.config_budget
         elif str(end.reason).startswith('error'):
             st.state = FAILED
         else:
@@ -217,9 +229,10 @@ def _read(path, bag, reindexed):
 def state_dict(st):
     """A JSON-friendly dict of a RunState (NaN -> None), without the configuration."""
     d = {}
-    for k in ('path', 'state', 'reason', 'total_steps', 'budget', 'generation', 'last_return',
-              'last_return_steps', 'steps_per_second', 'eta_seconds', 'wall_time', 'env_id',
-              'algo', 'profile', 'seed', 'run_id', 'contact_forces', 'reindexed'):
+    for k in ('path', 'state', 'reason', 'total_steps', 'budget', 'config_budget', 'generation',
+              'last_return', 'last_return_steps', 'steps_per_second', 'eta_seconds',
+              'wall_time', 'env_id', 'algo', 'profile', 'seed', 'run_id', 'contact_forces',
+              'reindexed'):
         v = getattr(st, k)
         if isinstance(v, float) and not math.isfinite(v):
             v = None

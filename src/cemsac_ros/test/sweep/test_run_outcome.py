@@ -120,6 +120,32 @@ class RunOutcomeTest(unittest.TestCase):
         self.assertFalse(os.path.exists(stub[:-4] + '.orig.bag'))
         self.assertEqual(bagstate.read_state(stub).state, bagstate.EMPTY)
 
+    def test_resumed_with_a_smaller_budget(self):
+        # a run recorded with budget 4000, resumed with budget:=3000 (the trainer keeps the
+        # first session's /cemsac/config; its status messages carry the session's budget) and
+        # stopped with budget_reached past 3000: finished
+        import rosbag
+        src = self._bag('budget_src', end='finished')   # budget 2000, steps just past it
+        path = os.path.join(self.tmp, 'smaller_budget.bag')
+        with rosbag.Bag(src) as inbag, rosbag.Bag(path, 'w') as out:
+            msgs = list(inbag.read_messages())
+            last_gen = max(m.generation for t, m, _ in msgs if t == '/cemsac/status')
+            for topic, msg, t in msgs:
+                if topic == '/cemsac/config':
+                    msg.budget = 4000
+                    msg.values = ['4000' if k == 'budget' else v
+                                  for k, v in zip(msg.keys, msg.values)]
+                elif topic == '/cemsac/status' and msg.generation < last_gen // 2:
+                    msg.budget = 4000    # the first session's status messages
+                out.write(topic, msg, t)
+        st = bagstate.read_state(path)
+        self.assertEqual(st.state, bagstate.FINISHED, st.describe())
+        self.assertEqual((st.budget, st.config_budget), (2000, 4000))
+        r = lib.run_tool('run_outcome', path)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        self.assertIn('finished (budget_reached) at', r.stdout)
+        self.assertIn('/2000 steps', r.stdout)
+
     def test_run_one_good_and_bad(self):
         decoy = lib.DecoyMaster()
         env = lib.tool_env({'ROS_MASTER_URI': decoy.uri})
