@@ -12,10 +12,8 @@ import json
 import os
 import sys
 
-import yaml
-
 from . import bagstate
-from .spec import DEFAULT_PROFILE, Spec, SpecError, single_run
+from .spec import DEFAULT_PROFILE, SpecError, load_yaml, single_run
 
 
 def _err(msg):
@@ -107,11 +105,7 @@ def run_one_main(argv=None):
                         '--index I')
             overrides = {}
             if args.config:
-                try:
-                    with open(args.config) as f:
-                        overrides = yaml.safe_load(f) or {}
-                except (OSError, yaml.YAMLError) as e:
-                    raise SpecError('--config %s: %s' % (args.config, e))
+                overrides = load_yaml(args.config, '--config') or {}
             if not args.bag.endswith('.bag'):
                 raise SpecError('--bag %s: the run bag\'s name must end in .bag' % args.bag)
             run = single_run(args.env, args.algo, args.profile, args.seed, args.budget,

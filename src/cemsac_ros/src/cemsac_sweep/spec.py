@@ -228,11 +228,7 @@ def package_dir():
 def task_overrides(env_id):
     """config/tasks/ENV.yaml, as train.launch loads it after the algorithm's file."""
     path = os.path.join(package_dir(), 'config', 'tasks', env_id + '.yaml')
-    try:
-        with open(path) as f:
-            data = yaml.safe_load(f) or {}
-    except OSError as e:
-        raise SpecError('cannot read the task file %s: %s' % (path, e.strerror))
+    data = load_yaml(path, 'the task file') or {}
     if not isinstance(data, dict):
         raise SpecError('%s: not a mapping of parameters' % path)
     return data
@@ -320,12 +316,52 @@ def _show(v):
 
 # ------------------------------------------------------------------ the spec
 
-def _load_yaml(path, what):
+class DuplicateKeyError(yaml.YAMLError):
+    """A YAML mapping that gives one key twice (yaml.safe_load keeps the last silently)."""
+
+    def __init__(self, key, line, first_line):
+        yaml.YAMLError.__init__(self, 'line %d: the key %r is given twice (first on line %d)'
+                                % (line, key, first_line))
+        self.key, self.line, self.first_line = key, line, first_line
+
+
+class UniqueKeyLoader(yaml.SafeLoader):
+    """yaml.SafeLoader that refuses a mapping with a duplicate key (budget: 3000, then
+    budget: 4000), naming the key and both lines, instead of keeping the last value."""
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            seen = {}
+            for key_node, _ in node.value:
+                if key_node.tag == 'tag:yaml.org,2002:merge':
+                    continue   # `<<: *anchor`: keys given here override the merged ones
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    first = seen.get(key)
+                except TypeError:   # an unhashable key: the base class reports it
+                    continue
+                if first is not None:
+                    raise DuplicateKeyError(key, key_node.start_mark.line + 1, first)
+                seen[key] = key_node.start_mark.line + 1
+        return yaml.SafeLoader.construct_mapping(self, node, deep)
+
+
+def safe_load(stream):
+    """yaml.safe_load, refusing duplicate keys (DuplicateKeyError, a yaml.YAMLError)."""
+    return yaml.load(stream, Loader=UniqueKeyLoader)
+
+
+def load_yaml(path, what):
+    """The YAML file at path (duplicate keys refused); SpecError names `what` and the path."""
     try:
         with open(path) as f:
-            return yaml.safe_load(f)
+            return safe_load(f)
     except OSError as e:
         raise SpecError('cannot read %s %s: %s' % (what, path, e.strerror))
+    except DuplicateKeyError as e:
+        raise SpecError('%s %s: line %d: the key %r is given twice (first on line %d), and YAML '
+                        'would silently keep the last value; keep one of the two lines'
+                        % (what, path, e.line, e.key, e.first_line))
     except yaml.YAMLError as e:
         raise SpecError('%s %s is not valid YAML: %s' % (what, path, e))
 
@@ -373,7 +409,7 @@ class Spec:
 
     @classmethod
     def load(cls, path):
-        data = _load_yaml(path, 'the sweep spec')
+        data = load_yaml(path, 'the sweep spec')
         if not isinstance(data, dict):
             raise SpecError('%s: a sweep spec is a YAML mapping (tasks:, algorithms:, seeds:, '
                             '...); see docs/sweeps.md' % path)
@@ -386,7 +422,7 @@ class Spec:
         """An override mapping given inline or as the path of a YAML file (relative to the spec)."""
         if isinstance(value, str):
             path = value if os.path.isabs(value) else os.path.join(self.base, value)
-            data = _load_yaml(path, '%s: the override file' % where)
+            data = load_yaml(path, '%s: the override file' % where)
             return data if data is not None else {}, path
         return value, None
 

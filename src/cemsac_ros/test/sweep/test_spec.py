@@ -129,6 +129,55 @@ class SpecTest(unittest.TestCase):
         self.assertIn('threads: must be an integer >= 1', r.stderr)
         self.assertFalse(os.path.exists(out))
 
+    def test_duplicate_keys_are_refused(self):
+        # yaml.safe_load keeps the last of two equal keys without a word: refused, with the key
+        # and both lines, in the spec, nested in it, in an override file and in run_one --config
+        path = os.path.join(self.tmp, 'dup.yaml')
+        with open(path, 'w') as f:
+            f.write('tasks: [Hopper-v3]\nalgorithms: [sac]\nseeds: 1\nbudget: 3000\n'
+                    'budget: 4000\n')
+        with self.assertRaises(SpecError) as ctx:
+            Spec.load(path)
+        self.assertIn("%s: line 5: the key 'budget' is given twice (first on line 4)" % path,
+                      str(ctx.exception))
+        with open(path, 'w') as f:
+            f.write('tasks: [Hopper-v3]\nalgorithms: [sac]\nseeds: 1\noverrides:\n'
+                    '  sac:\n    alpha: 0.1\n    batch_size: 64\n    alpha: 0.2\n')
+        with self.assertRaises(SpecError) as ctx:
+            Spec.load(path)
+        self.assertIn("line 8: the key 'alpha' is given twice (first on line 6)",
+                      str(ctx.exception))
+        override = os.path.join(self.tmp, 'o.yaml')
+        with open(override, 'w') as f:
+            f.write('alpha: 0.1\nalpha: 0.3\n')
+        with self.assertRaises(SpecError) as ctx:
+            self._spec({'tasks': ['Hopper-v3'], 'seeds': 1, 'arms': [
+                {'algo': 'sac', 'config': 'o.yaml'}]})
+        self.assertIn("%s: line 2: the key 'alpha' is given twice" % override,
+                      str(ctx.exception))
+        # anchors and merge keys stay legal: a key given here overrides the merged one
+        with open(path, 'w') as f:
+            f.write('tasks: [Hopper-v3]\nseeds: 1\narms:\n'
+                    '  - &b {algo: sac, overrides: {alpha: 0.1}}\n'
+                    '  - <<: *b\n    name: other\n    overrides: {alpha: 0.3}\n')
+        arms = {r['arm']: r for r in Spec.load(path).runs(self.tmp)}
+        self.assertEqual(arms['other']['expected']['alpha'], 0.3)
+        self.assertEqual(arms['sac_reference_code']['expected']['alpha'], 0.1)
+        # the command-line tools: exit 2 naming the key, nothing started
+        r = lib.run_tool('run_one', '--env', 'Hopper-v3', '--algo', 'sac', '--config', override,
+                         '--bag', os.path.join(self.tmp, 'r.bag'))
+        self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
+        self.assertIn("line 2: the key 'alpha' is given twice", r.stderr)
+        self.assertFalse(os.path.exists(os.path.join(self.tmp, 'r.bag')))
+        with open(path, 'w') as f:
+            f.write('tasks: [Hopper-v3]\nalgorithms: [sac]\nseeds: 1\nseeds: 2\n')
+        out = os.path.join(self.tmp, 'out')
+        r = lib.run_tool('sweep', 'run', path, '--out', out)
+        self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
+        self.assertIn("line 4: the key 'seeds' is given twice (first on line 3)", r.stderr)
+        self.assertNotIn('Traceback', r.stderr)
+        self.assertFalse(os.path.exists(out))
+
     def test_bags_from_before_the_gemm_backends(self):
         # a finished run recorded before gemm_backend/precision existed (committed results):
         # a spec asking for OpenBLAS fp32 accepts it, the default (auto) is a different run
