@@ -7,7 +7,11 @@ import json, os, shutil, subprocess, sys
 dest = sys.argv[1]
 mpath = os.path.join(dest, 'manifest.json')
 man = json.load(open(mpath)) if os.path.exists(mpath) else {'name': os.path.basename(dest), 'runs': []}
-have = {os.sep.join(os.path.normpath(r['bag']).split(os.sep)[-3:]) for r in man['runs']}
+# bag paths relative to DEST (docs/sweeps.md: a sweep folder's paths are relative to it)
+for r in man['runs']:
+    r['bag'] = os.sep.join(os.path.normpath(r['bag']).split(os.sep)[-3:])
+man['root'] = '.'
+have = {r['bag'] for r in man['runs']}
 for src in sys.argv[2:]:
     src, _, filt = src.partition(':')
     keep = set(filt.split(',')) if filt else None
@@ -32,7 +36,7 @@ for src in sys.argv[2:]:
         shutil.copy2(bag, out)
         if tail not in have:
             r = dict(r)
-            r['bag'] = bag
+            r['bag'] = tail
             man['runs'].append(r)
             have.add(tail)
         print('copied %s' % tail)

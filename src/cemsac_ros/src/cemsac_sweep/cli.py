@@ -78,9 +78,10 @@ def run_one_parser():
 
 
 def load_manifest_entry(path, index):
+    from . import manifest as _manifest
     try:
-        with open(path) as f:
-            manifest = json.load(f)
+        # the entry's bag resolved against the sweep folder the manifest is in now
+        manifest = _manifest.load(path)
     except (OSError, ValueError) as e:
         raise SpecError('cannot read the manifest %s: %s' % (path, e))
     runs = manifest.get('runs', [])

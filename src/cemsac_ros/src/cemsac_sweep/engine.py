@@ -16,6 +16,7 @@ import sys
 import time
 
 from . import bagstate
+from . import manifest as _manifest
 from .runner import is_running, run_dir
 from .spec import Spec, SpecError, config_differences
 
@@ -27,14 +28,6 @@ def run_one_command(manifest, index):
     """The command line of the run entry point for one manifest entry (both engines)."""
     return [sys.executable, '-c', RUN_ONE, '--manifest', manifest, '--index', str(index),
             '--quiet']
-
-
-def write_json_atomic(path, data):
-    tmp = path + '.tmp'
-    with open(tmp, 'w') as f:
-        json.dump(data, f, indent=1, sort_keys=True)
-        f.write('\n')
-    os.replace(tmp, path)
 
 
 def plan(spec, out_dir, log=print):
@@ -90,9 +83,9 @@ def run_main(args):
         return 0
     # the spec and the full manifest, for `sweep status` and for people
     shutil.copyfile(spec.path, os.path.join(out_dir, 'spec.yaml'))
-    manifest = {'spec': spec.path, 'name': spec.name, 'created': time.time(),
-                'runs': [{k: v for k, v in r.items() if k != 'plan'} for r in runs]}
-    write_json_atomic(os.path.join(out_dir, 'manifest.json'), manifest)
+    _manifest.write(os.path.join(out_dir, _manifest.MANIFEST), out_dir,
+                    {'spec': spec.path, 'name': spec.name, 'created': time.time()},
+                    [{k: v for k, v in r.items() if k != 'plan'} for r in runs])
     todo = [r for r in runs if r['plan'] in ('to resume', 'to start')]
     if args.engine == 'slurm':
         from .slurm import submit

@@ -21,7 +21,8 @@ import sys
 import time
 
 from . import bagstate
-from .engine import RUN_ONE, write_json_atomic
+from . import manifest as _manifest
+from .engine import RUN_ONE
 from .status import squeue_states
 
 ARRAY_SCRIPT = r'''#!/bin/bash
@@ -80,8 +81,8 @@ def submit(spec, out_dir, todo, sbatch='sbatch'):
         entry['index'] = i
         entries.append(entry)
         os.makedirs(os.path.dirname(run['bag']), exist_ok=True)
-    write_json_atomic(manifest, {'spec': spec.path, 'name': spec.name, 'created': time.time(),
-                                 'runs': entries})
+    _manifest.write(manifest, out_dir, {'spec': spec.path, 'name': spec.name,
+                                        'created': time.time()}, entries)
     script = os.path.join(slurm_dir, 'array_task.sh')
     text = ARRAY_SCRIPT.replace('@PYTHON@', sys.executable).replace('@RUN_ONE@', RUN_ONE)
     with open(script + '.tmp', 'w') as f:
@@ -112,7 +113,8 @@ def submit(spec, out_dir, todo, sbatch='sbatch'):
         return bagstate.EXIT_FAILED
     job_id = out.stdout.strip().split(';')[0]
     with open(os.path.join(slurm_dir, 'jobs.jsonl'), 'a') as f:
-        f.write(json.dumps({'job_id': job_id, 'manifest': manifest, 'submitted': time.time(),
+        f.write(json.dumps({'job_id': job_id, 'manifest': os.path.relpath(manifest, out_dir),
+                            'submitted': time.time(),
                             'runs': len(entries), 'command': cmd}) + '\n')
     print('sweep: submitted job array %s: %d run(s), at most %d at a time; task logs in %s; '
           '`sweep status %s` follows it' % (job_id, len(entries), s['max_parallel'], slurm_dir,

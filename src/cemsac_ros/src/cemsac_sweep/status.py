@@ -13,6 +13,7 @@ import subprocess
 import sys
 
 from . import bagstate
+from . import manifest as _manifest
 from .runner import is_running
 
 
@@ -53,26 +54,30 @@ def squeue_states(out_dir):
         sub = by_job.get(array_job)
         if sub is None or not task.isdigit():
             continue
-        if sub['manifest'] not in manifests:
+        # relative to the sweep folder (absolute in jobs.jsonl files written before)
+        path = _manifest.resolve_in(out_dir, sub['manifest'])
+        if path not in manifests:
             try:
-                with open(sub['manifest']) as f:
-                    manifests[sub['manifest']] = json.load(f)['runs']
+                with open(path) as f:
+                    manifests[path] = json.load(f)['runs']
             except (OSError, ValueError, KeyError):
-                manifests[sub['manifest']] = []
-        runs = manifests[sub['manifest']]
+                manifests[path] = []
+        runs = manifests[path]
         if int(task) < len(runs):
             states[runs[int(task)]['id']] = state
     return states, None
 
 
 def collect(out_dir, use_squeue=True):
-    path = os.path.join(out_dir, 'manifest.json')
+    path = os.path.join(out_dir, _manifest.MANIFEST)
     try:
-        with open(path) as f:
-            manifest = json.load(f)
-    except OSError:
+        # the bags as they are in out_dir now, wherever the folder was when it was written
+        manifest = _manifest.load(path)
+    except FileNotFoundError:
         raise SystemExit('error: %s: no manifest.json: not a sweep folder (start one with '
                          '`sweep run SPEC --out %s`)' % (out_dir, out_dir))
+    except OSError as e:
+        raise SystemExit('error: cannot read %s: %s' % (path, e.strerror or e))
     except ValueError as e:
         raise SystemExit('error: %s is damaged (%s)' % (path, e))
     queue, note = squeue_states(out_dir) if use_squeue else ({}, None)

@@ -293,6 +293,77 @@ class SpecTest(unittest.TestCase):
                 self.assertEqual(exp[k], ref[k], '%s: %s' % (arm['name'], k))
 
 
+def finished_sweep(spec_path, out):
+    """Fill out with finished synthetic bags of every run of the spec, each recorded with the
+    configuration the spec asks for (so `sweep run` finds nothing to do)."""
+    from cemsac_analysis.testing import write_run_bag
+    spec = Spec.load(spec_path)
+    runs = spec.runs(out)
+    for run in runs:
+        params = {k: specmod._show(v) for k, v in run['expected'].items()}
+        params['env_slots'] = str(run['env_slots'])
+        os.makedirs(os.path.dirname(run['bag']), exist_ok=True)
+        write_run_bag(run['bag'], env_id=run['env'], algo=run['algo'], profile=run['profile'],
+                      seed=run['seed'], budget=run['budget'], num_points=3, end='finished',
+                      extra_params=params)
+    return runs
+
+
+class SweepFolderTest(unittest.TestCase):
+    """A sweep folder owns its files: paths in it are relative to it (a copied or moved folder
+    reads its own bags), and it holds the runs of one spec."""
+
+    def setUp(self):
+        self.tmp = tempfile.mkdtemp(prefix='cemsac_folder_')
+        self.out = os.path.join(self.tmp, 'out')
+        self.runs = finished_sweep(lib.TINY_SPEC, self.out)
+        r = lib.run_tool('sweep', 'run', lib.TINY_SPEC, '--out', self.out)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        self.assertIn('4 finished', r.stdout)
+
+    def tearDown(self):
+        shutil.rmtree(self.tmp, ignore_errors=True)
+
+    def _status(self, folder):
+        import json
+        r = lib.run_tool('sweep', 'status', folder, '--json')
+        self.assertNotIn('Traceback', r.stderr)
+        return r.returncode, {row['run']: row for row in json.loads(r.stdout)['runs']}
+
+    def test_copied_folder_reads_its_own_bags(self):
+        import json
+        from cemsac_sweep.cli import load_manifest_entry
+        with open(os.path.join(self.out, 'manifest.json')) as f:
+            doc = json.load(f)
+        self.assertEqual(doc['root'], '.')
+        self.assertEqual(sorted(r['bag'] for r in doc['runs']),
+                         sorted(r['id'] + '.bag' for r in self.runs))
+        # a copy in which one run's bag is gone: the copy's status says so, the original's not
+        copy = os.path.join(self.tmp, 'elsewhere', 'copy')
+        shutil.copytree(self.out, copy)
+        gone = self.runs[1]
+        os.remove(os.path.join(copy, gone['id'] + '.bag'))
+        code, rows = self._status(copy)
+        self.assertEqual(code, 1)
+        self.assertEqual(rows[gone['id']]['state'], 'pending')
+        self.assertEqual(rows[gone['id']]['bag'], os.path.join(copy, gone['id'] + '.bag'))
+        self.assertEqual(sorted(r['state'] for r in rows.values()), ['finished'] * 3 + ['pending'])
+        self.assertEqual(self._status(self.out)[0], 0)
+        # run_one --manifest resolves the entry's bag in the folder as it is now
+        self.assertEqual(load_manifest_entry(os.path.join(copy, 'manifest.json'),
+                                             gone['index'])['bag'],
+                         os.path.join(copy, gone['id'] + '.bag'))
+        # a manifest written before relative paths (absolute bags under the original folder)
+        for run in doc['runs']:
+            run['bag'] = os.path.join(self.out, run['bag'])
+        del doc['root']
+        with open(os.path.join(copy, 'manifest.json'), 'w') as f:
+            json.dump(doc, f)
+        code, rows = self._status(copy)
+        self.assertEqual(rows[gone['id']]['state'], 'pending')
+        self.assertEqual(rows[gone['id']]['bag'], os.path.join(copy, gone['id'] + '.bag'))
+
+
 class ArmAnalysisTest(unittest.TestCase):
     """summarize_runs/plot_runs on a sweep folder: arms with other overrides of one algorithm and
     profile are separate groups, labelled by arm."""

@@ -52,7 +52,10 @@ class SlurmSweepTest(unittest.TestCase):
         manifests = glob.glob(os.path.join(self.out, 'slurm', 'manifest-*.json'))
         self.assertEqual(len(manifests), 1)
         with open(manifests[0]) as f:
-            entries = json.load(f)['runs']
+            self.assertEqual(json.load(f)['root'], '..')   # bag paths relative to DIR
+        from cemsac_sweep import manifest
+        entries = manifest.load(manifests[0])['runs']   # with the bags resolved in DIR
+        self.assertTrue(all(e['bag'].startswith(self.out + os.sep) for e in entries))
         self.assertEqual(len(entries), 4)
 
         # a running run with a checkpoint, not finished: SIGTERM it through Slurm
