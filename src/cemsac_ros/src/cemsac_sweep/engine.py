@@ -9,6 +9,7 @@ resume from their checkpoints, missing ones start.
 import ctypes
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -46,6 +47,36 @@ def plan(spec, out_dir, log=print):
     return runs, states, refused
 
 
+def spec_conflict(spec, out_dir, spec_arg):
+    """An error text when out_dir is the sweep folder of another spec, else None.
+
+    A sweep folder holds the runs of one spec, identified by its name (`name:`, or the file
+    name), which DIR/manifest.json records. The same spec again resumes it, also after an edit
+    that adds tasks, arms or seeds (each run's stored configuration is checked against its bag);
+    another spec would mix its runs with the folder's (and, while the first sweep runs, its
+    manifest would be replaced under it).
+    """
+    path = os.path.join(out_dir, _manifest.MANIFEST)
+    try:
+        with open(path) as f:
+            doc = json.load(f)
+    except FileNotFoundError:
+        return None
+    except (OSError, ValueError) as e:
+        return ('cannot read %s (%s): it says which spec the folder %s belongs to; restore it, '
+                'or use another --out' % (path, e, out_dir))
+    name = doc.get('name') if isinstance(doc, dict) else None
+    if name is None or str(name) == spec.name:
+        return None
+    first = ' (%s)' % doc['spec'] if doc.get('spec') else ''
+    return ('%s is the sweep folder of the spec %r%s, recorded in %s; %s is another spec, %r. '
+            'A sweep folder holds the runs of one spec: run %r into another folder (--out), or '
+            'delete %s to start over with it (its runs go with it). If %s is %r edited (tasks, '
+            'arms or seeds added), give it `name: %s` to continue the folder.'
+            % (out_dir, str(name), first, path, spec_arg, spec.name, spec.name, out_dir,
+               spec_arg, str(name), str(name)))
+
+
 def run_main(args):
     try:
         spec = Spec.load(args.spec)
@@ -57,6 +88,10 @@ def run_main(args):
         sys.stderr.write('error: --workers must be at least 1\n')
         return bagstate.EXIT_USAGE
     os.makedirs(out_dir, exist_ok=True)
+    conflict = spec_conflict(spec, out_dir, args.spec)
+    if conflict:
+        sys.stderr.write('error: %s Nothing was started.\n' % conflict)
+        return bagstate.EXIT_REFUSED
     runs, states, refused = plan(spec, out_dir)
     if refused:
         sys.stderr.write('error: %d run(s) in %s were made with another configuration than %s '
@@ -93,6 +128,16 @@ def run_main(args):
     return LocalEngine(spec, out_dir, runs, todo, args.workers).run()
 
 
+def _pid_alive(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
 def _die_with_parent():
     try:
         ctypes.CDLL('libc.so.6', use_errno=True).prctl(1, signal.SIGTERM)
@@ -110,7 +155,10 @@ class LocalEngine:
         self.spec, self.out_dir, self.runs, self.todo = spec, out_dir, runs, list(todo)
         cores = os.cpu_count() or 1
         self.workers = workers or max(1, cores // spec.threads)
-        self.manifest = os.path.join(out_dir, 'manifest.json')
+        # the runs' entries in a manifest of this engine's own: DIR/manifest.json is rewritten
+        # by every `sweep run` into DIR, and a run must never start another sweep's entry
+        self.manifest = os.path.join(out_dir, 'local', 'manifest-%s-%d.json'
+                                     % (time.strftime('%Y%m%d-%H%M%S'), os.getpid()))
         self.active = {}     # run id -> (Popen, run, log file)
         self.results = {}    # run id -> exit status
         self.stopping = 0
@@ -170,10 +218,38 @@ class LocalEngine:
     def run(self):
         old = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
         try:
+            self._remove_stale_manifests()
+            if self.todo:
+                os.makedirs(os.path.dirname(self.manifest), exist_ok=True)
+                _manifest.write(self.manifest, self.out_dir,
+                                {'spec': self.spec.path, 'name': self.spec.name,
+                                 'created': time.time(), 'engine': 'local', 'pid': os.getpid()},
+                                [{k: v for k, v in r.items() if k != 'plan'} for r in self.runs])
             return self._run()
         finally:
             for s, h in old.items():
                 signal.signal(s, h)
+            if not self.active:
+                try:
+                    os.remove(self.manifest)
+                    os.rmdir(os.path.dirname(self.manifest))
+                except OSError:
+                    pass   # absent, or the folder holds another engine's manifest
+
+    def _remove_stale_manifests(self):
+        """The manifests that killed engines (SIGKILL) left in DIR/local/."""
+        folder = os.path.dirname(self.manifest)
+        try:
+            names = os.listdir(folder)
+        except OSError:
+            return
+        for name in names:
+            m = re.match(r'^manifest-[0-9-]+-(\d+)\.json$', name)
+            if m and not _pid_alive(int(m.group(1))):
+                try:
+                    os.remove(os.path.join(folder, name))
+                except OSError:
+                    pass
 
     def _run(self):
         todo_ids = {r['id'] for r in self.todo}

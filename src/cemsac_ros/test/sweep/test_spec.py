@@ -363,6 +363,37 @@ class SweepFolderTest(unittest.TestCase):
         self.assertEqual(rows[gone['id']]['state'], 'pending')
         self.assertEqual(rows[gone['id']]['bag'], os.path.join(copy, gone['id'] + '.bag'))
 
+    def test_one_spec_per_folder(self):
+        with open(lib.TINY_SPEC) as f:
+            tiny = yaml.safe_load(f)
+        manifest = os.path.join(self.out, 'manifest.json')
+        before = (lib.sha256(manifest), lib.sha256(os.path.join(self.out, 'spec.yaml')))
+        # another spec into the folder: refused, naming both specs and the fix
+        other = dict(tiny, name='other', seeds=[5, 6])
+        other_path = os.path.join(self.tmp, 'other.yaml')
+        with open(other_path, 'w') as f:
+            yaml.safe_dump(other, f)
+        for extra in (('--check',), ()):
+            r = lib.run_tool('sweep', 'run', other_path, '--out', self.out, *extra)
+            self.assertEqual(r.returncode, 6, r.stdout + r.stderr)
+            self.assertNotIn('Traceback', r.stderr)
+            for text in ("the sweep folder of the spec 'tiny' (%s)" % lib.TINY_SPEC,
+                         "%s is another spec, 'other'" % other_path, 'another folder (--out)',
+                         'delete %s' % self.out, 'Nothing was started'):
+                self.assertIn(text, r.stderr)
+            self.assertEqual((lib.sha256(manifest),
+                              lib.sha256(os.path.join(self.out, 'spec.yaml'))), before)
+            self.assertFalse(os.path.exists(os.path.join(self.out, 'InvertedPendulum-v2',
+                                                         'cem_paper', 's5.run')))
+        # the same spec from another file, with a seed added: continues the folder
+        grown = dict(tiny, seeds=[0, 1, 2])
+        grown_path = os.path.join(self.tmp, 'elsewhere.yaml')
+        with open(grown_path, 'w') as f:
+            yaml.safe_dump(grown, f)
+        r = lib.run_tool('sweep', 'run', grown_path, '--out', self.out, '--check')
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        self.assertIn('4 finished, 2 to start', r.stdout)
+
 
 class ArmAnalysisTest(unittest.TestCase):
     """summarize_runs/plot_runs on a sweep folder: arms with other overrides of one algorithm and

@@ -74,6 +74,12 @@ class LocalSweepTest(unittest.TestCase):
             if proc.poll() is None:
                 os.killpg(proc.pid, signal.SIGKILL)
                 proc.wait(30)
+        # the engine gave its runs a manifest of its own (DIR/manifest.json is rewritten by
+        # every `sweep run` into DIR); killed, it left it behind
+        import glob
+        own = glob.glob(os.path.join(self.out, 'local', 'manifest-*.json'))
+        self.assertEqual([os.path.basename(p).rsplit('-', 1)[1] for p in own],
+                         ['%d.json' % proc.pid])
         # its runs notice (parent-death signal) and stop cleanly
         self.assertTrue(lib.wait_for(lambda: not any(processes_of_run(b) for b in bags), 120),
                         'processes of the runs still alive 120 s after the sweep was killed')
@@ -123,6 +129,8 @@ class LocalSweepTest(unittest.TestCase):
             sess = lib.sessions(b)
             self.assertTrue(any(s['resume'] for s in sess), '%s did not resume: %s' % (b, sess))
             self.assertEqual(sess[-1]['state'], 'finished')
+        # the rerun removed the killed engine's manifest and its own
+        self.assertEqual(glob.glob(os.path.join(self.out, 'local', '*')), [])
         # run_one reindexed the cut bag in place before resuming, keeping the original
         self.assertEqual(lib.sha256(cut[:-4] + '.orig.bag'), cut_bytes)
         with open(cut[:-4] + '.run/runner.log') as f:
