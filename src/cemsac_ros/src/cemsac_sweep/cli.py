@@ -115,6 +115,22 @@ def run_one_main(argv=None):
     except SpecError as e:
         _err(str(e))
         return bagstate.EXIT_USAGE
+    # the run's files go beside its bag: that folder must be one this process can write in
+    from .manifest import folder_problem
+    from .runner import run_dir
+    bag = os.path.abspath(run['bag'])
+    what = '--bag %s' % bag if args.manifest is None else 'the bag %s (entry %d of %s)' % (
+        bag, args.index, args.manifest)
+    problem = folder_problem(os.path.dirname(bag), what, 'name a bag in a folder you can '
+                             'write in (the run\'s checkpoint and log folder go beside it)')
+    if problem is None and os.path.isdir(bag):
+        problem = '%s: a folder, not a bag file; name the run\'s .bag file' % what
+    if problem is None and os.path.lexists(run_dir(bag)) and not os.path.isdir(run_dir(bag)):
+        problem = ('%s: %s is a file, not the run\'s folder; move it away'
+                   % (what, run_dir(bag)))
+    if problem:
+        _err(problem)
+        return bagstate.EXIT_USAGE
     return Runner(run, echo=not args.quiet).execute()
 
 

@@ -87,7 +87,13 @@ def run_main(args):
     if args.workers is not None and args.workers < 1:
         sys.stderr.write('error: --workers must be at least 1\n')
         return bagstate.EXIT_USAGE
-    os.makedirs(out_dir, exist_ok=True)
+    # a folder to write in (--check writes nothing: it only needs to be one, or none yet)
+    problem = _manifest.folder_problem(
+        out_dir, '--out', 'give --out a folder you can write in (a new one, or this spec\'s '
+        'sweep folder)', create=not args.check)
+    if problem:
+        sys.stderr.write('error: %s\n' % problem)
+        return bagstate.EXIT_USAGE
     conflict = spec_conflict(spec, out_dir, args.spec)
     if conflict:
         sys.stderr.write('error: %s Nothing was started.\n' % conflict)

@@ -11,6 +11,7 @@ written before (absolute bag paths) are mapped when read: a sweep run's bag path
 
 import json
 import os
+import tempfile
 
 MANIFEST = 'manifest.json'
 
@@ -102,3 +103,33 @@ def resolve_in(out_dir, path):
     if not _inside(path, out_dir) and os.path.basename(os.path.dirname(path)) == 'slurm':
         return os.path.join(out_dir, 'slurm', os.path.basename(path))
     return path
+
+
+def _existing_ancestor(path):
+    path = os.path.abspath(path)
+    while not os.path.lexists(path) and os.path.dirname(path) != path:
+        path = os.path.dirname(path)
+    return path
+
+
+def folder_problem(path, what, fix, create=True):
+    """None when path is a folder this process can write in (created if `create`), else one
+    line: `what` (the option that named it), what is wrong with path, and `fix`."""
+    if os.path.lexists(path) and not os.path.isdir(path):
+        return '%s: %s is a file, not a folder; %s' % (what, path, fix)
+    above = _existing_ancestor(path)
+    if not os.path.isdir(above):
+        return '%s: %s cannot be a folder, %s is a file; %s' % (what, path, above, fix)
+    if not create:
+        return None
+    try:
+        os.makedirs(path, exist_ok=True)
+    except OSError as e:
+        return '%s: cannot create the folder %s (%s); %s' % (what, path, e.strerror or e, fix)
+    try:
+        fd, probe = tempfile.mkstemp(prefix='.write-test-', dir=path)
+        os.close(fd)
+        os.remove(probe)
+    except OSError as e:
+        return '%s: cannot write in %s (%s); %s' % (what, path, e.strerror or e, fix)
+    return None

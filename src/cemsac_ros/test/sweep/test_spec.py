@@ -178,6 +178,61 @@ class SpecTest(unittest.TestCase):
         self.assertNotIn('Traceback', r.stderr)
         self.assertFalse(os.path.exists(out))
 
+    def _read_only(self, folder, cmd):
+        """Run cmd with folder read-only: a read-only bind mount in a private mount namespace as
+        root (permission bits do not stop root), chmod 555 otherwise."""
+        env = lib.tool_env()
+        if os.geteuid() == 0:
+            probe = subprocess.run(['unshare', '-m', 'true'], capture_output=True)
+            if probe.returncode != 0:
+                self.skipTest('root without unshare -m: cannot make a read-only folder')
+            script = 'mount --bind -o ro "$0" "$0" && exec "$@"'
+            return subprocess.run(['unshare', '-m', 'sh', '-c', script, folder] + cmd,
+                                  capture_output=True, text=True, env=env, timeout=120)
+        os.chmod(folder, 0o555)
+        try:
+            return subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=120)
+        finally:
+            os.chmod(folder, 0o755)
+
+    def test_unusable_out_folder(self):
+        # --out a regular file, a path below one, a read-only folder: one error line naming
+        # the path and the fix, exit 2, no traceback; the same for run_one's bag folder
+        afile = os.path.join(self.tmp, 'afile')
+        open(afile, 'w').close()
+        ro = os.path.join(self.tmp, 'ro')
+        os.mkdir(ro)
+
+        def check(r, *texts):
+            self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
+            self.assertNotIn('Traceback', r.stderr)
+            self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
+            for t in texts:
+                self.assertIn(t, r.stderr)
+        fix = 'give --out a folder you can write in'
+        check(lib.run_tool('sweep', 'run', lib.TINY_SPEC, '--out', afile),
+              '--out: %s is a file, not a folder' % afile, fix)
+        check(lib.run_tool('sweep', 'run', lib.TINY_SPEC, '--out', afile, '--check'),
+              '%s is a file, not a folder' % afile)
+        check(lib.run_tool('sweep', 'run', lib.TINY_SPEC, '--out', os.path.join(afile, 'x')),
+              '%s is a file' % afile, fix)
+        check(self._read_only(ro, lib.tool_cmd('sweep', 'run', lib.TINY_SPEC, '--out', ro)),
+              '--out: cannot write in %s (Read-only file system' % ro, fix)
+        check(self._read_only(ro, lib.tool_cmd('sweep', 'run', lib.TINY_SPEC, '--out',
+                                               os.path.join(ro, 'new'))),
+              'cannot create the folder %s' % os.path.join(ro, 'new'), fix)
+        self.assertEqual(os.listdir(ro), [])
+        one = ('run_one', '--env', 'InvertedPendulum-v2', '--algo', 'cem', '--bag')
+        bag = os.path.join(afile, 's0.bag')
+        check(lib.run_tool(*(one + (bag,))), '--bag %s: %s is a file, not a folder' % (bag, afile),
+              'name a bag in a folder you can write in')
+        bag = os.path.join(ro, 'x', 's0.bag')
+        check(self._read_only(ro, lib.tool_cmd(*(one + (bag,)))),
+              '--bag %s: cannot create the folder %s' % (bag, os.path.dirname(bag)))
+        bag = os.path.join(ro, 's0.bag')
+        check(self._read_only(ro, lib.tool_cmd(*(one + (bag,)))),
+              '--bag %s: cannot write in %s' % (bag, ro))
+
     def test_bags_from_before_the_gemm_backends(self):
         # a finished run recorded before gemm_backend/precision existed (committed results):
         # a spec asking for OpenBLAS fp32 accepts it, the default (auto) is a different run
