@@ -21,8 +21,9 @@ from . import manifest as _manifest
 from .runner import is_running, run_dir
 from .spec import Spec, SpecError, config_differences
 
-RUN_ONE = ('import sys; from cemsac_sweep.cli import run_one_main; '
-           'sys.exit(run_one_main())')
+# stops.catch_early() first: a stop signal during run_one's imports ends it as interrupted
+RUN_ONE = ('import sys; from cemsac_sweep import stops; stops.catch_early(); '
+           'from cemsac_sweep.cli import run_one_main; sys.exit(run_one_main())')
 
 
 def run_one_command(manifest, index):
@@ -178,18 +179,10 @@ class LocalEngine:
             sys.stdout.write('\nsweep: %s: stopping every run cleanly (checkpoints kept); '
                              'run the same command again to continue. Again to kill them.\n'
                              % signal.Signals(signum).name)
-            for proc, _, _ in self.active.values():
-                try:
-                    proc.send_signal(signal.SIGTERM)
-                except OSError:
-                    pass
         else:
             sys.stdout.write('\nsweep: killing every run now (the last checkpoints stay)\n')
-            for proc, _, _ in self.active.values():
-                try:
-                    os.killpg(proc.pid, signal.SIGKILL)
-                except OSError:
-                    pass
+        for proc, _, _ in list(self.active.values()):
+            self._stop(proc)
         sys.stdout.flush()
 
     def _start(self, run):
@@ -198,6 +191,19 @@ class LocalEngine:
                                 stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
                                 start_new_session=True, preexec_fn=_die_with_parent)
         self.active[run['id']] = (proc, run, log)
+        if self.stopping:
+            # a stop that came while the process was being created found it not yet in
+            # self.active (a repeat within 3 s is one request to run_one)
+            self._stop(proc)
+
+    def _stop(self, proc):
+        try:
+            if self.stopping == 1:
+                proc.send_signal(signal.SIGTERM)
+            else:
+                os.killpg(proc.pid, signal.SIGKILL)
+        except OSError:
+            pass
 
     def _read_progress(self):
         for rid, (_, run, _) in self.active.items():
@@ -282,10 +288,18 @@ class LocalEngine:
                 del self.active[rid]
                 st = bagstate.read_state(run['bag'])
                 self.steps[rid] = min(st.total_steps, run['budget'])
-                if code < 0:  # the runner itself was killed
+                if code < 0 and self.stopping:
+                    # killed by the stop this engine sent (its default action, or the second
+                    # Ctrl-C's SIGKILL): a stopped run, resumable, not a failure
+                    code = bagstate.EXIT_INTERRUPTED
+                elif code < 0:  # the runner itself was killed by someone else
                     code = bagstate.EXIT_INCOMPLETE
                 self.results[rid] = code
                 msg = '%s: %s' % (rid, st.describe())
+                if code == bagstate.EXIT_INTERRUPTED and st.state in (bagstate.MISSING,
+                                                                      bagstate.EMPTY):
+                    msg = '%s: interrupted before the trainer wrote its bag (it starts again ' \
+                          'with the next `sweep run`)' % rid
                 if code not in (0, 3, bagstate.EXIT_BUSY):
                     msg += ' [run_one exit %d; log %s]' % (
                         code, os.path.join(run_dir(run['bag']), 'run.log'))

@@ -47,7 +47,7 @@ import yaml
 
 from cemsac_analysis import reindex as _reindex
 
-from . import bagstate
+from . import bagstate, stops
 from .spec import config_differences
 
 RUN_ENV = 'CEMSAC_RUN'
@@ -364,6 +364,13 @@ class Runner:
         old = {s: signal.signal(s, self._request_stop)
                for s in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP)}
         try:
+            early = stops.received()
+            if early:
+                # a stop that came while run_one was starting (its imports): nothing started
+                self.log('run_one: %s: %s received while run_one was starting; not starting '
+                         'the run (interrupted, resumable)'
+                         % (self.run['id'], signal.Signals(early[0]).name))
+                return bagstate.EXIT_INTERRUPTED
             return self._execute(t0)
         finally:
             for s, h in old.items():

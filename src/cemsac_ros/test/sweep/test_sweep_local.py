@@ -7,6 +7,7 @@ import shutil
 import signal
 import subprocess
 import tempfile
+import time
 import unittest
 from collections import Counter
 
@@ -173,6 +174,46 @@ class LocalSweepTest(unittest.TestCase):
         self.assertTrue(data['total']['all_finished'])
         self.assertEqual(sorted(r['run'] for r in data['runs']),
                          sorted(os.path.relpath(b, self.out)[:-4] for b in bags))
+
+    def test_ctrl_c_while_runs_start(self):
+        # SIGINT to the sweep moments after it started its first runs, while run_one is still
+        # importing its modules (its own signal handling not installed yet): the sweep reports
+        # them interrupted, exit 3, not failed; and no run goes on after the sweep exits
+        import glob
+        for delay in (0.0, 0.15, 0.6):
+            out = os.path.join(self.tmp, 'ctrl_c_%g' % delay)
+            proc = subprocess.Popen(lib.tool_cmd('sweep', 'run', lib.TINY_SPEC, '--out', out,
+                                                 '--workers', 2),
+                                    stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                    env=self.env, start_new_session=True)
+            try:
+                started = lib.wait_for(lambda: glob.glob(os.path.join(out, '*', '*', '*.run',
+                                                                      'runner.log')), 120,
+                                       period=0.01)
+                self.assertTrue(started, 'no run started within 120 s')
+                time.sleep(delay)
+                proc.send_signal(signal.SIGINT)
+                output, _ = proc.communicate(timeout=240)
+            finally:
+                if proc.poll() is None:
+                    os.killpg(proc.pid, signal.SIGKILL)
+                    proc.wait(30)
+            self.assertEqual(proc.returncode, bagstate.EXIT_INTERRUPTED,
+                             'SIGINT %g s after the first start:\n%s' % (delay, output))
+            self.assertNotIn('failed:', output)
+            self.assertIn('0 failed', output)
+            self.assertIn('sweep: stopped;', output)
+            bags = self._bags_in(out)
+            self.assertTrue(lib.wait_for(lambda: not any(processes_of_run(b) for b in bags), 60))
+            for b in bags:
+                self.assertNotEqual(bagstate.read_state(b).state, bagstate.FINISHED,
+                                    '%s ran on after the stop:\n%s' % (b, output))
+
+    def _bags_in(self, out):
+        with open(lib.TINY_SPEC) as f:
+            spec = yaml.safe_load(f)
+        return [os.path.join(out, 'InvertedPendulum-v2', arm, 's%d.bag' % seed)
+                for arm in ('cem_paper', 'sac_paper') for seed in range(spec['seeds'])]
 
 
 if __name__ == '__main__':
