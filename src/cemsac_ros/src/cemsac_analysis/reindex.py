@@ -97,18 +97,19 @@ def count_messages(path):
         return n
 
 
-def reindexed_copy(path, folder=None):
+def reindexed_copy(path, dest=None):
     """Copy an unindexed bag and rebuild the copy's index; the original is not touched.
 
-    folder: where the copy goes (default: a new temporary folder). Returns (the temporary
-    folder to remove, or None when folder was given; the copy's path).
+    dest: the copy's path (default: the bag's name in a new temporary folder). Returns (the
+    temporary folder to remove, or None when dest was given; the copy's path).
     """
     if rosbag is None:
         raise ReindexError('cannot import the rosbag Python module; install python3-rosbag')
     tmpdir = None
-    if folder is None:
-        tmpdir = folder = tempfile.mkdtemp(prefix='cemsac_reindex_')
-    copy = os.path.join(folder, os.path.basename(path))
+    if dest is None:
+        tmpdir = tempfile.mkdtemp(prefix='cemsac_reindex_')
+        dest = os.path.join(tmpdir, os.path.basename(path))
+    copy = dest
     try:
         shutil.copyfile(path, copy)
         _reindex_file(copy)
@@ -150,10 +151,12 @@ def repair_in_place(path):
     when the copy holds no message or does not verify.
     """
     folder = os.path.dirname(os.path.abspath(path))
-    work = tempfile.mkdtemp(prefix='.reindex-', dir=folder)
+    # beside the bag (one file system, so the rename is atomic), named so that nothing takes a
+    # copy a killed repair left for a bag (not *.bag; the next repair replaces it)
+    copy = os.path.join(folder, '.%s.reindex-tmp' % os.path.basename(path))
     try:
         try:
-            _, copy = reindexed_copy(path, folder=work)
+            reindexed_copy(path, dest=copy)
             count = count_messages(copy)
         except ReindexError:
             raise
@@ -180,4 +183,4 @@ def repair_in_place(path):
             pass
         return backup, count
     finally:
-        shutil.rmtree(work, ignore_errors=True)
+        _remove(copy)

@@ -229,8 +229,10 @@ def _open_bag(path, reindex, warnings):
     except rosbag.ROSBagUnindexedException:
         if not reindex:
             raise BagError(path, 'the bag is not indexed (the recording was killed or the file '
-                                 'is truncated); run `rosbag reindex %s` or pass --reindex to '
-                                 'read a reindexed temporary copy' % path)
+                                 'is truncated); repair it with `rosrun cemsac_ros run_outcome '
+                                 '--repair %s` (the original is kept as .orig.bag; `rosbag '
+                                 'reindex` drops chunks of a file cut inside its index) or pass '
+                                 '--reindex to read a reindexed temporary copy' % path)
     except (ROSBagEncryptNotSupportedException, ROSBagEncryptException):
         raise BagError(path, 'the bag is encrypted; decrypt it with `rosbag decrypt` first')
     except rosbag.ROSBagException as e:
@@ -251,7 +253,8 @@ def _open_bag(path, reindex, warnings):
         raise BagError(path, 'the bag is not indexed and could not be reindexed (%s: %s); the '
                              'file is damaged' % (type(e).__name__, e))
     warnings.append('the bag was not indexed (killed or truncated recording); read a '
-                    'reindexed temporary copy (run `rosbag reindex %s` to fix the file)' % path)
+                    'reindexed temporary copy (`rosrun cemsac_ros run_outcome --repair %s` '
+                    'fixes the file)' % path)
     return bag, tmpdir
 
 

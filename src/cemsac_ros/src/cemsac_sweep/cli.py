@@ -32,10 +32,16 @@ def outcome_main(argv=None):
     p.add_argument('bags', nargs='+', metavar='BAG')
     p.add_argument('--json', action='store_true', help='one JSON object per bag')
     p.add_argument('-q', '--quiet', action='store_true', help='print nothing, exit status only')
+    p.add_argument('--repair', action='store_true',
+                   help='reindex an unindexed bag (killed during a commit, cut inside its '
+                        'index) in place: a verified reindexed copy replaces it, the original '
+                        'is kept as NAME.orig.bag; never a bag that a runner holds now')
     args = p.parse_args(argv)
     worst = 0
     for path in args.bags:
         st = bagstate.read_state(path)
+        if args.repair and st.reindexed:
+            st = _repair(path, st, args.quiet)
         if args.json:
             print(json.dumps(bagstate.state_dict(st), sort_keys=True))
         elif not args.quiet:
@@ -43,6 +49,25 @@ def outcome_main(argv=None):
         if st.exit_code and worst == 0:
             worst = st.exit_code
     return worst
+
+
+def _repair(path, st, quiet):
+    """run_outcome --repair of one unindexed bag; returns its state afterwards."""
+    from cemsac_analysis import reindex
+    from .runner import is_running
+    if is_running(path):
+        _err('%s: not repaired: a runner holds this run now (its trainer writes the bag); '
+             'stop the run first' % path)
+        return st
+    try:
+        backup, count = reindex.repair_in_place(path)
+    except (reindex.ReindexError, OSError) as e:
+        _err('%s: not repaired: %s' % (path, e))
+        return st
+    if not quiet:
+        sys.stderr.write('%s: reindexed in place (%d messages); the original is kept as %s\n'
+                         % (path, count, backup))
+    return bagstate.read_state(path)
 
 
 # ---------------------------------------------------------------------------- run_one

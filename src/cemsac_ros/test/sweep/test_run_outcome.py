@@ -108,7 +108,17 @@ class RunOutcomeTest(unittest.TestCase):
             st = bagstate.read_state(path)
             self.assertFalse(st.reindexed)
             self.assertEqual(st.state, bagstate.INTERRUPTED)
-            self.assertEqual([n for n in os.listdir(self.tmp) if n.startswith('.reindex')], [])
+            self.assertEqual([n for n in os.listdir(self.tmp) if 'reindex' in n], [])
+        # run_outcome --repair: the same repair from the command line
+        path = os.path.join(self.tmp, 'cut_cli.bag')
+        shutil.copyfile(whole, path)
+        cut_in_index(path, 30)
+        original = lib.sha256(path)
+        r = lib.run_tool('run_outcome', '--repair', path)
+        self.assertEqual(r.returncode, bagstate.EXIT_INTERRUPTED, r.stdout + r.stderr)
+        self.assertIn('%s: reindexed in place' % path, r.stderr)
+        self.assertEqual(lib.sha256(path[:-4] + '.orig.bag'), original)
+        self.assertFalse(bagstate.read_state(path).reindexed)
         # a bag without one complete chunk is not "repaired" into an empty one
         stub = os.path.join(self.tmp, 'stub.bag')
         shutil.copyfile(whole, stub)

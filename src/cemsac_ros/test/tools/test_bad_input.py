@@ -120,7 +120,7 @@ class BadInputTest(unittest.TestCase):
         self.assertEqual(res.stdout.splitlines()[1].split(',')[5], '30.0')   # the mean
 
     def test_truncated(self):
-        self.assertBad(self.truncated, 'not indexed', 'rosbag reindex', '--reindex')
+        self.assertBad(self.truncated, 'not indexed', 'run_outcome --repair', '--reindex')
 
     def test_truncated_beyond_repair(self):
         self.assertBad(self.header_only, 'reindex', args=('--reindex',))
