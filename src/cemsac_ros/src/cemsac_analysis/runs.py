@@ -18,7 +18,6 @@ how to fix it; the command-line tools print it as one line.
 
 import os
 import shutil
-import tempfile
 from dataclasses import dataclass, field
 from typing import List, Optional
 
