@@ -12,10 +12,8 @@ import json
 import os
 import sys
 
-import yaml
-
 from . import bagstate
-from .spec import DEFAULT_PROFILE, Spec, SpecError, single_run
+from .spec import DEFAULT_PROFILE, SpecError, load_yaml, single_run
 
 
 def _err(msg):
@@ -34,10 +32,16 @@ def outcome_main(argv=None):
     p.add_argument('bags', nargs='+', metavar='BAG')
     p.add_argument('--json', action='store_true', help='one JSON object per bag')
     p.add_argument('-q', '--quiet', action='store_true', help='print nothing, exit status only')
+    p.add_argument('--repair', action='store_true',
+                   help='reindex an unindexed bag (killed during a commit, cut inside its '
+                        'index) in place: a verified reindexed copy replaces it, the original '
+                        'is kept as NAME.orig.bag; never a bag that a runner holds now')
     args = p.parse_args(argv)
     worst = 0
     for path in args.bags:
         st = bagstate.read_state(path)
+        if args.repair and st.reindexed:
+            st = _repair(path, st, args.quiet)
         if args.json:
             print(json.dumps(bagstate.state_dict(st), sort_keys=True))
         elif not args.quiet:
@@ -45,6 +49,25 @@ def outcome_main(argv=None):
         if st.exit_code and worst == 0:
             worst = st.exit_code
     return worst
+
+
+def _repair(path, st, quiet):
+    """run_outcome --repair of one unindexed bag; returns its state afterwards."""
+    from cemsac_analysis import reindex
+    from .runner import is_running
+    if is_running(path):
+        _err('%s: not repaired: a runner holds this run now (its trainer writes the bag); '
+             'stop the run first' % path)
+        return st
+    try:
+        backup, count = reindex.repair_in_place(path)
+    except (reindex.ReindexError, OSError) as e:
+        _err('%s: not repaired: %s' % (path, e))
+        return st
+    if not quiet:
+        sys.stderr.write('%s: reindexed in place (%d messages); the original is kept as %s\n'
+                         % (path, count, backup))
+    return bagstate.read_state(path)
 
 
 # ---------------------------------------------------------------------------- run_one
@@ -80,9 +103,10 @@ def run_one_parser():
 
 
 def load_manifest_entry(path, index):
+    from . import manifest as _manifest
     try:
-        with open(path) as f:
-            manifest = json.load(f)
+        # the entry's bag resolved against the sweep folder the manifest is in now
+        manifest = _manifest.load(path)
     except (OSError, ValueError) as e:
         raise SpecError('cannot read the manifest %s: %s' % (path, e))
     runs = manifest.get('runs', [])
@@ -107,11 +131,7 @@ def run_one_main(argv=None):
                         '--index I')
             overrides = {}
             if args.config:
-                try:
-                    with open(args.config) as f:
-                        overrides = yaml.safe_load(f) or {}
-                except (OSError, yaml.YAMLError) as e:
-                    raise SpecError('--config %s: %s' % (args.config, e))
+                overrides = load_yaml(args.config, '--config') or {}
             if not args.bag.endswith('.bag'):
                 raise SpecError('--bag %s: the run bag\'s name must end in .bag' % args.bag)
             run = single_run(args.env, args.algo, args.profile, args.seed, args.budget,
@@ -119,6 +139,22 @@ def run_one_main(argv=None):
                              overrides, args.bag)
     except SpecError as e:
         _err(str(e))
+        return bagstate.EXIT_USAGE
+    # the run's files go beside its bag: that folder must be one this process can write in
+    from .manifest import folder_problem
+    from .runner import run_dir
+    bag = os.path.abspath(run['bag'])
+    what = '--bag %s' % bag if args.manifest is None else 'the bag %s (entry %d of %s)' % (
+        bag, args.index, args.manifest)
+    problem = folder_problem(os.path.dirname(bag), what, 'name a bag in a folder you can '
+                             'write in (the run\'s checkpoint and log folder go beside it)')
+    if problem is None and os.path.isdir(bag):
+        problem = '%s: a folder, not a bag file; name the run\'s .bag file' % what
+    if problem is None and os.path.lexists(run_dir(bag)) and not os.path.isdir(run_dir(bag)):
+        problem = ('%s: %s is a file, not the run\'s folder; move it away'
+                   % (what, run_dir(bag)))
+    if problem:
+        _err(problem)
         return bagstate.EXIT_USAGE
     return Runner(run, echo=not args.quiet).execute()
 

@@ -9,6 +9,7 @@ resume from their checkpoints, missing ones start.
 import ctypes
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -16,25 +17,19 @@ import sys
 import time
 
 from . import bagstate
+from . import manifest as _manifest
 from .runner import is_running, run_dir
 from .spec import Spec, SpecError, config_differences
 
-RUN_ONE = ('import sys; from cemsac_sweep.cli import run_one_main; '
-           'sys.exit(run_one_main())')
+# stops.catch_early() first: a stop signal during run_one's imports ends it as interrupted
+RUN_ONE = ('import sys; from cemsac_sweep import stops; stops.catch_early(); '
+           'from cemsac_sweep.cli import run_one_main; sys.exit(run_one_main())')
 
 
 def run_one_command(manifest, index):
     """The command line of the run entry point for one manifest entry (both engines)."""
     return [sys.executable, '-c', RUN_ONE, '--manifest', manifest, '--index', str(index),
             '--quiet']
-
-
-def write_json_atomic(path, data):
-    tmp = path + '.tmp'
-    with open(tmp, 'w') as f:
-        json.dump(data, f, indent=1, sort_keys=True)
-        f.write('\n')
-    os.replace(tmp, path)
 
 
 def plan(spec, out_dir, log=print):
@@ -53,6 +48,36 @@ def plan(spec, out_dir, log=print):
     return runs, states, refused
 
 
+def spec_conflict(spec, out_dir, spec_arg):
+    """An error text when out_dir is the sweep folder of another spec, else None.
+
+    A sweep folder holds the runs of one spec, identified by its name (`name:`, or the file
+    name), which DIR/manifest.json records. The same spec again resumes it, also after an edit
+    that adds tasks, arms or seeds (each run's stored configuration is checked against its bag);
+    another spec would mix its runs with the folder's (and, while the first sweep runs, its
+    manifest would be replaced under it).
+    """
+    path = os.path.join(out_dir, _manifest.MANIFEST)
+    try:
+        with open(path) as f:
+            doc = json.load(f)
+    except FileNotFoundError:
+        return None
+    except (OSError, ValueError) as e:
+        return ('cannot read %s (%s): it says which spec the folder %s belongs to; restore it, '
+                'or use another --out' % (path, e, out_dir))
+    name = doc.get('name') if isinstance(doc, dict) else None
+    if name is None or str(name) == spec.name:
+        return None
+    first = ' (%s)' % doc['spec'] if doc.get('spec') else ''
+    return ('%s is the sweep folder of the spec %r%s, recorded in %s; %s is another spec, %r. '
+            'A sweep folder holds the runs of one spec: run %r into another folder (--out), or '
+            'delete %s to start over with it (its runs go with it). If %s is %r edited (tasks, '
+            'arms or seeds added), give it `name: %s` to continue the folder.'
+            % (out_dir, str(name), first, path, spec_arg, spec.name, spec.name, out_dir,
+               spec_arg, str(name), str(name)))
+
+
 def run_main(args):
     try:
         spec = Spec.load(args.spec)
@@ -63,7 +88,17 @@ def run_main(args):
     if args.workers is not None and args.workers < 1:
         sys.stderr.write('error: --workers must be at least 1\n')
         return bagstate.EXIT_USAGE
-    os.makedirs(out_dir, exist_ok=True)
+    # a folder to write in (--check writes nothing: it only needs to be one, or none yet)
+    problem = _manifest.folder_problem(
+        out_dir, '--out', 'give --out a folder you can write in (a new one, or this spec\'s '
+        'sweep folder)', create=not args.check)
+    if problem:
+        sys.stderr.write('error: %s\n' % problem)
+        return bagstate.EXIT_USAGE
+    conflict = spec_conflict(spec, out_dir, args.spec)
+    if conflict:
+        sys.stderr.write('error: %s Nothing was started.\n' % conflict)
+        return bagstate.EXIT_REFUSED
     runs, states, refused = plan(spec, out_dir)
     if refused:
         sys.stderr.write('error: %d run(s) in %s were made with another configuration than %s '
@@ -90,14 +125,24 @@ def run_main(args):
         return 0
     # the spec and the full manifest, for `sweep status` and for people
     shutil.copyfile(spec.path, os.path.join(out_dir, 'spec.yaml'))
-    manifest = {'spec': spec.path, 'name': spec.name, 'created': time.time(),
-                'runs': [{k: v for k, v in r.items() if k != 'plan'} for r in runs]}
-    write_json_atomic(os.path.join(out_dir, 'manifest.json'), manifest)
+    _manifest.write(os.path.join(out_dir, _manifest.MANIFEST), out_dir,
+                    {'spec': spec.path, 'name': spec.name, 'created': time.time()},
+                    [{k: v for k, v in r.items() if k != 'plan'} for r in runs])
     todo = [r for r in runs if r['plan'] in ('to resume', 'to start')]
     if args.engine == 'slurm':
         from .slurm import submit
         return submit(spec, out_dir, todo, sbatch=args.sbatch)
     return LocalEngine(spec, out_dir, runs, todo, args.workers).run()
+
+
+def _pid_alive(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
 
 
 def _die_with_parent():
@@ -117,7 +162,10 @@ class LocalEngine:
         self.spec, self.out_dir, self.runs, self.todo = spec, out_dir, runs, list(todo)
         cores = os.cpu_count() or 1
         self.workers = workers or max(1, cores // spec.threads)
-        self.manifest = os.path.join(out_dir, 'manifest.json')
+        # the runs' entries in a manifest of this engine's own: DIR/manifest.json is rewritten
+        # by every `sweep run` into DIR, and a run must never start another sweep's entry
+        self.manifest = os.path.join(out_dir, 'local', 'manifest-%s-%d.json'
+                                     % (time.strftime('%Y%m%d-%H%M%S'), os.getpid()))
         self.active = {}     # run id -> (Popen, run, log file)
         self.results = {}    # run id -> exit status
         self.stopping = 0
@@ -131,18 +179,10 @@ class LocalEngine:
             sys.stdout.write('\nsweep: %s: stopping every run cleanly (checkpoints kept); '
                              'run the same command again to continue. Again to kill them.\n'
                              % signal.Signals(signum).name)
-            for proc, _, _ in self.active.values():
-                try:
-                    proc.send_signal(signal.SIGTERM)
-                except OSError:
-                    pass
         else:
             sys.stdout.write('\nsweep: killing every run now (the last checkpoints stay)\n')
-            for proc, _, _ in self.active.values():
-                try:
-                    os.killpg(proc.pid, signal.SIGKILL)
-                except OSError:
-                    pass
+        for proc, _, _ in list(self.active.values()):
+            self._stop(proc)
         sys.stdout.flush()
 
     def _start(self, run):
@@ -151,6 +191,19 @@ class LocalEngine:
                                 stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
                                 start_new_session=True, preexec_fn=_die_with_parent)
         self.active[run['id']] = (proc, run, log)
+        if self.stopping:
+            # a stop that came while the process was being created found it not yet in
+            # self.active (a repeat within 3 s is one request to run_one)
+            self._stop(proc)
+
+    def _stop(self, proc):
+        try:
+            if self.stopping == 1:
+                proc.send_signal(signal.SIGTERM)
+            else:
+                os.killpg(proc.pid, signal.SIGKILL)
+        except OSError:
+            pass
 
     def _read_progress(self):
         for rid, (_, run, _) in self.active.items():
@@ -177,10 +230,38 @@ class LocalEngine:
     def run(self):
         old = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
         try:
+            self._remove_stale_manifests()
+            if self.todo:
+                os.makedirs(os.path.dirname(self.manifest), exist_ok=True)
+                _manifest.write(self.manifest, self.out_dir,
+                                {'spec': self.spec.path, 'name': self.spec.name,
+                                 'created': time.time(), 'engine': 'local', 'pid': os.getpid()},
+                                [{k: v for k, v in r.items() if k != 'plan'} for r in self.runs])
             return self._run()
         finally:
             for s, h in old.items():
                 signal.signal(s, h)
+            if not self.active:
+                try:
+                    os.remove(self.manifest)
+                    os.rmdir(os.path.dirname(self.manifest))
+                except OSError:
+                    pass   # absent, or the folder holds another engine's manifest
+
+    def _remove_stale_manifests(self):
+        """The manifests that killed engines (SIGKILL) left in DIR/local/."""
+        folder = os.path.dirname(self.manifest)
+        try:
+            names = os.listdir(folder)
+        except OSError:
+            return
+        for name in names:
+            m = re.match(r'^manifest-[0-9-]+-(\d+)\.json$', name)
+            if m and not _pid_alive(int(m.group(1))):
+                try:
+                    os.remove(os.path.join(folder, name))
+                except OSError:
+                    pass
 
     def _run(self):
         todo_ids = {r['id'] for r in self.todo}
@@ -207,10 +288,18 @@ class LocalEngine:
                 del self.active[rid]
                 st = bagstate.read_state(run['bag'])
                 self.steps[rid] = min(st.total_steps, run['budget'])
-                if code < 0:  # the runner itself was killed
+                if code < 0 and self.stopping:
+                    # killed by the stop this engine sent (its default action, or the second
+                    # Ctrl-C's SIGKILL): a stopped run, resumable, not a failure
+                    code = bagstate.EXIT_INTERRUPTED
+                elif code < 0:  # the runner itself was killed by someone else
                     code = bagstate.EXIT_INCOMPLETE
                 self.results[rid] = code
                 msg = '%s: %s' % (rid, st.describe())
+                if code == bagstate.EXIT_INTERRUPTED and st.state in (bagstate.MISSING,
+                                                                      bagstate.EMPTY):
+                    msg = '%s: interrupted before the trainer wrote its bag (it starts again ' \
+                          'with the next `sweep run`)' % rid
                 if code not in (0, 3, bagstate.EXIT_BUSY):
                     msg += ' [run_one exit %d; log %s]' % (
                         code, os.path.join(run_dir(run['bag']), 'run.log'))

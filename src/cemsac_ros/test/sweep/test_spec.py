@@ -129,6 +129,110 @@ class SpecTest(unittest.TestCase):
         self.assertIn('threads: must be an integer >= 1', r.stderr)
         self.assertFalse(os.path.exists(out))
 
+    def test_duplicate_keys_are_refused(self):
+        # yaml.safe_load keeps the last of two equal keys without a word: refused, with the key
+        # and both lines, in the spec, nested in it, in an override file and in run_one --config
+        path = os.path.join(self.tmp, 'dup.yaml')
+        with open(path, 'w') as f:
+            f.write('tasks: [Hopper-v3]\nalgorithms: [sac]\nseeds: 1\nbudget: 3000\n'
+                    'budget: 4000\n')
+        with self.assertRaises(SpecError) as ctx:
+            Spec.load(path)
+        self.assertIn("%s: line 5: the key 'budget' is given twice (first on line 4)" % path,
+                      str(ctx.exception))
+        with open(path, 'w') as f:
+            f.write('tasks: [Hopper-v3]\nalgorithms: [sac]\nseeds: 1\noverrides:\n'
+                    '  sac:\n    alpha: 0.1\n    batch_size: 64\n    alpha: 0.2\n')
+        with self.assertRaises(SpecError) as ctx:
+            Spec.load(path)
+        self.assertIn("line 8: the key 'alpha' is given twice (first on line 6)",
+                      str(ctx.exception))
+        override = os.path.join(self.tmp, 'o.yaml')
+        with open(override, 'w') as f:
+            f.write('alpha: 0.1\nalpha: 0.3\n')
+        with self.assertRaises(SpecError) as ctx:
+            self._spec({'tasks': ['Hopper-v3'], 'seeds': 1, 'arms': [
+                {'algo': 'sac', 'config': 'o.yaml'}]})
+        self.assertIn("%s: line 2: the key 'alpha' is given twice" % override,
+                      str(ctx.exception))
+        # anchors and merge keys stay legal: a key given here overrides the merged one
+        with open(path, 'w') as f:
+            f.write('tasks: [Hopper-v3]\nseeds: 1\narms:\n'
+                    '  - &b {algo: sac, overrides: {alpha: 0.1}}\n'
+                    '  - <<: *b\n    name: other\n    overrides: {alpha: 0.3}\n')
+        arms = {r['arm']: r for r in Spec.load(path).runs(self.tmp)}
+        self.assertEqual(arms['other']['expected']['alpha'], 0.3)
+        self.assertEqual(arms['sac_reference_code']['expected']['alpha'], 0.1)
+        # the command-line tools: exit 2 naming the key, nothing started
+        r = lib.run_tool('run_one', '--env', 'Hopper-v3', '--algo', 'sac', '--config', override,
+                         '--bag', os.path.join(self.tmp, 'r.bag'))
+        self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
+        self.assertIn("line 2: the key 'alpha' is given twice", r.stderr)
+        self.assertFalse(os.path.exists(os.path.join(self.tmp, 'r.bag')))
+        with open(path, 'w') as f:
+            f.write('tasks: [Hopper-v3]\nalgorithms: [sac]\nseeds: 1\nseeds: 2\n')
+        out = os.path.join(self.tmp, 'out')
+        r = lib.run_tool('sweep', 'run', path, '--out', out)
+        self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
+        self.assertIn("line 4: the key 'seeds' is given twice (first on line 3)", r.stderr)
+        self.assertNotIn('Traceback', r.stderr)
+        self.assertFalse(os.path.exists(out))
+
+    def _read_only(self, folder, cmd):
+        """Run cmd with folder read-only: a read-only bind mount in a private mount namespace as
+        root (permission bits do not stop root), chmod 555 otherwise."""
+        env = lib.tool_env()
+        if os.geteuid() == 0:
+            probe = subprocess.run(['unshare', '-m', 'true'], capture_output=True)
+            if probe.returncode != 0:
+                self.skipTest('root without unshare -m: cannot make a read-only folder')
+            script = 'mount --bind -o ro "$0" "$0" && exec "$@"'
+            return subprocess.run(['unshare', '-m', 'sh', '-c', script, folder] + cmd,
+                                  capture_output=True, text=True, env=env, timeout=120)
+        os.chmod(folder, 0o555)
+        try:
+            return subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=120)
+        finally:
+            os.chmod(folder, 0o755)
+
+    def test_unusable_out_folder(self):
+        # --out a regular file, a path below one, a read-only folder: one error line naming
+        # the path and the fix, exit 2, no traceback; the same for run_one's bag folder
+        afile = os.path.join(self.tmp, 'afile')
+        open(afile, 'w').close()
+        ro = os.path.join(self.tmp, 'ro')
+        os.mkdir(ro)
+
+        def check(r, *texts):
+            self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
+            self.assertNotIn('Traceback', r.stderr)
+            self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
+            for t in texts:
+                self.assertIn(t, r.stderr)
+        fix = 'give --out a folder you can write in'
+        check(lib.run_tool('sweep', 'run', lib.TINY_SPEC, '--out', afile),
+              '--out: %s is a file, not a folder' % afile, fix)
+        check(lib.run_tool('sweep', 'run', lib.TINY_SPEC, '--out', afile, '--check'),
+              '%s is a file, not a folder' % afile)
+        check(lib.run_tool('sweep', 'run', lib.TINY_SPEC, '--out', os.path.join(afile, 'x')),
+              '%s is a file' % afile, fix)
+        check(self._read_only(ro, lib.tool_cmd('sweep', 'run', lib.TINY_SPEC, '--out', ro)),
+              '--out: cannot write in %s (Read-only file system' % ro, fix)
+        check(self._read_only(ro, lib.tool_cmd('sweep', 'run', lib.TINY_SPEC, '--out',
+                                               os.path.join(ro, 'new'))),
+              'cannot create the folder %s' % os.path.join(ro, 'new'), fix)
+        self.assertEqual(os.listdir(ro), [])
+        one = ('run_one', '--env', 'InvertedPendulum-v2', '--algo', 'cem', '--bag')
+        bag = os.path.join(afile, 's0.bag')
+        check(lib.run_tool(*(one + (bag,))), '--bag %s: %s is a file, not a folder' % (bag, afile),
+              'name a bag in a folder you can write in')
+        bag = os.path.join(ro, 'x', 's0.bag')
+        check(self._read_only(ro, lib.tool_cmd(*(one + (bag,)))),
+              '--bag %s: cannot create the folder %s' % (bag, os.path.dirname(bag)))
+        bag = os.path.join(ro, 's0.bag')
+        check(self._read_only(ro, lib.tool_cmd(*(one + (bag,)))),
+              '--bag %s: cannot write in %s' % (bag, ro))
+
     def test_bags_from_before_the_gemm_backends(self):
         # a finished run recorded before gemm_backend/precision existed (committed results):
         # a spec asking for OpenBLAS fp32 accepts it, the default (auto) is a different run
@@ -242,6 +346,108 @@ class SpecTest(unittest.TestCase):
             kept = {'late_trigger', 'late_trigger_value'} if arm['name'] == 'schedule_reference_code' else set()
             for k in changed - {'variance_rule', 'block_episodes', 'block_factor'} - kept:
                 self.assertEqual(exp[k], ref[k], '%s: %s' % (arm['name'], k))
+
+
+def finished_sweep(spec_path, out):
+    """Fill out with finished synthetic bags of every run of the spec, each recorded with the
+    configuration the spec asks for (so `sweep run` finds nothing to do)."""
+    from cemsac_analysis.testing import write_run_bag
+    spec = Spec.load(spec_path)
+    runs = spec.runs(out)
+    for run in runs:
+        params = {k: specmod._show(v) for k, v in run['expected'].items()}
+        params['env_slots'] = str(run['env_slots'])
+        os.makedirs(os.path.dirname(run['bag']), exist_ok=True)
+        write_run_bag(run['bag'], env_id=run['env'], algo=run['algo'], profile=run['profile'],
+                      seed=run['seed'], budget=run['budget'], num_points=3, end='finished',
+                      extra_params=params)
+    return runs
+
+
+class SweepFolderTest(unittest.TestCase):
+    """A sweep folder owns its files: paths in it are relative to it (a copied or moved folder
+    reads its own bags), and it holds the runs of one spec."""
+
+    def setUp(self):
+        self.tmp = tempfile.mkdtemp(prefix='cemsac_folder_')
+        self.out = os.path.join(self.tmp, 'out')
+        self.runs = finished_sweep(lib.TINY_SPEC, self.out)
+        r = lib.run_tool('sweep', 'run', lib.TINY_SPEC, '--out', self.out)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        self.assertIn('4 finished', r.stdout)
+
+    def tearDown(self):
+        shutil.rmtree(self.tmp, ignore_errors=True)
+
+    def _status(self, folder):
+        import json
+        r = lib.run_tool('sweep', 'status', folder, '--json')
+        self.assertNotIn('Traceback', r.stderr)
+        return r.returncode, {row['run']: row for row in json.loads(r.stdout)['runs']}
+
+    def test_copied_folder_reads_its_own_bags(self):
+        import json
+        from cemsac_sweep.cli import load_manifest_entry
+        with open(os.path.join(self.out, 'manifest.json')) as f:
+            doc = json.load(f)
+        self.assertEqual(doc['root'], '.')
+        self.assertEqual(sorted(r['bag'] for r in doc['runs']),
+                         sorted(r['id'] + '.bag' for r in self.runs))
+        # a copy in which one run's bag is gone: the copy's status says so, the original's not
+        copy = os.path.join(self.tmp, 'elsewhere', 'copy')
+        shutil.copytree(self.out, copy)
+        gone = self.runs[1]
+        os.remove(os.path.join(copy, gone['id'] + '.bag'))
+        code, rows = self._status(copy)
+        self.assertEqual(code, 1)
+        self.assertEqual(rows[gone['id']]['state'], 'pending')
+        self.assertEqual(rows[gone['id']]['bag'], os.path.join(copy, gone['id'] + '.bag'))
+        self.assertEqual(sorted(r['state'] for r in rows.values()), ['finished'] * 3 + ['pending'])
+        self.assertEqual(self._status(self.out)[0], 0)
+        # run_one --manifest resolves the entry's bag in the folder as it is now
+        self.assertEqual(load_manifest_entry(os.path.join(copy, 'manifest.json'),
+                                             gone['index'])['bag'],
+                         os.path.join(copy, gone['id'] + '.bag'))
+        # a manifest written before relative paths (absolute bags under the original folder)
+        for run in doc['runs']:
+            run['bag'] = os.path.join(self.out, run['bag'])
+        del doc['root']
+        with open(os.path.join(copy, 'manifest.json'), 'w') as f:
+            json.dump(doc, f)
+        code, rows = self._status(copy)
+        self.assertEqual(rows[gone['id']]['state'], 'pending')
+        self.assertEqual(rows[gone['id']]['bag'], os.path.join(copy, gone['id'] + '.bag'))
+
+    def test_one_spec_per_folder(self):
+        with open(lib.TINY_SPEC) as f:
+            tiny = yaml.safe_load(f)
+        manifest = os.path.join(self.out, 'manifest.json')
+        before = (lib.sha256(manifest), lib.sha256(os.path.join(self.out, 'spec.yaml')))
+        # another spec into the folder: refused, naming both specs and the fix
+        other = dict(tiny, name='other', seeds=[5, 6])
+        other_path = os.path.join(self.tmp, 'other.yaml')
+        with open(other_path, 'w') as f:
+            yaml.safe_dump(other, f)
+        for extra in (('--check',), ()):
+            r = lib.run_tool('sweep', 'run', other_path, '--out', self.out, *extra)
+            self.assertEqual(r.returncode, 6, r.stdout + r.stderr)
+            self.assertNotIn('Traceback', r.stderr)
+            for text in ("the sweep folder of the spec 'tiny' (%s)" % lib.TINY_SPEC,
+                         "%s is another spec, 'other'" % other_path, 'another folder (--out)',
+                         'delete %s' % self.out, 'Nothing was started'):
+                self.assertIn(text, r.stderr)
+            self.assertEqual((lib.sha256(manifest),
+                              lib.sha256(os.path.join(self.out, 'spec.yaml'))), before)
+            self.assertFalse(os.path.exists(os.path.join(self.out, 'InvertedPendulum-v2',
+                                                         'cem_paper', 's5.run')))
+        # the same spec from another file, with a seed added: continues the folder
+        grown = dict(tiny, seeds=[0, 1, 2])
+        grown_path = os.path.join(self.tmp, 'elsewhere.yaml')
+        with open(grown_path, 'w') as f:
+            yaml.safe_dump(grown, f)
+        r = lib.run_tool('sweep', 'run', grown_path, '--out', self.out, '--check')
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        self.assertIn('4 finished, 2 to start', r.stdout)
 
 
 class ArmAnalysisTest(unittest.TestCase):

@@ -7,6 +7,7 @@ import shutil
 import signal
 import subprocess
 import tempfile
+import time
 import unittest
 from collections import Counter
 
@@ -74,6 +75,12 @@ class LocalSweepTest(unittest.TestCase):
             if proc.poll() is None:
                 os.killpg(proc.pid, signal.SIGKILL)
                 proc.wait(30)
+        # the engine gave its runs a manifest of its own (DIR/manifest.json is rewritten by
+        # every `sweep run` into DIR); killed, it left it behind
+        import glob
+        own = glob.glob(os.path.join(self.out, 'local', 'manifest-*.json'))
+        self.assertEqual([os.path.basename(p).rsplit('-', 1)[1] for p in own],
+                         ['%d.json' % proc.pid])
         # its runs notice (parent-death signal) and stop cleanly
         self.assertTrue(lib.wait_for(lambda: not any(processes_of_run(b) for b in bags), 120),
                         'processes of the runs still alive 120 s after the sweep was killed')
@@ -87,9 +94,20 @@ class LocalSweepTest(unittest.TestCase):
                         % {b: s.state for b, s in after_kill.items()})
         hashes = {b: lib.sha256(b) for b in finished}
         mtimes = {b: os.stat(b).st_mtime_ns for b in finished}
+        # a partial run's bag cut inside its index (every chunk intact): it reads as what it
+        # holds, not as an empty bag to start afresh, and the rerun resumes it
+        from cemsac_analysis.reindex import header_index_pos
+        from cemsac_analysis.testing import cut_in_index
+        cut = next(b for b in partial if header_index_pos(b))
+        cut_in_index(cut, 30)
+        cut_bytes = lib.sha256(cut)
+        self.assertEqual(bagstate.read_state(cut).state, after_kill[cut].state)
         st = lib.run_tool('sweep', 'status', self.out, env=self.env)
         self.assertEqual(st.returncode, 1, st.stdout + st.stderr)  # not all finished
         self.assertIn('total: 4 runs', st.stdout)
+        row = next(l for l in st.stdout.splitlines()
+                   if l.startswith(os.path.relpath(cut, self.out)[:-4] + ' '))
+        self.assertIn(after_kill[cut].state, row)
 
         # 2. the same command again completes the sweep
         again = lib.run_tool('sweep', 'run', lib.TINY_SPEC, '--out', self.out, '--workers', 2,
@@ -112,6 +130,12 @@ class LocalSweepTest(unittest.TestCase):
             sess = lib.sessions(b)
             self.assertTrue(any(s['resume'] for s in sess), '%s did not resume: %s' % (b, sess))
             self.assertEqual(sess[-1]['state'], 'finished')
+        # the rerun removed the killed engine's manifest and its own
+        self.assertEqual(glob.glob(os.path.join(self.out, 'local', '*')), [])
+        # run_one reindexed the cut bag in place before resuming, keeping the original
+        self.assertEqual(lib.sha256(cut[:-4] + '.orig.bag'), cut_bytes)
+        with open(cut[:-4] + '.run/runner.log') as f:
+            self.assertIn('reindexed it in place', f.read())
         ports = [s['port'] for b in bags for s in lib.sessions(b)]
         self.assertNotIn(11311, ports)
         self.assertEqual(self.decoy.nodes(), set(),
@@ -150,6 +174,46 @@ class LocalSweepTest(unittest.TestCase):
         self.assertTrue(data['total']['all_finished'])
         self.assertEqual(sorted(r['run'] for r in data['runs']),
                          sorted(os.path.relpath(b, self.out)[:-4] for b in bags))
+
+    def test_ctrl_c_while_runs_start(self):
+        # SIGINT to the sweep moments after it started its first runs, while run_one is still
+        # importing its modules (its own signal handling not installed yet): the sweep reports
+        # them interrupted, exit 3, not failed; and no run goes on after the sweep exits
+        import glob
+        for delay in (0.0, 0.15, 0.6):
+            out = os.path.join(self.tmp, 'ctrl_c_%g' % delay)
+            proc = subprocess.Popen(lib.tool_cmd('sweep', 'run', lib.TINY_SPEC, '--out', out,
+                                                 '--workers', 2),
+                                    stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                    env=self.env, start_new_session=True)
+            try:
+                started = lib.wait_for(lambda: glob.glob(os.path.join(out, '*', '*', '*.run',
+                                                                      'runner.log')), 120,
+                                       period=0.01)
+                self.assertTrue(started, 'no run started within 120 s')
+                time.sleep(delay)
+                proc.send_signal(signal.SIGINT)
+                output, _ = proc.communicate(timeout=240)
+            finally:
+                if proc.poll() is None:
+                    os.killpg(proc.pid, signal.SIGKILL)
+                    proc.wait(30)
+            self.assertEqual(proc.returncode, bagstate.EXIT_INTERRUPTED,
+                             'SIGINT %g s after the first start:\n%s' % (delay, output))
+            self.assertNotIn('failed:', output)
+            self.assertIn('0 failed', output)
+            self.assertIn('sweep: stopped;', output)
+            bags = self._bags_in(out)
+            self.assertTrue(lib.wait_for(lambda: not any(processes_of_run(b) for b in bags), 60))
+            for b in bags:
+                self.assertNotEqual(bagstate.read_state(b).state, bagstate.FINISHED,
+                                    '%s ran on after the stop:\n%s' % (b, output))
+
+    def _bags_in(self, out):
+        with open(lib.TINY_SPEC) as f:
+            spec = yaml.safe_load(f)
+        return [os.path.join(out, 'InvertedPendulum-v2', arm, 's%d.bag' % seed)
+                for arm in ('cem_paper', 'sac_paper') for seed in range(spec['seeds'])]
 
 
 if __name__ == '__main__':
