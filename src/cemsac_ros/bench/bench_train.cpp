@@ -47,10 +47,10 @@
 #include <ros/ros.h>
 
 #include <algorithm>
-#include <map>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -124,8 +124,7 @@ Options parse(int argc, char** argv) {
           std::exit(2);
         }
       }
-    }
-    else if (a == "--help" || a == "-h") {
+    } else if (a == "--help" || a == "-h") {
       std::printf(
           "usage: bench_train [--env ID] [--budget N] [--algos a,b] [--humanoid-budget N] [--num-envs N] "
           "[--threads N] [--profile reference_code|paper] [--transport service,nodelet]\n");
@@ -173,6 +172,13 @@ Result runOne(const std::string& env_id, node::ContractEnv& env, const std::stri
   algo::TrainerConfig c = algo::TrainerConfig::defaults(algo_name, profile);
   c.budget = budget;
   c.threads = threads;
+  // the measured run is the start of a 1e6-step run, whose update switch at a fraction of the
+  // budget comes at that fraction of 1e6 counted steps, past this short budget: a switch at the
+  // fraction of the short budget would measure the late phase and the projection count it twice
+  if (c.late_trigger == algo::LateTrigger::kBudgetFraction) {
+    c.late_trigger = algo::LateTrigger::kCountedSteps;
+    c.late_trigger_value *= 1e6;
+  }
   auto trainer = algo::makeTrainer(c, env);
   const auto t0 = Clock::now();
   while (!trainer->done()) trainer->step();
@@ -190,10 +196,9 @@ Result runOne(const std::string& env_id, node::ContractEnv& env, const std::stri
       "updates=%ld updates_per_s=%.1f ms_per_update=%.3f share_env_server=%.3f share_transport=%.3f "
       "share_updates=%.3f share_policy=%.3f share_other=%.3f %s\n",
       env_id.c_str(), transport_name.c_str(), algo_name.c_str(), static_cast<long>(trainer->totalSteps()),
-      static_cast<long>(all_steps), r.wall,
-      all_steps / r.wall, static_cast<long>(updates), updates / r.wall, updates ? 1e3 * t.updates / updates : 0.0,
-      env_server / r.wall, transport / r.wall, t.updates / r.wall, t.policy / r.wall, other / r.wall,
-      util::cpuLabel().c_str());
+      static_cast<long>(all_steps), r.wall, all_steps / r.wall, static_cast<long>(updates), updates / r.wall,
+      updates ? 1e3 * t.updates / updates : 0.0, env_server / r.wall, transport / r.wall, t.updates / r.wall,
+      t.policy / r.wall, other / r.wall, util::cpuLabel().c_str());
   std::fflush(stdout);
   r.updates_per_counted = static_cast<double>(updates) / trainer->totalSteps();
   r.ms_per_update = updates ? 1e3 * t.updates / updates : 0.0;
@@ -228,10 +233,11 @@ void project(const std::string& env_id, const std::string& transport, const std:
       (steps * (1 + r.eval_per_counted) + r.warmup_steps) * r.nonupdate_per_step + updates * r.ms_per_update * 1e-3;
   r.hours_1e6 = seconds / 3600.0;
   std::printf(
-      "train_projection task=%s transport=%s algo=%s profile=%s steps=1000000 hours=%.2f updates=%.0f ms_per_update=%.3f "
+      "train_projection task=%s transport=%s algo=%s profile=%s steps=1000000 hours=%.2f updates=%.0f "
+      "ms_per_update=%.3f "
       "seconds_per_interaction_without_updates=%.6f %s\n",
-      env_id.c_str(), transport.c_str(), algo_name.c_str(), profile.c_str(), r.hours_1e6, updates, r.ms_per_update, r.nonupdate_per_step,
-      util::cpuLabel().c_str());
+      env_id.c_str(), transport.c_str(), algo_name.c_str(), profile.c_str(), r.hours_1e6, updates, r.ms_per_update,
+      r.nonupdate_per_step, util::cpuLabel().c_str());
   std::fflush(stdout);
 }
 

@@ -32,7 +32,7 @@ int main(int argc, char** argv) {
   // away at the same time, and unloading the nodelet libraries (dlclose) under threads they
   // started (OpenBLAS's, oneDNN's) is not safe; the nodelets themselves are unloaded below
   auto* loader = new nodelet::Loader(true);  // advertises ~load_nodelet, ~unload_nodelet, ~list
-  ros::AsyncSpinner spinner(1);  // the load/unload services (the nodelets have their own threads)
+  ros::AsyncSpinner spinner(1);              // the load/unload services (the nodelets have their own threads)
   spinner.start();
   bool stopping = false;
   while (ros::ok()) {

@@ -155,8 +155,7 @@ void ContractEnv::stepBatch(const double* actions, const std::vector<uint8_t>& a
 
 // --- services -------------------------------------------------------------------------------------
 
-RosEnv::RosEnv(const std::string& server, double connect_timeout, const std::string& env_hint)
-    : ContractEnv(server) {
+RosEnv::RosEnv(const std::string& server, double connect_timeout, const std::string& env_hint) : ContractEnv(server) {
   if (!ros::service::waitForService(server_ + "/get_spec", ros::Duration(connect_timeout))) {
     throw std::runtime_error("no env server at " + server_ + " after " + seconds(connect_timeout) +
                              " s (env_timeout): start one (" + startHint(server_, env_hint) +
@@ -203,7 +202,8 @@ bool RosEnv::waitUntilAvailable(double timeout_seconds) {
 
 InProcessEnv::InProcessEnv(const std::string& server) : ContractEnv(server), handle_(findHandle(server)) {
   if (handle_.expired()) {
-    throw std::runtime_error("no env server nodelet " + server_ + " in this process: load mujoco_env_server/EnvServer " +
+    throw std::runtime_error("no env server nodelet " + server_ +
+                             " in this process: load mujoco_env_server/EnvServer " +
                              "into the trainer's nodelet manager, or use ~transport service");
   }
   spec_ = fetchSpec();
@@ -224,8 +224,12 @@ bool callHandle(const std::weak_ptr<cemsac_msgs::EnvServerHandle>& weak, S& srv,
 bool InProcessEnv::call(cemsac_msgs::GetSpec& srv) {
   return callHandle(handle_, srv, &cemsac_msgs::EnvServerHandle::getSpec);
 }
-bool InProcessEnv::call(cemsac_msgs::Reset& srv) { return callHandle(handle_, srv, &cemsac_msgs::EnvServerHandle::reset); }
-bool InProcessEnv::call(cemsac_msgs::Step& srv) { return callHandle(handle_, srv, &cemsac_msgs::EnvServerHandle::step); }
+bool InProcessEnv::call(cemsac_msgs::Reset& srv) {
+  return callHandle(handle_, srv, &cemsac_msgs::EnvServerHandle::reset);
+}
+bool InProcessEnv::call(cemsac_msgs::Step& srv) {
+  return callHandle(handle_, srv, &cemsac_msgs::EnvServerHandle::step);
+}
 bool InProcessEnv::call(cemsac_msgs::StepBatch& srv) {
   return callHandle(handle_, srv, &cemsac_msgs::EnvServerHandle::stepBatch);
 }

@@ -61,7 +61,9 @@ class TrainerNodelet : public RunNodelet {
 };
 
 class EvaluateNodelet : public RunNodelet {
-  void onInit() override { start("cemsac_evaluate", [this] { return runEvaluation(getPrivateNodeHandle()); }); }
+  void onInit() override {
+    start("cemsac_evaluate", [this] { return runEvaluation(getPrivateNodeHandle()); });
+  }
 };
 
 }  // namespace cemsac::node

@@ -24,14 +24,14 @@ namespace cemsac::node {
 
 // Node-level parameters (the hyperparameters are in algo::TrainerConfig).
 struct NodeOptions {
-  std::string env;                  // ~env: expected task id ("" = whatever the server serves)
-  std::string env_server = "/env";  // ~env_server: namespace of the env server's services
+  std::string env;                         // ~env: expected task id ("" = whatever the server serves)
+  std::string env_server = "/env";         // ~env_server: namespace of the env server's services
   Transport transport = Transport::kAuto;  // ~transport: auto, service or in_process (ros_env.hpp)
-  std::string bag;                  // ~bag: run bag path ("" = ~/.ros/cemsac/ENV_ALGO_sSEED_TIME.bag)
-  bool record = true;               // ~record: write the run bag
-  bool resume = false;              // ~resume: continue from the checkpoint of ~bag (or the newest matching run)
-  std::string checkpoint;           // ~checkpoint: checkpoint path ("" = the bag path with .ckpt)
-  double status_period = 1.0;       // ~status_period: seconds between /cemsac/status messages
+  std::string bag;                         // ~bag: run bag path ("" = ~/.ros/cemsac/ENV_ALGO_sSEED_TIME.bag)
+  bool record = true;                      // ~record: write the run bag
+  bool resume = false;                     // ~resume: continue from the checkpoint of ~bag (or the newest matching run)
+  std::string checkpoint;                  // ~checkpoint: checkpoint path ("" = the bag path with .ckpt)
+  double status_period = 1.0;              // ~status_period: seconds between /cemsac/status messages
 
   // Reads the options above that are set; throws std::invalid_argument naming a wrong one.
   static NodeOptions read(common::ParamReader& params);
