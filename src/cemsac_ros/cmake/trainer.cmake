@@ -135,6 +135,9 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/node/evaluate.test DEPENDENCIES cemsac_trainer cemsac_evaluate env_server)
   # a full disk under the bag and checkpoint, a damaged checkpoint, console output while running
   add_rostest(test/node/disk_full.test DEPENDENCIES cemsac_trainer env_server)
+  # a run's files are its own: no fresh run over an earlier one, no two trainers on one run,
+  # SIGINT while waiting for the env server and before the first checkpoint
+  add_rostest(test/node/run_ownership.test DEPENDENCIES cemsac_trainer env_server)
   # train.launch transport:=nodelet against transport:=service: the same runs, bit for bit, for
   # the four algorithms; the nodelet manager's exit status; SIGINT
   add_rostest(test/node/transport.test DEPENDENCIES cemsac_trainer cemsac_ros_nodelets cemsac_nodelet_manager

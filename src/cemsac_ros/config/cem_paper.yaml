@@ -6,17 +6,17 @@
 # Each key's comment gives its meaning and allowed range; docs/deviations.md lists where the
 # paper and the published code differ.
 
-# root seed of every random stream of the run ([0, 1099511627776])
+# root seed of every random stream of the run ([0, 2147483647])
 seed: 0
-# interaction steps counted towards the stopping rule (paper: 1e6) ([1, 1099511627776])
+# interaction steps counted towards the stopping rule (paper: 1e6) ([1, 2147483647])
 budget: 1000000
 # CEM-SAC: check the budget before each clone and training episode, cutting the last generation (cut_generation, Algorithm 4), or only when a generation starts (finish_generation, the published code); CEM and CEM-TD3 always finish a generation (cut_generation | finish_generation)
 budget_rule: "finish_generation"
 # deterministic, uncounted episodes per learning-curve point ([1, 1000])
 eval_episodes: 10
-# counted steps between learning-curve points; 0 = after every generation ([0, 1099511627776])
+# counted steps between learning-curve points; 0 = after every generation ([0, 2147483647])
 eval_every: 0
-# stop after this many generations; 0 = no limit ([0, 1099511627776])
+# stop after this many generations; 0 = no limit ([0, 2147483647])
 max_generations: 0
 # threads per gradient update (2 on a 2-core machine) ([1, 8])
 threads: 1
@@ -56,7 +56,7 @@ alpha_lr: 0.0003
 policy_noise: 0.2
 # TD3 target smoothing noise clip, fraction of the box half-width ([0, 10])
 noise_clip: 0.5
-# CEM-TD3: counted steps before the first gradient step ([0, 1099511627776])
+# CEM-TD3: counted steps before the first gradient step ([0, 2147483647])
 td3_start_steps: 10000
 # CEM population N (CEM-SAC samples N/2 and trains N/2 clones) ([2, 1000])
 population: 10
@@ -76,13 +76,13 @@ elitism: false
 variance_rule: "paper"
 # CEM extra variance: added then decayed (paper: eps_init in the first update) or decayed first (CEM-RL code) (add_then_decay | decay_then_add)
 eps_order: "add_then_decay"
-# replay buffer capacity in transitions ([1, 2147483648])
+# replay buffer capacity in transitions ([1, 2147483647])
 replay_capacity: 1000000
-# uniform random steps before learning starts ([0, 1099511627776])
+# uniform random steps before learning starts ([0, 2147483647])
 warmup_steps: 0
 # warm-up steps count towards the budget (true | false)
 warmup_counted: false
-# stored transitions needed before the first update ([1, 1099511627776])
+# stored transitions needed before the first update ([1, 2147483647])
 learning_starts: 256
 # gradient updates per SAC training step ([0, 1000])
 updates_per_step: 2
@@ -96,7 +96,7 @@ late_trigger_value: 0.1
 stop_rule: "beat_cem"
 # CEM-SAC beat_cem: at most this many training episodes per actor; 0 = no limit ([0, 1000000])
 max_training_episodes: 5
-# CEM-SAC: training steps per actor and generation ([1, 1099511627776])
+# CEM-SAC: training steps per actor and generation ([1, 2147483647])
 actor_step_budget: 5000
 # CEM-SAC blocks: training episodes before each scoring episode ([1, 1000])
 block_episodes: 3

@@ -6,9 +6,13 @@
 // The services stay the contract for every other client; a handle answers exactly what the
 // service of the same name answers (the env server's service callbacks are these methods).
 // Each method returns false only when the server cannot answer at all (as a failed service call).
+// `caller` names the client (its node name, as a service call's callerid does): the server lends
+// its slots to one client at a time.
 // A server that has handles looked up by name registers itself in cemsac_common's in-process
 // registry (cemsac_common/in_process.hpp) under its namespace (for example "/env").
 #pragma once
+
+#include <string>
 
 #include <cemsac_msgs/GetSpec.h>
 #include <cemsac_msgs/Reset.h>
@@ -24,10 +28,10 @@ class EnvServerHandle {
   static constexpr const char* kKind = "cemsac_msgs::EnvServerHandle/1";
 
   virtual ~EnvServerHandle() = default;
-  virtual bool getSpec(GetSpec::Request& req, GetSpec::Response& res) = 0;
-  virtual bool reset(Reset::Request& req, Reset::Response& res) = 0;
-  virtual bool step(Step::Request& req, Step::Response& res) = 0;
-  virtual bool stepBatch(StepBatch::Request& req, StepBatch::Response& res) = 0;
+  virtual bool getSpec(const GetSpec::Request& req, GetSpec::Response& res) = 0;
+  virtual bool reset(const std::string& caller, const Reset::Request& req, Reset::Response& res) = 0;
+  virtual bool step(const std::string& caller, const Step::Request& req, Step::Response& res) = 0;
+  virtual bool stepBatch(const std::string& caller, const StepBatch::Request& req, StepBatch::Response& res) = 0;
 };
 
 }  // namespace cemsac_msgs

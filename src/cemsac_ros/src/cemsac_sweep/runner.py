@@ -346,6 +346,9 @@ class Runner:
         args = ['env:=%s' % r['env'], 'algo:=%s' % r['algo'], 'profile:=%s' % r['profile'],
                 'seed:=%d' % r['seed'], 'budget:=%d' % r['budget'], 'bag:=%s' % self.bag,
                 'record:=true', 'resume:=%s' % ('true' if resume else 'false'),
+                # a fresh start here is run_one's decision (no bag, an empty one, or no
+                # checkpoint to continue from): the trainer may replace what is there
+                'overwrite:=%s' % ('false' if resume else 'true'),
                 'num_envs:=%d' % r['env_slots'], 'threads:=%d' % r['threads'],
                 'contact_forces:=%s' % r['contact_forces'], 'config:=%s' % overrides_path,
                 'env_timeout:=%g' % r['env_timeout']]

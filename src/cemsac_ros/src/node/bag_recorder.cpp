@@ -16,6 +16,9 @@
 #include <set>
 #include <stdexcept>
 
+#include <cemsac_msgs/LearningCurve.h>
+#include <cemsac_msgs/RunConfig.h>
+
 #include "cemsac/util/binary_io.hpp"
 
 namespace cemsac::node {
@@ -31,6 +34,12 @@ std::string shellQuote(const std::string& s) {
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return q + "'";
 }
+
+// A resume refused on what the bag holds (not a failure to read or write it).
+class Refused : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 }  // namespace
 
@@ -221,7 +230,7 @@ void BagRecorder::commit() {
   pending_.clear();
 }
 
-BagRecorder BagRecorder::resume(const std::string& path, const ros::Time& cutoff) {
+BagRecorder BagRecorder::resume(const std::string& path, const ros::Time& cutoff, const Expected& expected) {
   if (!fileExists(path)) {
     // the bag is gone (deleted, or record was off): start a new one
     return BagRecorder(path);
@@ -257,11 +266,48 @@ BagRecorder BagRecorder::resume(const std::string& path, const ros::Time& cutoff
     in->open(source, rosbag::bagmode::Read);
     out->open(fresh, rosbag::bagmode::Write);
     rosbag::View view(*in);
+    std::string bag_run;
+    std::vector<int64_t> bag_steps;
     for (const rosbag::MessageInstance& m : view) {
-      if (m.getTime() <= cutoff) out->write(m.getTopic(), m.getTime(), m, m.getConnectionHeader());
+      if (m.getTime() > cutoff) continue;
+      if (m.getTopic() == "/cemsac/config" && bag_run.empty()) {
+        if (auto c = m.instantiate<cemsac_msgs::RunConfig>()) bag_run = c->run_id;
+      } else if (m.getTopic() == "/cemsac/learning_curve") {
+        if (auto c = m.instantiate<cemsac_msgs::LearningCurve>()) bag_steps.push_back(static_cast<int64_t>(c->total_steps));
+      }
+      out->write(m.getTopic(), m.getTime(), m, m.getConnectionHeader());
     }
     out->close();
     in->close();
+    // the bag and the checkpoint must be of one run, and the bag must hold all the checkpoint does
+    if (bag_run != expected.run_id) {
+      throw Refused("the run bag " + path + " is of the run " + (bag_run.empty() ? "(none: no /cemsac/config)" : bag_run) +
+                    " but its checkpoint is of the run " + expected.run_id +
+                    ": a bag, its .ckpt and its .replay must be one run's; put that run's own files together, or "
+                    "start afresh with overwrite:=true");
+    }
+    if (bag_steps != expected.curve_steps) {
+      char what[256];
+      std::snprintf(what, sizeof(what),
+                    "holds %zu learning-curve point(s) (up to %ld counted steps) where its checkpoint holds %zu (up "
+                    "to %ld)",
+                    bag_steps.size(), static_cast<long>(bag_steps.empty() ? 0 : bag_steps.back()),
+                    expected.curve_steps.size(),
+                    static_cast<long>(expected.curve_steps.empty() ? 0 : expected.curve_steps.back()));
+      throw Refused("the run bag " + path + " " + what +
+                    ": it is not the bag this checkpoint was written with (an older or a changed copy put back?); "
+                    "put the run's own bag back, or start afresh with overwrite:=true");
+    }
+  } catch (const Refused& e) {
+    detachBagFile(fresh, fds_before);
+    out.release();
+    in.release();
+    std::remove(fresh.c_str());
+    if (!reindex_dir.empty()) {
+      std::remove(source.c_str());
+      rmdir(reindex_dir.c_str());
+    }
+    throw std::runtime_error(e.what());
   } catch (const std::exception& e) {
     const int err = errno;
     detachBagFile(fresh, fds_before);

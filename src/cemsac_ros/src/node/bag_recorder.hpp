@@ -8,6 +8,8 @@
 // fresh bag (the old file is kept as <bag>.before-resume), and recording goes on there.
 #pragma once
 
+#include <cstdint>
+
 #include <ros/time.h>
 #include <rosbag/bag.h>
 
@@ -21,10 +23,19 @@ class BagRecorder {
  public:
   // Starts a new bag at path (parent directories are created). Throws std::runtime_error.
   explicit BagRecorder(const std::string& path);
+  // What the checkpoint a run resumes from says the bag must hold: the run's id (its
+  // /cemsac/config) and the learning curve up to the checkpoint (the counted steps of each
+  // point, generation by generation).
+  struct Expected {
+    std::string run_id;
+    std::vector<int64_t> curve_steps;
+  };
   // Continues the bag at path: keeps its messages stamped at or before `cutoff`, drops the rest
   // (the generation a kill interrupted, and its end marker). Reindexes a copy first if the bag
-  // was left unindexed. Throws std::runtime_error with the path and what failed.
-  static BagRecorder resume(const std::string& path, const ros::Time& cutoff);
+  // was left unindexed. Refuses (std::runtime_error naming both files' contents and the fix,
+  // the bag unchanged) a bag of another run, or one that lacks part of what the checkpoint holds
+  // (an older copy put back). Throws std::runtime_error with the path and what failed.
+  static BagRecorder resume(const std::string& path, const ros::Time& cutoff, const Expected& expected);
 
   template <class M>
   void add(const std::string& topic, const ros::Time& stamp, const M& msg) {

@@ -200,7 +200,8 @@ bool RosEnv::waitUntilAvailable(double timeout_seconds) {
 
 // --- in-process -----------------------------------------------------------------------------------
 
-InProcessEnv::InProcessEnv(const std::string& server) : ContractEnv(server), handle_(findHandle(server)) {
+InProcessEnv::InProcessEnv(const std::string& server, const std::string& client)
+    : ContractEnv(server), handle_(findHandle(server)), client_(client) {
   if (handle_.expired()) {
     throw std::runtime_error("no env server nodelet " + server_ +
                              " in this process: load mujoco_env_server/EnvServer " +
@@ -210,28 +211,31 @@ InProcessEnv::InProcessEnv(const std::string& server) : ContractEnv(server), han
 }
 
 namespace {
-template <class S>
-bool callHandle(const std::weak_ptr<cemsac_msgs::EnvServerHandle>& weak, S& srv,
-                bool (cemsac_msgs::EnvServerHandle::*method)(typename S::Request&, typename S::Response&)) {
-  // held for the call: a server unloaded meanwhile is destroyed after it answered
+// The handle held for the call: a server unloaded meanwhile is destroyed after it answered.
+// Its response objects are reused, so what the server may leave alone starts empty.
+template <class S, class F>
+bool callHandle(const std::weak_ptr<cemsac_msgs::EnvServerHandle>& weak, S& srv, F&& f) {
   const std::shared_ptr<cemsac_msgs::EnvServerHandle> h = weak.lock();
   if (!h) return false;
   clearResponse(srv.response);
-  return ((*h).*method)(srv.request, srv.response);
+  return f(*h);
 }
 }  // namespace
 
 bool InProcessEnv::call(cemsac_msgs::GetSpec& srv) {
-  return callHandle(handle_, srv, &cemsac_msgs::EnvServerHandle::getSpec);
+  return callHandle(handle_, srv, [&](cemsac_msgs::EnvServerHandle& h) { return h.getSpec(srv.request, srv.response); });
 }
 bool InProcessEnv::call(cemsac_msgs::Reset& srv) {
-  return callHandle(handle_, srv, &cemsac_msgs::EnvServerHandle::reset);
+  return callHandle(handle_, srv,
+                    [&](cemsac_msgs::EnvServerHandle& h) { return h.reset(client_, srv.request, srv.response); });
 }
 bool InProcessEnv::call(cemsac_msgs::Step& srv) {
-  return callHandle(handle_, srv, &cemsac_msgs::EnvServerHandle::step);
+  return callHandle(handle_, srv,
+                    [&](cemsac_msgs::EnvServerHandle& h) { return h.step(client_, srv.request, srv.response); });
 }
 bool InProcessEnv::call(cemsac_msgs::StepBatch& srv) {
-  return callHandle(handle_, srv, &cemsac_msgs::EnvServerHandle::stepBatch);
+  return callHandle(handle_, srv,
+                    [&](cemsac_msgs::EnvServerHandle& h) { return h.stepBatch(client_, srv.request, srv.response); });
 }
 
 bool InProcessEnv::waitUntilAvailable(double timeout_seconds) {
@@ -279,36 +283,32 @@ const char* toString(Transport t) {
 }
 
 std::unique_ptr<ContractEnv> connectEnv(const std::string& server, double timeout, const std::string& env_hint,
-                                        Transport transport, const std::atomic<bool>* stop) {
+                                        Transport transport, const std::atomic<bool>* stop, const std::string& client) {
   std::unique_ptr<ContractEnv> env;
-  if (transport == Transport::kService) {
-    env = std::make_unique<RosEnv>(server, timeout, env_hint);
-  } else {
-    // a nodelet loaded into the same manager may come up after this one: wait for it (or, with
-    // auto, for its services), and look in-process first, where a nodelet registers before its
-    // services appear
-    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout);
-    for (;;) {
-      if (stop && stop->load()) throw algo::Interrupted("stopped while waiting for the env server");
-      if (findHandle(server)) {
-        env = std::make_unique<InProcessEnv>(server);
-        break;
-      }
-      if (transport == Transport::kAuto && ros::service::exists(server + "/get_spec", false)) {
-        env = std::make_unique<RosEnv>(server, timeout, env_hint);
-        break;
-      }
-      if (ros::WallTime::now() > end) {
-        throw std::runtime_error(
-            transport == Transport::kInProcess
-                ? "no env server nodelet " + server + " in this process after " + seconds(timeout) +
-                      " s (env_timeout): load mujoco_env_server/EnvServer into the trainer's nodelet manager "
-                      "(train.launch transport:=nodelet), or use ~transport service"
-                : "no env server at " + server + " after " + seconds(timeout) + " s (env_timeout): start one (" +
-                      startHint(server, env_hint) + "), set ~env_server to the server's name, or raise env_timeout");
-      }
-      ros::WallDuration(0.05).sleep();
+  // polled, not blocked on, so that a SIGINT during the wait stops the node at once; a nodelet
+  // loaded into the same manager may come up after this one, and registers before its services
+  // appear, so in-process is looked at first
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout);
+  for (;;) {
+    if (stop && stop->load()) throw algo::Interrupted("stopped while waiting for the env server " + server);
+    if (transport != Transport::kService && findHandle(server)) {
+      env = std::make_unique<InProcessEnv>(server, client.empty() ? ros::this_node::getName() : client);
+      break;
     }
+    if (transport != Transport::kInProcess && ros::service::exists(server + "/get_spec", false)) {
+      env = std::make_unique<RosEnv>(server, timeout, env_hint);
+      break;
+    }
+    if (ros::WallTime::now() > end) {
+      throw std::runtime_error(
+          transport == Transport::kInProcess
+              ? "no env server nodelet " + server + " in this process after " + seconds(timeout) +
+                    " s (env_timeout): load mujoco_env_server/EnvServer into the trainer's nodelet manager "
+                    "(train.launch transport:=nodelet), or use ~transport service"
+              : "no env server at " + server + " after " + seconds(timeout) + " s (env_timeout): start one (" +
+                    startHint(server, env_hint) + "), set ~env_server to the server's name, or raise env_timeout");
+    }
+    ros::WallDuration(0.05).sleep();
   }
   env->setStopFlag(stop);
   return env;

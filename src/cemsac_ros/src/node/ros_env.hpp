@@ -98,8 +98,9 @@ class RosEnv : public ContractEnv {
 
 class InProcessEnv : public ContractEnv {
  public:
-  // The server nodelet registered under `server` in this process (throws if there is none).
-  explicit InProcessEnv(const std::string& server);
+  // The server nodelet registered under `server` in this process (throws if there is none);
+  // client: this client's name for the server (the node's, as a service call's callerid).
+  InProcessEnv(const std::string& server, const std::string& client);
   const char* transport() const override { return "in_process"; }
   bool waitUntilAvailable(double timeout_seconds) override;
 
@@ -112,6 +113,7 @@ class InProcessEnv : public ContractEnv {
  private:
   // held weakly: an unloaded server is gone (EnvUnavailable), as a dead process is
   std::weak_ptr<cemsac_msgs::EnvServerHandle> handle_;
+  std::string client_;
 };
 
 // How the trainer reaches its env server (~transport):
@@ -124,8 +126,11 @@ Transport parseTransport(const std::string& s);  // throws std::invalid_argument
 const char* toString(Transport t);
 
 // Waits up to timeout seconds for the server on the chosen transport; throws
-// std::runtime_error naming what to start when it is not there.
+// std::runtime_error naming what to start when it is not there, algo::Interrupted when stop is
+// set meanwhile. client: the client's name in-process ("": this process's node name; a nodelet
+// gives its own, as the server lends its slots to one client at a time).
 std::unique_ptr<ContractEnv> connectEnv(const std::string& server, double timeout, const std::string& env_hint,
-                                        Transport transport, const std::atomic<bool>* stop);
+                                        Transport transport, const std::atomic<bool>* stop,
+                                        const std::string& client = "");
 
 }  // namespace cemsac::node

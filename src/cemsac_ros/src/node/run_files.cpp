@@ -1,9 +1,14 @@
 #include "run_files.hpp"
 
 #include <dirent.h>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <stdexcept>
 
 namespace cemsac::node {
@@ -35,6 +40,40 @@ std::string defaultRunDir() {
 
 std::string checkpointBeside(const std::string& bag) {
   return (endsWith(bag, ".bag") ? bag.substr(0, bag.size() - 4) : bag) + ".ckpt";
+}
+
+std::string lockBeside(const std::string& bag) {
+  return (endsWith(bag, ".bag") ? bag.substr(0, bag.size() - 4) : bag) + ".lock";
+}
+
+RunLock::RunLock(const std::string& lock_path, const std::string& what) {
+  fd_ = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) {
+    throw std::runtime_error("cannot create the lock file " + lock_path + " of " + what + ": " +
+                             std::strerror(errno) + " (is its directory writable?)");
+  }
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    ::close(fd_);
+    fd_ = -1;
+    if (err == EWOULDBLOCK) {
+      throw std::runtime_error("another process is running " + what + " now (it holds " + lock_path +
+                               "): stop it first, or give this run another bag:=");
+    }
+    throw std::runtime_error("cannot lock " + lock_path + ": " + std::strerror(err));
+  }
+}
+
+RunLock::~RunLock() {
+  if (fd_ >= 0) ::close(fd_);  // releases the lock
+}
+
+std::vector<std::string> existingRunFiles(const std::string& bag, bool record, const std::string& checkpoint) {
+  std::vector<std::string> found;
+  if (record && fileExists(bag)) found.push_back(bag);
+  if (fileExists(checkpoint)) found.push_back(checkpoint);
+  if (fileExists(replayLogBeside(checkpoint))) found.push_back(replayLogBeside(checkpoint));
+  return found;
 }
 
 std::string replayLogBeside(const std::string& checkpoint) {

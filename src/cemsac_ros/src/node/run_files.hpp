@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace cemsac::node {
 
@@ -14,6 +15,28 @@ std::string checkpointBeside(const std::string& bag);
 
 // RUN.ckpt -> RUN.replay: the replay buffer's append-only log (rl/replay_log.hpp).
 std::string replayLogBeside(const std::string& checkpoint);
+
+// RUN.bag -> RUN.lock: the lock a trainer holds on its run's files while it runs.
+std::string lockBeside(const std::string& bag);
+
+// An advisory lock (flock) on a run's lock file, held for the object's lifetime and released by
+// the kernel when the process dies, however it dies. The file itself stays (removing it would
+// let a second process lock a new file of the same name). Throws std::runtime_error naming the
+// run and the fix when another process holds it, or when the file cannot be created.
+class RunLock {
+ public:
+  RunLock(const std::string& lock_path, const std::string& what);
+  ~RunLock();
+  RunLock(const RunLock&) = delete;
+  RunLock& operator=(const RunLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+// The files of an earlier run that a fresh run at these paths would destroy: those of bag (when
+// recording), checkpoint and its replay log that exist.
+std::vector<std::string> existingRunFiles(const std::string& bag, bool record, const std::string& checkpoint);
 
 // The checkpoint resume:=true continues from: `checkpoint` when given, else the one beside `bag`
 // when given, else the newest (by modification time) `prefix`*.ckpt in `dir` (prefix names the

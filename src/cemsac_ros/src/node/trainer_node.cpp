@@ -43,6 +43,10 @@ NodeOptions NodeOptions::read(common::ParamReader& params) {
   o.record = params.flag("record", "write the run bag").value_or(o.record);
   o.resume = params.flag("resume", "continue from the checkpoint of ~bag, or of the newest run of env, algo and seed")
                  .value_or(o.resume);
+  o.overwrite = params.flag("overwrite",
+                            "a fresh run (resume false) may replace an earlier run's bag, checkpoint and replay log "
+                            "at its paths")
+                    .value_or(o.overwrite);
   o.checkpoint =
       params.text("checkpoint", "the checkpoint's path; \"\": the bag's path with .ckpt").value_or(o.checkpoint);
   if (auto p = params.real("status_period", "seconds between /cemsac/status messages")) {
@@ -51,6 +55,26 @@ NodeOptions NodeOptions::read(common::ParamReader& params) {
   if (o.env_server.empty() || o.env_server[0] != '/') o.env_server = "/" + o.env_server;
   return o;
 }
+
+namespace {
+// MemAvailable of /proc/meminfo in bytes; 0 when unknown
+double availableMemory() {
+  std::ifstream f("/proc/meminfo");
+  std::string key;
+  double kb = 0;
+  std::string unit;
+  while (f >> key >> kb >> unit) {
+    if (key == "MemAvailable:") return kb * 1024.0;
+  }
+  return 0;
+}
+
+std::string gigabytes(double bytes) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.1f GB", bytes / 1e9);
+  return buf;
+}
+}  // namespace
 
 // --- node -----------------------------------------------------------------------------------------
 
@@ -69,11 +93,13 @@ void TrainerNode::setUp() {
   const std::string blas_problem = blas::selfCheck();
   if (!blas_problem.empty()) throw std::runtime_error(blas_problem);
   // the start-up wait for the env server is env_timeout, as every later wait
-  env_ = connectEnv(options_.env_server, config_.env_timeout, options_.env, options_.transport, stop_);
+  env_ = connectEnv(options_.env_server, config_.env_timeout, options_.env, options_.transport, stop_,
+                    pnh_.getNamespace());
   if (!options_.env.empty() && options_.env != env_->spec().env_id) {
     throw std::invalid_argument("parameter ~env is " + options_.env + " but the env server at " + options_.env_server +
                                 " serves " + env_->spec().env_id + ": start the server with the same task");
   }
+  checkMemory();
   trainer_ = algo::makeTrainer(config_, *env_);
   trainer_->setObserver(this);
   trainer_->setStopFlag(stop_);
@@ -85,6 +111,20 @@ void TrainerNode::setUp() {
   config_pub_ = nh_.advertise<cemsac_msgs::RunConfig>("config", 1, true);
 }
 
+void TrainerNode::checkMemory() const {
+  // refused here, naming the figures, rather than as a std::bad_alloc naming nothing later
+  const algo::TrainerConfig::MemoryEstimate need = config_.estimateMemory(env_->spec().obs_dim, env_->spec().act_dim);
+  const double available = availableMemory();
+  if (available > 0 && need.total() > available) {
+    throw std::invalid_argument(
+        "this configuration needs about " + gigabytes(need.total()) + " of memory on " + env_->spec().env_id +
+        " (the replay buffer " + gigabytes(need.replay) + " for replay_capacity " +
+        std::to_string(config_.replay_capacity) + ", the networks " + gigabytes(need.networks) +
+        " for hidden, population and batch_size) but the machine has " + gigabytes(available) +
+        " available: lower replay_capacity, hidden or population, or free memory");
+  }
+}
+
 void TrainerNode::startFresh() {
   char stamp[32];
   const std::time_t now = std::time(nullptr);
@@ -94,6 +134,18 @@ void TrainerNode::startFresh() {
   bag_path_ = options_.bag.empty() ? defaultRunDir() + "/" + run_id_ + ".bag" : options_.bag;
   checkpoint_path_ = options_.checkpoint.empty() ? checkpointBeside(bag_path_) : options_.checkpoint;
   makeParentDirectories(checkpoint_path_);
+  makeParentDirectories(bag_path_);  // the lock file sits beside the bag, recorded or not
+  lock_ = std::make_unique<RunLock>(lockBeside(bag_path_), "the run " + bag_path_);
+  // a run's files are never destroyed implicitly: an earlier run at these paths is continued
+  // or replaced only when asked
+  const std::vector<std::string> earlier = existingRunFiles(bag_path_, options_.record, checkpoint_path_);
+  if (!earlier.empty() && !options_.overwrite) {
+    std::string list;
+    for (const auto& f : earlier) list += (list.empty() ? "" : ", ") + f;
+    throw std::invalid_argument("an earlier run's files are at this run's paths (" + list +
+                                "): resume:=true continues that run, overwrite:=true replaces it, or give this run "
+                                "another bag:=");
+  }
   attachReplayLog();
   if (options_.record) bag_.emplace(bag_path_);
   publishConfig();
@@ -111,6 +163,10 @@ void TrainerNode::attachReplayLog() {
 }
 
 void TrainerNode::resumeRun() {
+  // the named run is locked before anything of it is read: another trainer may be writing it
+  if (!options_.bag.empty()) {
+    lock_ = std::make_unique<RunLock>(lockBeside(options_.bag), "the run " + options_.bag);
+  }
   // which checkpoint: the named one, the one of the named bag, or the newest of this env/algo/seed
   const std::string path = findResumeCheckpoint(
       options_.checkpoint, options_.bag, defaultRunDir(),
@@ -120,15 +176,21 @@ void TrainerNode::resumeRun() {
   openCheckpoint(path, reader);
   const CheckpointHeader& header = reader.header;
   run_id_ = header.run_id;
-  bag_path_ = header.bag_path;
+  bag_path_ = options_.bag.empty() ? header.bag_path : options_.bag;
   checkpoint_path_ = path;
+  if (!lock_) {
+    lock_ = std::make_unique<RunLock>(lockBeside(bag_path_), "the run " + bag_path_);
+  }
   attachReplayLog();
   trainer_->load(reader.stream);
   reader.finish();
-  if (!options_.bag.empty()) bag_path_ = options_.bag;
   ROS_INFO("cemsac_trainer: resuming %s from %s at generation %ld, %ld steps", run_id_.c_str(), path.c_str(),
            static_cast<long>(trainer_->generation()), static_cast<long>(trainer_->totalSteps()));
-  if (options_.record) bag_.emplace(BagRecorder::resume(bag_path_, header.bag_stamp));
+  if (options_.record) {
+    BagRecorder::Expected expected{run_id_, {}};
+    for (const auto& c : trainer_->curve()) expected.curve_steps.push_back(c.total_steps);
+    bag_.emplace(BagRecorder::resume(bag_path_, header.bag_stamp, expected));
+  }
   publishConfig();
   if (bag_) {
     // the copied bag already starts with the config; mark where this session began
@@ -315,6 +377,10 @@ int TrainerNode::run() {
     } else {
       startFresh();
     }
+  } catch (const algo::Interrupted& e) {
+    // SIGINT/SIGTERM while waiting for the env server: nothing was written yet
+    ROS_INFO("cemsac_trainer: %s; the run did not start and wrote nothing", e.what());
+    return 0;
   } catch (const std::exception& e) {
     ROS_FATAL("cemsac_trainer: %s", e.what());
     return 1;
@@ -339,9 +405,17 @@ int TrainerNode::run() {
     // the generation in progress is abandoned: resume repeats it from the last checkpoint
     if (bag_) bag_->discardPending();
     finish(false, "interrupted");
-    ROS_INFO(
-        "cemsac_trainer: interrupted at %ld steps; the checkpoint of generation %ld is %s (resume:=true continues)",
-        static_cast<long>(trainer_->totalSteps()), static_cast<long>(trainer_->generation()), checkpoint_path_.c_str());
+    if (std::ifstream(checkpoint_path_).good()) {
+      ROS_INFO(
+          "cemsac_trainer: interrupted at %ld steps; the checkpoint of generation %ld is %s (resume:=true continues)",
+          static_cast<long>(trainer_->totalSteps()), static_cast<long>(trainer_->generation()),
+          checkpoint_path_.c_str());
+    } else {
+      ROS_INFO(
+          "cemsac_trainer: interrupted at %ld steps, before the first generation ended: no checkpoint was written, "
+          "so there is nothing to resume (start the run again, with overwrite:=true to reuse its bag:=)",
+          static_cast<long>(trainer_->totalSteps()));
+    }
     printCurve();
     return 0;
   } catch (const std::exception& e) {

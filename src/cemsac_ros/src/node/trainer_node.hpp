@@ -19,6 +19,7 @@
 #include "bag_recorder.hpp"
 #include "cemsac/algo/trainer.hpp"
 #include "ros_env.hpp"
+#include "run_files.hpp"
 
 namespace cemsac::node {
 
@@ -30,6 +31,7 @@ struct NodeOptions {
   std::string bag;                         // ~bag: run bag path ("" = ~/.ros/cemsac/ENV_ALGO_sSEED_TIME.bag)
   bool record = true;                      // ~record: write the run bag
   bool resume = false;                     // ~resume: continue from the checkpoint of ~bag (or the newest matching run)
+  bool overwrite = false;                  // ~overwrite: a fresh run may replace an earlier run's files at its paths
   std::string checkpoint;                  // ~checkpoint: checkpoint path ("" = the bag path with .ckpt)
   double status_period = 1.0;              // ~status_period: seconds between /cemsac/status messages
 
@@ -51,6 +53,7 @@ class TrainerNode : public algo::TrainerObserver {
 
  private:
   void setUp();
+  void checkMemory() const;
   void startFresh();
   void resumeRun();
   void attachReplayLog();
@@ -67,6 +70,7 @@ class TrainerNode : public algo::TrainerObserver {
   std::unique_ptr<ContractEnv> env_;
   std::unique_ptr<algo::Trainer> trainer_;
   std::optional<BagRecorder> bag_;
+  std::unique_ptr<RunLock> lock_;  // the run's files are this trainer's while it runs
   std::string run_id_, bag_path_, checkpoint_path_;
 
   ros::Publisher fitness_pub_, curve_pub_, status_pub_, episode_pub_, config_pub_;

@@ -43,7 +43,7 @@ class Evaluate(unittest.TestCase):
                 (('_checkpoint:=5',), 'parameter ~checkpoint is an integer (5) but must be a string'),
                 ((ckpt, '_episode:=3'), 'unknown parameter ~episode (did you mean ~episodes?): cemsac_evaluate reads '
                                         '~checkpoint, ~env_server, ~env, ~policy, ~episodes, ~record, '
-                                        '~connect_timeout, ~realtime, ~bag (see `roslaunch cemsac_ros '
+                                        '~connect_timeout, ~realtime, ~bag, ~transport (see `roslaunch cemsac_ros '
                                         'evaluate.launch --ros-args`)'),
                 (('_checkpiont:=/x.ckpt',), 'unknown parameter ~checkpiont (did you mean ~checkpoint?)'),
                 ((), 'parameter ~checkpoint is required')]:

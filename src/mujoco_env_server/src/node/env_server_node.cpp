@@ -4,6 +4,9 @@
 #include <optional>
 #include <stdexcept>
 
+#include <ros/network.h>
+#include <xmlrpcpp/XmlRpcClient.h>
+
 #include <cemsac_msgs/EnvState.h>
 #include <cemsac_msgs/EpisodeSummary.h>
 #include <cemsac_common/ros_param_source.hpp>
@@ -82,10 +85,10 @@ void EnvServerNode::advertise() {
   // nothing is queued
   state_pub_ = pnh_.advertise<cemsac_msgs::EnvState>("state", 20000);
   episode_pub_ = pnh_.advertise<cemsac_msgs::EpisodeSummary>("episode", 1000);
-  get_spec_srv_ = pnh_.advertiseService("get_spec", &EnvServerNode::getSpec, this);
-  reset_srv_ = pnh_.advertiseService("reset", &EnvServerNode::reset, this);
-  step_srv_ = pnh_.advertiseService("step", &EnvServerNode::step, this);
-  step_batch_srv_ = pnh_.advertiseService("step_batch", &EnvServerNode::stepBatch, this);
+  get_spec_srv_ = pnh_.advertiseService("get_spec", &EnvServerNode::onGetSpec, this);
+  reset_srv_ = pnh_.advertiseService("reset", &EnvServerNode::onReset, this);
+  step_srv_ = pnh_.advertiseService("step", &EnvServerNode::onStep, this);
+  step_batch_srv_ = pnh_.advertiseService("step_batch", &EnvServerNode::onStepBatch, this);
   get_state_srv_ = pnh_.advertiseService("get_state", &EnvServerNode::onGetState, this);
   set_state_srv_ = pnh_.advertiseService("set_state", &EnvServerNode::onSetState, this);
   view_ = SlotView::create(pnh_, config_.view, pool_->env(0));
@@ -124,7 +127,7 @@ uint8_t EnvServerNode::refusalStatus(const Env& e) {
                                              : cemsac_msgs::Step::Response::EPISODE_OVER;
 }
 
-bool EnvServerNode::getSpec(cemsac_msgs::GetSpec::Request&, cemsac_msgs::GetSpec::Response& res) {
+bool EnvServerNode::getSpec(const cemsac_msgs::GetSpec::Request&, cemsac_msgs::GetSpec::Response& res) {
   std::lock_guard<std::mutex> lock(mutex_);
   const Env& e = pool_->env(0);
   res.env_id = config_.env_id;
@@ -143,8 +146,11 @@ bool EnvServerNode::getSpec(cemsac_msgs::GetSpec::Request&, cemsac_msgs::GetSpec
   return true;
 }
 
-bool EnvServerNode::reset(cemsac_msgs::Reset::Request& req, cemsac_msgs::Reset::Response& res) {
+bool EnvServerNode::reset(const std::string& caller, const cemsac_msgs::Reset::Request& req,
+                          cemsac_msgs::Reset::Response& res) {
   std::lock_guard<std::mutex> lock(mutex_);
+  res.message = claim(caller);
+  if (!res.message.empty()) return true;
   res.message = checkIndex(req.env_index);
   if (!res.message.empty()) return true;
   Env& e = pool_->env(req.env_index);
@@ -156,10 +162,13 @@ bool EnvServerNode::reset(cemsac_msgs::Reset::Request& req, cemsac_msgs::Reset::
   return true;
 }
 
-bool EnvServerNode::step(cemsac_msgs::Step::Request& req, cemsac_msgs::Step::Response& res) {
+bool EnvServerNode::step(const std::string& caller, const cemsac_msgs::Step::Request& req,
+                         cemsac_msgs::Step::Response& res) {
   std::lock_guard<std::mutex> lock(mutex_);
   using Res = cemsac_msgs::Step::Response;
   res.status = Res::BAD_REQUEST;
+  res.message = claim(caller);
+  if (!res.message.empty()) return true;
   res.message = checkIndex(req.env_index);
   if (!res.message.empty()) return true;
   Env& e = pool_->env(req.env_index);
@@ -188,11 +197,14 @@ bool EnvServerNode::step(cemsac_msgs::Step::Request& req, cemsac_msgs::Step::Res
   return true;
 }
 
-bool EnvServerNode::stepBatch(cemsac_msgs::StepBatch::Request& req, cemsac_msgs::StepBatch::Response& res) {
+bool EnvServerNode::stepBatch(const std::string& caller, const cemsac_msgs::StepBatch::Request& req,
+                              cemsac_msgs::StepBatch::Response& res) {
   std::lock_guard<std::mutex> lock(mutex_);
   using Res = cemsac_msgs::StepBatch::Response;
   const int n = pool_->size();
   res.status = Res::BAD_REQUEST;
+  res.message = claim(caller);
+  if (!res.message.empty()) return true;
   if (!req.active.empty() && req.active.size() != static_cast<size_t>(n)) {
     res.message = "active has " + std::to_string(req.active.size()) + " flags but this server has " +
                   std::to_string(n) + " slots: send one flag per slot, or none to step every slot";
@@ -247,8 +259,12 @@ bool EnvServerNode::onGetState(cemsac_msgs::GetState::Request& req, cemsac_msgs:
   return true;
 }
 
-bool EnvServerNode::onSetState(cemsac_msgs::SetState::Request& req, cemsac_msgs::SetState::Response& res) {
+bool EnvServerNode::onSetState(Event<cemsac_msgs::SetState>& event) {
+  const cemsac_msgs::SetState::Request& req = event.getRequest();
+  cemsac_msgs::SetState::Response& res = event.getResponse();
   std::lock_guard<std::mutex> lock(mutex_);
+  res.message = claim(event.getCallerName());
+  if (!res.message.empty()) return true;
   res.message = checkIndex(req.env_index);
   if (!res.message.empty()) return true;
   Env& e = pool_->env(req.env_index);
@@ -266,6 +282,42 @@ bool EnvServerNode::onSetState(cemsac_msgs::SetState::Request& req, cemsac_msgs:
   if (view_) view_->onNewState(req.env_index, e);
   res.success = true;
   return true;
+}
+
+namespace {
+// Whether the node `name` is alive: the master knows it and it answers on its API (a killed
+// node stays registered until another takes its name).
+bool nodeAlive(const std::string& name) {
+  XmlRpc::XmlRpcValue args, result, payload;
+  args[0] = ros::this_node::getName();
+  args[1] = name;
+  if (!ros::master::execute("lookupNode", args, result, payload, false)) return false;
+  std::string host;
+  uint32_t port = 0;
+  if (payload.getType() != XmlRpc::XmlRpcValue::TypeString ||
+      !ros::network::splitURI(static_cast<std::string>(payload), host, port)) {
+    return false;
+  }
+  XmlRpc::XmlRpcClient client(host.c_str(), static_cast<int>(port), "/");
+  XmlRpc::XmlRpcValue ping, answer;
+  ping[0] = ros::this_node::getName();
+  const bool ok = client.execute("getPid", ping, answer);
+  client.close();
+  return ok;
+}
+}  // namespace
+
+std::string EnvServerNode::claim(const std::string& caller) {
+  if (caller.empty() || caller == user_) return "";
+  if (!user_.empty() && nodeAlive(user_)) {
+    return "this env server's slots are in use by " + user_ +
+           " (a second trainer would step the first one's episodes): start an env server of its own for " + caller +
+           " (rosrun mujoco_env_server env_server __name:=env2 _env:=" + config_.env_id +
+           ") and set the client's ~env_server to it";
+  }
+  if (!user_.empty()) ROS_INFO("env_server: %s is gone; its slots go to %s", user_.c_str(), caller.c_str());
+  user_ = caller;
+  return "";
 }
 
 void EnvServerNode::publishStep(int slot, const double* action, const double* observation, double reward,

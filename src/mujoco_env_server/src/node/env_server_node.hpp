@@ -61,15 +61,31 @@ class EnvServerNode : public cemsac_msgs::EnvServerHandle {
 
   const EnvPool& pool() const { return *pool_; }
 
-  // The contract (the service callbacks, and the in-process handle)
-  bool getSpec(cemsac_msgs::GetSpec::Request& req, cemsac_msgs::GetSpec::Response& res) override;
-  bool reset(cemsac_msgs::Reset::Request& req, cemsac_msgs::Reset::Response& res) override;
-  bool step(cemsac_msgs::Step::Request& req, cemsac_msgs::Step::Response& res) override;
-  bool stepBatch(cemsac_msgs::StepBatch::Request& req, cemsac_msgs::StepBatch::Response& res) override;
+  // The contract (the in-process handle; the service callbacks call it with their callerid).
+  // The slots are lent to one client at a time: reset, step, step_batch and set_state from
+  // another client are refused (BAD_REQUEST, naming the client that holds them) while that
+  // client's node is alive; get_spec and get_state are open to everyone.
+  bool getSpec(const cemsac_msgs::GetSpec::Request& req, cemsac_msgs::GetSpec::Response& res) override;
+  bool reset(const std::string& caller, const cemsac_msgs::Reset::Request& req,
+             cemsac_msgs::Reset::Response& res) override;
+  bool step(const std::string& caller, const cemsac_msgs::Step::Request& req, cemsac_msgs::Step::Response& res) override;
+  bool stepBatch(const std::string& caller, const cemsac_msgs::StepBatch::Request& req,
+                 cemsac_msgs::StepBatch::Response& res) override;
 
  private:
+  template <class S>
+  using Event = ros::ServiceEvent<typename S::Request, typename S::Response>;
+  bool onGetSpec(Event<cemsac_msgs::GetSpec>& e) { return getSpec(e.getRequest(), e.getResponse()); }
+  bool onReset(Event<cemsac_msgs::Reset>& e) { return reset(e.getCallerName(), e.getRequest(), e.getResponse()); }
+  bool onStep(Event<cemsac_msgs::Step>& e) { return step(e.getCallerName(), e.getRequest(), e.getResponse()); }
+  bool onStepBatch(Event<cemsac_msgs::StepBatch>& e) {
+    return stepBatch(e.getCallerName(), e.getRequest(), e.getResponse());
+  }
   bool onGetState(cemsac_msgs::GetState::Request& req, cemsac_msgs::GetState::Response& res);
-  bool onSetState(cemsac_msgs::SetState::Request& req, cemsac_msgs::SetState::Response& res);
+  bool onSetState(Event<cemsac_msgs::SetState>& e);
+  // "" when caller may use the slots (it becomes the client that holds them), else the refusal.
+  // Called with mutex_ held.
+  std::string claim(const std::string& caller);
 
   // "" when env_index names a slot, else the message to answer with.
   std::string checkIndex(int env_index) const;
@@ -83,6 +99,7 @@ class EnvServerNode : public cemsac_msgs::EnvServerHandle {
   ros::NodeHandle pnh_;
   EnvServerConfig config_;
   std::mutex mutex_;  // one call at a time: service callbacks and in-process calls
+  std::string user_;  // the client whose episodes the slots hold ("" = none yet)
   std::unique_ptr<EnvPool> pool_;
   BatchResult batch_;
   std::vector<double> info_;

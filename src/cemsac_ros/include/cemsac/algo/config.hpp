@@ -177,6 +177,16 @@ struct TrainerConfig {
   // Range checks of every field and cross-field checks; throws std::invalid_argument with the
   // parameter's name, its value, and the allowed range or values.
   void validate() const;
+
+  // About how much memory a run of this configuration holds on a task of these sizes, in bytes:
+  // the replay buffer (allocated whole at start) and the networks (the CEM population and
+  // distribution, the trained actors and critics with their targets, gradients and Adam moments,
+  // the minibatch activations). An estimate, for refusing at start what the machine cannot hold.
+  struct MemoryEstimate {
+    double replay = 0, networks = 0;
+    double total() const { return replay + networks; }
+  };
+  MemoryEstimate estimateMemory(int obs_dim, int act_dim) const;
   // key -> value as text, sorted by key (for the run bag and checkpoints).
   std::vector<std::pair<std::string, std::string>> entries() const;
   // The configuration whose entries() are these (a checkpoint's); unknown keys or bad values

@@ -1,4 +1,5 @@
 #include "cemsac/algo/config.hpp"
+#include "cemsac/rl/replay_buffer.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -151,7 +152,9 @@ const std::vector<std::string>& TrainerConfig::algos() { return namesOf<Algo, 4>
 const std::vector<std::string>& TrainerConfig::profiles() { return namesOf<Profile, 2>(); }
 
 void TrainerConfig::visit(ParamVisitor& v) {
-  const int64_t big = int64_t(1) << 40;
+  // the largest integer a ROS parameter carries (XML-RPC's i4): a larger documented maximum
+  // would be accepted here but die in roslaunch
+  const int64_t big = 2147483647;
   v.choice("algo", {algo, algos()}, "the algorithm: CEM-SAC (Algorithm 4) or a baseline");
   v.choice("profile", {profile, profiles()},
            "paper: the paper's text and Table II; reference_code: the published code's defaults");
@@ -204,7 +207,7 @@ void TrainerConfig::visit(ParamVisitor& v) {
   v.choice(
       "eps_order", {eps_order, namesOf<es::EpsOrder, 2>()},
       "CEM extra variance: added then decayed (paper: eps_init in the first update) or decayed first (CEM-RL code)");
-  v.integer("replay_capacity", replay_capacity, 1, int64_t(1) << 31, "replay buffer capacity in transitions");
+  v.integer("replay_capacity", replay_capacity, 1, big, "replay buffer capacity in transitions");
   v.integer("warmup_steps", warmup_steps, 0, big, "uniform random steps before learning starts");
   v.flag("warmup_counted", warmup_counted, "warm-up steps count towards the budget");
   v.integer("learning_starts", learning_starts, 1, big, "stored transitions needed before the first update");
@@ -294,6 +297,32 @@ TrainerConfig TrainerConfig::defaults(Algo algo, Profile profile) {
     c.eval_every = code ? 5000 : 0;
   }
   return c;
+}
+
+TrainerConfig::MemoryEstimate TrainerConfig::estimateMemory(int obs_dim, int act_dim) const {
+  auto params = [&](int in, int out) {
+    double p = 0;
+    int prev = in;
+    for (int h : hidden) {
+      p += (prev + 1.0) * h;
+      prev = h;
+    }
+    return p + (prev + 1.0) * out;
+  };
+  const double actor = params(obs_dim, 2 * act_dim);  // SAC's mean and log-std (TD3's: fewer)
+  const double critic = params(obs_dim + act_dim, 1);
+  MemoryEstimate m;
+  if (algo != Algo::kCem) {
+    m.replay = static_cast<double>(replay_capacity) * rl::ReplayBuffer::bytesPerTransition(obs_dim, act_dim);
+  }
+  // fp32 values: the population's actors with the CEM mean and variance, a trained actor with
+  // its gradient and Adam's two moments, two critics and their targets with gradients and
+  // moments; then the activations of a minibatch (a few buffers per layer of the widest width)
+  const double individuals = algo == Algo::kSac ? 0.0 : static_cast<double>(population) + 2.0;
+  const double widest = hidden.empty() ? 1.0 : *std::max_element(hidden.begin(), hidden.end());
+  m.networks = 4.0 * (actor * (individuals + 4.0) + critic * 2.0 * 5.0) +
+               4.0 * static_cast<double>(batch_size) * widest * (hidden.size() + 1.0) * 8.0;
+  return m;
 }
 
 void TrainerConfig::validate() const {
