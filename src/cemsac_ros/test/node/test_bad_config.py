@@ -53,6 +53,34 @@ class BadConfig(unittest.TestCase):
         self.assertEqual(rc, 1, out)
         self.assertIn('cem_sac, sac, cem, cem_td3', out)
 
+    def test_a_configuration_the_machine_cannot_hold_is_refused_with_the_figures(self):
+        # before: std::bad_alloc naming no parameter (or 3 GB allocated, then bad_alloc)
+        rc, out = run_trainer('_replay_capacity:=2147483647', '_algo:=sac')
+        self.assertEqual(rc, 1, out)
+        self.assertIn('this configuration needs about', out)
+        self.assertIn('the replay buffer', out)
+        self.assertIn('replay_capacity 2147483647', out)
+        self.assertIn('available: lower replay_capacity', out)
+        self.assertNotIn('bad_alloc', out)
+        # a list cannot be given as _hidden:= (roscpp reads it as a string): set it for the next run's node
+        subprocess.run(['rosparam', 'set', '/bad_trainer_%d/hidden' % (_runs[0] + 1), '[4096, 4096]'], check=True)
+        rc, out = run_trainer('_population:=1000', '_replay_capacity:=1000')
+        self.assertEqual(rc, 1, out)
+        self.assertIn('this configuration needs about', out)
+        self.assertNotIn('bad_alloc', out)
+
+    def test_documented_integer_ranges_fit_a_ros_parameter(self):
+        # XML-RPC carries 32-bit integers: a larger documented maximum dies in roslaunch
+        for algo in ('cem_sac', 'sac', 'cem', 'cem_td3'):
+            printed = subprocess.run(['rosrun', 'cemsac_ros', 'cemsac_trainer', '--print-defaults', algo],
+                                     capture_output=True, text=True, check=True).stdout
+            for line in printed.splitlines():
+                if line.startswith('#') and '([' in line:
+                    for bound in line.rsplit('([', 1)[1].split(']')[0].split(','):
+                        bound = bound.strip()
+                        if bound.lstrip('-').isdigit():
+                            self.assertLessEqual(abs(int(bound)), 2147483647, line)
+
     def test_unknown_parameter_is_a_typo(self):
         rc, out = run_trainer('_alpah:=0.1')
         self.assertEqual(rc, 1, out)
