@@ -68,11 +68,19 @@ RunLock::~RunLock() {
   if (fd_ >= 0) ::close(fd_);  // releases the lock
 }
 
+namespace {
+// a run's file: a regular file (a bag:= of /dev/full, say, is no earlier run)
+bool regularFile(const std::string& p) {
+  struct stat st;
+  return stat(p.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+}
+}  // namespace
+
 std::vector<std::string> existingRunFiles(const std::string& bag, bool record, const std::string& checkpoint) {
   std::vector<std::string> found;
-  if (record && fileExists(bag)) found.push_back(bag);
-  if (fileExists(checkpoint)) found.push_back(checkpoint);
-  if (fileExists(replayLogBeside(checkpoint))) found.push_back(replayLogBeside(checkpoint));
+  if (record && regularFile(bag)) found.push_back(bag);
+  if (regularFile(checkpoint)) found.push_back(checkpoint);
+  if (regularFile(replayLogBeside(checkpoint))) found.push_back(replayLogBeside(checkpoint));
   return found;
 }
 

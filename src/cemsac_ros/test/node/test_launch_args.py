@@ -64,6 +64,13 @@ class TypoInAnArgument(unittest.TestCase):
         rc, out = roslaunch('cemsac_ros', 'evaluate.launch', 'env:=hopper-v3', 'checkpoint:=/nonexistent.ckpt')
         self.assertNamesArgument(rc, out, 'evaluate.launch: env:=hopper-v3 is not a task; valid values:', TASKS)
 
+    def test_transport(self):
+        rc, out = roslaunch('cemsac_ros', 'train.launch', 'transport:=nodlet')
+        self.assertNamesArgument(rc, out, 'train.launch: transport:=nodlet is not a transport', ('nodelet', 'service'))
+        rc, out = roslaunch('cemsac_ros', 'evaluate.launch', 'env:=Hopper-v3', 'checkpoint:=/nonexistent.ckpt',
+                            'transport:=tcp')
+        self.assertNamesArgument(rc, out, 'evaluate.launch: transport:=tcp is not a transport', ('nodelet', 'service'))
+
 
 class ValidArguments(unittest.TestCase):
     """The negative control: every valid value passes and the launch files load."""
@@ -92,7 +99,13 @@ class ValidArguments(unittest.TestCase):
         self.assertEqual(params['/cemsac_trainer/algo'], 'sac')
         self.assertEqual(params['/cemsac_trainer/profile'], 'reference_code')
         self.assertEqual(params['/env/env'], 'Hopper-v3')
-        self.assertEqual(params['/cemsac/launch_arguments'], 'algo:=sac env:=Hopper-v3 profile:=reference_code')
+        self.assertEqual(params['/cemsac/launch_arguments'],
+                         'algo:=sac env:=Hopper-v3 profile:=reference_code transport:=nodelet')
+        # the default transport: the trainer reaches its env server in-process
+        self.assertEqual(params['/cemsac_trainer/transport'], 'in_process')
+        rc, out, err = dump_params('train.launch', 'env:=Hopper-v3', 'transport:=service')
+        self.assertEqual(rc, 0, err)
+        self.assertEqual(yaml.safe_load(out)['/cemsac_trainer/transport'], 'service')
 
     def test_evaluate_launch_loads_with_a_valid_env(self):
         rc, out, err = dump_params('evaluate.launch', 'env:=Ant-v3', 'checkpoint:=/tmp/run.ckpt')
