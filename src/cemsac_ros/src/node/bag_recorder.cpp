@@ -273,7 +273,8 @@ BagRecorder BagRecorder::resume(const std::string& path, const ros::Time& cutoff
       if (m.getTopic() == "/cemsac/config" && bag_run.empty()) {
         if (auto c = m.instantiate<cemsac_msgs::RunConfig>()) bag_run = c->run_id;
       } else if (m.getTopic() == "/cemsac/learning_curve") {
-        if (auto c = m.instantiate<cemsac_msgs::LearningCurve>()) bag_steps.push_back(static_cast<int64_t>(c->total_steps));
+        if (auto c = m.instantiate<cemsac_msgs::LearningCurve>())
+          bag_steps.push_back(static_cast<int64_t>(c->total_steps));
       }
       out->write(m.getTopic(), m.getTime(), m, m.getConnectionHeader());
     }
@@ -281,8 +282,9 @@ BagRecorder BagRecorder::resume(const std::string& path, const ros::Time& cutoff
     in->close();
     // the bag and the checkpoint must be of one run, and the bag must hold all the checkpoint does
     if (bag_run != expected.run_id) {
-      throw Refused("the run bag " + path + " is of the run " + (bag_run.empty() ? "(none: no /cemsac/config)" : bag_run) +
-                    " but its checkpoint is of the run " + expected.run_id +
+      throw Refused("the run bag " + path + " is of the run " +
+                    (bag_run.empty() ? "(none: no /cemsac/config)" : bag_run) + " but its checkpoint is of the run " +
+                    expected.run_id +
                     ": a bag, its .ckpt and its .replay must be one run's; put that run's own files together, or "
                     "start afresh with overwrite:=true");
     }

@@ -92,7 +92,8 @@ int runEvaluation(ros::NodeHandle& pnh) {
   std::ifstream& is = reader.stream;
   const algo::TrainerConfig config = algo::Trainer::peekConfig(is);
 
-  const std::unique_ptr<ContractEnv> env_ptr = connectEnv(server, connect_timeout, expected_env, transport, nullptr, pnh.getNamespace());
+  const std::unique_ptr<ContractEnv> env_ptr =
+      connectEnv(server, connect_timeout, expected_env, transport, nullptr, pnh.getNamespace());
   ContractEnv& env = *env_ptr;
   if (!expected_env.empty() && expected_env != env.spec().env_id) {
     throw std::invalid_argument("parameter ~env is " + expected_env + " but the env server at " + server + " serves " +

@@ -223,7 +223,8 @@ bool callHandle(const std::weak_ptr<cemsac_msgs::EnvServerHandle>& weak, S& srv,
 }  // namespace
 
 bool InProcessEnv::call(cemsac_msgs::GetSpec& srv) {
-  return callHandle(handle_, srv, [&](cemsac_msgs::EnvServerHandle& h) { return h.getSpec(srv.request, srv.response); });
+  return callHandle(handle_, srv,
+                    [&](cemsac_msgs::EnvServerHandle& h) { return h.getSpec(srv.request, srv.response); });
 }
 bool InProcessEnv::call(cemsac_msgs::Reset& srv) {
   return callHandle(handle_, srv,

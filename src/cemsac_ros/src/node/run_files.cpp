@@ -49,8 +49,8 @@ std::string lockBeside(const std::string& bag) {
 RunLock::RunLock(const std::string& lock_path, const std::string& what) {
   fd_ = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd_ < 0) {
-    throw std::runtime_error("cannot create the lock file " + lock_path + " of " + what + ": " +
-                             std::strerror(errno) + " (is its directory writable?)");
+    throw std::runtime_error("cannot create the lock file " + lock_path + " of " + what + ": " + std::strerror(errno) +
+                             " (is its directory writable?)");
   }
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     const int err = errno;

@@ -43,9 +43,10 @@ NodeOptions NodeOptions::read(common::ParamReader& params) {
   o.record = params.flag("record", "write the run bag").value_or(o.record);
   o.resume = params.flag("resume", "continue from the checkpoint of ~bag, or of the newest run of env, algo and seed")
                  .value_or(o.resume);
-  o.overwrite = params.flag("overwrite",
-                            "a fresh run (resume false) may replace an earlier run's bag, checkpoint and replay log "
-                            "at its paths")
+  o.overwrite = params
+                    .flag("overwrite",
+                          "a fresh run (resume false) may replace an earlier run's bag, checkpoint and replay log "
+                          "at its paths")
                     .value_or(o.overwrite);
   o.checkpoint =
       params.text("checkpoint", "the checkpoint's path; \"\": the bag's path with .ckpt").value_or(o.checkpoint);
@@ -116,12 +117,12 @@ void TrainerNode::checkMemory() const {
   const algo::TrainerConfig::MemoryEstimate need = config_.estimateMemory(env_->spec().obs_dim, env_->spec().act_dim);
   const double available = availableMemory();
   if (available > 0 && need.total() > available) {
-    throw std::invalid_argument(
-        "this configuration needs about " + gigabytes(need.total()) + " of memory on " + env_->spec().env_id +
-        " (the replay buffer " + gigabytes(need.replay) + " for replay_capacity " +
-        std::to_string(config_.replay_capacity) + ", the networks " + gigabytes(need.networks) +
-        " for hidden, population and batch_size) but the machine has " + gigabytes(available) +
-        " available: lower replay_capacity, hidden or population, or free memory");
+    throw std::invalid_argument("this configuration needs about " + gigabytes(need.total()) + " of memory on " +
+                                env_->spec().env_id + " (the replay buffer " + gigabytes(need.replay) +
+                                " for replay_capacity " + std::to_string(config_.replay_capacity) + ", the networks " +
+                                gigabytes(need.networks) +
+                                " for hidden, population and batch_size) but the machine has " + gigabytes(available) +
+                                " available: lower replay_capacity, hidden or population, or free memory");
   }
 }
 

@@ -68,7 +68,8 @@ class EnvServerNode : public cemsac_msgs::EnvServerHandle {
   bool getSpec(const cemsac_msgs::GetSpec::Request& req, cemsac_msgs::GetSpec::Response& res) override;
   bool reset(const std::string& caller, const cemsac_msgs::Reset::Request& req,
              cemsac_msgs::Reset::Response& res) override;
-  bool step(const std::string& caller, const cemsac_msgs::Step::Request& req, cemsac_msgs::Step::Response& res) override;
+  bool step(const std::string& caller, const cemsac_msgs::Step::Request& req,
+            cemsac_msgs::Step::Response& res) override;
   bool stepBatch(const std::string& caller, const cemsac_msgs::StepBatch::Request& req,
                  cemsac_msgs::StepBatch::Response& res) override;
 
