@@ -247,12 +247,20 @@ BagRecorder BagRecorder::resume(const std::string& path, const ros::Time& cutoff
       char tmpl[] = "/tmp/cemsac_reindex_XXXXXX";
       if (!mkdtemp(tmpl)) throw std::runtime_error("cannot create a temporary directory to reindex " + path);
       reindex_dir = tmpl;
-      const std::string cmd =
-          "rosbag reindex --output-dir " + shellQuote(reindex_dir) + " " + shellQuote(path) + " > /dev/null 2>&1";
-      if (std::system(cmd.c_str()) != 0) {
-        throw std::runtime_error("the run bag " + path + " is damaged and `rosbag reindex` could not repair it");
-      }
       source = reindex_dir + "/" + path.substr(path.rfind('/') + 1);
+      // the workspace's reindex (cemsac_analysis/reindex.py, the one the tools use): it keeps
+      // every complete chunk of a bag cut inside its index, where `rosbag reindex` drops the
+      // last chunk or all of them; rosbag's own only when that module is not installed
+      const std::string cmd =
+          "/usr/bin/python3 -c 'import sys; from cemsac_analysis.reindex import reindexed_copy; "
+          "reindexed_copy(sys.argv[1], sys.argv[2])' " +
+          shellQuote(path) + " " + shellQuote(source) + " > /dev/null 2>&1 || rosbag reindex --output-dir " +
+          shellQuote(reindex_dir) + " " + shellQuote(path) + " > /dev/null 2>&1";
+      if (std::system(cmd.c_str()) != 0) {
+        throw std::runtime_error("the run bag " + path +
+                                 " is damaged and could not be reindexed (rosrun cemsac_ros run_outcome --repair " +
+                                 path + " says why)");
+      }
     }
   }
   const std::string fresh = path + ".resume.tmp";

@@ -3,7 +3,8 @@
 // Messages are buffered during a generation and written at its end by commit(), which opens
 // the bag in append mode, writes, and closes it again. Between commits the file on disk is a
 // complete, indexed bag holding every finished generation; a SIGKILL during the few
-// milliseconds of a commit leaves at worst an unindexed tail that `rosbag reindex` recovers.
+// milliseconds of a commit leaves at worst an unindexed tail that resume reindexes on a copy
+// (cemsac_analysis/reindex.py; `rosrun cemsac_ros run_outcome --repair` by hand).
 // A resumed run rebuilds the bag: the messages up to the checkpoint's time are copied into a
 // fresh bag (the old file is kept as <bag>.before-resume), and recording goes on there.
 #pragma once

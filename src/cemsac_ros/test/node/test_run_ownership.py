@@ -171,6 +171,22 @@ class RunOwnership(unittest.TestCase):
         rc, out = run_trainer('_algo:=cem', '_budget:=1500', '_overwrite:=true', '_bag:=' + other)
         self.assertEqual(rc, 0, out)
 
+    def test_resume_of_a_bag_cut_inside_its_index_keeps_every_generation(self):
+        from cemsac_analysis.reindex import header_index_pos
+        rc, out = run_trainer('_algo:=cem', '_budget:=800', '_bag:=' + self.bag)
+        self.assertEqual(rc, 0, out)
+        points = [(m.generation, m.total_steps) for m in read_bag(self.bag)['/cemsac/learning_curve']]
+        index_pos = header_index_pos(self.bag)
+        self.assertTrue(index_pos and index_pos < os.path.getsize(self.bag))
+        with open(self.bag, 'r+b') as f:  # every chunk intact, the index cut
+            f.truncate(index_pos + 20)
+        rc, out = run_trainer('_algo:=cem', '_budget:=1600', '_resume:=true', '_bag:=' + self.bag)
+        self.assertEqual(rc, 0, out)
+        curve = read_bag(self.bag)['/cemsac/learning_curve']
+        # rosbag reindex would drop the last chunk (or all): every curve point before the cut is there
+        self.assertEqual([(m.generation, m.total_steps) for m in curve][:len(points)], points)
+        self.assertGreater(len(curve), len(points))
+
 
 if __name__ == '__main__':
     rostest.rosrun('cemsac_ros', 'test_run_ownership', RunOwnership, sys.argv)
