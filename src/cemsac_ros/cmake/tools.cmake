@@ -1,6 +1,7 @@
 ## Tools: the rospy analysis tools (plot_runs, summarize_runs, run_generations, live_plot,
 ## make_test_bag), the sweep tools (sweep, run_one, run_outcome; src/cemsac_sweep), the replay
-## launch file, and their tests. Included by CMakeLists.txt after catkin_package();
+## launch file, the Python env server example (examples/point_reach_env; src/cemsac_env), and
+## their tests. Included by CMakeLists.txt after catkin_package();
 ## the Python library src/cemsac_analysis is installed by catkin_python_setup() (setup.py).
 
 ## Executables: wrappers with Debian's interpreter in devel and install space
@@ -16,6 +17,10 @@ catkin_install_python(PROGRAMS
   scripts/run_outcome
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
+
+## The example of docs/env_contract.md: an env server in pure Python (PointReach-v0) on the
+## cemsac_env library (src/cemsac_env, installed by setup.py): rosrun cemsac_ros point_reach_env
+catkin_install_python(PROGRAMS examples/point_reach_env DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # replay.launch is installed with the whole launch/ folder (trainer.cmake)
 

@@ -138,6 +138,9 @@ if(CATKIN_ENABLE_TESTING)
   # a run's files are its own: no fresh run over an earlier one, no two trainers on one run,
   # SIGINT while waiting for the env server and before the first checkpoint
   add_rostest(test/node/run_ownership.test DEPENDENCIES cemsac_trainer env_server)
+  # an env server of our own in Python (examples/point_reach_env, cemsac_env.EnvServer): its
+  # contract answers, and SAC and CEM-SAC learn its task with nothing of the MuJoCo task list
+  add_rostest(test/node/python_env.test DEPENDENCIES cemsac_trainer)
   # train.launch transport:=nodelet against transport:=service: the same runs, bit for bit, for
   # the four algorithms; the nodelet manager's exit status; SIGINT
   add_rostest(test/node/transport.test DEPENDENCIES cemsac_trainer cemsac_ros_nodelets cemsac_nodelet_manager
