@@ -85,6 +85,15 @@ void ContractEnv::checkSameTask(const algo::EnvSpec& s) const {
   }
 }
 
+void ContractEnv::checkSize(size_t got, size_t expected, const char* what, const char* field) const {
+  // a server of another implementation may answer wrongly; never read or write past a buffer
+  if (got != expected) {
+    throw std::runtime_error(server_ + "/" + what + " answered " + std::to_string(got) + " " + field +
+                             " values where its spec (get_spec) makes " + std::to_string(expected) +
+                             ": the env server breaks the contract (docs/env_contract.md)");
+  }
+}
+
 template <class S>
 void ContractEnv::invoke(S& srv, const char* what) {
   ++calls_;
@@ -115,6 +124,7 @@ void ContractEnv::reset(int slot, uint64_t seed, double* obs) {
   r.request.seed = static_cast<int64_t>(seed & 0x7fffffffffffffffULL);
   invoke(r, "reset");
   if (!r.response.success) throw std::runtime_error(server_ + "/reset refused the request: " + r.response.message);
+  checkSize(r.response.observation.size(), spec_.obs_dim, "reset", "observation");
   std::copy(r.response.observation.begin(), r.response.observation.end(), obs);
 }
 
@@ -123,6 +133,7 @@ algo::StepOutcome ContractEnv::step(int slot, const double* action, double* obs)
   s.request.env_index = slot;
   s.request.action.assign(action, action + spec_.act_dim);
   invokeStep(s, "step");
+  checkSize(s.response.observation.size(), spec_.obs_dim, "step", "observation");
   std::copy(s.response.observation.begin(), s.response.observation.end(), obs);
   algo::StepOutcome out;
   out.reward = s.response.reward;
@@ -140,6 +151,13 @@ void ContractEnv::stepBatch(const double* actions, const std::vector<uint8_t>& a
   req.active.assign(active.begin(), active.end());
   invokeStep(batch_srv_, "step_batch");
   const auto& res = batch_srv_.response;
+  checkSize(res.observations.size(), static_cast<size_t>(n) * spec_.obs_dim, "step_batch", "observations");
+  for (const auto& [size, field] : {std::pair<size_t, const char*>{res.rewards.size(), "rewards"},
+                                    {res.terminated.size(), "terminated"},
+                                    {res.truncated.size(), "truncated"},
+                                    {res.diverged.size(), "diverged"}}) {
+    checkSize(size, n, "step_batch", field);
+  }
   out.resize(n);
   for (int i = 0; i < n; ++i) {
     if (!active[i]) continue;

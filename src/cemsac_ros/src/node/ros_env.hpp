@@ -57,6 +57,8 @@ class ContractEnv : public algo::Env {
   // After the server came back: throws (naming both) unless it serves the run's task and slots.
   void checkSameTask(const algo::EnvSpec& s) const;
   bool stopRequested() const { return stop_ && stop_->load(); }
+  // Throws std::runtime_error naming the call and the field unless got == expected.
+  void checkSize(size_t got, size_t expected, const char* what, const char* field) const;
 
   std::string server_;
   algo::EnvSpec spec_;

@@ -29,7 +29,8 @@ import numpy as np
 import rospy
 import rostest
 from cemsac_msgs.msg import EpisodeSummary
-from cemsac_msgs.srv import GetSpec, Reset, Step, StepBatch, StepResponse
+from cemsac_msgs.srv import (GetSpec, GetSpecResponse, Reset, ResetResponse, Step, StepBatch, StepBatchResponse,
+                              StepResponse)
 
 from run_helpers import read_bag, stop
 
@@ -408,6 +409,38 @@ class Wrapper(unittest.TestCase):
         self.assertEqual([env.step(0, [0.0, 0.0]).truncated for _ in range(7)], [False] * 6 + [True])
 
 
+class ContractBreakingServer(unittest.TestCase):
+    """A server that answers observations of the wrong size: the trainer stops naming it, and
+    never reads or writes past its buffers."""
+
+    def test_the_trainer_refuses_a_wrong_sized_answer(self):
+        ns = fresh_name('broken')
+
+        def spec(_):
+            return GetSpecResponse(env_id='Broken-v0', observation_dim=3, action_dim=1, action_low=[-1.0],
+                                   action_high=[1.0], max_episode_steps=10, dt=0.05, num_envs=1)
+
+        def reset(_):
+            return ResetResponse(success=True, observation=[0.0, 0.0])  # 2 values, the spec says 3
+
+        services = [rospy.Service(ns + '/get_spec', GetSpec, spec), rospy.Service(ns + '/reset', Reset, reset),
+                    rospy.Service(ns + '/step', Step, lambda _: StepResponse()),
+                    rospy.Service(ns + '/step_batch', StepBatch, lambda _: StepBatchResponse())]
+        work = tempfile.mkdtemp()
+        try:
+            p = subprocess.run(['rosrun', 'cemsac_ros', 'cemsac_trainer', '__name:=broken_trainer',
+                                '_env_server:=' + ns, '_algo:=cem', '_budget:=100', '_transport:=service',
+                                '_bag:=' + os.path.join(work, 'run.bag')],
+                               capture_output=True, text=True, timeout=120)
+        finally:
+            for srv in services:
+                srv.shutdown()
+            shutil.rmtree(work, ignore_errors=True)
+        out = p.stdout + p.stderr
+        self.assertEqual(p.returncode, 1, out)
+        self.assertIn(ns + '/reset answered 2 observation values where its spec (get_spec) makes 3', out)
+
+
 # --- cemsac_trainer on it -----------------------------------------------------------------------------
 
 class TrainerOnPythonEnv(unittest.TestCase):
@@ -497,7 +530,8 @@ class TrainerOnPythonEnv(unittest.TestCase):
 
 def all_tests():
     loader = unittest.TestLoader()
-    return unittest.TestSuite(loader.loadTestsFromTestCase(c) for c in (PythonEnvContract, Wrapper, TrainerOnPythonEnv))
+    cases = (PythonEnvContract, Wrapper, ContractBreakingServer, TrainerOnPythonEnv)
+    return unittest.TestSuite(loader.loadTestsFromTestCase(c) for c in cases)
 
 
 if __name__ == '__main__':
