@@ -18,7 +18,7 @@ import time
 
 from . import bagstate
 from . import manifest as _manifest
-from .runner import is_running, run_dir
+from .runner import _alive as _pid_alive, is_running, run_dir
 from .spec import Spec, SpecError, config_differences
 
 # stops.catch_early() first: a stop signal during run_one's imports ends it as interrupted
@@ -133,16 +133,6 @@ def run_main(args):
         from .slurm import submit
         return submit(spec, out_dir, todo, sbatch=args.sbatch)
     return LocalEngine(spec, out_dir, runs, todo, args.workers).run()
-
-
-def _pid_alive(pid):
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
 
 
 def _die_with_parent():
