@@ -12,6 +12,8 @@ import time
 import unittest
 from collections import Counter
 
+import yaml
+
 import sweep_testlib as lib
 import slurm_cluster
 from cemsac_sweep import bagstate
@@ -20,6 +22,7 @@ from cemsac_sweep.runner import is_running
 
 @unittest.skipUnless(os.geteuid() == 0, 'slurmd must run as root (CI runs as root)')
 class SlurmSweepTest(unittest.TestCase):
+    BUDGET = 12000
 
     def setUp(self):
         self.tmp = tempfile.mkdtemp(prefix='cemsac_sweep_slurm_')
@@ -29,6 +32,15 @@ class SlurmSweepTest(unittest.TestCase):
         self.env = self.cluster.env(lib.tool_env())
         self.env['SLURM_CONF'] = self.cluster.conf
         self.scancel = None
+        # the tiny sweep with a budget long enough that a run is still far from it when Slurm
+        # delivers the SIGTERM: at 2,500 steps a run of the in-process transport ends about a
+        # second after its first checkpoint, sooner than scancel's signal reaches it
+        with open(lib.TINY_SPEC) as f:
+            spec = yaml.safe_load(f)
+        spec['budget'] = self.BUDGET
+        self.spec = os.path.join(self.tmp, 'tiny_slurm.yaml')
+        with open(self.spec, 'w') as f:
+            yaml.safe_dump(spec, f)
 
     def tearDown(self):
         if self.scancel is not None and self.scancel.poll() is None:
@@ -44,7 +56,7 @@ class SlurmSweepTest(unittest.TestCase):
         return json.loads(r.stdout)
 
     def test_array_term_requeue_resume(self):
-        sub = lib.run_tool('sweep', 'run', lib.TINY_SPEC, '--out', self.out, '--engine', 'slurm',
+        sub = lib.run_tool('sweep', 'run', self.spec, '--out', self.out, '--engine', 'slurm',
                            env=self.env, timeout=120)
         self.assertEqual(sub.returncode, 0, sub.stdout + sub.stderr)
         job = sub.stdout.strip().splitlines()[-1]
@@ -64,8 +76,10 @@ class SlurmSweepTest(unittest.TestCase):
         def pick():
             for i, e in enumerate(entries):
                 st = bagstate.read_state(e['bag'])
+                # far from its budget: one close to it may finish before the signal arrives
                 if (is_running(e['bag']) and os.path.exists(e['bag'][:-4] + '.ckpt')
-                        and st.state == bagstate.KILLED and st.total_steps > 0):
+                        and st.state == bagstate.KILLED
+                        and 0 < st.total_steps < self.BUDGET // 2):
                     target.update(index=i, bag=e['bag'], id=e['id'])
                     return True
             return False
@@ -136,7 +150,7 @@ class SlurmSweepTest(unittest.TestCase):
         self.assertEqual(st.returncode, 0, st.stdout + st.stderr)
         self.assertIn('total: 4 runs: 4 finished', st.stdout)
         # submitting again: nothing left to do
-        again = lib.run_tool('sweep', 'run', lib.TINY_SPEC, '--out', self.out, '--engine',
+        again = lib.run_tool('sweep', 'run', self.spec, '--out', self.out, '--engine',
                              'slurm', env=self.env, timeout=120)
         self.assertEqual(again.returncode, 0, again.stdout + again.stderr)
         self.assertIn('nothing to submit', again.stdout)
