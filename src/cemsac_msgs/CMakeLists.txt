@@ -6,15 +6,18 @@ find_package(catkin REQUIRED COMPONENTS message_generation std_msgs)
 
 ## Messages and services
 add_message_files(FILES
+  Action.msg
   EnvState.msg
   EpisodeSummary.msg
   Fitness.msg
   LearningCurve.msg
+  Observation.msg
   RunConfig.msg
   RunEnd.msg
   TrainerStatus.msg
 )
 add_service_files(FILES
+  Act.srv
   GetSpec.srv
   GetState.srv
   Reset.srv

@@ -15,6 +15,7 @@ catkin_install_python(PROGRAMS
   scripts/sweep
   scripts/run_one
   scripts/run_outcome
+  scripts/drive_env
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
 

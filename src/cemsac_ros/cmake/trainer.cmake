@@ -35,6 +35,7 @@ add_library(cemsac_node STATIC
   src/node/run_files.cpp
   src/node/trainer_node.cpp
   src/node/evaluate_node.cpp
+  src/node/policy_node.cpp
 )
 add_dependencies(cemsac_node ${catkin_EXPORTED_TARGETS})
 target_include_directories(cemsac_node PRIVATE ${catkin_INCLUDE_DIRS})
@@ -65,11 +66,22 @@ add_executable(cemsac_evaluate src/node/evaluate_main.cpp)
 target_include_directories(cemsac_evaluate PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(cemsac_evaluate cemsac_node)
 
+# a trained policy as a node (policy_node.hpp): deploy.launch, a robot's controller
+add_executable(policy_node src/node/policy_main.cpp)
+target_include_directories(policy_node PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(policy_node cemsac_node)
+
 ## Training benchmark (a command, not a test): rosrun cemsac_ros bench_train
 add_executable(bench_train bench/bench_train.cpp)
 target_include_directories(bench_train PRIVATE ${catkin_INCLUDE_DIRS})
 # process helpers shared with mujoco_env_server's bench_env (cemsac_common; not installed)
 target_link_libraries(bench_train cemsac_node cemsac_bench_support)
+
+## policy_node's latency in-process, over ~act and over its topics (a command)
+add_executable(bench_policy bench/bench_policy.cpp)
+target_include_directories(bench_policy PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(bench_policy cemsac_node cemsac_bench_support)
+add_dependencies(bench_policy policy_node)
 
 ## Checkpoint cost with a full replay buffer, before and after the replay log (a command)
 add_executable(bench_checkpoint bench/bench_checkpoint.cpp)
@@ -81,7 +93,7 @@ add_executable(run_fingerprint bench/run_fingerprint.cpp)
 target_include_directories(run_fingerprint PRIVATE ${CEMSAC_ROS_FREE_INCLUDE_DIR})
 target_link_libraries(run_fingerprint cemsac_core)
 
-install(TARGETS cemsac_trainer cemsac_nodelet_manager cemsac_evaluate bench_train bench_checkpoint run_fingerprint RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS cemsac_trainer cemsac_nodelet_manager cemsac_evaluate policy_node bench_train bench_policy bench_checkpoint run_fingerprint RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS cemsac_ros_nodelets LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
@@ -116,8 +128,9 @@ if(CATKIN_ENABLE_TESTING)
   add_test(NAME test_cemsac_learning_bf16_isa_avx2 COMMAND test_cemsac_learning --gtest_filter=*Bf16*)
   set_tests_properties(test_cemsac_learning_bf16_isa_avx2 PROPERTIES ENVIRONMENT "ONEDNN_MAX_CPU_ISA=AVX2")
 
-  # where a run's files are and which checkpoint resume:=true picks (no master)
-  catkin_add_gtest(test_run_files test/node/test_run_files.cpp)
+  # where a run's files are and which checkpoint resume:=true picks; the checkpoint file's
+  # header across formats (no master)
+  catkin_add_gtest(test_run_files test/node/test_run_files.cpp test/node/test_checkpoint_file.cpp)
   target_include_directories(test_run_files PRIVATE src/node)
   target_link_libraries(test_run_files cemsac_node gtest_main)
 
@@ -145,6 +158,10 @@ if(CATKIN_ENABLE_TESTING)
   # the four algorithms; the nodelet manager's exit status; SIGINT
   add_rostest(test/node/transport.test DEPENDENCIES cemsac_trainer cemsac_ros_nodelets cemsac_nodelet_manager
               env_server mujoco_env_server_nodelet)
+  # a trained policy as a node: deploy.launch gives evaluate.launch's returns on the same seeds;
+  # bad observations refused; a checkpoint without its action box; no replay buffer loaded
+  add_rostest(test/node/deploy.test DEPENDENCIES cemsac_trainer cemsac_evaluate policy_node env_server
+              make_test_checkpoint)
   # train.launch / evaluate.launch arguments: a typo stops roslaunch naming the argument and
   # the valid values; --ros-args lists the defaulted ones as optional (no master needed)
   catkin_run_tests_target("pyunit" "launch_args" "pyunit-launch_args.xml"

@@ -11,13 +11,63 @@ namespace {
 
 constexpr const char* kMagic = "CSNODE";
 constexpr const char* kEndMagic = "CSCKEND";
-constexpr uint32_t kVersion = 2;  // 2: whole-file CRC-32C trailer
+constexpr uint32_t kVersion = 3;  // 2: whole-file CRC-32C trailer; 3: the env's spec
+constexpr uint32_t kOldestVersion = 2;
 constexpr size_t kTrailer = 8 + 8 + 4;
 
 void writeString(std::ostream& os, const std::string& s) { io::writeArray(os, s.data(), s.size()); }
 std::string readString(std::istream& is, const std::string& what) {
   const auto v = io::readVector<char>(is, 1 << 20, what);
   return std::string(v.begin(), v.end());
+}
+
+// The magic and a version this build reads (kOldestVersion..kVersion); returns the version.
+uint32_t readNodeHeader(std::istream& is, const std::string& what) {
+  const auto start = is.tellg();
+  char magic[8];
+  is.read(magic, 8);
+  const uint32_t v = io::readPod<uint32_t>(is, what);  // throws on a stream too short for a header
+  is.seekg(start);
+  io::readHeader(is, kMagic, v, what);  // checks the magic (the version is v by construction)
+  if (v < kOldestVersion || v > kVersion) {
+    throw std::runtime_error(what + ": checkpoint format version " + std::to_string(v) +
+                             " is not supported (this build reads versions " + std::to_string(kOldestVersion) + " to " +
+                             std::to_string(kVersion) + ")");
+  }
+  return v;
+}
+
+void writeSpec(std::ostream& os, const CheckpointHeader& h) {
+  io::writePod<uint8_t>(os, h.has_spec ? 1 : 0);
+  if (!h.has_spec) return;
+  const algo::EnvSpec& s = h.spec;
+  writeString(os, s.env_id);
+  io::writePod<int32_t>(os, s.obs_dim);
+  io::writePod<int32_t>(os, s.act_dim);
+  io::writeVector(os, s.action_low);
+  io::writeVector(os, s.action_high);
+  io::writePod<int32_t>(os, s.max_episode_steps);
+  io::writePod<double>(os, s.dt);
+  writeString(os, s.contact_forces);
+}
+
+void readSpec(std::istream& is, CheckpointHeader& h) {
+  h.has_spec = io::readPod<uint8_t>(is, "checkpoint spec flag") != 0;
+  if (!h.has_spec) return;
+  algo::EnvSpec& s = h.spec;
+  s.env_id = readString(is, "checkpoint spec env id");
+  s.obs_dim = io::readPod<int32_t>(is, "checkpoint spec obs_dim");
+  s.act_dim = io::readPod<int32_t>(is, "checkpoint spec act_dim");
+  s.action_low = io::readVector<double>(is, 1 << 20, "checkpoint spec action_low");
+  s.action_high = io::readVector<double>(is, 1 << 20, "checkpoint spec action_high");
+  s.max_episode_steps = io::readPod<int32_t>(is, "checkpoint spec max_episode_steps");
+  s.dt = io::readPod<double>(is, "checkpoint spec dt");
+  s.contact_forces = readString(is, "checkpoint spec contact_forces");
+  s.num_slots = 1;
+  if (s.obs_dim < 1 || s.act_dim < 1 || s.action_low.size() != static_cast<size_t>(s.act_dim) ||
+      s.action_high.size() != static_cast<size_t>(s.act_dim)) {
+    throw std::runtime_error("the checkpoint's env spec has inconsistent sizes: the file is damaged");
+  }
 }
 
 }  // namespace
@@ -33,6 +83,7 @@ void writeCheckpoint(const std::string& path, const CheckpointHeader& h,
     writeString(cos, h.bag_path);
     io::writePod<uint32_t>(cos, h.bag_stamp.sec);
     io::writePod<uint32_t>(cos, h.bag_stamp.nsec);
+    writeSpec(cos, h);
     body(cos);
     cos.flush();
     io::checkStream(cos, "checkpoint body");
@@ -55,7 +106,7 @@ void openCheckpoint(const std::string& path, CheckpointReader& r) {
   is.seekg(0);
   // the header first, so that a file of another kind or an older format says so
   try {
-    io::readHeader(is, kMagic, kVersion, "checkpoint " + path);
+    readNodeHeader(is, "checkpoint " + path);
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(path + " is not a checkpoint this version can resume (" + std::string(e.what()) +
                              "): start the run again without resume");
@@ -94,12 +145,13 @@ void openCheckpoint(const std::string& path, CheckpointReader& r) {
   }
   // verified: read the header for real
   is.seekg(0);
-  io::readHeader(is, kMagic, kVersion, "checkpoint " + path);
+  r.header.format_version = readNodeHeader(is, "checkpoint " + path);
   r.header.run_id = readString(is, "checkpoint run id");
   r.header.bag_path = readString(is, "checkpoint bag path");
   const uint32_t sec = io::readPod<uint32_t>(is, "checkpoint stamp");
   const uint32_t nsec = io::readPod<uint32_t>(is, "checkpoint stamp");
   r.header.bag_stamp = ros::Time(sec, nsec);
+  if (r.header.format_version >= 3) readSpec(is, r.header);
   r.body_end = length;
 }
 

@@ -5,9 +5,14 @@
 // before any of it is loaded, so a damaged file (a flipped byte anywhere, a truncated copy) is
 // refused with a message instead of resuming into a different run.
 //
-// Layout: "CSNODE" magic, uint32 format version (2), run id, bag path, stamp (sec, nsec), the
-// trainer's stream; then "CSCKEND" magic (8 bytes), uint64 length of what precedes the trailer,
-// uint32 CRC-32C of it.
+// Layout: "CSNODE" magic, uint32 format version (3), run id, bag path, stamp (sec, nsec), the
+// env's spec (uint8 present; env id, observation and action sizes, the action box, the episode
+// limit, dt, contact forces), the trainer's stream; then "CSCKEND" magic (8 bytes), uint64 length
+// of what precedes the trailer, uint32 CRC-32C of it. Version 2 (before the spec) is still read:
+// its spec is absent.
+//
+// Why the spec: a policy acts in its task's action box, which the trainer's own stream does not
+// hold; with it a checkpoint is a deployable policy on its own (policy_node needs no env server).
 #pragma once
 
 #include <ros/time.h>
@@ -17,12 +22,19 @@
 #include <ostream>
 #include <string>
 
+#include "cemsac/env/env.hpp"
+
 namespace cemsac::node {
 
 struct CheckpointHeader {
   std::string run_id;
   std::string bag_path;
   ros::Time bag_stamp;  // messages of the bag up to this time belong to the checkpoint's state
+  // The spec of the env the run trained on (num_slots is not kept: 1 on reading); absent in a
+  // version-2 file and where the writer had none (has_spec false).
+  bool has_spec = false;
+  algo::EnvSpec spec;
+  uint32_t format_version = 0;  // as read
 };
 
 // Writes header + body(os) + trailer to path atomically; throws std::runtime_error naming the

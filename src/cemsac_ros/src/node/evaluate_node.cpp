@@ -41,6 +41,33 @@ struct TopicRecorder {
   }
 };
 
+// Records each episode's reset seed in the order the episodes start, so that the printed
+// returns name their initial states: deploy.launch (drive_env ~seeds) replays the same episodes
+// through policy_node. Episodes start in index order (Trainer::runEpisodes), one reset each
+// unless the env server vanished and a group was repeated (then the seeds are not printed).
+class SeedLogEnv : public algo::Env {
+ public:
+  explicit SeedLogEnv(algo::Env& inner) : inner_(inner) {}
+  const algo::EnvSpec& spec() const override { return inner_.spec(); }
+  void reset(int slot, uint64_t seed, double* obs) override {
+    inner_.reset(slot, seed, obs);
+    seeds.push_back(seed);
+  }
+  algo::StepOutcome step(int slot, const double* action, double* obs) override {
+    return inner_.step(slot, action, obs);
+  }
+  void stepBatch(const double* actions, const std::vector<uint8_t>& active, double* obs,
+                 std::vector<algo::StepOutcome>& out) override {
+    inner_.stepBatch(actions, active, obs, out);
+  }
+  bool waitUntilAvailable(double timeout_seconds) override { return inner_.waitUntilAvailable(timeout_seconds); }
+  std::string describe() const override { return inner_.describe(); }
+  std::vector<uint64_t> seeds;
+
+ private:
+  algo::Env& inner_;
+};
+
 }  // namespace
 
 int runEvaluation(ros::NodeHandle& pnh) {
@@ -90,7 +117,8 @@ int runEvaluation(ros::NodeHandle& pnh) {
   CheckpointReader reader;
   openCheckpoint(checkpoint, reader);
   std::ifstream& is = reader.stream;
-  const algo::TrainerConfig config = algo::Trainer::peekConfig(is);
+  algo::TrainerConfig config = algo::Trainer::peekConfig(is);
+  config.policy_only = true;  // no replay buffer (gigabytes for Humanoid): acting needs none
 
   const std::unique_ptr<ContractEnv> env_ptr =
       connectEnv(server, connect_timeout, expected_env, transport, nullptr, pnh.getNamespace());
@@ -100,7 +128,8 @@ int runEvaluation(ros::NodeHandle& pnh) {
                                 env.spec().env_id);
   }
   RealTimeEnv paced(env);
-  auto trainer = algo::makeTrainer(config, realtime ? static_cast<algo::Env&>(paced) : env);
+  SeedLogEnv seed_log(realtime ? static_cast<algo::Env&>(paced) : env);
+  auto trainer = algo::makeTrainer(config, seed_log);
   trainer->load(is);  // refuses a checkpoint of another task, with the reason
   reader.finish();
   const algo::Trainer::PolicyFn policy = trainer->evaluationPolicy(which);
@@ -152,8 +181,14 @@ int runEvaluation(ros::NodeHandle& pnh) {
   const auto results = trainer->evaluatePolicy(policy, episodes);
   size_t steps = 0;
   double sum = 0, sq = 0;
+  const bool seeds_known = seed_log.seeds.size() == results.size();
   for (size_t i = 0; i < results.size(); ++i) {
-    std::printf("episode %zu: return %.3f, length %d\n", i, results[i].first, results[i].second);
+    if (seeds_known) {
+      std::printf("episode %zu: return %.3f, length %d, seed %llu\n", i, results[i].first, results[i].second,
+                  static_cast<unsigned long long>(seed_log.seeds[i]));
+    } else {
+      std::printf("episode %zu: return %.3f, length %d\n", i, results[i].first, results[i].second);
+    }
     steps += results[i].second;
     sum += results[i].first;
   }

@@ -18,6 +18,7 @@
 #include <cemsac_common/in_process.hpp>
 
 #include "evaluate_node.hpp"
+#include "policy_node.hpp"
 #include "trainer_node.hpp"
 
 namespace cemsac::node {
@@ -66,7 +67,16 @@ class EvaluateNodelet : public RunNodelet {
   }
 };
 
+// policy_node as a nodelet: beside a robot driver nodelet in the same manager, its observations
+// and actions pass as shared pointers (no serialisation, no socket). It serves from the manager's
+// callback threads; it is no run (nothing to wait for, no exit status).
+class PolicyNodelet : public nodelet::Nodelet {
+  void onInit() override { node_ = std::make_unique<PolicyNode>(getPrivateNodeHandle()); }
+  std::unique_ptr<PolicyNode> node_;
+};
+
 }  // namespace cemsac::node
 
+PLUGINLIB_EXPORT_CLASS(cemsac::node::PolicyNodelet, nodelet::Nodelet)
 PLUGINLIB_EXPORT_CLASS(cemsac::node::TrainerNodelet, nodelet::Nodelet)
 PLUGINLIB_EXPORT_CLASS(cemsac::node::EvaluateNodelet, nodelet::Nodelet)

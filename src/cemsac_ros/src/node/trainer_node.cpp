@@ -336,8 +336,13 @@ void TrainerNode::publishStatus(const std::string& phase, bool force) {
 }
 
 void TrainerNode::saveCheckpoint(const ros::Time& stamp) {
-  writeCheckpoint(checkpoint_path_, CheckpointHeader{run_id_, bag_path_, stamp},
-                  [&](std::ostream& os) { trainer_->save(os); });
+  CheckpointHeader header;
+  header.run_id = run_id_;
+  header.bag_path = bag_path_;
+  header.bag_stamp = stamp;
+  header.has_spec = true;  // the checkpoint is a deployable policy on its own (policy_node)
+  header.spec = env_->spec();
+  writeCheckpoint(checkpoint_path_, header, [&](std::ostream& os) { trainer_->save(os); });
 }
 
 void TrainerNode::finish(bool finished, const std::string& reason) {

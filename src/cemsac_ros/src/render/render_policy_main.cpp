@@ -142,7 +142,8 @@ int run(int argc, char** argv) {
 
   node::CheckpointReader reader;
   node::openCheckpoint(checkpoint, reader);  // verified whole; names the file and the fault
-  const algo::TrainerConfig config = algo::Trainer::peekConfig(reader.stream);
+  algo::TrainerConfig config = algo::Trainer::peekConfig(reader.stream);
+  config.policy_only = true;  // no replay buffer: acting needs none
   if (which.empty()) which = config.algo == algo::Algo::kSac ? "actor" : "mean";
 
   algo::MujocoEnv env(env_id, 1, env::ContactForces::kBenchmark, 1);  // throws with the valid ids

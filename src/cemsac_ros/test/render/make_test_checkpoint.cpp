@@ -13,7 +13,8 @@
 int main(int argc, char** argv) {
   using namespace cemsac;
   std::string env_id = "InvertedPendulum-v2", algo_name = "cem", out;
-  long budget = 2000, seed = 0;
+  long budget = 2000, seed = 0, capacity = 10000;
+  bool with_spec = true, inline_replay = false;
   try {
     for (int i = 1; i + 1 < argc; i += 2) {
       const std::string a = argv[i], v = argv[i + 1];
@@ -25,6 +26,12 @@ int main(int argc, char** argv) {
         budget = std::stol(v);
       else if (a == "--seed")
         seed = std::stol(v);
+      else if (a == "--capacity")
+        capacity = std::stol(v);
+      else if (a == "--spec")
+        with_spec = v != "0";
+      else if (a == "--replay")
+        inline_replay = v == "inline";
       else if (a == "-o")
         out = v;
       else
@@ -35,8 +42,8 @@ int main(int argc, char** argv) {
     c.seed = seed;
     c.budget = budget;
     c.eval_episodes = 1;
-    c.checkpoint_replay = false;
-    c.replay_capacity = 10000;
+    c.checkpoint_replay = inline_replay;
+    c.replay_capacity = capacity;
     c.actor_step_budget = 200;
     c.warmup_steps = std::min<int64_t>(c.warmup_steps, 500);
     c.td3_start_steps = std::min<int64_t>(c.td3_start_steps, 500);
@@ -44,8 +51,11 @@ int main(int argc, char** argv) {
     algo::MujocoEnv env(env_id, 2, env::ContactForces::kBenchmark, 1);
     auto trainer = algo::makeTrainer(c, env);
     while (!trainer->done()) trainer->step();
-    node::writeCheckpoint(out, node::CheckpointHeader{"test_" + env_id + "_" + algo_name, "", ros::Time(0)},
-                          [&](std::ostream& os) { trainer->save(os); });
+    node::CheckpointHeader header;
+    header.run_id = "test_" + env_id + "_" + algo_name;
+    header.has_spec = with_spec;
+    header.spec = env.spec();
+    node::writeCheckpoint(out, header, [&](std::ostream& os) { trainer->save(os); });
     std::printf("%s: %s on %s, %ld steps, generation %ld, best fitness %.3f\n", out.c_str(), algo_name.c_str(),
                 env_id.c_str(), static_cast<long>(trainer->totalSteps()), static_cast<long>(trainer->generation()),
                 trainer->bestFitness());

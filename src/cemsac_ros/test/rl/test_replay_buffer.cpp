@@ -166,6 +166,28 @@ TEST(ReplayBuffer, CheckpointRoundTripAndMismatch) {
   EXPECT_THROW(d.load(s3), std::runtime_error);
 }
 
+TEST(ReplayBuffer, SkipPassesOverASavedBufferWithoutReadingIt) {
+  ReplayBuffer a(2, 1, ReplayConfig{8});
+  for (int i = 0; i < 5; ++i) addNumbered(a, i);
+  std::stringstream s;
+  a.save(s);
+  s << "after";  // what a checkpoint stores behind the buffer
+  ReplayBuffer::skip(s);
+  std::string rest;
+  s >> rest;
+  EXPECT_EQ(rest, "after");
+  // a truncated buffer, and a length that does not fit the size, are refused
+  std::stringstream full;
+  a.save(full);
+  const std::string bytes = full.str();
+  std::stringstream cut(bytes.substr(0, bytes.size() - 3));
+  EXPECT_THROW(ReplayBuffer::skip(cut), std::runtime_error);
+  std::string bad = bytes;
+  bad[8 + 4 + 4 + 4 + 8] = 7;  // the size field (after magic, version, dims, capacity): 7 slots, arrays of 5
+  std::stringstream damaged(bad);
+  EXPECT_THROW(ReplayBuffer::skip(damaged), std::runtime_error);
+}
+
 TEST(ReplayBuffer, FileCheckpointIsAtomic) {
   const std::string path = ::testing::TempDir() + "cemsac_replay_" + std::to_string(::getpid()) + ".bin";
   ReplayBuffer a(2, 1, ReplayConfig{8});

@@ -106,6 +106,11 @@ struct TrainerConfig {
   nn::Precision precision = nn::GemmConfig{}.precision;
   double env_timeout = 60.0;      // seconds to wait for a vanished env server before giving up
   bool checkpoint_replay = true;  // store the replay buffer in checkpoints (exact resume)
+  // Not a run parameter (no key: not visited, not in entries() or checkpoints). Set by the tools
+  // that only load a checkpoint's policy and act with it (policy_node, cemsac_evaluate,
+  // render_policy): the trainer then allocates no replay buffer (gigabytes for Humanoid), skips
+  // a stored one when it loads, and is done() from the start (it cannot train).
+  bool policy_only = false;
 
   // --- networks and optimisers (actor and critics): SacConfig's defaults, which Td3Config shares
   std::vector<int> hidden = rl::SacConfig{}.hidden;

@@ -106,6 +106,10 @@ class ReplayBuffer {
   // load() requires the same dimensions and capacity (std::runtime_error otherwise).
   void save(std::ostream& os) const;
   void load(std::istream& is);
+  // Moves the stream past a buffer that save() wrote, reading only its counters and array
+  // lengths (which must agree with its size): loading a policy needs no replay data, and a
+  // Humanoid buffer is gigabytes. std::runtime_error on a stream that is not one.
+  static void skip(std::istream& is);
   // File checkpoint, written atomically (path.tmp, fsync, rename).
   void saveFile(const std::string& path) const;
   void loadFile(const std::string& path);

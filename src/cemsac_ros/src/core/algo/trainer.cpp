@@ -53,7 +53,7 @@ Trainer::Trainer(const TrainerConfig& config, Env& env)
   if (spec_.obs_dim < 1 || spec_.act_dim < 1 || spec_.num_slots < 1) {
     throw std::invalid_argument("env " + env.describe() + " reports an empty observation, action or slot set");
   }
-  if (config_.usesReplay()) {
+  if (config_.usesReplay() && !config_.policy_only) {
     replay_ = std::make_unique<rl::ReplayBuffer>(spec_.obs_dim, spec_.act_dim, config_.replayConfig());
   }
   collector_.setReplay(replay_.get());
@@ -62,6 +62,7 @@ Trainer::Trainer(const TrainerConfig& config, Env& env)
 Trainer::~Trainer() = default;
 
 bool Trainer::done() const {
+  if (config_.policy_only) return true;
   if (total_steps_ >= config_.budget) return true;
   return config_.max_generations > 0 && generation_ >= config_.max_generations;
 }
@@ -368,6 +369,10 @@ void Trainer::load(std::istream& is) {
   loadState(is);
   const uint8_t mode = io::readPod<uint8_t>(is, "checkpoint replay mode");
   if (mode == static_cast<uint8_t>(ReplayMode::kInline)) {
+    if (config_.policy_only) {
+      rl::ReplayBuffer::skip(is);
+      return;
+    }
     if (!replay_)
       throw TrainerError(std::string("the checkpoint holds a replay buffer but ") + toString(config_.algo) +
                          " has none");
@@ -378,6 +383,7 @@ void Trainer::load(std::istream& is) {
     st.segments = io::readPod<uint64_t>(is, "checkpoint replay log segments");
     st.added = io::readPod<int64_t>(is, "checkpoint replay log transitions");
     st.written = io::readPod<int64_t>(is, "checkpoint replay log high water");
+    if (config_.policy_only) return;  // acting needs no buffer
     if (!replay_)
       throw TrainerError(std::string("the checkpoint names a replay log but ") + toString(config_.algo) +
                          " has no buffer");

@@ -188,6 +188,36 @@ void ReplayBuffer::load(std::istream& is) {
   high_water_ = high_water;
 }
 
+void ReplayBuffer::skip(std::istream& is) {
+  io::readHeader(is, "CSREPLAY", 2, "ReplayBuffer");
+  const int32_t obs_dim = io::readPod<int32_t>(is, "ReplayBuffer: obs_dim");
+  const int32_t act_dim = io::readPod<int32_t>(is, "ReplayBuffer: act_dim");
+  io::readPod<int64_t>(is, "ReplayBuffer: capacity");
+  const int64_t size = io::readPod<int64_t>(is, "ReplayBuffer: size");
+  for (int i = 0; i < 3; ++i) io::readPod<int64_t>(is, "ReplayBuffer: counters");
+  if (obs_dim <= 0 || act_dim <= 0 || size < 0) {
+    throw std::runtime_error("ReplayBuffer: checkpoint has sizes obs " + std::to_string(obs_dim) + ", act " +
+                             std::to_string(act_dim) + ", " + std::to_string(size) + " slots: not a buffer");
+  }
+  const uint64_t n = static_cast<uint64_t>(size);
+  // the arrays in save()'s order: (elements per slot, bytes per element)
+  const std::pair<uint64_t, uint64_t> arrays[] = {{static_cast<uint64_t>(obs_dim), sizeof(float)},
+                                                  {static_cast<uint64_t>(act_dim), sizeof(float)},
+                                                  {1, sizeof(float)},
+                                                  {static_cast<uint64_t>(obs_dim), sizeof(float)},
+                                                  {1, sizeof(uint8_t)},
+                                                  {1, sizeof(uint8_t)}};
+  for (const auto& [per_slot, bytes] : arrays) {
+    const uint64_t count = io::readPod<uint64_t>(is, "ReplayBuffer: array length");
+    if (count != n * per_slot) {
+      throw std::runtime_error("ReplayBuffer: an array of " + std::to_string(count) + " elements in a buffer of " +
+                               std::to_string(n) + " slots: the checkpoint is damaged");
+    }
+    is.seekg(static_cast<std::streamoff>(count * bytes), std::ios::cur);
+    if (!is) throw std::runtime_error("ReplayBuffer: unexpected end of checkpoint stream");
+  }
+}
+
 void ReplayBuffer::saveFile(const std::string& path) const {
   io::writeFileAtomic(path, [this](std::ostream& os) { save(os); });
 }
