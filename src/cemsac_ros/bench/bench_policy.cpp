@@ -7,7 +7,8 @@
 //   in_process          CheckpointPolicy::act, the forward pass that ~act and ~action compute,
 //                       timed one action at a time on random observations;
 //   service_round_trip  a persistent ~act client against a policy_node process, per call;
-//   topic_round_trip    one Observation published, its Action received (matched by seq), per pair;
+//   topic_round_trip    one Observation published, its Action received (matched by header.stamp:
+//                       every ROS 1 publisher renumbers header.seq), per pair;
 //   topic_throughput    n Observations published back to back; Actions received per second.
 // One line each: policy_bench task=... path=... n=... median_us=... p99_us=... mean_us=... and the
 // CPU label. Then the goals for Humanoid-v3 (an action under 0.2 ms in-process, a round
@@ -145,7 +146,7 @@ Goals benchTask(const std::string& task, const std::string& algo, size_t n, int 
   // topics: one observation, its action back
   std::mutex mu;
   std::condition_variable cv;
-  uint32_t last_seq = 0;
+  ros::Time last_stamp;
   size_t received = 0;
   Clock::time_point last_time;
   ros::CallbackQueue queue;
@@ -155,7 +156,7 @@ Goals benchTask(const std::string& task, const std::string& algo, size_t n, int 
       "/" + name + "/action", 10000,
       [&](const cemsac_msgs::Action::ConstPtr& a) {
         std::lock_guard<std::mutex> l(mu);
-        last_seq = a->header.seq;
+        last_stamp = a->header.stamp;
         ++received;
         last_time = Clock::now();
         cv.notify_all();
@@ -170,21 +171,32 @@ Goals benchTask(const std::string& task, const std::string& algo, size_t n, int 
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   cemsac_msgs::Observation m;
-  auto round_trip = [&](uint32_t seq, const std::vector<double>& o) {
-    m.header.seq = seq;
-    m.header.stamp = ros::Time::now();
+  ros::Time previous;
+  auto next_stamp = [&] {  // one stamp per observation, strictly increasing
+    ros::Time t = ros::Time::now();
+    if (t <= previous) t = previous + ros::Duration(0, 1);
+    return previous = t;
+  };
+  auto round_trip = [&](const std::vector<double>& o) {
+    const ros::Time stamp = next_stamp();
+    m.header.stamp = stamp;
     m.observation = o;
     std::unique_lock<std::mutex> l(mu);
     pub.publish(m);
-    return cv.wait_for(l, std::chrono::seconds(5), [&] { return last_seq == seq; });
+    return cv.wait_for(l, std::chrono::seconds(5), [&] { return last_stamp == stamp; });
   };
-  uint32_t seq = 1;
-  for (size_t i = 0; i < 200; ++i, ++seq) round_trip(seq, obs[i % obs.size()]);  // warm
+  for (size_t i = 0; i < 200; ++i) {  // warm
+    if (!round_trip(obs[i % obs.size()])) {
+      std::printf("# %s: no action on the topic within 5 s: the topic paths are skipped\n", task.c_str());
+      std::remove(ckpt.c_str());
+      return g;
+    }
+  }
   t.assign(n_ros, 0.0);
-  for (size_t i = 0; i < n_ros; ++i, ++seq) {
+  for (size_t i = 0; i < n_ros; ++i) {
     const auto t0 = Clock::now();
-    if (!round_trip(seq, obs[i % obs.size()])) {
-      std::printf("# %s: no action for observation %u within 5 s\n", task.c_str(), seq);
+    if (!round_trip(obs[i % obs.size()])) {
+      std::printf("# %s: no action for observation %zu within 5 s\n", task.c_str(), i);
       break;
     }
     t[i] = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -199,8 +211,8 @@ Goals benchTask(const std::string& task, const std::string& algo, size_t n, int 
     received = 0;
   }
   const auto t0 = Clock::now();
-  for (size_t i = 0; i < n_ros; ++i, ++seq) {
-    m.header.seq = seq;
+  for (size_t i = 0; i < n_ros; ++i) {
+    m.header.stamp = next_stamp();
     m.observation = obs[i % obs.size()];
     pub.publish(m);
   }

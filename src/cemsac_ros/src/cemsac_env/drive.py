@@ -74,7 +74,7 @@ def _params():
 
 class TopicPolicy:
     """policy_node's topics: one Observation out, the Action with the same header.stamp back
-    (not header.seq: rospy numbers a publisher's messages itself)."""
+    (not header.seq: every ROS 1 publisher renumbers it)."""
 
     def __init__(self, ns, timeout):
         self.timeout = timeout

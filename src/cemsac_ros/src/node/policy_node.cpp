@@ -171,7 +171,8 @@ PolicyNode::PolicyNode(ros::NodeHandle& pnh) : pnh_(pnh) {
            p.specFromCheckpoint() ? "the checkpoint" : server.c_str());
 
   act_srv_ = pnh_.advertiseService("act", &PolicyNode::onAct, this);
-  action_pub_ = pnh_.advertise<cemsac_msgs::Action>("action", 100);
+  // as deep as the input queue: a burst of observations (a replay) gets every action out
+  action_pub_ = pnh_.advertise<cemsac_msgs::Action>("action", static_cast<uint32_t>(std::max(100, queue_size)));
   // no Nagle delay: one small message per control step
   obs_sub_ = pnh_.subscribe("observation", static_cast<uint32_t>(queue_size), &PolicyNode::onObservation, this,
                             ros::TransportHints().tcpNoDelay());
@@ -208,8 +209,8 @@ void PolicyNode::onObservation(const cemsac_msgs::Observation::ConstPtr& msg) {
       std::lock_guard<std::mutex> lock(mu_);
       ++refused_;
     }
-    ROS_WARN_THROTTLE(1.0, "policy_node: no action for the observation on %s (seq %u): %s", obs_sub_.getTopic().c_str(),
-                      msg->header.seq, why.c_str());
+    ROS_WARN_THROTTLE(1.0, "policy_node: no action for the observation on %s (stamp %u.%09u): %s",
+                      obs_sub_.getTopic().c_str(), msg->header.stamp.sec, msg->header.stamp.nsec, why.c_str());
     return;
   }
   cemsac_msgs::Action a;

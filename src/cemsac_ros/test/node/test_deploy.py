@@ -135,6 +135,7 @@ class Deploy(unittest.TestCase):
         while (pub.get_num_connections() == 0 or sub.get_num_connections() == 0) and time.time() < end:
             time.sleep(0.05)
         bad = Observation()
+        bad.header.stamp = rospy.Time(77, 5)
         bad.observation = [1.0] * 4
         pub.publish(bad)
         time.sleep(1.0)
@@ -159,7 +160,7 @@ class Deploy(unittest.TestCase):
         self.assertIsNone(p.poll())
         stop(p)
         log = p.stdout.read()
-        self.assertRegex(log, r'no action for the observation on /pn_bad/observation \(seq \d+\): an '
+        self.assertRegex(log, r'no action for the observation on /pn_bad/observation \(stamp 77\.000000005\): an '
                               r'observation of 4 values, the policy \(Hopper-v3\) takes 11')
         self.assertRegex(log, r'policy_node: \d+ actions, compute median [\d.]+ us, p99 [\d.]+ us')
 
