@@ -15,6 +15,7 @@
   <arg name="record" default="true" doc="record the run bag"/>
   <arg name="resume" default="false" doc="continue from the checkpoint of bag:= (or of the newest run of env, algo and seed)"/>
   <arg name="overwrite" default="false" doc="a fresh run (resume:=false) may replace an earlier run's bag, checkpoint and replay log at its bag:= (otherwise it refuses, naming them)"/>
+  <arg name="keep_checkpoint_every" default="0" doc="keep the checkpoint at every multiple of this many counted steps in RUN.policies/ (policies to evaluate along the run; 0: keep only the latest)"/>
   <arg name="num_envs" default="5" doc="env server slots: the population is evaluated concurrently over them"/>
   <arg name="threads" default="1" doc="threads per gradient update (2 on a 2-core machine, if the env server is idle meanwhile)"/>
   <arg name="contact_forces" default="benchmark" doc="benchmark (cfrc_ext zero, as published) or computed (mj_rnePostConstraint)"/>
@@ -67,6 +68,7 @@
     <param name="record" value="$(arg record)"/>
     <param name="resume" value="$(arg resume)"/>
     <param name="overwrite" value="$(arg overwrite)"/>
+    <param name="keep_checkpoint_every" value="$(arg keep_checkpoint_every)" type="int"/>
     <param name="threads" value="$(arg threads)"/>
     <param name="env_timeout" value="$(arg env_timeout)"/>
   </node>

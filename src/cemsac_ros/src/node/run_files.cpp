@@ -6,9 +6,12 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <stdexcept>
 
 namespace cemsac::node {
@@ -40,6 +43,51 @@ std::string defaultRunDir() {
 
 std::string checkpointBeside(const std::string& bag) {
   return (endsWith(bag, ".bag") ? bag.substr(0, bag.size() - 4) : bag) + ".ckpt";
+}
+
+std::string keptCheckpointDir(const std::string& checkpoint) {
+  return (endsWith(checkpoint, ".ckpt") ? checkpoint.substr(0, checkpoint.size() - 5) : checkpoint) + ".policies";
+}
+
+std::string keptCheckpointPath(const std::string& checkpoint, int64_t steps) {
+  char name[48];
+  std::snprintf(name, sizeof(name), "/steps_%07lld.ckpt", static_cast<long long>(steps));
+  return keptCheckpointDir(checkpoint) + name;
+}
+
+bool isKeptCheckpoint(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  return slash != std::string::npos && endsWith(path.substr(0, slash), ".policies");
+}
+
+void keepCheckpoint(const std::string& checkpoint, int64_t steps) {
+  const std::string dir = keptCheckpointDir(checkpoint), kept = keptCheckpointPath(checkpoint, steps);
+  if (::mkdir(dir.c_str(), 0755) != 0 && errno != EEXIST) {
+    throw std::runtime_error("cannot create " + dir + ": " + std::strerror(errno));
+  }
+  ::unlink(kept.c_str());  // a kept checkpoint of these steps from before a resume
+  if (::link(checkpoint.c_str(), kept.c_str()) == 0) return;
+  const int err = errno;
+  std::error_code ec;
+  std::filesystem::copy_file(checkpoint, kept, std::filesystem::copy_options::overwrite_existing, ec);
+  if (ec) {
+    throw std::runtime_error("cannot keep " + checkpoint + " as " + kept + ": " + std::strerror(err) + ", then " +
+                             ec.message());
+  }
+}
+
+std::vector<std::string> keptCheckpoints(const std::string& checkpoint) {
+  std::vector<std::string> out;
+  const std::string dir = keptCheckpointDir(checkpoint);
+  if (DIR* d = opendir(dir.c_str())) {
+    while (dirent* e = readdir(d)) {
+      const std::string name = e->d_name;
+      if (name.rfind("steps_", 0) == 0 && endsWith(name, ".ckpt")) out.push_back(dir + "/" + name);
+    }
+    closedir(d);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 std::string lockBeside(const std::string& bag) {
@@ -81,6 +129,8 @@ std::vector<std::string> existingRunFiles(const std::string& bag, bool record, c
   if (record && regularFile(bag)) found.push_back(bag);
   if (regularFile(checkpoint)) found.push_back(checkpoint);
   if (regularFile(replayLogBeside(checkpoint))) found.push_back(replayLogBeside(checkpoint));
+  const size_t kept = keptCheckpoints(checkpoint).size();
+  if (kept > 0) found.push_back(keptCheckpointDir(checkpoint) + " (" + std::to_string(kept) + " kept checkpoints)");
   return found;
 }
 
@@ -115,6 +165,12 @@ std::string findResumeCheckpoint(const std::string& checkpoint, const std::strin
   if (!fileExists(path)) {
     throw std::invalid_argument("resume:=true but the checkpoint " + path +
                                 " does not exist: start the run without resume, or name an existing bag:=");
+  }
+  if (isKeptCheckpoint(path)) {
+    throw std::invalid_argument("resume:=true but " + path +
+                                " is a kept checkpoint: its run went on past it, and resuming it would cut the "
+                                "run's replay log. Evaluate it (evaluate.launch, policy_node, render_policy), or "
+                                "resume the run's own checkpoint (the .ckpt beside its bag)");
   }
   return path;
 }

@@ -53,6 +53,12 @@ NodeOptions NodeOptions::read(common::ParamReader& params) {
   if (auto p = params.real("status_period", "seconds between /cemsac/status messages")) {
     o.status_period = common::checkAbove("status_period", *p, 0.0, "seconds");
   }
+  o.keep_checkpoint_every = params
+                                .integer("keep_checkpoint_every",
+                                         "keep the checkpoint at every multiple of this many counted steps in "
+                                         "RUN.policies/; 0 = none",
+                                         0, int64_t{1} << 40)
+                                .value_or(o.keep_checkpoint_every);
   if (o.env_server.empty() || o.env_server[0] != '/') o.env_server = "/" + o.env_server;
   return o;
 }
@@ -147,6 +153,9 @@ void TrainerNode::startFresh() {
                                 "): resume:=true continues that run, overwrite:=true replaces it, or give this run "
                                 "another bag:=");
   }
+  // an earlier run's kept policies would mix with this run's
+  for (const auto& f : keptCheckpoints(checkpoint_path_)) std::remove(f.c_str());
+  next_keep_ = options_.keep_checkpoint_every;
   attachReplayLog();
   if (options_.record) bag_.emplace(bag_path_);
   publishConfig();
@@ -185,6 +194,9 @@ void TrainerNode::resumeRun() {
   attachReplayLog();
   trainer_->load(reader.stream);
   reader.finish();
+  if (options_.keep_checkpoint_every > 0) {
+    next_keep_ = (trainer_->totalSteps() / options_.keep_checkpoint_every + 1) * options_.keep_checkpoint_every;
+  }
   ROS_INFO("cemsac_trainer: resuming %s from %s at generation %ld, %ld steps", run_id_.c_str(), path.c_str(),
            static_cast<long>(trainer_->generation()), static_cast<long>(trainer_->totalSteps()));
   if (options_.record) {
@@ -345,6 +357,18 @@ void TrainerNode::saveCheckpoint(const ros::Time& stamp) {
   writeCheckpoint(checkpoint_path_, header, [&](std::ostream& os) { trainer_->save(os); });
 }
 
+void TrainerNode::keepCheckpointIfDue() {
+  const int64_t every = options_.keep_checkpoint_every, steps = trainer_->totalSteps();
+  if (every <= 0 || steps < next_keep_) return;
+  next_keep_ = (steps / every + 1) * every;
+  try {
+    keepCheckpoint(checkpoint_path_, steps);
+  } catch (const std::exception& e) {
+    // a kept checkpoint is for looking back; the run and its own checkpoint go on without it
+    ROS_WARN("cemsac_trainer: %s; the run goes on", e.what());
+  }
+}
+
 void TrainerNode::finish(bool finished, const std::string& reason) {
   if (!bag_) return;
   cemsac_msgs::RunEnd m;
@@ -399,6 +423,7 @@ int TrainerNode::run() {
       publishStatus(phase_, true);
       if (bag_) bag_->commit();
       saveCheckpoint(stamp);
+      keepCheckpointIfDue();
       ROS_INFO("cemsac_trainer: %s state_crc=%08x", s.summary.c_str(), trainer_->stateChecksum());
     }
     finish(true, "budget_reached");

@@ -34,6 +34,9 @@ struct NodeOptions {
   bool overwrite = false;                  // ~overwrite: a fresh run may replace an earlier run's files at its paths
   std::string checkpoint;                  // ~checkpoint: checkpoint path ("" = the bag path with .ckpt)
   double status_period = 1.0;              // ~status_period: seconds between /cemsac/status messages
+  // ~keep_checkpoint_every: keep the checkpoint of the first generation end at or past every
+  // multiple of this many counted steps in RUN.policies/ (run_files.hpp); 0 = keep none
+  int64_t keep_checkpoint_every = 0;
 
   // Reads the options above that are set; throws std::invalid_argument naming a wrong one.
   static NodeOptions read(common::ParamReader& params);
@@ -60,6 +63,8 @@ class TrainerNode : public algo::TrainerObserver {
   void publishConfig();
   void publishStatus(const std::string& phase, bool force);
   void saveCheckpoint(const ros::Time& stamp);
+  // the kept checkpoint of this generation's end, when one is due (keep_checkpoint_every)
+  void keepCheckpointIfDue();
   void finish(bool finished, const std::string& reason);
   void printCurve() const;
 
@@ -72,6 +77,7 @@ class TrainerNode : public algo::TrainerObserver {
   std::optional<BagRecorder> bag_;
   std::unique_ptr<RunLock> lock_;  // the run's files are this trainer's while it runs
   std::string run_id_, bag_path_, checkpoint_path_;
+  int64_t next_keep_ = 0;  // counted steps at which the next checkpoint is kept
 
   ros::Publisher fitness_pub_, curve_pub_, status_pub_, episode_pub_, config_pub_;
   std::string phase_;

@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """rostest: evaluate.launch loads a trained policy from a run's checkpoint, runs it in the env
 server, records the env server's topics and prints the returns, which match the bag."""
+import glob
 import os
 import re
 import shutil
@@ -88,6 +89,33 @@ class Evaluate(unittest.TestCase):
                             'env:=InvertedDoublePendulum-v2', 'episodes:=1'], capture_output=True, text=True,
                            timeout=120)
         self.assertIn('the checkpoint is of InvertedPendulum-v2', p.stdout + p.stderr)
+        shutil.rmtree(work)
+
+    def test_kept_checkpoints_are_policies_along_the_run(self):
+        work = tempfile.mkdtemp()
+        bag = os.path.join(work, 'run.bag')
+        train = launch('env:=InvertedPendulum-v2', 'budget:=600', 'seed:=5', 'bag:=' + bag,
+                       'keep_checkpoint_every:=200')
+        out, _ = train.communicate(timeout=300)
+        self.assertEqual(train.returncode, 0, out[-2000:])
+        kept = sorted(glob.glob(os.path.join(work, 'run.policies', 'steps_*.ckpt')))
+        steps = [int(os.path.basename(k)[6:13]) for k in kept]
+        # one per multiple of 200 counted steps: the first generation end at or past it
+        self.assertGreaterEqual(len(kept), 2, out[-2000:])
+        self.assertEqual(len(set(s // 200 for s in steps)), len(steps), steps)
+        self.assertTrue(all(s >= 200 for s in steps), steps)
+        # a kept one is a policy: evaluate.launch runs it
+        p = subprocess.run(['roslaunch', 'cemsac_ros', 'evaluate.launch', 'checkpoint:=' + kept[0],
+                            'env:=InvertedPendulum-v2', 'episodes:=2', 'record:=false'],
+                           capture_output=True, text=True, timeout=120)
+        self.assertEqual(p.returncode, 0, p.stdout[-2000:] + p.stderr[-2000:])
+        self.assertIn('%d steps) for 2 deterministic episodes' % steps[0], p.stdout)
+        # (resuming one is refused: test_run_files)
+        # a fresh run at the same bag names them among the earlier run's files
+        # (roslaunch's own exit status is 0 when a required node fails; the message is the check)
+        r = launch('env:=InvertedPendulum-v2', 'budget:=200', 'seed:=5', 'bag:=' + bag)
+        out, _ = r.communicate(timeout=300)
+        self.assertIn('run.policies (%d kept checkpoints)' % len(kept), out)
         shutil.rmtree(work)
 
 

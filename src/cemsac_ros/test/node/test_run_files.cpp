@@ -8,9 +8,11 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace cemsac::node {
 namespace {
@@ -75,6 +77,50 @@ TEST(RunFiles, ResumePicksTheNamedThenTheBagsThenTheNewestOfThisRun) {
   EXPECT_NE(errorOf("", "", dir + "/no_such_dir", "Hopper-v3_sac_s0_").find("no checkpoint"), std::string::npos);
   for (const auto& f : {older, newer, other_seed, named}) std::remove(f.c_str());
   rmdir(dir.c_str());
+}
+
+TEST(RunFiles, KeptCheckpointsAreLinksThatSurviveTheNextCheckpointAndAreNotResumed) {
+  const std::string dir = tempDir();
+  const std::string ckpt = dir + "/run.ckpt";
+  EXPECT_EQ(keptCheckpointDir(ckpt), dir + "/run.policies");
+  EXPECT_EQ(keptCheckpointPath(ckpt, 95434), dir + "/run.policies/steps_0095434.ckpt");
+  EXPECT_TRUE(isKeptCheckpoint(keptCheckpointPath(ckpt, 5)));
+  EXPECT_FALSE(isKeptCheckpoint(ckpt));
+  EXPECT_TRUE(existingRunFiles(dir + "/run.bag", false, ckpt).empty());
+
+  std::ofstream(ckpt) << "generation 1";
+  keepCheckpoint(ckpt, 5000);
+  // the trainer replaces its checkpoint by rename (io::writeFileAtomic): the kept one stays
+  std::ofstream(dir + "/run.ckpt.tmp") << "generation 2";
+  ASSERT_EQ(std::rename((dir + "/run.ckpt.tmp").c_str(), ckpt.c_str()), 0);
+  keepCheckpoint(ckpt, 10000);
+  keepCheckpoint(ckpt, 10000);  // again (a resumed run at the same point): replaced, not refused
+  const std::vector<std::string> kept = keptCheckpoints(ckpt);
+  ASSERT_EQ(kept.size(), 2u);
+  EXPECT_EQ(kept[0], keptCheckpointPath(ckpt, 5000));
+  std::string text;
+  std::getline(std::ifstream(kept[0]), text);
+  EXPECT_EQ(text, "generation 1");
+  std::getline(std::ifstream(kept[1]), text);
+  EXPECT_EQ(text, "generation 2");
+
+  // an earlier run's kept checkpoints are its files; resuming one is refused with the reason
+  const std::vector<std::string> earlier = existingRunFiles(dir + "/run.bag", false, ckpt);
+  ASSERT_EQ(earlier.size(), 2u);
+  EXPECT_EQ(earlier[1], dir + "/run.policies (2 kept checkpoints)");
+  const std::string refused = errorOf(kept[0], "", dir, "x");
+  EXPECT_NE(refused.find("is a kept checkpoint: its run went on past it"), std::string::npos) << refused;
+
+  // a folder that cannot be created: the cause is named
+  std::ofstream(dir + "/blocked.policies") << "a file, not a folder";
+  std::ofstream(dir + "/blocked.ckpt") << "x";
+  try {
+    keepCheckpoint(dir + "/blocked.ckpt", 1);
+    ADD_FAILURE() << "kept into a file";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("blocked.policies"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
