@@ -5,7 +5,7 @@
        roslaunch cemsac_ros evaluate.launch checkpoint:=$HOME/.ros/cemsac/RUN.ckpt env:=Hopper-v3 -->
   <arg name="checkpoint" doc="the run's checkpoint (.ckpt, beside its bag)"/>
   <arg name="env" doc="the task of the run (the checkpoint must be of it)"/>
-  <arg name="policy" default="mean" doc="mean (the CEM mean), elite (the last generation's best individual) or actor (the RL actor; SAC's only policy)"/>
+  <arg name="policy" default="mean" doc="mean (the CEM mean), elite (the last generation's best individual) or actor (the RL actor; SAC's only policy); actor_stochastic, mean_stochastic (SAC, CEM-SAC): actions sampled from the Gaussian actor"/>
   <arg name="episodes" default="10" doc="number of deterministic episodes"/>
   <!-- (not an empty default: roslaunch lists an arg with an empty default as required) -->
   <arg name="bag" default="auto" doc="output bag of the env server's topics; auto: CHECKPOINT_eval_POLICY.bag"/>

@@ -76,7 +76,9 @@ int runEvaluation(ros::NodeHandle& pnh) {
   const std::string checkpoint = params.text("checkpoint", "the .ckpt file beside a run's bag").value_or("");
   const std::string server = params.text("env_server", "the namespace of the env server's services").value_or("/env");
   const std::string expected_env = params.text("env", "the task the env server must serve; \"\": any").value_or("");
-  const std::string which = params.text("policy", "mean, elite or actor").value_or("mean");
+  const std::string which =
+      params.text("policy", "mean, elite or actor; actor_stochastic, mean_stochastic: sampled actions")
+          .value_or("mean");
   const int episodes = static_cast<int>(
       params.integer("episodes", "the number of deterministic episodes, 1..100000", 1, 100000).value_or(10));
   const bool record = params.flag("record", "record the env server's topics in ~bag").value_or(true);
@@ -175,9 +177,11 @@ int runEvaluation(ros::NodeHandle& pnh) {
   }
   ros::WallDuration(0.3).sleep();
 
-  std::printf("evaluating the %s policy of %s (%s on %s, generation %ld, %ld steps) for %d deterministic episodes\n",
+  const bool stochastic = which.find("_stochastic") != std::string::npos;
+  std::printf("evaluating the %s policy of %s (%s on %s, generation %ld, %ld steps) for %d %s episodes\n",
               which.c_str(), reader.header.run_id.c_str(), toString(config.algo), env.spec().env_id.c_str(),
-              static_cast<long>(trainer->generation()), static_cast<long>(trainer->totalSteps()), episodes);
+              static_cast<long>(trainer->generation()), static_cast<long>(trainer->totalSteps()), episodes,
+              stochastic ? "stochastic" : "deterministic");
   const auto results = trainer->evaluatePolicy(policy, episodes);
   size_t steps = 0;
   double sum = 0, sq = 0;

@@ -89,6 +89,12 @@ CheckpointPolicy::CheckpointPolicy(const std::string& path, const std::string& w
   }
   spec_.num_slots = 1;
   which_ = which.empty() ? (config_.algo == algo::Algo::kSac ? "actor" : "mean") : which;
+  if (which_.find("_stochastic") != std::string::npos) {
+    throw std::invalid_argument("policy " + which_ +
+                                " samples its actions: policy_node serves deterministic policies (the same "
+                                "observation, the same action); choose " +
+                                (config_.algo == algo::Algo::kSac ? "actor" : "mean, elite or actor"));
+  }
   SpecOnlyEnv env(spec_);
   // the trainer (its networks without a buffer) lives only while it loads: the policy below owns
   // a copy of the parameters and its workspace

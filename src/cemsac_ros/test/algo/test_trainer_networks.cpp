@@ -110,3 +110,42 @@ TEST(TrainerNetworks, CemVarianceRuleAndEpsOrderPerProfile) {
     }
   }
 }
+
+// actor_stochastic (and CEM-SAC's mean_stochastic) sample a ~ pi(.|obs) from the episode's noise
+// stream: reproducible from the stream, inside the box, and not the deterministic action.
+TEST(TrainerNetworks, StochasticPoliciesSampleTheGaussianActor) {
+  for (const char* algo : {"sac", "cem_sac"}) {
+    FakeEnv env;
+    std::unique_ptr<Trainer> t = makeTrainer(small(algo, "reference_code"), env);
+    const EnvSpec& spec = env.spec();
+    std::vector<std::string> pairs = {"actor"};
+    if (std::string(algo) == "cem_sac") pairs.push_back("mean");
+    for (const std::string& which : pairs) {
+      const Trainer::PolicyFn det = t->evaluationPolicy(which);
+      const Trainer::PolicyFn sto = t->evaluationPolicy(which + "_stochastic");
+      std::vector<double> obs(spec.obs_dim, 0.3), a_det(spec.act_dim), a1(spec.act_dim), a2(spec.act_dim),
+          a3(spec.act_dim);
+      Rng unused(0), r1(5), r2(5), r3(6);
+      det(0, obs.data(), a_det.data(), unused);
+      sto(0, obs.data(), a1.data(), r1);
+      sto(0, obs.data(), a2.data(), r2);
+      sto(0, obs.data(), a3.data(), r3);
+      EXPECT_EQ(a1, a2) << algo << " " << which;  // the stream decides
+      EXPECT_NE(a1, a3) << algo << " " << which;
+      EXPECT_NE(a1, a_det) << algo << " " << which;
+      for (int j = 0; j < spec.act_dim; ++j) {
+        EXPECT_GE(a1[j], spec.action_low[j]);
+        EXPECT_LE(a1[j], spec.action_high[j]);
+      }
+    }
+  }
+  // the deterministic algorithms have no sampled policy, and say which they have
+  FakeEnv env;
+  std::unique_ptr<Trainer> cem = makeTrainer(small("cem", "reference_code"), env);
+  try {
+    cem->evaluationPolicy("actor_stochastic");
+    ADD_FAILURE() << "cem has no stochastic policy";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown policy 'actor_stochastic' for cem"), std::string::npos) << e.what();
+  }
+}

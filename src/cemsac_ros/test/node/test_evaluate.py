@@ -40,7 +40,7 @@ class Evaluate(unittest.TestCase):
                 ((ckpt, '_connect_timeout:=soon'), "parameter ~connect_timeout is a string ('soon') but must be a "
                                                    "number"),
                 ((ckpt, '_policy:=3'), 'parameter ~policy is an integer (3) but must be a string (mean, elite or '
-                                       'actor)'),
+                                       'actor; actor_stochastic, mean_stochastic: sampled actions)'),
                 (('_checkpoint:=5',), 'parameter ~checkpoint is an integer (5) but must be a string'),
                 ((ckpt, '_episode:=3'), 'unknown parameter ~episode (did you mean ~episodes?): cemsac_evaluate reads '
                                         '~checkpoint, ~env_server, ~env, ~policy, ~episodes, ~record, '

@@ -42,6 +42,15 @@ Trainer::PolicyFn ownedPolicy(const Actor& actor, const float* params, size_t co
   };
 }
 
+// The same with actions sampled from the Gaussian actor, a ~ pi(.|obs), from the episode's own
+// noise stream: the policy SAC trains with (evaluate.launch policy:=actor_stochastic), for
+// telling a collapse of the deterministic policy from one of the trained distribution.
+inline Trainer::PolicyFn ownedStochasticPolicy(const rl::GaussianActor& actor, const float* params, size_t count) {
+  auto genome = std::make_shared<std::vector<float>>(params, params + count);
+  auto policy = std::make_shared<rl::GaussianPolicy>(actor);
+  return [genome, policy](int, const double* obs, double* a, Rng& rng) { policy->act(genome->data(), obs, a, rng); };
+}
+
 // "unknown policy 'x' for ALGO: choose one of ..."
 [[noreturn]] void unknownPolicy(const std::string& which, const std::string& algo, const char* choices);
 

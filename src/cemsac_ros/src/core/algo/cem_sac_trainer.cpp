@@ -148,7 +148,14 @@ Trainer::PolicyFn CemSacTrainer::evaluationPolicy(const std::string& which) cons
   }
   if (which == "actor")
     return ownedPolicy<rl::GaussianPolicy>(sac_->actor(), sac_->actorParameters(), sac_->actorParamCount());
-  unknownPolicy(which, toString(config_.algo), "mean, elite (after the first generation), actor");
+  if (which == "mean_stochastic") {
+    const std::vector<float> mean = cem_->meanGenome();
+    return ownedStochasticPolicy(sac_->actor(), mean.data(), mean.size());
+  }
+  if (which == "actor_stochastic")
+    return ownedStochasticPolicy(sac_->actor(), sac_->actorParameters(), sac_->actorParamCount());
+  unknownPolicy(which, toString(config_.algo),
+                "mean, elite (after the first generation), actor, mean_stochastic, actor_stochastic (sampled actions)");
 }
 
 }  // namespace cemsac::algo

@@ -63,7 +63,11 @@ Trainer::PolicyFn SacTrainer::evaluationPolicy(const std::string& which) const {
   if (which == "actor" || which == "mean") {
     return ownedPolicy<rl::GaussianPolicy>(sac_->actor(), sac_->actorParameters(), sac_->actorParamCount());
   }
-  unknownPolicy(which, toString(config_.algo), "actor (SAC has no population; mean is accepted as a synonym)");
+  if (which == "actor_stochastic") {
+    return ownedStochasticPolicy(sac_->actor(), sac_->actorParameters(), sac_->actorParamCount());
+  }
+  unknownPolicy(which, toString(config_.algo),
+                "actor (SAC has no population; mean is accepted as a synonym), actor_stochastic (sampled actions)");
 }
 
 }  // namespace cemsac::algo
