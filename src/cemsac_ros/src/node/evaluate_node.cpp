@@ -45,27 +45,14 @@ struct TopicRecorder {
 // returns name their initial states: deploy.launch (drive_env ~seeds) replays the same episodes
 // through policy_node. Episodes start in index order (Trainer::runEpisodes), one reset each
 // unless the env server vanished and a group was repeated (then the seeds are not printed).
-class SeedLogEnv : public algo::Env {
+class SeedLogEnv : public ForwardingEnv {
  public:
-  explicit SeedLogEnv(algo::Env& inner) : inner_(inner) {}
-  const algo::EnvSpec& spec() const override { return inner_.spec(); }
+  explicit SeedLogEnv(algo::Env& inner) : ForwardingEnv(inner) {}
   void reset(int slot, uint64_t seed, double* obs) override {
     inner_.reset(slot, seed, obs);
     seeds.push_back(seed);
   }
-  algo::StepOutcome step(int slot, const double* action, double* obs) override {
-    return inner_.step(slot, action, obs);
-  }
-  void stepBatch(const double* actions, const std::vector<uint8_t>& active, double* obs,
-                 std::vector<algo::StepOutcome>& out) override {
-    inner_.stepBatch(actions, active, obs, out);
-  }
-  bool waitUntilAvailable(double timeout_seconds) override { return inner_.waitUntilAvailable(timeout_seconds); }
-  std::string describe() const override { return inner_.describe(); }
   std::vector<uint64_t> seeds;
-
- private:
-  algo::Env& inner_;
 };
 
 }  // namespace

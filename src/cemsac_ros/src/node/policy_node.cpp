@@ -12,6 +12,7 @@
 #include <cemsac_common/ros_param_source.hpp>
 
 #include "checkpoint_file.hpp"
+#include "ros_env.hpp"
 
 namespace cemsac::node {
 namespace {
@@ -43,15 +44,7 @@ algo::EnvSpec specOfServer(const std::string& ns, double timeout) {
   }
   cemsac_msgs::GetSpec srv;
   if (!ros::service::call(name, srv)) throw std::runtime_error("the call of " + name + " failed");
-  algo::EnvSpec s;
-  s.env_id = srv.response.env_id;
-  s.obs_dim = static_cast<int>(srv.response.observation_dim);
-  s.act_dim = static_cast<int>(srv.response.action_dim);
-  s.action_low = srv.response.action_low;
-  s.action_high = srv.response.action_high;
-  s.max_episode_steps = static_cast<int>(srv.response.max_episode_steps);
-  s.dt = srv.response.dt;
-  s.contact_forces = srv.response.contact_forces;
+  const algo::EnvSpec s = specOf(srv.response);
   if (s.action_low.size() != static_cast<size_t>(s.act_dim) || s.action_high.size() != static_cast<size_t>(s.act_dim))
     throw std::runtime_error(name + " answered an action box of another size than its action_dim");
   return s;

@@ -5,15 +5,35 @@
 
 #include <chrono>
 #include <thread>
+#include <vector>
 
 #include "cemsac/env/env.hpp"
 
 namespace cemsac::node {
 
-class RealTimeEnv : public algo::Env {
+// An env that passes every call to another; a decorator overrides what it adds to.
+class ForwardingEnv : public algo::Env {
  public:
-  explicit RealTimeEnv(algo::Env& inner) : inner_(inner) {}
+  explicit ForwardingEnv(algo::Env& inner) : inner_(inner) {}
   const algo::EnvSpec& spec() const override { return inner_.spec(); }
+  void reset(int slot, uint64_t seed, double* obs) override { inner_.reset(slot, seed, obs); }
+  algo::StepOutcome step(int slot, const double* action, double* obs) override {
+    return inner_.step(slot, action, obs);
+  }
+  void stepBatch(const double* actions, const std::vector<uint8_t>& active, double* obs,
+                 std::vector<algo::StepOutcome>& out) override {
+    inner_.stepBatch(actions, active, obs, out);
+  }
+  bool waitUntilAvailable(double timeout_seconds) override { return inner_.waitUntilAvailable(timeout_seconds); }
+  std::string describe() const override { return inner_.describe(); }
+
+ protected:
+  algo::Env& inner_;
+};
+
+class RealTimeEnv : public ForwardingEnv {
+ public:
+  explicit RealTimeEnv(algo::Env& inner) : ForwardingEnv(inner) {}
   void reset(int slot, uint64_t seed, double* obs) override {
     inner_.reset(slot, seed, obs);
     next_ = Clock::now();
@@ -27,8 +47,6 @@ class RealTimeEnv : public algo::Env {
     pace();  // one dt per batch: the slots run side by side in simulated time
     inner_.stepBatch(actions, active, obs, out);
   }
-  bool waitUntilAvailable(double timeout_seconds) override { return inner_.waitUntilAvailable(timeout_seconds); }
-  std::string describe() const override { return inner_.describe(); }
 
  private:
   using Clock = std::chrono::steady_clock;
@@ -38,7 +56,6 @@ class RealTimeEnv : public algo::Env {
     next_ = std::max(next_, Clock::now() - std::chrono::milliseconds(1)) +
             std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(inner_.spec().dt));
   }
-  algo::Env& inner_;
   Clock::time_point next_ = Clock::now();
 };
 

@@ -60,20 +60,24 @@ std::shared_ptr<cemsac_msgs::EnvServerHandle> findHandle(const std::string& serv
 
 // --- the contract ---------------------------------------------------------------------------------
 
+algo::EnvSpec specOf(const cemsac_msgs::GetSpec::Response& r) {
+  algo::EnvSpec s;
+  s.env_id = r.env_id;
+  s.obs_dim = static_cast<int>(r.observation_dim);
+  s.act_dim = static_cast<int>(r.action_dim);
+  s.action_low = r.action_low;
+  s.action_high = r.action_high;
+  s.max_episode_steps = static_cast<int>(r.max_episode_steps);
+  s.dt = r.dt;
+  s.num_slots = static_cast<int>(r.num_envs);
+  s.contact_forces = r.contact_forces;
+  return s;
+}
+
 algo::EnvSpec ContractEnv::fetchSpec() {
   cemsac_msgs::GetSpec g;
   if (!call(g)) throw algo::EnvUnavailable(server_ + "/get_spec failed");
-  algo::EnvSpec s;
-  s.env_id = g.response.env_id;
-  s.obs_dim = static_cast<int>(g.response.observation_dim);
-  s.act_dim = static_cast<int>(g.response.action_dim);
-  s.action_low = g.response.action_low;
-  s.action_high = g.response.action_high;
-  s.max_episode_steps = static_cast<int>(g.response.max_episode_steps);
-  s.dt = g.response.dt;
-  s.num_slots = static_cast<int>(g.response.num_envs);
-  s.contact_forces = g.response.contact_forces;
-  return s;
+  return specOf(g.response);
 }
 
 void ContractEnv::checkSameTask(const algo::EnvSpec& s) const {

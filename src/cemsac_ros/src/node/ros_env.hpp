@@ -27,6 +27,9 @@
 
 namespace cemsac::node {
 
+// The trainer's view of an env server's ~get_spec answer (the sizes are not checked here).
+algo::EnvSpec specOf(const cemsac_msgs::GetSpec::Response& r);
+
 class ContractEnv : public algo::Env {
  public:
   const algo::EnvSpec& spec() const override { return spec_; }

@@ -80,6 +80,16 @@ class Deploy(unittest.TestCase):
         self.procs.append(p)
         return p
 
+    def refused(self, name, *params):
+        """policy_node's output when it exits 1 at start, as it must here."""
+        p = self.policy_node(name, *params)
+        self.assertEqual(p.wait(60), 1, params)
+        return p.stdout.read()
+
+    def env_server(self, name, env):
+        self.procs.append(node('mujoco_env_server', 'env_server', '__name:=' + name, '_env:=' + env))
+        self.assertTrue(wait_service('/%s/get_spec' % name), name)
+
     def test_deploy_gives_evaluate_returns_on_the_same_seeds(self):
         ev = subprocess.run(['roslaunch', 'cemsac_ros', 'evaluate.launch', 'checkpoint:=' + self.ckpt,
                              'env:=Hopper-v3', 'episodes:=3', 'record:=false'],
@@ -169,29 +179,21 @@ class Deploy(unittest.TestCase):
         mk = subprocess.run([exe('make_test_checkpoint'), '--env', 'Hopper-v3', '--algo', 'cem', '--budget',
                              '500', '--spec', '0', '-o', old], capture_output=True, text=True, timeout=120)
         self.assertEqual(mk.returncode, 0, mk.stderr)
-        p = self.policy_node('pn_nospec', '_checkpoint:=' + old)
-        self.assertEqual(p.wait(60), 1)
-        self.assertIn("does not hold its task's action box: set ~env_server", p.stdout.read())
+        self.assertIn("does not hold its task's action box: set ~env_server",
+                      self.refused('pn_nospec', '_checkpoint:=' + old))
         # an env server of another task is refused; one of its task gives the box
-        env = node('mujoco_env_server', 'env_server', '__name:=env_walker', '_env:=Walker2d-v3')
-        self.procs.append(env)
-        self.assertTrue(wait_service('/env_walker/get_spec'))
-        p = self.policy_node('pn_nospec2', '_checkpoint:=' + old, '_env_server:=/env_walker')
-        self.assertEqual(p.wait(60), 1)
-        self.assertIn('Hopper-v3', p.stdout.read())
-        env2 = node('mujoco_env_server', 'env_server', '__name:=env_hopper', '_env:=Hopper-v3')
-        self.procs.append(env2)
-        self.assertTrue(wait_service('/env_hopper/get_spec'))
-        p = self.policy_node('pn_nospec3', '_checkpoint:=' + old, '_env_server:=/env_hopper')
+        self.env_server('env_walker', 'Walker2d-v3')
+        self.assertIn('Hopper-v3', self.refused('pn_nospec2', '_checkpoint:=' + old, '_env_server:=/env_walker'))
+        self.env_server('env_hopper', 'Hopper-v3')
+        self.policy_node('pn_nospec3', '_checkpoint:=' + old, '_env_server:=/env_hopper')
         self.assertTrue(wait_service('/pn_nospec3/act'), 'policy_node did not start')
         r = rospy.ServiceProxy('/pn_nospec3/act', Act)([0.0] * 11)
         self.assertTrue(r.success, r.message)
         self.assertEqual(len(r.action), 3)
         # a new-format checkpoint with the env server of another task is refused too
-        p = self.policy_node('pn_mismatch', '_checkpoint:=' + self.ckpt, '_env_server:=/env_walker')
-        self.assertEqual(p.wait(60), 1)
         self.assertIn('is a policy for Hopper-v3 (11 observations, 3 actions) but the env server serves '
-                      'Walker2d-v3', p.stdout.read())
+                      'Walker2d-v3', self.refused('pn_mismatch', '_checkpoint:=' + self.ckpt,
+                                                  '_env_server:=/env_walker'))
 
     def test_a_humanoid_policy_loads_without_the_replay_buffer(self):
         # SAC on Humanoid-v3 with the default capacity of 1e6 transitions: its buffer is
@@ -222,12 +224,11 @@ class Deploy(unittest.TestCase):
                 (('_checkpoint:=/nonexistent/run.ckpt',), 'checkpoint /nonexistent/run.ckpt cannot be read'),
                 (('_checkpoint:=' + self.ckpt, '_polcy:=mean'), 'unknown parameter ~polcy (did you mean ~policy?)'),
                 (('_checkpoint:=' + self.ckpt, '_policy:=actor'), "unknown policy 'actor' for cem"),
+                (('_checkpoint:=' + self.ckpt, '_policy:=mean_stochastic'),
+                 'policy mean_stochastic samples its actions: policy_node serves deterministic policies'),
                 (('_checkpoint:=' + self.ckpt, '_queue_size:=0'), 'parameter ~queue_size must be in [1, 10000]'),
                 (('_checkpoint:=' + self.ckpt, '_report_every:=-1'), 'report_every')]:
-            name = 'pn_param_%d' % len(self.procs)
-            p = self.policy_node(name, *params)
-            self.assertEqual(p.wait(60), 1, params)
-            out = p.stdout.read()
+            out = self.refused('pn_param_%d' % len(self.procs), *params)
             self.assertIn(expected, out, params)
             self.assertNotIn('terminate called', out, params)
 
