@@ -7,6 +7,7 @@
   topic, no action) and keeps serving; an action answers its observation's header;
 - a checkpoint without the task's action box (an older format) needs ~env_server, which must serve
   the checkpoint's task;
+- the nodelet cemsac_ros/Policy serves the same actions as the executable;
 - it loads a Humanoid-v3 policy without the run's replay buffer (3 GB at the default capacity),
   from a checkpoint that holds none and from one that holds it inline;
 - bad parameters stop it at start with the parameter's name.
@@ -173,6 +174,20 @@ class Deploy(unittest.TestCase):
         self.assertRegex(log, r'no action for the observation on /pn_bad/observation \(stamp 77\.000000005\): an '
                               r'observation of 4 values, the policy \(Hopper-v3\) takes 11')
         self.assertRegex(log, r'policy_node: \d+ actions, compute median [\d.]+ us, p99 [\d.]+ us')
+
+    def test_the_nodelet_serves_the_node_s_actions(self):
+        # cemsac_ros/Policy in a nodelet manager of its own (nodelet standalone) and the node
+        for name, cmd in (('pn_exe', ['rosrun', 'cemsac_ros', 'policy_node']),
+                          ('pn_nodelet', ['rosrun', 'nodelet', 'nodelet', 'standalone', 'cemsac_ros/Policy'])):
+            p = subprocess.Popen(cmd + ['__name:=' + name, '_checkpoint:=' + self.ckpt], stdout=subprocess.PIPE,
+                                 stderr=subprocess.STDOUT, text=True, start_new_session=True)
+            self.procs.append(p)
+            self.assertTrue(wait_service('/%s/act' % name, 60), '%s did not start' % name)
+        obs = [0.01 * i for i in range(11)]
+        a = rospy.ServiceProxy('/pn_exe/act', Act)(obs)
+        b = rospy.ServiceProxy('/pn_nodelet/act', Act)(obs)
+        self.assertTrue(a.success and b.success, (a.message, b.message))
+        self.assertEqual(list(a.action), list(b.action))
 
     def test_a_checkpoint_without_the_action_box_needs_an_env_server_of_its_task(self):
         old = os.path.join(self.work, 'nospec.ckpt')
