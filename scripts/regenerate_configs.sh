@@ -5,7 +5,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/env.sh
-for algo in cem_sac sac cem cem_td3; do
+# the algorithms: the trainer's registry (include/cemsac/algo/algorithm.hpp), never a copy here
+algos=$(rosrun cemsac_ros cemsac_trainer --list-algorithms)
+[ -n "$algos" ] || { echo "cemsac_trainer --list-algorithms printed nothing: build the workspace" >&2; exit 1; }
+for algo in $algos; do
   for prof in paper reference_code; do
     f=src/cemsac_ros/config/${algo}_${prof}.yaml
     {

@@ -7,6 +7,7 @@ target_sources(cemsac_core PRIVATE
   ${CEMSAC_PKG_DIR}/src/core/env/fake_env.cpp
   ${CEMSAC_PKG_DIR}/src/core/env/mujoco_env.cpp
   ${CEMSAC_PKG_DIR}/src/core/algo/config.cpp
+  ${CEMSAC_PKG_DIR}/src/core/algo/algorithm.cpp
   ${CEMSAC_PKG_DIR}/src/core/algo/collector.cpp
   ${CEMSAC_PKG_DIR}/src/core/algo/trainer.cpp
   ${CEMSAC_PKG_DIR}/src/core/algo/cem_sac_trainer.cpp
@@ -90,6 +91,7 @@ if(CATKIN_ENABLE_TESTING)
   # fast trainer logic on the fake env, and the config
   catkin_add_gtest(test_cemsac_algo
     test/algo/test_config.cpp
+    test/algo/test_algorithm.cpp
     test/algo/test_collector.cpp
     test/env/test_fake_env.cpp
     test/algo/test_trainers.cpp

@@ -314,7 +314,7 @@ def make_test_bag_parser():
                     'fitness, learning curve, episodes, status, run_end), for tests and demos.')
     p.add_argument('output', help='bag to write')
     p.add_argument('--env', default='Hopper-v3', help='env_id; default %(default)s')
-    p.add_argument('--algo', default='cem_sac', help='cem_sac, sac, cem or cem_td3')
+    p.add_argument('--algo', default='cem_sac', help='an algorithm of `cemsac_trainer --list-algorithms` (cem_sac, sac, cem, cem_td3)')
     p.add_argument('--profile', default='paper', help='default %(default)s')
     p.add_argument('--seed', type=int, default=0)
     p.add_argument('--budget', type=int, default=50000)

@@ -85,7 +85,7 @@ def run_one_parser():
     p.add_argument('--manifest', help='a sweep manifest (JSON) ...')
     p.add_argument('--index', type=int, help='... and the index of the run in it')
     p.add_argument('--env', help='task id (InvertedPendulum-v2, Hopper-v3, ...)')
-    p.add_argument('--algo', default='cem_sac', help='cem_sac, sac, cem or cem_td3')
+    p.add_argument('--algo', default='cem_sac', help='an algorithm of `cemsac_trainer --list-algorithms` (cem_sac, sac, cem, cem_td3)')
     p.add_argument('--profile', default=DEFAULT_PROFILE,
                    help='reference_code or paper (default %(default)s)')
     p.add_argument('--seed', type=int, default=0)

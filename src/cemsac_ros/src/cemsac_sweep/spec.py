@@ -23,7 +23,6 @@ from cemsac_analysis import runs as _runs
 
 TASKS = ('Hopper-v3', 'Walker2d-v3', 'HalfCheetah-v3', 'Ant-v3', 'Humanoid-v3',
          'HumanoidStandup-v2', 'InvertedPendulum-v2', 'InvertedDoublePendulum-v2')
-ALGOS = ('cem_sac', 'sac', 'cem', 'cem_td3')
 PROFILES = ('paper', 'reference_code')
 # the profile of an arm that names none: the trainer's default (kDefaultProfile in
 # include/cemsac/algo/config.hpp; test_spec checks that the two agree)
@@ -178,6 +177,7 @@ def parse_defaults(text):
 
 
 _DEFAULTS_CACHE = {}
+_ALGORITHMS_CACHE = []
 
 
 def _trainer_executable():
@@ -192,6 +192,24 @@ def _trainer_executable():
         pass
     raise SpecError('cannot find the cemsac_trainer executable: build the workspace '
                     '(scripts/build.sh) and source devel/setup.bash (scripts/env.sh)')
+
+
+def algorithms():
+    """The trainer's algorithms, in its order: `cemsac_trainer --list-algorithms`, whose registry
+    (include/cemsac/algo/algorithm.hpp) is the only list of them."""
+    if not _ALGORITHMS_CACHE:
+        try:
+            out = subprocess.run([_trainer_executable(), '--list-algorithms'],
+                                 capture_output=True, text=True, timeout=60)
+        except (OSError, subprocess.TimeoutExpired) as e:
+            raise SpecError('cannot run `rosrun cemsac_ros cemsac_trainer --list-algorithms` (%s): '
+                            'build the workspace and source devel/setup.bash' % e)
+        names = out.stdout.split()
+        if out.returncode != 0 or not names:
+            raise SpecError('`rosrun cemsac_ros cemsac_trainer --list-algorithms` failed: %s'
+                            % (out.stderr or out.stdout).strip())
+        _ALGORITHMS_CACHE.extend(names)
+    return tuple(_ALGORITHMS_CACHE)
 
 
 def trainer_defaults(algo, profile):
@@ -465,9 +483,9 @@ class Spec:
                             'or to the path of a YAML file of them')
         self.algo_overrides = {}
         for algo, value in per_algo.items():
-            if algo not in ALGOS:
+            if algo not in algorithms():
                 raise SpecError('overrides.%s: not an algorithm%s; valid: %s'
-                                % (algo, _near(algo, ALGOS), ', '.join(ALGOS)))
+                                % (algo, _near(algo, algorithms()), ', '.join(algorithms())))
             self.algo_overrides[algo] = self._file_overrides('overrides.%s' % algo, value)[0]
             # checked here too, so that an override of an algorithm no arm uses is not ignored
             check_overrides('overrides.%s' % algo, algo, DEFAULT_PROFILE,
@@ -476,7 +494,7 @@ class Spec:
         # arms
         self.arms = []
         if 'algorithms' in d:
-            algos = _str_list('algorithms', d['algorithms'], ALGOS)
+            algos = _str_list('algorithms', d['algorithms'], algorithms())
             profiles = _str_list('profiles', d.get('profiles', [DEFAULT_PROFILE]), PROFILES)
             for algo in algos:
                 for profile in profiles:
@@ -509,11 +527,11 @@ class Spec:
     def _arm(self, where, arm):
         _unknown(where + '.', arm, ARM_KEYS)
         if 'algo' not in arm:
-            raise SpecError('%s.algo: missing; one of %s' % (where, ', '.join(ALGOS)))
+            raise SpecError('%s.algo: missing; one of %s' % (where, ', '.join(algorithms())))
         algo = arm['algo']
-        if algo not in ALGOS:
+        if algo not in algorithms():
             raise SpecError('%s.algo: unknown algorithm %r%s; valid: %s'
-                            % (where, algo, _near(algo, ALGOS), ', '.join(ALGOS)))
+                            % (where, algo, _near(algo, algorithms()), ', '.join(algorithms())))
         profile = arm.get('profile', DEFAULT_PROFILE)
         if profile not in PROFILES:
             raise SpecError('%s.profile: unknown profile %r%s; valid: %s'
@@ -629,8 +647,8 @@ def single_run(env, algo, profile, seed, budget, threads, env_slots, env_timeout
     if env not in TASKS:
         raise SpecError('--env: unknown task %r%s; valid: %s' % (env, _near(env, TASKS),
                                                                  ', '.join(TASKS)))
-    if algo not in ALGOS:
-        raise SpecError('--algo: unknown algorithm %r%s' % (algo, _near(algo, ALGOS)))
+    if algo not in algorithms():
+        raise SpecError('--algo: unknown algorithm %r%s' % (algo, _near(algo, algorithms())))
     if profile not in PROFILES:
         raise SpecError('--profile: unknown profile %r%s' % (profile, _near(profile, PROFILES)))
     overrides = check_overrides(where + ' --config', algo, profile, overrides)

@@ -118,7 +118,7 @@ int runEvaluation(ros::NodeHandle& pnh) {
     rc.header.stamp = ros::Time::now();
     rc.run_id = reader.header.run_id;
     rc.env_id = env.spec().env_id;
-    rc.algo = toString(config.algo);
+    rc.algo = config.algo;
     rc.profile = toString(config.profile);
     rc.seed = config.seed;
     rc.budget = static_cast<uint64_t>(config.budget);
@@ -147,7 +147,7 @@ int runEvaluation(ros::NodeHandle& pnh) {
   ros::WallDuration(0.3).sleep();
 
   std::printf("evaluating the %s policy of %s (%s on %s, generation %ld, %ld steps) for %d deterministic episodes\n",
-              which.c_str(), reader.header.run_id.c_str(), toString(config.algo), env.spec().env_id.c_str(),
+              which.c_str(), reader.header.run_id.c_str(), config.algo.c_str(), env.spec().env_id.c_str(),
               static_cast<long>(trainer->generation()), static_cast<long>(trainer->totalSteps()), episodes);
   const auto results = trainer->evaluatePolicy(policy, episodes);
   size_t steps = 0;

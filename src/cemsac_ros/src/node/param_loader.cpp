@@ -51,7 +51,7 @@ std::string joined(const std::vector<std::string>& names) {
 algo::TrainerConfig loadTrainerConfig(common::ParamReader& params) {
   // the defaults are those of ~algo and ~profile (read again, as fields, by the visit)
   const std::string algo = params.text("algo", "the algorithm: one of " + joined(algo::TrainerConfig::algos()))
-                               .value_or(toString(algo::TrainerConfig{}.algo));
+                               .value_or(algo::TrainerConfig{}.algo);
   const std::string profile = params.text("profile", "the defaults: one of " + joined(algo::TrainerConfig::profiles()))
                                   .value_or(toString(algo::kDefaultProfile));
   algo::TrainerConfig config = algo::TrainerConfig::defaults(algo, profile);

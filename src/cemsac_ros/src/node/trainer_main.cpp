@@ -1,5 +1,7 @@
 // cemsac_trainer: see trainer_node.hpp. `cemsac_trainer --print-defaults ALGO PROFILE` prints the
-// defaults of a configuration as documented YAML (the files in config/ are checked against it).
+// defaults of a configuration as documented YAML (the files in config/ are checked against it);
+// `cemsac_trainer --list-algorithms` prints the registered algorithms, one name a line (the
+// list regenerate_configs.sh and the sweep tools read: algo/algorithm.hpp is its only copy).
 #include <ros/ros.h>
 
 #include <atomic>
@@ -7,6 +9,7 @@
 #include <cstdio>
 #include <cstring>
 
+#include "cemsac/algo/algorithm.hpp"
 #include "trainer_node.hpp"
 
 namespace {
@@ -19,6 +22,10 @@ int main(int argc, char** argv) {
   // is seen when it happens, and a killed run's console keeps all it printed
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   std::setvbuf(stderr, nullptr, _IONBF, 0);
+  if (argc == 2 && std::strcmp(argv[1], "--list-algorithms") == 0) {
+    for (const auto& name : cemsac::algo::algorithmNames()) std::printf("%s\n", name.c_str());
+    return 0;
+  }
   if (argc >= 2 && std::strcmp(argv[1], "--print-defaults") == 0) {
     try {
       const auto c = cemsac::algo::TrainerConfig::defaults(

@@ -131,7 +131,7 @@ void TrainerNode::startFresh() {
   const std::time_t now = std::time(nullptr);
   std::strftime(stamp, sizeof(stamp), "%Y%m%d-%H%M%S", std::localtime(&now));
   const std::string& id = env_->spec().env_id;
-  run_id_ = id + "_" + toString(config_.algo) + "_s" + std::to_string(config_.seed) + "_" + stamp;
+  run_id_ = id + "_" + config_.algo + "_s" + std::to_string(config_.seed) + "_" + stamp;
   bag_path_ = options_.bag.empty() ? defaultRunDir() + "/" + run_id_ + ".bag" : options_.bag;
   checkpoint_path_ = options_.checkpoint.empty() ? checkpointBeside(bag_path_) : options_.checkpoint;
   makeParentDirectories(checkpoint_path_);
@@ -169,9 +169,9 @@ void TrainerNode::resumeRun() {
     lock_ = std::make_unique<RunLock>(lockBeside(options_.bag), "the run " + options_.bag);
   }
   // which checkpoint: the named one, the one of the named bag, or the newest of this env/algo/seed
-  const std::string path = findResumeCheckpoint(
-      options_.checkpoint, options_.bag, defaultRunDir(),
-      env_->spec().env_id + "_" + toString(config_.algo) + "_s" + std::to_string(config_.seed) + "_");
+  const std::string path =
+      findResumeCheckpoint(options_.checkpoint, options_.bag, defaultRunDir(),
+                           env_->spec().env_id + "_" + config_.algo + "_s" + std::to_string(config_.seed) + "_");
   // verified whole (length and checksum) before anything is loaded
   CheckpointReader reader;
   openCheckpoint(path, reader);
@@ -204,7 +204,7 @@ void TrainerNode::publishConfig() {
   m.header.stamp = ros::Time::now();
   m.run_id = run_id_;
   m.env_id = env_->spec().env_id;
-  m.algo = toString(config_.algo);
+  m.algo = config_.algo;
   m.profile = toString(config_.profile);
   m.seed = config_.seed;
   m.budget = config_.budget;
@@ -236,7 +236,7 @@ void TrainerNode::publishConfig() {
       "cemsac_trainer: %s on %s (%s profile, seed %ld, budget %ld steps, %d env slot(s), contact_forces=%s, "
       "env transport %s)\n"
       "  bag: %s\n  checkpoint: %s",
-      toString(config_.algo), m.env_id.c_str(), toString(config_.profile), static_cast<long>(config_.seed),
+      config_.algo.c_str(), m.env_id.c_str(), toString(config_.profile), static_cast<long>(config_.seed),
       static_cast<long>(config_.budget), env_->spec().num_slots, m.contact_forces.c_str(), env_->transport(),
       bag_ ? bag_path_.c_str() : "(not recording)", checkpoint_path_.c_str());
 }
@@ -314,7 +314,7 @@ void TrainerNode::publishStatus(const std::string& phase, bool force) {
   last_status_updates_ = trainer_->updates();
   cemsac_msgs::TrainerStatus m;
   m.header.stamp = ros::Time::now();
-  m.algo = toString(config_.algo);
+  m.algo = config_.algo;
   m.env_id = env_->spec().env_id;
   m.generation = static_cast<uint32_t>(trainer_->generation());
   m.total_steps = trainer_->totalSteps();

@@ -18,6 +18,7 @@
 #include <mujoco_env_server/scene.hpp>
 
 #include "../node/checkpoint_file.hpp"
+#include "cemsac/algo/algorithm.hpp"
 #include "cemsac/algo/trainer.hpp"
 #include "cemsac/env/mujoco_env.hpp"
 #include "render_common.hpp"
@@ -143,15 +144,14 @@ int run(int argc, char** argv) {
   node::CheckpointReader reader;
   node::openCheckpoint(checkpoint, reader);  // verified whole; names the file and the fault
   const algo::TrainerConfig config = algo::Trainer::peekConfig(reader.stream);
-  if (which.empty()) which = config.algo == algo::Algo::kSac ? "actor" : "mean";
+  if (which.empty()) which = algo::findAlgorithm(config.algo).default_policy;
 
   algo::MujocoEnv env(env_id, 1, env::ContactForces::kBenchmark, 1);  // throws with the valid ids
   const mjModel* m = env.pool().env(0).model();
   render::OffscreenRenderer renderer(m, o.width, o.height, o.camera);
   const double fps = render::frameRate(o, env.spec().dt);
   render::VideoWriter video(o.output, o.width, o.height, fps, o.strip);
-  RenderingEnv rendering(env, renderer, video, o, env_id, std::string(toString(config.algo)) + " " + which, episodes,
-                         max_steps);
+  RenderingEnv rendering(env, renderer, video, o, env_id, config.algo + " " + which, episodes, max_steps);
   auto trainer = algo::makeTrainer(config, rendering);
   try {
     trainer->load(reader.stream);
@@ -164,7 +164,7 @@ int run(int argc, char** argv) {
   std::printf(
       "rendering the %s policy of %s (%s on %s, generation %ld, %ld steps): %d episode(s), %dx%d, a frame "
       "every %d step(s), %.3f fps, camera tracking %s (%s)\n",
-      which.c_str(), reader.header.run_id.c_str(), toString(config.algo), env_id.c_str(),
+      which.c_str(), reader.header.run_id.c_str(), config.algo.c_str(), env_id.c_str(),
       static_cast<long>(trainer->generation()), static_cast<long>(trainer->totalSteps()), episodes, o.width, o.height,
       rendering.spacing(), fps, renderer.trackedBody().c_str(), renderer.glDescription().c_str());
   std::fflush(stdout);

@@ -20,6 +20,7 @@
 #include <cemsac/rl/gaussian_actor.hpp>
 #include <cemsac/rl/sac.hpp>
 
+#include "cemsac/algo/algorithm.hpp"
 #include "cemsac/algo/sac_updater.hpp"
 #include "cemsac/algo/trainer.hpp"
 
@@ -58,5 +59,8 @@ class CemSacTrainer : public Trainer {
   std::vector<std::vector<float>> last_population_;
   std::vector<double> last_fitness_;
 };
+
+// The registry's record of CEM-SAC (algo/algorithm.hpp): its defaults, checks and factory.
+Algorithm cemSacAlgorithm();
 
 }  // namespace cemsac::algo

@@ -14,6 +14,7 @@
 #include <cemsac/rl/deterministic_actor.hpp>
 #include <cemsac/rl/td3.hpp>
 
+#include "cemsac/algo/algorithm.hpp"
 #include "cemsac/algo/trainer.hpp"
 
 namespace cemsac::algo {
@@ -37,5 +38,8 @@ class CemTd3Trainer : public Trainer {
   rl::Batch batch_;
   int64_t actor_steps_ = 0;
 };
+
+// The registry's record of CEM-TD3 (algo/algorithm.hpp): its defaults, checks and factory.
+Algorithm cemTd3Algorithm();
 
 }  // namespace cemsac::algo

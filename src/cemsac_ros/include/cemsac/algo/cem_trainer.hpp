@@ -9,6 +9,7 @@
 #include <cemsac/es/sep_cem.hpp>
 #include <cemsac/rl/deterministic_actor.hpp>
 
+#include "cemsac/algo/algorithm.hpp"
 #include "cemsac/algo/trainer.hpp"
 
 namespace cemsac::algo {
@@ -29,5 +30,8 @@ class CemTrainer : public Trainer {
   rl::DeterministicPolicy policy_;
   std::unique_ptr<es::SepCem> cem_;
 };
+
+// The registry's record of CEM (algo/algorithm.hpp): its defaults, checks and factory.
+Algorithm cemAlgorithm();
 
 }  // namespace cemsac::algo

@@ -25,8 +25,11 @@ namespace cemsac::algo {
 
 // The choices of a run that only the trainer knows; the learning core's own choices
 // (nn::Activation, nn::GemmBackend, nn::Precision, rl::AlphaStrategy, es::VarianceRule,
-// es::EpsOrder) are enums of their headers. The parameter text of each value is its toString().
-enum class Algo { kCemSac, kSac, kCem, kCemTd3 };
+// es::EpsOrder) are enums of their headers. The parameter text of each value is its toString(),
+// which returns kUnknownName for a value outside the enum: the names lists count their values
+// from that (namesOf in config.cpp), so adding a value is adding its case.
+// The algorithm is not among them: it is a name of the algorithm registry (algo/algorithm.hpp),
+// which a test or a tool may extend.
 enum class Profile { kPaper, kReferenceCode };
 enum class StopRule { kBeatCem, kBlocks };
 enum class LateTrigger { kBufferFraction, kCountedSteps, kNever, kBudgetFraction };
@@ -35,7 +38,7 @@ enum class LateTrigger { kBufferFraction, kCountedSteps, kNever, kBudgetFraction
 // generation always finishes (the published code's `while env_step < max_step` at the top of
 // its loop, `reference_code`). CEM and CEM-TD3 always finish a generation (CEM-RL's rule).
 enum class BudgetRule { kCutGeneration, kFinishGeneration };
-const char* toString(Algo a);
+inline constexpr const char* kUnknownName = "?";
 const char* toString(Profile p);
 
 // The profile of a run that names none (the trainer node without `~profile`, train.launch,
@@ -53,18 +56,39 @@ const char* toString(BudgetRule r);
 // names (the names are the enum's toString() texts), read and written as text. The text is
 // parsed once, where a configuration is loaded (ROS parameters, a checkpoint's entries); the
 // code that uses a configuration compares enums.
+//
+// A std::string field with a list of names (the algorithm: the registry's names) is a choice too;
+// its index() is names().size() while it holds none of them.
 class ChoiceRef {
  public:
   template <class E>
   ChoiceRef(E& value, const std::vector<std::string>& names)
       : names_(names),
         object_(&value),
-        get_([](const void* p) { return static_cast<size_t>(*static_cast<const E*>(p)); }),
-        set_([](void* p, size_t i) { *static_cast<E*>(p) = static_cast<E>(i); }) {}
+        get_([](const void* p, const std::vector<std::string>&) {
+          return static_cast<size_t>(*static_cast<const E*>(p));
+        }),
+        set_([](void* p, size_t i, const std::vector<std::string>&) { *static_cast<E*>(p) = static_cast<E>(i); }) {}
+  ChoiceRef(std::string& value, const std::vector<std::string>& names)
+      : names_(names),
+        object_(&value),
+        get_([](const void* p, const std::vector<std::string>& n) {
+          const auto& v = *static_cast<const std::string*>(p);
+          size_t i = 0;
+          while (i < n.size() && n[i] != v) ++i;
+          return i;
+        }),
+        set_([](void* p, size_t i, const std::vector<std::string>& n) { *static_cast<std::string*>(p) = n[i]; }),
+        string_(&value) {}
 
   const std::vector<std::string>& names() const { return names_; }
-  size_t index() const { return get_(object_); }
+  size_t index() const { return get_(object_, names_); }
   const std::string& text() const { return names_.at(index()); }
+  // The value for a message: its text in quotes, or the number an enum holds outside its names.
+  std::string valueText() const {
+    if (string_) return "'" + *string_ + "'";
+    return index() < names_.size() ? "'" + text() + "'" : std::to_string(index());
+  }
   // Sets the value named `name`; throws std::invalid_argument naming the parameter `key`, the
   // value and the valid names (the wording of TrainerConfig::validate()) when it is none of them.
   void set(const char* key, const std::string& name, const char* doc);
@@ -72,8 +96,9 @@ class ChoiceRef {
  private:
   const std::vector<std::string>& names_;
   void* object_;
-  size_t (*get_)(const void*);
-  void (*set_)(void*, size_t);
+  size_t (*get_)(const void*, const std::vector<std::string>&);
+  void (*set_)(void*, size_t, const std::vector<std::string>&);
+  const std::string* string_ = nullptr;  // the field, when it is a std::string
 };
 
 // Visits every field of a TrainerConfig with its key, range and documentation.
@@ -91,10 +116,10 @@ struct TrainerConfig {
   static constexpr double kInf = std::numeric_limits<double>::infinity();
 
   // --- the run
-  Algo algo = Algo::kCemSac;
-  Profile profile = Profile::kPaper;                    // the initialisers' profile; runs default to kDefaultProfile
-  int64_t seed = 0;                                     // root of every random stream of the run
-  int64_t budget = 1000000;                             // interaction steps counted towards the stopping rule
+  std::string algo = "cem_sac";       // a name of the algorithm registry (algo/algorithm.hpp): the method
+  Profile profile = Profile::kPaper;  // the initialisers' profile; runs default to kDefaultProfile
+  int64_t seed = 0;                   // root of every random stream of the run
+  int64_t budget = 1000000;           // interaction steps counted towards the stopping rule
   BudgetRule budget_rule = BudgetRule::kCutGeneration;  // where the budget is checked (above)
   int64_t eval_episodes = 10;                           // deterministic episodes per learning-curve point (not counted)
   int64_t eval_every = 0;                               // counted steps between evaluations; 0 = after every generation
@@ -165,11 +190,12 @@ struct TrainerConfig {
   double block_factor = 1.3;          // blocks: stop when score >= block_factor * f_CEM
   bool cem_eval_stochastic = false;   // CEM and scoring episodes act stochastically (code) or with tanh(mean)
 
-  // Defaults of an algorithm and profile; throws std::invalid_argument naming the valid ones.
-  static TrainerConfig defaults(Algo algo, Profile profile);
+  // Defaults of an algorithm and profile (the initialisers above, then the algorithm's
+  // set_defaults); throws std::invalid_argument naming the valid algorithms.
+  static TrainerConfig defaults(const std::string& algo, Profile profile);
   // The same from their names; throws std::invalid_argument naming the valid ones.
   static TrainerConfig defaults(const std::string& algo, const std::string& profile);
-  static const std::vector<std::string>& algos();
+  static const std::vector<std::string>& algos();  // the registry's names
   static const std::vector<std::string>& profiles();
 
   // Every field, with key, range and doc (the keys are the ROS parameter names).
@@ -207,7 +233,8 @@ struct TrainerConfig {
   // gemm_backend, precision and threads (the row split the oneDNN plans are built for).
   nn::GemmConfig gemmConfig() const;
 
-  bool usesReplay() const { return algo != Algo::kCem; }
+  // The algorithm keeps a replay buffer (its registry record's uses_replay).
+  bool usesReplay() const;
 };
 
 }  // namespace cemsac::algo

@@ -13,6 +13,7 @@
 #include <cemsac/rl/gaussian_actor.hpp>
 #include <cemsac/rl/sac.hpp>
 
+#include "cemsac/algo/algorithm.hpp"
 #include "cemsac/algo/sac_updater.hpp"
 #include "cemsac/algo/trainer.hpp"
 
@@ -36,5 +37,8 @@ class SacTrainer : public Trainer {
   rl::GaussianPolicy policy_;
   SacUpdater updater_;
 };
+
+// The registry's record of SAC (algo/algorithm.hpp): its defaults, checks and factory.
+Algorithm sacAlgorithm();
 
 }  // namespace cemsac::algo

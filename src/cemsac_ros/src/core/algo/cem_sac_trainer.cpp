@@ -1,6 +1,8 @@
 #include "cemsac/algo/cem_sac_trainer.hpp"
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "cemsac/algo/policies.hpp"
 #include "cemsac/util/binary_io.hpp"
@@ -148,7 +150,41 @@ Trainer::PolicyFn CemSacTrainer::evaluationPolicy(const std::string& which) cons
   }
   if (which == "actor")
     return ownedPolicy<rl::GaussianPolicy>(sac_->actor(), sac_->actorParameters(), sac_->actorParamCount());
-  unknownPolicy(which, toString(config_.algo), "mean, elite (after the first generation), actor");
+  unknownPolicy(which, config_.algo, "mean, elite (after the first generation), actor");
+}
+
+Algorithm cemSacAlgorithm() {
+  Algorithm a("cem_sac", "CEM-SAC");
+  a.set_defaults = [](Profile profile, TrainerConfig& c) {
+    const bool code = profile == Profile::kReferenceCode;
+    if (code) useCemRlCodeCem(c);
+    c.alpha = code ? 0.2 : 0.05;
+    c.elitism = !code;
+    if (code) {
+      c.warmup_steps = 10000;
+      c.warmup_counted = false;
+      c.updates_per_step = 1;
+      c.updates_per_step_late = 2;
+      // `if env_step >= 0.1 * max_step` at the top of each generation (esrl_trainer_v3.py): 100k
+      // for 1e6 steps, 10k for a 100k-step run
+      c.late_trigger = LateTrigger::kBudgetFraction;
+      c.late_trigger_value = 0.1;
+      c.budget_rule = BudgetRule::kFinishGeneration;
+      c.stop_rule = StopRule::kBlocks;
+      c.max_training_episodes = 0;
+      c.cem_eval_stochastic = true;
+      c.max_generations = 200;
+    }
+  };
+  a.check = [](const TrainerConfig& c) {
+    if (c.population % 2 != 0) {
+      throw std::invalid_argument("parameter 'population' = " + std::to_string(c.population) +
+                                  " must be even for cem_sac (N/2 CEM samples and N/2 trained clones)");
+    }
+    requireReluNetworks(c);
+  };
+  a.make = trainerOf<CemSacTrainer>;
+  return a;
 }
 
 }  // namespace cemsac::algo

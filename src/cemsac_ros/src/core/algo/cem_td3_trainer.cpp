@@ -93,7 +93,18 @@ Trainer::PolicyFn CemTd3Trainer::evaluationPolicy(const std::string& which) cons
   if (which == "actor") {
     return ownedPolicy<rl::DeterministicPolicy>(td3_->actor(), td3_->actorParameters(), td3_->actorParamCount());
   }
-  unknownPolicy(which, toString(config_.algo), "mean, elite (after the first generation), actor");
+  unknownPolicy(which, config_.algo, "mean, elite (after the first generation), actor");
+}
+
+Algorithm cemTd3Algorithm() {
+  Algorithm a("cem_td3", "CEM-TD3");
+  a.set_defaults = [](Profile profile, TrainerConfig& c) {
+    setCemRlDefaults(profile, c);
+    c.batch_size = rl::Td3Config{}.batch_size;  // TD3's minibatch (100)
+  };
+  a.check = requireFinishedGenerations;
+  a.make = trainerOf<CemTd3Trainer>;
+  return a;
 }
 
 }  // namespace cemsac::algo

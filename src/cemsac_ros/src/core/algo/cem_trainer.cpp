@@ -55,7 +55,16 @@ Trainer::PolicyFn CemTrainer::evaluationPolicy(const std::string& which) const {
   if (which == "elite" && cem_->hasElite()) {
     return ownedPolicy<rl::DeterministicPolicy>(actor_, cem_->elite().data(), cem_->elite().size());
   }
-  unknownPolicy(which, toString(config_.algo), "mean, elite (after the first generation)");
+  unknownPolicy(which, config_.algo, "mean, elite (after the first generation)");
+}
+
+Algorithm cemAlgorithm() {
+  Algorithm a("cem", "CEM");
+  a.uses_replay = false;
+  a.set_defaults = setCemRlDefaults;
+  a.check = requireFinishedGenerations;
+  a.make = trainerOf<CemTrainer>;
+  return a;
 }
 
 }  // namespace cemsac::algo

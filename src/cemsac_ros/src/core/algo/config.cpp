@@ -1,4 +1,5 @@
 #include "cemsac/algo/config.hpp"
+#include "cemsac/algo/algorithm.hpp"
 #include "cemsac/rl/replay_buffer.hpp"
 
 #include <algorithm>
@@ -51,12 +52,19 @@ std::string listText(const std::vector<int>& v) {
                               allowed + " (" + doc + ")");
 }
 
-// The names of an enum with values 0 .. N-1: their toString() texts, built once.
-template <class E, size_t N>
+// The names of an enum with values 0 .. n-1: their toString() texts, built once. n is counted,
+// not written down: the first value whose toString() is kUnknownName ends the list (every
+// toString here and in the core's headers is a switch that falls through to kUnknownName, so
+// -Wswitch names a value without a case, and the list grows with the enum).
+template <class E>
 const std::vector<std::string>& namesOf() {
   static const std::vector<std::string> names = [] {
     std::vector<std::string> v;
-    for (size_t i = 0; i < N; ++i) v.emplace_back(toString(static_cast<E>(i)));
+    for (int i = 0;; ++i) {
+      const std::string name = toString(static_cast<E>(i));
+      if (name == kUnknownName) break;
+      v.push_back(name);
+    }
     return v;
   }();
   return names;
@@ -76,7 +84,7 @@ class Validator : public ParamVisitor {
   void flag(const char*, bool&, const char*) override {}
   void choice(const char* key, ChoiceRef v, const char* doc) override {
     // an enum holds one of its names unless something cast a number into it
-    if (v.index() >= v.names().size()) fail(key, std::to_string(v.index()), "one of " + join(v.names()), doc);
+    if (v.index() >= v.names().size()) fail(key, v.valueText(), "one of " + join(v.names()), doc);
   }
   void intList(const char* key, std::vector<int>& v, int lo, int hi, const char* doc) override {
     if (v.empty())
@@ -105,23 +113,25 @@ class Lister : public ParamVisitor {
 
 }  // namespace
 
-const char* toString(Algo a) {
-  switch (a) {
-    case Algo::kCemSac:
-      return "cem_sac";
-    case Algo::kSac:
-      return "sac";
-    case Algo::kCem:
-      return "cem";
-    case Algo::kCemTd3:
-      return "cem_td3";
+const char* toString(Profile p) {
+  switch (p) {
+    case Profile::kPaper:
+      return "paper";
+    case Profile::kReferenceCode:
+      return "reference_code";
   }
-  return "?";
+  return kUnknownName;
 }
 
-const char* toString(Profile p) { return p == Profile::kReferenceCode ? "reference_code" : "paper"; }
-
-const char* toString(StopRule r) { return r == StopRule::kBlocks ? "blocks" : "beat_cem"; }
+const char* toString(StopRule r) {
+  switch (r) {
+    case StopRule::kBeatCem:
+      return "beat_cem";
+    case StopRule::kBlocks:
+      return "blocks";
+  }
+  return kUnknownName;
+}
 
 const char* toString(LateTrigger t) {
   switch (t) {
@@ -134,22 +144,30 @@ const char* toString(LateTrigger t) {
     case LateTrigger::kBudgetFraction:
       return "budget_fraction";
   }
-  return "?";
+  return kUnknownName;
 }
 
 const char* toString(BudgetRule r) {
-  return r == BudgetRule::kFinishGeneration ? "finish_generation" : "cut_generation";
+  switch (r) {
+    case BudgetRule::kCutGeneration:
+      return "cut_generation";
+    case BudgetRule::kFinishGeneration:
+      return "finish_generation";
+  }
+  return kUnknownName;
 }
 
 void ChoiceRef::set(const char* key, const std::string& name, const char* doc) {
   const auto it = std::find(names_.begin(), names_.end(), name);
   if (it == names_.end()) notAllowed(key, "'" + name + "'", "one of " + join(names_), doc);
-  set_(object_, static_cast<size_t>(it - names_.begin()));
+  set_(object_, static_cast<size_t>(it - names_.begin()), names_);
 }
 
-const std::vector<std::string>& TrainerConfig::algos() { return namesOf<Algo, 4>(); }
+const std::vector<std::string>& TrainerConfig::algos() { return algorithmNames(); }
 
-const std::vector<std::string>& TrainerConfig::profiles() { return namesOf<Profile, 2>(); }
+const std::vector<std::string>& TrainerConfig::profiles() { return namesOf<Profile>(); }
+
+bool TrainerConfig::usesReplay() const { return findAlgorithm(algo).uses_replay; }
 
 void TrainerConfig::visit(ParamVisitor& v) {
   // the largest integer a ROS parameter carries (XML-RPC's i4): a larger documented maximum
@@ -160,7 +178,7 @@ void TrainerConfig::visit(ParamVisitor& v) {
            "paper: the paper's text and Table II; reference_code: the published code's defaults");
   v.integer("seed", seed, 0, big, "root seed of every random stream of the run");
   v.integer("budget", budget, 1, big, "interaction steps counted towards the stopping rule (paper: 1e6)");
-  v.choice("budget_rule", {budget_rule, namesOf<BudgetRule, 2>()},
+  v.choice("budget_rule", {budget_rule, namesOf<BudgetRule>()},
            "CEM-SAC: check the budget before each clone and training episode, cutting the last generation "
            "(cut_generation, Algorithm 4), or only when a generation starts (finish_generation, the published code); "
            "CEM and CEM-TD3 always finish a generation");
@@ -169,17 +187,17 @@ void TrainerConfig::visit(ParamVisitor& v) {
             "counted steps between learning-curve points; 0 = after every generation");
   v.integer("max_generations", max_generations, 0, big, "stop after this many generations; 0 = no limit");
   v.integer("threads", threads, 1, 8, "threads per gradient update (2 on a 2-core machine)");
-  v.choice("gemm_backend", {gemm_backend, namesOf<nn::GemmBackend, 3>()},
+  v.choice("gemm_backend", {gemm_backend, namesOf<nn::GemmBackend>()},
            "GEMM kernels of the networks; auto: onednn where oneDNN runs AVX-512 kernels, else openblas");
   v.choice(
-      "precision", {precision, namesOf<nn::Precision, 2>()},
+      "precision", {precision, namesOf<nn::Precision>()},
       "matmul inputs of the networks: fp32, or bf16 with fp32 accumulation and fp32 master weights (onednn or auto)");
   v.real("env_timeout", env_timeout, 0.0, 86400.0, "seconds to wait for a vanished env server before giving up");
   v.flag("checkpoint_replay", checkpoint_replay, "store the replay buffer in checkpoints, for an exact resume");
   v.intList("hidden", hidden, 1, 4096, "hidden layer sizes of the actor and of each critic (paper: 256, 256)");
-  v.choice("actor_activation", {actor_activation, namesOf<nn::Activation, 3>()},
+  v.choice("actor_activation", {actor_activation, namesOf<nn::Activation>()},
            "hidden activation of the actor (CEM, CEM-TD3: tanh as CEM-RL; SAC, CEM-SAC: relu only)");
-  v.choice("critic_activation", {critic_activation, namesOf<nn::Activation, 3>()},
+  v.choice("critic_activation", {critic_activation, namesOf<nn::Activation>()},
            "hidden activation of the critics (CEM-TD3: leaky_relu, slope 0.01, as CEM-RL; SAC, CEM-SAC: relu only)");
   v.real("actor_lr", actor_lr, 1e-9, 1.0, "Adam learning rate of the actor");
   v.real("critic_lr", critic_lr, 1e-9, 1.0, "Adam learning rate of the critics");
@@ -187,7 +205,7 @@ void TrainerConfig::visit(ParamVisitor& v) {
   v.real("tau", tau, 1e-9, 1.0, "Polyak factor of the target networks");
   v.integer("batch_size", batch_size, 1, 65536, "minibatch size (SAC 256, TD3 100)");
   v.real("alpha", alpha, 1e-9, 1e6, "SAC entropy coefficient (paper 0.05; code 0.2); initial value when automatic");
-  v.choice("alpha_strategy", {alpha_strategy, namesOf<rl::AlphaStrategy, 2>()},
+  v.choice("alpha_strategy", {alpha_strategy, namesOf<rl::AlphaStrategy>()},
            "fixed alpha, or automatic entropy tuning");
   v.real("target_entropy", target_entropy, -kInf, 1e6, "automatic alpha: target entropy; -inf means -action_dim");
   v.real("alpha_lr", alpha_lr, 1e-9, 1.0, "Adam learning rate of log alpha (automatic tuning)");
@@ -202,10 +220,10 @@ void TrainerConfig::visit(ParamVisitor& v) {
   v.flag("antithetic", antithetic,
          "CEM samples in mirrored pairs when their number is even (an odd number: plain draws)");
   v.flag("elitism", elitism, "the previous generation's best replaces the last CEM sample");
-  v.choice("variance_rule", {variance_rule, namesOf<es::VarianceRule, 2>()},
+  v.choice("variance_rule", {variance_rule, namesOf<es::VarianceRule>()},
            "CEM variance update: the paper's, or the CEM-RL code's with an extra 1/Ne");
   v.choice(
-      "eps_order", {eps_order, namesOf<es::EpsOrder, 2>()},
+      "eps_order", {eps_order, namesOf<es::EpsOrder>()},
       "CEM extra variance: added then decayed (paper: eps_init in the first update) or decayed first (CEM-RL code)");
   v.integer("replay_capacity", replay_capacity, 1, big, "replay buffer capacity in transitions");
   v.integer("warmup_steps", warmup_steps, 0, big, "uniform random steps before learning starts");
@@ -213,12 +231,12 @@ void TrainerConfig::visit(ParamVisitor& v) {
   v.integer("learning_starts", learning_starts, 1, big, "stored transitions needed before the first update");
   v.integer("updates_per_step", updates_per_step, 0, 1000, "gradient updates per SAC training step");
   v.integer("updates_per_step_late", updates_per_step_late, 0, 1000, "updates per step once late_trigger fires");
-  v.choice("late_trigger", {late_trigger, namesOf<LateTrigger, 4>()},
+  v.choice("late_trigger", {late_trigger, namesOf<LateTrigger>()},
            "when updates_per_step_late takes over: buffer_fraction of its capacity stored (paper), counted_steps "
            "counted, budget_fraction of the budget counted at a generation start (code), never");
   v.real("late_trigger_value", late_trigger_value, 0.0, 1e12,
          "buffer fraction (paper: 0.1), counted steps, or budget fraction (code: 0.1) of the late trigger");
-  v.choice("stop_rule", {stop_rule, namesOf<StopRule, 2>()},
+  v.choice("stop_rule", {stop_rule, namesOf<StopRule>()},
            "CEM-SAC: stop training an actor when f_RL > f_CEM after an episode (paper), or per block (code)");
   v.integer("max_training_episodes", max_training_episodes, 0, 1000000,
             "CEM-SAC beat_cem: at most this many training episodes per actor; 0 = no limit");
@@ -230,72 +248,20 @@ void TrainerConfig::visit(ParamVisitor& v) {
 }
 
 TrainerConfig TrainerConfig::defaults(const std::string& algo, const std::string& profile) {
-  const auto a = std::find(algos().begin(), algos().end(), algo);
-  if (a == algos().end()) {
-    throw std::invalid_argument("unknown algo '" + algo + "': valid algos are " + join(algos()));
-  }
+  findAlgorithm(algo);  // an unknown algo first: "unknown algo 'x': valid algos are ..."
   const auto p = std::find(profiles().begin(), profiles().end(), profile);
   if (p == profiles().end()) {
     throw std::invalid_argument("unknown profile '" + profile + "': valid profiles are " + join(profiles()));
   }
-  return defaults(static_cast<Algo>(a - algos().begin()), static_cast<Profile>(p - profiles().begin()));
+  return defaults(algo, static_cast<Profile>(p - profiles().begin()));
 }
 
-TrainerConfig TrainerConfig::defaults(Algo algo, Profile profile) {
-  const bool code = profile == Profile::kReferenceCode;
+TrainerConfig TrainerConfig::defaults(const std::string& algo, Profile profile) {
+  const Algorithm& a = findAlgorithm(algo);
   TrainerConfig c;
-  c.algo = algo;
+  c.algo = a.name;
   c.profile = profile;
-  // The published codes' CEM (CEM-RL's ES.py sepCEM.tell for CEM and CEM-TD3, the CEM-SAC
-  // authors' copy of it in esrl/ES.py): cov = 1/Ne * w @ (z * z) + damp, damp decayed first.
-  if (code && algo != Algo::kSac) {
-    c.variance_rule = es::VarianceRule::kCemRlCode;
-    c.eps_order = es::EpsOrder::kDecayThenAdd;
-  }
-  // CEM-RL's networks (models.py) for CEM and CEM-TD3 in both profiles: the paper keeps CEM-RL's
-  // settings except the sizes.
-  if (algo == Algo::kCem || algo == Algo::kCemTd3) {
-    c.actor_activation = rl::Td3Config{}.actor_activation;
-    c.critic_activation = rl::Td3Config{}.critic_activation;
-  }
-  if (algo == Algo::kCemSac) {
-    c.alpha = code ? 0.2 : 0.05;
-    c.elitism = !code;
-    if (code) {
-      c.warmup_steps = 10000;
-      c.warmup_counted = false;
-      c.updates_per_step = 1;
-      c.updates_per_step_late = 2;
-      // `if env_step >= 0.1 * max_step` at the top of each generation (esrl_trainer_v3.py): 100k
-      // for 1e6 steps, 10k for a 100k-step run
-      c.late_trigger = LateTrigger::kBudgetFraction;
-      c.late_trigger_value = 0.1;
-      c.budget_rule = BudgetRule::kFinishGeneration;
-      c.stop_rule = StopRule::kBlocks;
-      c.max_training_episodes = 0;
-      c.cem_eval_stochastic = true;
-      c.max_generations = 200;
-    }
-  } else if (algo == Algo::kSac) {
-    // Tianshou's mujoco_sac: 10k random steps first (not counted), one update per step,
-    // evaluation every 5000 steps
-    c.alpha = code ? 0.2 : 0.05;
-    c.warmup_steps = 10000;
-    c.updates_per_step = 1;
-    c.updates_per_step_late = 1;
-    c.late_trigger = LateTrigger::kNever;
-    c.eval_every = 5000;
-    c.elitism = false;
-  } else if (algo == Algo::kCem) {
-    c.budget_rule = BudgetRule::kFinishGeneration;
-    c.elitism = false;
-    c.eval_every = code ? 5000 : 0;
-  } else {  // cem_td3
-    c.budget_rule = BudgetRule::kFinishGeneration;
-    c.batch_size = rl::Td3Config{}.batch_size;
-    c.elitism = false;
-    c.eval_every = code ? 5000 : 0;
-  }
+  a.set_defaults(profile, c);
   return c;
 }
 
@@ -312,13 +278,14 @@ TrainerConfig::MemoryEstimate TrainerConfig::estimateMemory(int obs_dim, int act
   const double actor = params(obs_dim, 2 * act_dim);  // SAC's mean and log-std (TD3's: fewer)
   const double critic = params(obs_dim + act_dim, 1);
   MemoryEstimate m;
-  if (algo != Algo::kCem) {
+  const Algorithm& a = findAlgorithm(algo);
+  if (a.uses_replay) {
     m.replay = static_cast<double>(replay_capacity) * rl::ReplayBuffer::bytesPerTransition(obs_dim, act_dim);
   }
   // fp32 values: the population's actors with the CEM mean and variance, a trained actor with
   // its gradient and Adam's two moments, two critics and their targets with gradients and
   // moments; then the activations of a minibatch (a few buffers per layer of the widest width)
-  const double individuals = algo == Algo::kSac ? 0.0 : static_cast<double>(population) + 2.0;
+  const double individuals = a.uses_population ? static_cast<double>(population) + 2.0 : 0.0;
   const double widest = hidden.empty() ? 1.0 : *std::max_element(hidden.begin(), hidden.end());
   m.networks = 4.0 * (actor * (individuals + 4.0) + critic * 2.0 * 5.0) +
                4.0 * static_cast<double>(batch_size) * widest * (hidden.size() + 1.0) * 8.0;
@@ -329,28 +296,9 @@ void TrainerConfig::validate() const {
   TrainerConfig copy = *this;
   Validator v;
   copy.visit(v);
-  if (algo == Algo::kCemSac && population % 2 != 0) {
-    throw std::invalid_argument("parameter 'population' = " + std::to_string(population) +
-                                " must be even for cem_sac (N/2 CEM samples and N/2 trained clones)");
-  }
-  if (algo == Algo::kSac || algo == Algo::kCemSac) {
-    // the Gaussian actor and SAC's critics are the paper's (Tianshou's) ReLU networks
-    const auto reluOnly = [this](const char* key, nn::Activation value) {
-      if (value == nn::Activation::kRelu) return;
-      throw std::invalid_argument("parameter '" + std::string(key) + "' = '" + nn::toString(value) +
-                                  "' is not allowed for " + toString(algo) +
-                                  ": SAC's actor and critics use relu (the paper's networks); set it to relu or "
-                                  "leave it out");
-    };
-    reluOnly("actor_activation", actor_activation);
-    reluOnly("critic_activation", critic_activation);
-  }
-  if ((algo == Algo::kCem || algo == Algo::kCemTd3) && budget_rule != BudgetRule::kFinishGeneration) {
-    throw std::invalid_argument("parameter 'budget_rule' = 'cut_generation' is not allowed for " +
-                                std::string(toString(algo)) +
-                                ": CEM and CEM-TD3 always finish a started generation (CEM-RL's rule); set it to "
-                                "finish_generation or leave it out");
-  }
+  // the algorithm's own checks (the Validator made sure that algo names a registered one)
+  const Algorithm& a = findAlgorithm(algo);
+  if (a.check) a.check(*this);
   if (late_trigger == LateTrigger::kBudgetFraction && late_trigger_value > 1.0) {
     throw std::invalid_argument("parameter 'late_trigger_value' = " + numberText(late_trigger_value) +
                                 " is a fraction of the budget with late_trigger: budget_fraction; use a value in "
@@ -462,7 +410,7 @@ TrainerConfig TrainerConfig::fromEntries(const std::vector<std::pair<std::string
     return it == m.end() ? std::string(fallback) : it->second;
   };
   const TrainerConfig fallback;
-  TrainerConfig c = defaults(get("algo", toString(fallback.algo)), get("profile", toString(fallback.profile)));
+  TrainerConfig c = defaults(get("algo", fallback.algo.c_str()), get("profile", toString(fallback.profile)));
   Setter s(m);
   try {
     c.visit(s);

@@ -1,8 +1,6 @@
-#include "cemsac/algo/cem_sac_trainer.hpp"
-#include "cemsac/algo/cem_td3_trainer.hpp"
-#include "cemsac/algo/cem_trainer.hpp"
+#include "cemsac/algo/algorithm.hpp"
 #include "cemsac/algo/policies.hpp"
-#include "cemsac/algo/sac_trainer.hpp"
+#include "cemsac/algo/trainer.hpp"
 #include "cemsac/nn/gemm_backend.hpp"
 
 #include <stdexcept>
@@ -14,16 +12,14 @@ void unknownPolicy(const std::string& which, const std::string& algo, const char
 }
 
 std::unique_ptr<Trainer> makeTrainer(const TrainerConfig& config, Env& env) {
+  // an algo the registry does not hold fails here, naming the ones it holds
   config.validate();
   // the networks are built with the configured GEMM backend, checked first: refuse to train on
   // kernels that compute wrong results
   const std::string gemm_problem = nn::gemmSelfCheck(config.gemmConfig());
   if (!gemm_problem.empty()) throw std::runtime_error(gemm_problem);
   const nn::ScopedGemm gemm(config.gemmConfig());
-  if (config.algo == Algo::kCemSac) return std::make_unique<CemSacTrainer>(config, env);
-  if (config.algo == Algo::kSac) return std::make_unique<SacTrainer>(config, env);
-  if (config.algo == Algo::kCem) return std::make_unique<CemTrainer>(config, env);
-  return std::make_unique<CemTd3Trainer>(config, env);
+  return findAlgorithm(config.algo).make(config, env);
 }
 
 }  // namespace cemsac::algo

@@ -63,7 +63,27 @@ Trainer::PolicyFn SacTrainer::evaluationPolicy(const std::string& which) const {
   if (which == "actor" || which == "mean") {
     return ownedPolicy<rl::GaussianPolicy>(sac_->actor(), sac_->actorParameters(), sac_->actorParamCount());
   }
-  unknownPolicy(which, toString(config_.algo), "actor (SAC has no population; mean is accepted as a synonym)");
+  unknownPolicy(which, config_.algo, "actor (SAC has no population; mean is accepted as a synonym)");
+}
+
+Algorithm sacAlgorithm() {
+  Algorithm a("sac", "SAC");
+  a.uses_population = false;
+  a.default_policy = "actor";
+  // Tianshou's mujoco_sac: 10k random steps first (not counted), one update per step,
+  // evaluation every 5000 steps
+  a.set_defaults = [](Profile profile, TrainerConfig& c) {
+    c.alpha = profile == Profile::kReferenceCode ? 0.2 : 0.05;
+    c.warmup_steps = 10000;
+    c.updates_per_step = 1;
+    c.updates_per_step_late = 1;
+    c.late_trigger = LateTrigger::kNever;
+    c.eval_every = 5000;
+    c.elitism = false;
+  };
+  a.check = requireReluNetworks;
+  a.make = trainerOf<SacTrainer>;
+  return a;
 }
 
 }  // namespace cemsac::algo

@@ -220,7 +220,7 @@ void Trainer::finishStats(StepStats& s, const CurvePoint* curve) {
   }
   char line[512];
   std::snprintf(line, sizeof(line), "%s %s gen %ld: steps %ld/%ld (%.1f%%), +%ld steps %ld updates in %.1f s",
-                toString(config_.algo), spec_.env_id.c_str(), static_cast<long>(generation_),
+                config_.algo.c_str(), spec_.env_id.c_str(), static_cast<long>(generation_),
                 static_cast<long>(total_steps_), static_cast<long>(config_.budget),
                 100.0 * static_cast<double>(total_steps_) / static_cast<double>(config_.budget),
                 static_cast<long>(s.steps), static_cast<long>(s.updates), s.seconds);
@@ -267,7 +267,7 @@ uint32_t Trainer::stateChecksum() const {
 
 void Trainer::save(std::ostream& os) {
   io::writeHeader(os, kMagic, kVersion);
-  writeString(os, toString(config_.algo));
+  writeString(os, config_.algo);
   writeString(os, spec_.env_id);
   io::writePod<int32_t>(os, spec_.obs_dim);
   io::writePod<int32_t>(os, spec_.act_dim);
@@ -327,8 +327,8 @@ TrainerConfig Trainer::peekConfig(std::istream& is) {
 void Trainer::load(std::istream& is) {
   io::readHeader(is, kMagic, kVersion, "trainer checkpoint");
   const std::string algo = readString(is, "checkpoint algo"), env_id = readString(is, "checkpoint env");
-  if (algo != toString(config_.algo)) {
-    throw TrainerError("the checkpoint is of a " + algo + " run, this run is " + toString(config_.algo) +
+  if (algo != config_.algo) {
+    throw TrainerError("the checkpoint is of a " + algo + " run, this run is " + config_.algo +
                        ": resume with algo:=" + algo + " or start a new run");
   }
   if (env_id != spec_.env_id) {
@@ -368,9 +368,7 @@ void Trainer::load(std::istream& is) {
   loadState(is);
   const uint8_t mode = io::readPod<uint8_t>(is, "checkpoint replay mode");
   if (mode == static_cast<uint8_t>(ReplayMode::kInline)) {
-    if (!replay_)
-      throw TrainerError(std::string("the checkpoint holds a replay buffer but ") + toString(config_.algo) +
-                         " has none");
+    if (!replay_) throw TrainerError("the checkpoint holds a replay buffer but " + config_.algo + " has none");
     replay_->load(is);
   } else if (mode == static_cast<uint8_t>(ReplayMode::kLog)) {
     rl::ReplayLogState st;
@@ -378,9 +376,7 @@ void Trainer::load(std::istream& is) {
     st.segments = io::readPod<uint64_t>(is, "checkpoint replay log segments");
     st.added = io::readPod<int64_t>(is, "checkpoint replay log transitions");
     st.written = io::readPod<int64_t>(is, "checkpoint replay log high water");
-    if (!replay_)
-      throw TrainerError(std::string("the checkpoint names a replay log but ") + toString(config_.algo) +
-                         " has no buffer");
+    if (!replay_) throw TrainerError("the checkpoint names a replay log but " + config_.algo + " has no buffer");
     if (replay_log_) {
       const rl::ReplayRestoreReport r = replay_log_->restore(*replay_, st);
       log_state_ = st;

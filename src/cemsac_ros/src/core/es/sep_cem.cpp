@@ -18,7 +18,15 @@ void fail(const std::string& field, const std::string& value, const std::string&
 }
 }  // namespace
 
-const char* toString(VarianceRule r) { return r == VarianceRule::kPaper ? "paper" : "cemrl_code"; }
+const char* toString(VarianceRule r) {
+  switch (r) {
+    case VarianceRule::kPaper:
+      return "paper";
+    case VarianceRule::kCemRlCode:
+      return "cemrl_code";
+  }
+  return "?";
+}
 
 VarianceRule varianceRuleFromString(const std::string& name) {
   if (name == "paper") return VarianceRule::kPaper;
@@ -26,7 +34,15 @@ VarianceRule varianceRuleFromString(const std::string& name) {
   throw std::invalid_argument("variance_rule = '" + name + "' is unknown; use paper or cemrl_code");
 }
 
-const char* toString(EpsOrder o) { return o == EpsOrder::kAddThenDecay ? "add_then_decay" : "decay_then_add"; }
+const char* toString(EpsOrder o) {
+  switch (o) {
+    case EpsOrder::kAddThenDecay:
+      return "add_then_decay";
+    case EpsOrder::kDecayThenAdd:
+      return "decay_then_add";
+  }
+  return "?";
+}
 
 EpsOrder epsOrderFromString(const std::string& name) {
   if (name == "add_then_decay") return EpsOrder::kAddThenDecay;

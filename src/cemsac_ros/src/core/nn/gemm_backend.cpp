@@ -19,7 +19,15 @@ const char* toString(GemmBackend b) {
   return "?";
 }
 
-const char* toString(Precision p) { return p == Precision::kBf16 ? "bf16" : "fp32"; }
+const char* toString(Precision p) {
+  switch (p) {
+    case Precision::kFp32:
+      return "fp32";
+    case Precision::kBf16:
+      return "bf16";
+  }
+  return "?";
+}
 
 GemmBackend gemmBackendFromString(const std::string& name) {
   if (name == "auto") return GemmBackend::kAuto;

@@ -7,7 +7,15 @@
 
 namespace cemsac::rl {
 
-const char* toString(AlphaStrategy s) { return s == AlphaStrategy::kFixed ? "fixed" : "auto"; }
+const char* toString(AlphaStrategy s) {
+  switch (s) {
+    case AlphaStrategy::kFixed:
+      return "fixed";
+    case AlphaStrategy::kAuto:
+      return "auto";
+  }
+  return "?";
+}
 
 AlphaStrategy alphaStrategyFromString(const std::string& name) {
   if (name == "fixed") return AlphaStrategy::kFixed;
