@@ -209,8 +209,8 @@ double bf16ConvertUs(bool vectorised, size_t n) {
 void sacTime(const Task& t, int threads, const Backend& be, const Options& o, std::vector<double>& reps) {
   rl::SacConfig c;
   c.threads = threads;
+  c.gemm = gemmOf(be, threads);
   Rng init = Rng::stream(1, "bench_init");
-  const cemsac::nn::ScopedGemm scope(gemmOf(be, threads));
   rl::Sac sac(t.obs, rl::ActionBox::symmetric(t.act, t.bound), c, init);
   std::vector<rl::Batch> batches;
   for (int i = 0; i < 8; ++i) batches.push_back(randomBatch(c.batch_size, t, 100 + i));
@@ -485,7 +485,7 @@ int main(int argc, char** argv) {
         c.threads = threads;
         for (const Backend& be : backends) {
           Rng init = Rng::stream(1, "bench_init");
-          const cemsac::nn::ScopedGemm scope(gemmOf(be, threads));
+          c.gemm = gemmOf(be, threads);
           sacs.push_back(std::make_unique<rl::Sac>(t.obs, rl::ActionBox::symmetric(t.act, t.bound), c, init));
         }
         std::vector<rl::Batch> batches;

@@ -38,13 +38,14 @@ uint64_t h(const T* p, size_t n, uint64_t x) {
   return x;
 }
 template <class S>
-void run(int threads) {
+void run(const nn::GemmConfig& gemm, int threads) {
   const auto b = batch<S>(64, 11, 3, 7);
   {
     rl::Td3Config c;
     c.hidden = {32, 32};
     c.batch_size = 64;
     c.threads = threads;
+    c.gemm = gemm;  // float only: double always runs on OpenBLAS
     Rng init(1), noise(2);
     rl::Td3T<S> t(11, rl::ActionBox::symmetric(3, 1.0), c, init);
     for (int u = 0; u < 30; ++u) {
@@ -60,6 +61,7 @@ void run(int threads) {
     c.hidden = {32, 32};
     c.batch_size = 64;
     c.threads = threads;
+    c.gemm = gemm;  // float only: double always runs on OpenBLAS
     c.alpha_strategy = rl::AlphaStrategy::kAuto;
     Rng init(1), noise(2);
     rl::SacT<S> t(11, rl::ActionBox::symmetric(3, 1.0), c, init);
@@ -93,9 +95,9 @@ int main(int argc, char** argv) {
   std::printf("# %s\n", util::cpuLabel().c_str());
   for (int th : {1, 2}) {
     g.threads = th;
-    const nn::ScopedGemm scope(nn::resolve(g));
-    run<float>(th);
-    run<double>(th);
+    const nn::GemmConfig resolved = nn::resolve(g);
+    run<float>(resolved, th);
+    run<double>(resolved, th);
   }
   return 0;
 }

@@ -53,14 +53,9 @@ TEST(GemmBackend, NamesParseAndResolve) {
   EXPECT_NE(autoBackendReason().find(toString(autoBackend())), std::string::npos) << autoBackendReason();
   c.threads = 9;
   EXPECT_THROW(resolve(c), std::invalid_argument);
-  // the process default is OpenBLAS (the behaviour before backends), and a scope restores it
-  EXPECT_EQ(currentGemm().backend, GemmBackend::kOpenBlas);
-  {
-    ScopedGemm s(oneDnn(Precision::kFp32, 2));
-    EXPECT_EQ(currentGemm().backend, GemmBackend::kOneDnn);
-    EXPECT_EQ(currentGemm().threads, 2);
-  }
-  EXPECT_EQ(currentGemm().backend, GemmBackend::kOpenBlas);
+  // the default configuration is OpenBLAS fp32 (the behaviour before backends)
+  EXPECT_EQ(GemmConfig{}.backend, GemmBackend::kOpenBlas);
+  EXPECT_EQ(GemmConfig{}.precision, Precision::kFp32);
 }
 
 // What the project's CPU checks see agrees with oneDNN's own dispatch, under any ISA limit: the
@@ -334,12 +329,20 @@ rl::Batch randomBatch(int n, int obs, int act, uint64_t seed) {
   return b;
 }
 
+// An agent's parameters (actor, both critics) and alpha, for bitwise comparisons.
+std::vector<float> sacState(const rl::Sac& sac) {
+  std::vector<float> s(sac.actorParameters(), sac.actorParameters() + sac.actorParamCount());
+  s.insert(s.end(), sac.critics().params(), sac.critics().params() + sac.critics().totalParamCount());
+  s.push_back(static_cast<float>(sac.alpha()));
+  return s;
+}
+
 // keep_rounded = false: the critics hand out write access first (nothing is written), so they
 // stop keeping their bf16 rounding and the layers round the weights at every forward.
 std::vector<float> trainedState(const GemmConfig& g, int threads, int updates, uint64_t seed = 1,
                                 bool keep_rounded = true) {
-  ScopedGemm scope(g);
   rl::SacConfig c;
+  c.gemm = g;
   c.hidden = {64, 64};
   c.batch_size = 64;
   c.threads = threads;
@@ -350,10 +353,7 @@ std::vector<float> trainedState(const GemmConfig& g, int threads, int updates, u
   EXPECT_EQ(sac.critics().keepsRoundedWeights(), keep_rounded && g.precision == Precision::kBf16);
   const rl::Batch b = randomBatch(64, 11, 3, 7);
   for (int u = 0; u < updates; ++u) sac.update(b.view(), noise);
-  std::vector<float> s(sac.actorParameters(), sac.actorParameters() + sac.actorParamCount());
-  s.insert(s.end(), sac.critics().params(), sac.critics().params() + sac.critics().totalParamCount());
-  s.push_back(static_cast<float>(sac.alpha()));
-  return s;
+  return sacState(sac);
 }
 
 TEST(GemmBackend, EachBackendPrecisionAndThreadCountIsBitReproducible) {
@@ -386,9 +386,43 @@ TEST(GemmBackend, EachBackendPrecisionAndThreadCountIsBitReproducible) {
   EXPECT_EQ(std::memcmp(again.data(), ref.data(), ref.size() * 4), 0);
 }
 
+// The backend is each network's own (its workspaces take it explicitly, nothing process-wide):
+// two networks of one architecture, and two agents, in one process run on different backends,
+// each updating to exactly the bits it reaches alone.
+TEST(GemmBackend, TwoNetworksInOneProcessUseTheirOwnBackends) {
+  const Mlp net(11, {64, 64}, 3);
+  MlpWorkspace<float> on_blas(net, 64), on_dnn(net, 64, oneDnn(Precision::kFp32));
+  EXPECT_EQ(on_blas.kernels(), nullptr);  // the networks' OpenBLAS code
+  ASSERT_NE(on_dnn.kernels(), nullptr);
+  EXPECT_NE(on_dnn.kernels()->describe().find("onednn"), std::string::npos) << on_dnn.kernels()->describe();
+
+  const std::vector<float> blas_alone = trainedState(GemmConfig{}, 1, 10);
+  const std::vector<float> dnn_alone = trainedState(oneDnn(Precision::kFp32), 1, 10);
+  rl::SacConfig c;
+  c.hidden = {64, 64};
+  c.batch_size = 64;
+  c.alpha_strategy = rl::AlphaStrategy::kAuto;
+  rl::SacConfig c_dnn = c;
+  c_dnn.gemm = oneDnn(Precision::kFp32);
+  Rng init_a(1), noise_a(101), init_b(1), noise_b(101);
+  rl::Sac a(11, rl::ActionBox::symmetric(3, 1.0), c, init_a);
+  rl::Sac b(11, rl::ActionBox::symmetric(3, 1.0), c_dnn, init_b);
+  const rl::Batch batch = randomBatch(64, 11, 3, 7);
+  for (int u = 0; u < 10; ++u) {  // interleaved: neither agent's updates see the other's backend
+    a.update(batch.view(), noise_a);
+    b.update(batch.view(), noise_b);
+  }
+  const std::vector<float> sa = sacState(a), sb = sacState(b);
+  ASSERT_EQ(sa.size(), blas_alone.size());
+  ASSERT_EQ(sb.size(), dnn_alone.size());
+  EXPECT_EQ(std::memcmp(sa.data(), blas_alone.data(), sa.size() * 4), 0);
+  EXPECT_EQ(std::memcmp(sb.data(), dnn_alone.data(), sb.size() * 4), 0);
+  EXPECT_NE(std::memcmp(sa.data(), sb.data(), sa.size() * 4), 0);  // two paths, not one
+}
+
 std::vector<float> trainedTd3State(const GemmConfig& g, int threads, int updates, bool keep_rounded) {
-  ScopedGemm scope(g);
   rl::Td3Config c;
+  c.gemm = g;
   c.hidden = {64, 64};
   c.batch_size = 64;
   c.threads = threads;
@@ -438,8 +472,8 @@ int threadCount() {
 // oneDNN runs on OpenMP; the update's threads must each run single-threaded kernels and no
 // OpenMP team may appear (it would spin against the ThreadTeam).
 TEST(GemmBackend, TwoThreadOneDnnUpdatesStartNoOtherThreads) {
-  ScopedGemm scope(oneDnn(Precision::kFp32, 2));
   rl::SacConfig c;
+  c.gemm = oneDnn(Precision::kFp32, 2);
   c.hidden = {64, 64};
   c.batch_size = 64;
   c.threads = 2;

@@ -148,8 +148,8 @@ TEST(NoAllocation, SacUpdateOnOneDnnFromTheFirstCall) {
       g.backend = nn::GemmBackend::kOneDnn;
       g.precision = p;
       g.threads = threads;
-      nn::ScopedGemm scope(g);
       SacConfig c;
+      c.gemm = g;
       c.hidden = {64, 64};
       c.batch_size = 64;
       c.threads = threads;

@@ -14,7 +14,7 @@
 // [0, max_rows) and the ThreadTeam::share() split of it into GemmConfig::threads blocks. Any
 // other range (a short batch, one row when acting, a leading dimension other than the layer's
 // width) runs on OpenBLAS fp32 for that call: always correct, deterministic (the path depends
-// only on the shape), counted in MlpWorkspace::fallbackCalls().
+// only on the shape).
 //
 // bf16: the matmul inputs (activations, weights, deltas) are rounded to bf16, products are
 // accumulated and written in fp32. Parameters, gradients and Adam state stay fp32; each forward
@@ -58,6 +58,13 @@ struct GemmConfig {
   Precision precision = Precision::kFp32;
   // The team size whose row split of a batch the plans hold primitives for (SacConfig::threads).
   int threads = 1;
+
+  // The same backend and precision, planned for a team of `t` threads (an agent's own count).
+  GemmConfig withThreads(int t) const {
+    GemmConfig c = *this;
+    c.threads = t;
+    return c;
+  }
 };
 
 // Why this machine cannot run bf16 matmuls, or "" where it can. oneDNN 2.6 has bf16 matmul
@@ -78,22 +85,6 @@ std::string autoBackendReason();
 // Throws std::invalid_argument for openblas + bf16 (OpenBLAS has no bf16 GEMM here), for bf16 on
 // a machine that cannot run it (bf16Unavailable()'s text) and for threads outside 1..8.
 GemmConfig resolve(const GemmConfig& c);
-
-// The configuration newly built float workspaces take (resolved). Process-wide; the default is
-// OpenBLAS fp32 with threads = 1, i.e. the behaviour before backends existed. Set it before the
-// networks are built (makeTrainer does, from the trainer configuration); a ScopedGemm restores
-// the previous one when it ends. Not for concurrent use with network construction.
-const GemmConfig& currentGemm();
-class ScopedGemm {
- public:
-  explicit ScopedGemm(const GemmConfig& c);
-  ~ScopedGemm();
-  ScopedGemm(const ScopedGemm&) = delete;
-  ScopedGemm& operator=(const ScopedGemm&) = delete;
-
- private:
-  GemmConfig previous_;
-};
 
 // Start-up check of a backend and precision (OpenBLAS: blas::selfCheck(); oneDNN: the same
 // small cases through oneDNN matmul, fp32 within 1e-4 and bf16 within the bound stated in

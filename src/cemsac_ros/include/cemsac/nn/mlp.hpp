@@ -16,8 +16,8 @@
 // gradients are written (not accumulated) for the rows given: threads write to separate
 // gradient buffers and the optimiser sums them.
 //
-// GEMM backend (nn/gemm_backend.hpp): a float workspace takes the configuration in effect when
-// it is built (currentGemm(), or the one given) and, for oneDNN, owns the primitives of its
+// GEMM backend (nn/gemm_backend.hpp): a float workspace runs on the backend it is built with
+// (an argument; OpenBLAS fp32 when none is given) and, for oneDNN, owns the primitives of its
 // network's layers for its planned row ranges. double always runs on OpenBLAS.
 #pragma once
 
@@ -115,17 +115,15 @@ class MlpT {
 template <class S>
 class MlpWorkspace {
  public:
-  // The backend of currentGemm() (float), OpenBLAS (double).
-  MlpWorkspace(const MlpT<S>& net, int max_rows);
-  // The given backend (resolved here; float only, double ignores it).
-  MlpWorkspace(const MlpT<S>& net, int max_rows, const GemmConfig& gemm);
-  // The backend of currentGemm(), for an owner whose backward() calls ask for the input gradient
-  // of columns [dx_first, dx_first + dx_count) (a critic: its action columns): oneDNN then
-  // computes those columns of the first layer's delta W alone, not all of them. Other column
-  // ranges still work (the whole product, then the copy). Throws std::invalid_argument when the
-  // range is not inside [0, inputSize()).
-  MlpWorkspace(const MlpT<S>& net, int max_rows, int dx_first, int dx_count);
-  // Both: the given backend and the declared columns.
+  // The given backend (resolved here; float only, double always runs on OpenBLAS). The default
+  // is OpenBLAS fp32, the behaviour before backends existed. The backend is the workspace's
+  // own: two workspaces of one network in one process may run on different backends.
+  explicit MlpWorkspace(const MlpT<S>& net, int max_rows, const GemmConfig& gemm = GemmConfig{});
+  // The same, for an owner whose backward() calls ask for the input gradient of columns
+  // [dx_first, dx_first + dx_count) (a critic: its action columns): oneDNN then computes those
+  // columns of the first layer's delta W alone, not all of them. Other column ranges still work
+  // (the whole product, then the copy). Throws std::invalid_argument when the range is not
+  // inside [0, inputSize()).
   MlpWorkspace(const MlpT<S>& net, int max_rows, const GemmConfig& gemm, int dx_first, int dx_count);
   // Copies get their own primitives and buffers (nothing mutable is shared).
   MlpWorkspace(const MlpWorkspace& o);

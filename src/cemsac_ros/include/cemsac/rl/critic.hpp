@@ -39,8 +39,10 @@ class TwinCriticT {
  public:
   static constexpr int kMaxSlots = 8;
   // max_rows: the largest batch; slots: threads that may hold separate gradients (1..kMaxSlots).
+  // gemm: the backend of both critics' workspaces (float; OpenBLAS fp32 by default).
   TwinCriticT(int obs_dim, int act_dim, const std::vector<int>& hidden, int max_rows, int slots,
-              const nn::AdamConfig& adam, nn::Activation activation = nn::Activation::kRelu);
+              const nn::AdamConfig& adam, nn::Activation activation = nn::Activation::kRelu,
+              const nn::GemmConfig& gemm = nn::GemmConfig{});
 
   int obsDim() const { return obs_dim_; }
   int actDim() const { return act_dim_; }

@@ -43,7 +43,7 @@ class CriticEnsembleT {
   // agents' configs); gamma: the discount; tau: the Polyak factor.
   CriticEnsembleT(int obs_dim, int act_dim, const std::vector<int>& hidden, int max_rows, int threads,
                   const nn::AdamConfig& adam, double gamma, double tau,
-                  nn::Activation activation = nn::Activation::kRelu);
+                  nn::Activation activation = nn::Activation::kRelu, const nn::GemmConfig& gemm = nn::GemmConfig{});
   ~CriticEnsembleT();
   CriticEnsembleT(const CriticEnsembleT&) = delete;
   CriticEnsembleT& operator=(const CriticEnsembleT&) = delete;

@@ -52,7 +52,9 @@ class DeterministicActorT {
 template <class S>
 class DeterministicActorWorkspace {
  public:
-  DeterministicActorWorkspace(const DeterministicActorT<S>& actor, int max_rows);
+  // gemm: the backend of its network layers (float; OpenBLAS fp32 by default)
+  DeterministicActorWorkspace(const DeterministicActorT<S>& actor, int max_rows,
+                              const nn::GemmConfig& gemm = nn::GemmConfig{});
   int maxRows() const { return mlp.maxRows(); }
   nn::MlpWorkspace<S> mlp;
   std::vector<S> tanh_y;  // per row and dimension, for backward()
@@ -65,7 +67,9 @@ using DeterministicActor = DeterministicActorT<float>;
 // rounding of centre + h * tanh can land a hair outside it).
 class DeterministicPolicy {
  public:
-  explicit DeterministicPolicy(const DeterministicActor& actor, const float* params = nullptr);
+  // gemm: the backend of its one-row workspace (OpenBLAS fp32 by default)
+  explicit DeterministicPolicy(const DeterministicActor& actor, const float* params = nullptr,
+                               const nn::GemmConfig& gemm = nn::GemmConfig{});
   void setParameters(const float* params) { params_ = params; }
   const float* parameters() const { return params_; }
   int obsDim() const { return actor_.obsDim(); }

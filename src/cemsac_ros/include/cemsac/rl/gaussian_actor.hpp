@@ -73,7 +73,8 @@ class GaussianActorT {
 template <class S>
 class GaussianActorWorkspace {
  public:
-  GaussianActorWorkspace(const GaussianActorT<S>& actor, int max_rows);
+  // gemm: the backend of its network layers (float; OpenBLAS fp32 by default)
+  GaussianActorWorkspace(const GaussianActorT<S>& actor, int max_rows, const nn::GemmConfig& gemm = nn::GemmConfig{});
   int maxRows() const { return mlp.maxRows(); }
   nn::MlpWorkspace<S> mlp;
   // per row and action dimension, kept for backward(): tanh(u), std, eps, clamp-inside flag
@@ -89,7 +90,9 @@ using GaussianActor = GaussianActorT<float>;
 // double and clamped to the box (float rounding of centre + h * tanh can land a hair outside).
 class GaussianPolicy {
  public:
-  explicit GaussianPolicy(const GaussianActor& actor, const float* params = nullptr);
+  // gemm: the backend of its one-row workspace (OpenBLAS fp32 by default)
+  explicit GaussianPolicy(const GaussianActor& actor, const float* params = nullptr,
+                          const nn::GemmConfig& gemm = nn::GemmConfig{});
 
   void setParameters(const float* params) { params_ = params; }
   const float* parameters() const { return params_; }

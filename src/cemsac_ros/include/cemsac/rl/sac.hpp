@@ -59,6 +59,10 @@ struct SacConfig {
   double alpha_lr = 3e-4;                   // Adam learning rate of log alpha (kAuto)
   int threads = 1;                          // threads per update, 1..8 (2 on a 2-core machine)
   nn::Init init = nn::Init::kTorchDefault;  // initialisation of all networks
+  // GEMM backend and precision of the float networks (their plans split rows for `threads`
+  // above, whatever gemm.threads says); OpenBLAS fp32 by default. The agent's own: two agents
+  // in one process may use different backends.
+  nn::GemmConfig gemm;
 
   // Throws std::invalid_argument naming the field, the value and the allowed range.
   void validate() const;

@@ -46,6 +46,8 @@ struct Td3Config {
   double noise_clip = 0.5;            // smoothing noise clip, fraction of the half-width, >= 0
   int threads = 1;                    // threads per update, 1..8
   nn::Init init = nn::Init::kTorchDefault;
+  // GEMM backend and precision of the float networks, as SacConfig::gemm
+  nn::GemmConfig gemm;
   // Hidden activations as in CEM-RL (the paper keeps its settings; models.py: tanh in the
   // actor, F.leaky_relu with its default slope 0.01 in the critics).
   nn::Activation actor_activation = nn::Activation::kTanh;

@@ -25,7 +25,7 @@ CemSacTrainer::CemSacTrainer(const TrainerConfig& config, Env& env)
       box_(boxOf(spec_)),
       sac_(makeSac(config_, spec_)),
       cem_(std::make_unique<es::SepCem>(config_.cemConfig(), sac_->actorParameters(), sac_->actorParamCount())),
-      policy_(sac_->actor()),
+      policy_(sac_->actor(), nullptr, config_.gemmConfig()),
       updater_(config_, spec_.obs_dim, spec_.act_dim) {}
 
 int CemSacTrainer::updatesPerStep() const { return updater_.updatesPerStep(total_steps_, *replay_); }

@@ -14,7 +14,7 @@ CemTd3Trainer::CemTd3Trainer(const TrainerConfig& config, Env& env)
         return std::make_unique<rl::Td3>(spec_.obs_dim, rl::ActionBox{spec_.action_low, spec_.action_high},
                                          config_.td3Config(), init);
       }()),
-      policy_(td3_->actor()),
+      policy_(td3_->actor(), nullptr, config_.gemmConfig()),
       cem_(std::make_unique<es::SepCem>(config_.cemConfig(), td3_->actorParameters(), td3_->actorParamCount())),
       batch_(static_cast<int>(config_.batch_size), spec_.obs_dim, spec_.act_dim) {}
 

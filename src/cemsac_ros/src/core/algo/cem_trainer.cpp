@@ -10,7 +10,7 @@ CemTrainer::CemTrainer(const TrainerConfig& config, Env& env)
     : Trainer(config, env),
       actor_(spec_.obs_dim, rl::ActionBox{spec_.action_low, spec_.action_high}, config_.hidden,
              config_.actorActivation()),
-      policy_(actor_) {
+      policy_(actor_, nullptr, config_.gemmConfig()) {
   std::vector<float> mean0(actor_.paramCount());
   Rng init = Rng::stream(config_.seed, "init");
   actor_.initialize(mean0.data(), nn::Init::kTorchDefault, init);

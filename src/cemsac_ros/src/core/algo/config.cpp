@@ -434,6 +434,7 @@ C withNetworkFields(const TrainerConfig& t) {
   c.tau = t.tau;
   c.batch_size = static_cast<int>(t.batch_size);
   c.threads = static_cast<int>(t.threads);
+  c.gemm = t.gemmConfig();
   return c;
 }
 }  // namespace

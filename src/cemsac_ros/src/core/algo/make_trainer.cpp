@@ -14,11 +14,12 @@ void unknownPolicy(const std::string& which, const std::string& algo, const char
 std::unique_ptr<Trainer> makeTrainer(const TrainerConfig& config, Env& env) {
   // an algo the registry does not hold fails here, naming the ones it holds
   config.validate();
-  // the networks are built with the configured GEMM backend, checked first: refuse to train on
-  // kernels that compute wrong results
+  // the configured GEMM backend is checked first: refuse to train on kernels that compute wrong
+  // results
   const std::string gemm_problem = nn::gemmSelfCheck(config.gemmConfig());
   if (!gemm_problem.empty()) throw std::runtime_error(gemm_problem);
-  const nn::ScopedGemm gemm(config.gemmConfig());
+  // each network takes config.gemmConfig() from the trainer that builds it (sacConfig(),
+  // td3Config(), the policies' workspaces): nothing process-wide is set
   return findAlgorithm(config.algo).make(config, env);
 }
 

@@ -12,7 +12,7 @@ SacTrainer::SacTrainer(const TrainerConfig& config, Env& env)
         return std::make_unique<rl::Sac>(spec_.obs_dim, rl::ActionBox{spec_.action_low, spec_.action_high},
                                          config_.sacConfig(), init);
       }()),
-      policy_(sac_->actor()),
+      policy_(sac_->actor(), nullptr, config_.gemmConfig()),
       updater_(config_, spec_.obs_dim, spec_.act_dim) {}
 
 void SacTrainer::runUpdates() {

@@ -81,13 +81,6 @@ std::string autoBackendReason() {
          (f.onednn_avx512 ? "" : ": oneDNN only on its AVX-512 ISAs (gemm_backend: onednn forces it)");
 }
 
-namespace {
-GemmConfig& current() {
-  static GemmConfig c;
-  return c;
-}
-}  // namespace
-
 GemmConfig resolve(const GemmConfig& c) {
   if (c.threads < 1 || c.threads > 8) {
     throw std::invalid_argument("GemmConfig.threads = " + std::to_string(c.threads) + " is invalid; use 1 to 8");
@@ -106,11 +99,6 @@ GemmConfig resolve(const GemmConfig& c) {
   }
   return r;
 }
-
-const GemmConfig& currentGemm() { return current(); }
-
-ScopedGemm::ScopedGemm(const GemmConfig& c) : previous_(current()) { current() = resolve(c); }
-ScopedGemm::~ScopedGemm() { current() = previous_; }
 
 namespace {
 void checkF32(blas::Trans ta, blas::Trans tb, int m, int n, int k, float alpha, const float* a, int lda, const float* b,

@@ -372,9 +372,6 @@ void MlpT<S>::backward(const S* params, const S* x, int ldx, int r0, int r1, Mlp
 }
 
 template <class S>
-MlpWorkspace<S>::MlpWorkspace(const MlpT<S>& net, int max_rows) : MlpWorkspace(net, max_rows, currentGemm()) {}
-
-template <class S>
 MlpWorkspace<S>::MlpWorkspace(const MlpWorkspace& o)
     : max_rows_(o.max_rows_),
       act_(o.act_),
@@ -391,10 +388,6 @@ MlpWorkspace<S>& MlpWorkspace<S>::operator=(const MlpWorkspace& o) {
   if (this != &o) *this = MlpWorkspace(o);
   return *this;
 }
-
-template <class S>
-MlpWorkspace<S>::MlpWorkspace(const MlpT<S>& net, int max_rows, int dx_first, int dx_count)
-    : MlpWorkspace(net, max_rows, currentGemm(), dx_first, dx_count) {}
 
 template <class S>
 MlpWorkspace<S>::MlpWorkspace(const MlpT<S>& net, int max_rows, const GemmConfig& gemm)

@@ -16,7 +16,7 @@ void polyakUpdate(S* target, const S* online, size_t begin, size_t end, double t
 
 template <class S>
 TwinCriticT<S>::TwinCriticT(int obs_dim, int act_dim, const std::vector<int>& hidden, int max_rows, int slots,
-                            const nn::AdamConfig& adam, nn::Activation activation)
+                            const nn::AdamConfig& adam, nn::Activation activation, const nn::GemmConfig& gemm)
     : obs_dim_(obs_dim),
       act_dim_(act_dim),
       net_(obs_dim + act_dim, hidden, 1, activation),
@@ -24,8 +24,8 @@ TwinCriticT<S>::TwinCriticT(int obs_dim, int act_dim, const std::vector<int>& hi
       target_(2 * net_.paramCount(), S(0)),
       adam_(2 * net_.paramCount(), adam),
       // backwardActions() asks for the action columns of the input gradient only
-      ws1_(net_, max_rows, obs_dim, act_dim),
-      ws2_(net_, max_rows, obs_dim, act_dim),
+      ws1_(net_, max_rows, gemm, obs_dim, act_dim),
+      ws2_(net_, max_rows, gemm, obs_dim, act_dim),
       dact2_(static_cast<size_t>(max_rows) * act_dim, S(0)) {
   if (obs_dim <= 0 || act_dim <= 0) {
     throw std::invalid_argument("TwinCritic: obs_dim = " + std::to_string(obs_dim) +

@@ -20,11 +20,12 @@ using ConstColumn = Eigen::Map<const Eigen::Array<S, Eigen::Dynamic, 1>>;
 
 template <class S>
 CriticEnsembleT<S>::CriticEnsembleT(int obs_dim, int act_dim, const std::vector<int>& hidden, int max_rows, int threads,
-                                    const nn::AdamConfig& adam, double gamma, double tau, nn::Activation activation)
+                                    const nn::AdamConfig& adam, double gamma, double tau, nn::Activation activation,
+                                    const nn::GemmConfig& gemm)
     : threads_(threads),
       gamma_(gamma),
       tau_(tau),
-      twin_(obs_dim, act_dim, hidden, max_rows, threads, adam, activation) {
+      twin_(obs_dim, act_dim, hidden, max_rows, threads, adam, activation, gemm) {
   const size_t B = max_rows, W = obs_dim + act_dim;
   xc_.assign(B * W, S(0));
   xn_.assign(B * W, S(0));

@@ -60,16 +60,18 @@ void DeterministicActorT<S>::backward(const S* params, const S* obs, int ld_obs,
 }
 
 template <class S>
-DeterministicActorWorkspace<S>::DeterministicActorWorkspace(const DeterministicActorT<S>& actor, int max_rows)
-    : mlp(actor.net(), max_rows), tanh_y(static_cast<size_t>(max_rows) * actor.actDim()) {}
+DeterministicActorWorkspace<S>::DeterministicActorWorkspace(const DeterministicActorT<S>& actor, int max_rows,
+                                                            const nn::GemmConfig& gemm)
+    : mlp(actor.net(), max_rows, gemm), tanh_y(static_cast<size_t>(max_rows) * actor.actDim()) {}
 
 template class DeterministicActorT<float>;
 template class DeterministicActorT<double>;
 template class DeterministicActorWorkspace<float>;
 template class DeterministicActorWorkspace<double>;
 
-DeterministicPolicy::DeterministicPolicy(const DeterministicActor& actor, const float* params)
-    : actor_(actor), params_(params), ws_(actor_, 1), obs_(actor.obsDim()), act_(actor.actDim()) {}
+DeterministicPolicy::DeterministicPolicy(const DeterministicActor& actor, const float* params,
+                                         const nn::GemmConfig& gemm)
+    : actor_(actor), params_(params), ws_(actor_, 1, gemm), obs_(actor.obsDim()), act_(actor.actDim()) {}
 
 void DeterministicPolicy::act(const float* params, const double* obs, double* action) {
   assert(params != nullptr);

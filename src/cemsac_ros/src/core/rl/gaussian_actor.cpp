@@ -111,8 +111,9 @@ void GaussianActorT<S>::backward(const S* params, const S* obs, int ld_obs, int 
 }
 
 template <class S>
-GaussianActorWorkspace<S>::GaussianActorWorkspace(const GaussianActorT<S>& actor, int max_rows)
-    : mlp(actor.net(), max_rows),
+GaussianActorWorkspace<S>::GaussianActorWorkspace(const GaussianActorT<S>& actor, int max_rows,
+                                                  const nn::GemmConfig& gemm)
+    : mlp(actor.net(), max_rows, gemm),
       tanh_u(static_cast<size_t>(max_rows) * actor.actDim()),
       std_dev(static_cast<size_t>(max_rows) * actor.actDim()),
       eps(static_cast<size_t>(max_rows) * actor.actDim()),
@@ -123,10 +124,10 @@ template class GaussianActorT<double>;
 template class GaussianActorWorkspace<float>;
 template class GaussianActorWorkspace<double>;
 
-GaussianPolicy::GaussianPolicy(const GaussianActor& actor, const float* params)
+GaussianPolicy::GaussianPolicy(const GaussianActor& actor, const float* params, const nn::GemmConfig& gemm)
     : actor_(actor),
       params_(params),
-      ws_(actor_, 1),
+      ws_(actor_, 1, gemm),
       obs_(actor.obsDim()),
       eps_(actor.actDim()),
       act_(actor.actDim()) {}

@@ -57,10 +57,10 @@ SacT<S>::SacT(int obs_dim, const ActionBox& box, const SacConfig& config, Rng& i
       actor_grads_(checkedThreads(config), std::vector<S>(actor_.paramCount(), S(0))),
       actor_adam_(actor_.paramCount(), adamLr(config.actor_lr)),
       critic_(obs_dim, box.dim(), config.hidden, config.batch_size, config.threads, adamLr(config.critic_lr),
-              config.gamma, config.tau),
+              config.gamma, config.tau, nn::Activation::kRelu, config.gemm.withThreads(config.threads)),
       temperature_(config.alpha_strategy, config.alpha, config.resolvedTargetEntropy(box.dim()), config.alpha_lr),
-      ws_next_(actor_, config.batch_size),
-      ws_pi_(actor_, config.batch_size) {
+      ws_next_(actor_, config.batch_size, config.gemm.withThreads(config.threads)),
+      ws_pi_(actor_, config.batch_size, config.gemm.withThreads(config.threads)) {
   const size_t B = config.batch_size, A = act_dim_;
   eps_next_.assign(B * A, S(0));
   eps_pi_.assign(B * A, S(0));

@@ -60,9 +60,9 @@ Td3T<S>::Td3T(int obs_dim, const ActionBox& box, const Td3Config& config, Rng& i
       actor_grads_(checkedThreads(config), std::vector<S>(actor_.paramCount(), S(0))),
       actor_adam_(actor_.paramCount(), adamLr(config.actor_lr)),
       critic_(obs_dim, box.dim(), config.hidden, config.batch_size, config.threads, adamLr(config.critic_lr),
-              config.gamma, config.tau, config.critic_activation),
-      ws_target_(actor_, config.batch_size),
-      ws_actor_(actor_, config.batch_size) {
+              config.gamma, config.tau, config.critic_activation, config.gemm.withThreads(config.threads)),
+      ws_target_(actor_, config.batch_size, config.gemm.withThreads(config.threads)),
+      ws_actor_(actor_, config.batch_size, config.gemm.withThreads(config.threads)) {
   const size_t B = config.batch_size, A = act_dim_, W = obs_dim + act_dim_;
   noise_.assign(B * A, S(0));
   for (int j = 0; j < act_dim_; ++j) {
