@@ -59,7 +59,7 @@
 #include "../src/node/ros_env.hpp"
 #include "cemsac/algo/trainer.hpp"
 #include "cemsac/env/mujoco_env.hpp"
-#include "cemsac/nn/gemm_backend.hpp"
+#include "cemsac/nn/gemm/backend.hpp"
 #include "cemsac/util/cpu.hpp"
 
 namespace {

@@ -22,7 +22,7 @@
 // repetition of ours; every figure is the median over the rounds. The machine is shared: pairing
 // the two sides round by round keeps a change of load from favouring either. --torch-runsh
 // instead runs run.sh once after our pass (ROUNDS/SECS as run.sh reads them).
-// Backends (nn/gemm_backend.hpp): every SAC case runs on openblas fp32, onednn fp32 and onednn
+// Backends (nn/gemm/backend.hpp): every SAC case runs on openblas fp32, onednn fp32 and onednn
 // bf16, one line each (backend=, precision=); the oneDNN f32 and bf16 1024^3 matmul peaks of the
 // same run are printed as yardsticks next to OpenBLAS's. --torch also runs the peer with bf16
 // autocast (its --bf16, as run.sh with BF16=1), the fair peer of our bf16, where the CPU has
@@ -49,7 +49,9 @@
 #include <thread>
 #include <vector>
 
-#include "cemsac/nn/gemm_backend.hpp"
+#include "cemsac/nn/gemm/backend.hpp"
+#include "cemsac/nn/gemm/bf16.hpp"
+#include "cemsac/nn/gemm/onednn.hpp"
 
 #include "cemsac/rl/replay_buffer.hpp"
 #include "cemsac/rl/sac.hpp"

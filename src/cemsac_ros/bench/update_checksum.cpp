@@ -7,7 +7,8 @@
 #include <cstdio>
 #include <cstring>
 
-#include "cemsac/nn/gemm_backend.hpp"
+#include "cemsac/nn/gemm/backend.hpp"
+#include "cemsac/nn/gemm/onednn.hpp"
 #include "cemsac/rl/batch.hpp"
 #include "cemsac/rl/sac.hpp"
 #include "cemsac/rl/td3.hpp"

@@ -23,7 +23,7 @@ if(NOT CEMSAC_CBLAS_INCLUDE_DIR OR NOT CEMSAC_OPENBLAS_LIBRARY)
   message(FATAL_ERROR "cemsac_core needs OpenBLAS: apt-get install libopenblas-dev")
 endif()
 
-# oneDNN (Debian libdnnl-dev 2.6, OpenMP runtime): the second GEMM backend (nn/gemm_backend.hpp).
+# oneDNN (Debian libdnnl-dev 2.6, OpenMP runtime): the second GEMM backend (nn/gemm/backend.hpp).
 # libgomp is linked for omp_set_num_threads (each calling thread runs oneDNN on one OpenMP thread).
 find_path(CEMSAC_DNNL_INCLUDE_DIR oneapi/dnnl/dnnl.hpp)
 find_library(CEMSAC_DNNL_LIBRARY NAMES dnnl)
@@ -40,8 +40,10 @@ add_library(cemsac_core
   ${CEMSAC_PKG_DIR}/src/core/util/cpu.cpp
   ${CEMSAC_PKG_DIR}/src/core/util/thread_team.cpp
   ${CEMSAC_PKG_DIR}/src/core/nn/mlp.cpp
-  ${CEMSAC_PKG_DIR}/src/core/nn/gemm_backend.cpp
-  ${CEMSAC_PKG_DIR}/src/core/nn/gemm_onednn.cpp
+  ${CEMSAC_PKG_DIR}/src/core/nn/gemm/backend.cpp
+  ${CEMSAC_PKG_DIR}/src/core/nn/gemm/openblas.cpp
+  ${CEMSAC_PKG_DIR}/src/core/nn/gemm/onednn.cpp
+  ${CEMSAC_PKG_DIR}/src/core/nn/gemm/bf16.cpp
   ${CEMSAC_PKG_DIR}/src/core/nn/adam.cpp
   ${CEMSAC_PKG_DIR}/src/core/rl/action_box.cpp
   ${CEMSAC_PKG_DIR}/src/core/rl/gaussian_actor.cpp

@@ -7,7 +7,8 @@
 
 #include <string>
 
-#include "cemsac/nn/gemm_backend.hpp"
+#include "cemsac/nn/gemm/backend.hpp"
+#include "cemsac/nn/gemm/onednn.hpp"
 #include "cemsac/util/cpu.hpp"
 
 // Use as the first statement of a test body (GTEST_SKIP and FAIL return from it).

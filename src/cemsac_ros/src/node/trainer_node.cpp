@@ -14,7 +14,7 @@
 #include <cemsac_msgs/TrainerStatus.h>
 #include <cemsac_common/ros_param_source.hpp>
 
-#include "cemsac/nn/gemm_backend.hpp"
+#include "cemsac/nn/gemm/backend.hpp"
 #include "cemsac/util/blas.hpp"
 #include "cemsac/util/checksum.hpp"
 #include "cemsac/util/cpu.hpp"

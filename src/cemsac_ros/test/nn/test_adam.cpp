@@ -3,7 +3,8 @@
 // the fused Polyak average against the formula.
 #include "cemsac/nn/adam.hpp"
 
-#include "cemsac/nn/gemm_backend.hpp"
+#include "cemsac/nn/gemm/backend.hpp"
+#include "cemsac/nn/gemm/bf16.hpp"
 
 #include <gtest/gtest.h>
 

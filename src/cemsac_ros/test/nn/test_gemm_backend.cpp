@@ -1,7 +1,9 @@
-// nn/gemm_backend.hpp: the oneDNN backend against OpenBLAS and exact products, in fp32 and bf16;
+// nn/gemm/backend.hpp: the oneDNN backend against OpenBLAS and exact products, in fp32 and bf16;
 // its start-up check (and that the check catches a wrong kernel); reproducibility per backend,
 // precision and thread count; one set of threads.
-#include "cemsac/nn/gemm_backend.hpp"
+#include "cemsac/nn/gemm/backend.hpp"
+#include "cemsac/nn/gemm/bf16.hpp"
+#include "cemsac/nn/gemm/onednn.hpp"
 
 #include <dirent.h>
 #include <gtest/gtest.h>

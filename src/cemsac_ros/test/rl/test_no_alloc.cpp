@@ -3,7 +3,7 @@
 // Eigen, libstdc++ and OpenBLAS are all seen), with the counter armed only around the calls.
 // Its own executable: the replacement must not leak into the other tests.
 // oneDNN path: oneDNN 2.6's primitive execute builds a small argument map of its own per call
-// (nn/gemm_backend.hpp, "Allocation"); those blocks are counted apart (nn::inLibraryCall()), so
+// (nn/gemm/backend.hpp, "Allocation"); those blocks are counted apart (nn::inLibraryCall()), so
 // the test still proves that our code allocates nothing and that the update did run oneDNN.
 #include <gtest/gtest.h>
 
@@ -14,7 +14,8 @@
 #include <vector>
 
 #include "cemsac/nn/adam.hpp"
-#include "cemsac/nn/gemm_backend.hpp"
+#include "cemsac/nn/gemm/backend.hpp"
+#include "cemsac/nn/gemm/onednn.hpp"
 #include "cemsac/nn/mlp.hpp"
 #include "cemsac/rl/deterministic_actor.hpp"
 #include "cemsac/rl/gaussian_actor.hpp"

@@ -16,7 +16,7 @@
 #include <vector>
 
 #include <cemsac/es/sep_cem.hpp>
-#include <cemsac/nn/gemm_backend.hpp>
+#include <cemsac/nn/gemm/backend.hpp>
 #include <cemsac/rl/replay_buffer.hpp>
 #include <cemsac/rl/sac.hpp>
 #include <cemsac/rl/td3.hpp>
@@ -125,7 +125,7 @@ struct TrainerConfig {
   int64_t eval_every = 0;                               // counted steps between evaluations; 0 = after every generation
   int64_t max_generations = 0;                          // 0 = no limit (reference code: 200)
   int64_t threads = rl::SacConfig{}.threads;            // threads per gradient update
-  // GEMM kernels of the float networks (nn/gemm_backend.hpp): auto | openblas | onednn, and
+  // GEMM kernels of the float networks (nn/gemm/backend.hpp): auto | openblas | onednn, and
   // fp32 | bf16 (bf16 matmul inputs, fp32 accumulation and master weights; oneDNN only)
   nn::GemmBackend gemm_backend = nn::GemmBackend::kAuto;
   nn::Precision precision = nn::GemmConfig{}.precision;

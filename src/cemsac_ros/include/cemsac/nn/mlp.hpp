@@ -16,7 +16,7 @@
 // gradients are written (not accumulated) for the rows given: threads write to separate
 // gradient buffers and the optimiser sums them.
 //
-// GEMM backend (nn/gemm_backend.hpp): a float workspace runs on the backend it is built with
+// GEMM backend (nn/gemm/backend.hpp): a float workspace runs on the backend it is built with
 // (an argument; OpenBLAS fp32 when none is given) and, for oneDNN, owns the primitives of its
 // network's layers for its planned row ranges. double always runs on OpenBLAS.
 #pragma once
@@ -31,7 +31,7 @@
 
 #include <cemsac_common/rng.hpp>
 
-#include "cemsac/nn/gemm_backend.hpp"
+#include "cemsac/nn/gemm/backend.hpp"
 
 namespace cemsac::nn {
 

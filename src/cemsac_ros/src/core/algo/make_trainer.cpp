@@ -1,7 +1,7 @@
 #include "cemsac/algo/algorithm.hpp"
 #include "cemsac/algo/policies.hpp"
 #include "cemsac/algo/trainer.hpp"
-#include "cemsac/nn/gemm_backend.hpp"
+#include "cemsac/nn/gemm/backend.hpp"
 
 #include <stdexcept>
 

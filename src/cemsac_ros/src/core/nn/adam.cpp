@@ -1,6 +1,7 @@
 #include "cemsac/nn/adam.hpp"
 
-#include "cemsac/nn/gemm_backend.hpp"
+#include "cemsac/nn/gemm/backend.hpp"
+#include "cemsac/nn/gemm/bf16.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -4,13 +4,11 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "cemsac/nn/gemm/openblas.hpp"
 #include "cemsac/util/binary_io.hpp"
-#include "cemsac/util/blas.hpp"
 #include "cemsac/util/eigen_maps.hpp"
 
 namespace cemsac::nn {
-
-using blas::Trans;
 
 const char* toString(Init init) {
   switch (init) {
@@ -277,15 +275,7 @@ void MlpT<S>::forward(const S* params, const S* x, int ldx, int r0, int r1, MlpW
     // y starts as the bias in every row and the product is added (beta = 1): this saves BLAS's
     // zeroing pass for beta = 0 and a separate bias pass
     maps::rows(y, rows, out, out).rowwise() = maps::rowVec(b, out);
-    if (rows == 1) {
-      // acting on one observation: y = W x + b
-      blas::gemv<S>(Trans::kNo, out, in, S(1), w, in, xin, S(1), y);
-    } else if (out == 1) {
-      // a critic's output layer: y = X w + b
-      blas::gemv<S>(Trans::kNo, rows, in, S(1), xin, ldin, w, S(1), y);
-    } else {
-      blas::gemm<S>(Trans::kNo, Trans::kYes, rows, out, in, S(1), xin, ldin, w, in, S(1), y, out);
-    }
+    openblas::forwardProduct<S>(rows, in, out, xin, ldin, w, y);
     if (l + 1 < L) activate(activation_, maps::vec(y, static_cast<Eigen::Index>(rows) * out));
   }
 }
@@ -335,14 +325,7 @@ void MlpT<S>::backward(const S* params, const S* x, int ldx, int r0, int r1, Mlp
       }
     }
     // weight gradient: dW = delta^T X (the bias gradient was summed when delta was formed)
-    if (grad) {
-      S* gw = grad + weightOffset(l);
-      if (out == 1) {
-        blas::gemv<S>(Trans::kYes, rows, in, S(1), xin, ldin, delta, S(0), gw);
-      } else {
-        blas::gemm<S>(Trans::kYes, Trans::kNo, out, in, rows, S(1), delta, out, xin, ldin, S(0), gw, in);
-      }
-    }
+    if (grad) openblas::weightGradient<S>(rows, in, out, delta, xin, ldin, grad + weightOffset(l));
     if (l > 0) {
       // delta of the layer below: (delta W) times its activation's derivative
       std::vector<S>& buf = ((L - 1 - l) % 2 == 0) ? ws.delta_a_ : ws.delta_b_;
@@ -353,7 +336,7 @@ void MlpT<S>::backward(const S* params, const S* x, int ldx, int r0, int r1, Mlp
         // outer product delta w^T fused with the derivative: no GEMM for a width-1 layer
         outerMask(activation_, delta, w, a, rows, in, next, gb);
       } else {
-        blas::gemm<S>(Trans::kNo, Trans::kNo, rows, in, out, S(1), delta, out, w, in, S(0), next, in);
+        openblas::inputGradient<S>(rows, in, out, delta, w, 0, in, next, in);
         gradMask(activation_, next, a, rows, in, gb);
       }
       delta = next;
@@ -365,7 +348,7 @@ void MlpT<S>::backward(const S* params, const S* x, int ldx, int r0, int r1, Mlp
         maps::rows(d, rows, nxc, lddx).matrix().noalias() =
             maps::vec(delta, rows).matrix() * maps::rowVec(w + xc0, nxc).matrix();
       } else {
-        blas::gemm<S>(Trans::kNo, Trans::kNo, rows, nxc, out, S(1), delta, out, w + xc0, in, S(0), d, lddx);
+        openblas::inputGradient<S>(rows, in, out, delta, w, xc0, nxc, d, lddx);
       }
     }
   }

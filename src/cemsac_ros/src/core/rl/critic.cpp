@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "cemsac/nn/gemm/bf16.hpp"
 #include "cemsac/util/binary_io.hpp"
 
 namespace cemsac::rl {

@@ -1,9 +1,15 @@
-// Which GEMM kernels the float networks run on: OpenBLAS (cblas_sgemm, util/blas.hpp) or
-// oneDNN (Debian's libdnnl 2.6 matmul primitives), in fp32 or bf16.
+// The GEMM backends' interface: which kernels the float networks run on, OpenBLAS
+// (cblas_sgemm, nn/gemm/openblas.hpp) or oneDNN (Debian's libdnnl 2.6 matmul primitives,
+// nn/gemm/onednn.hpp), in fp32 or bf16 (nn/gemm/bf16.hpp), and the per-layer kernel object a
+// workspace owns (MlpKernels). One file per backend under this interface; a network workspace
+// is handed its GemmConfig explicitly (nn/mlp.hpp), so two networks in one process may run on
+// different backends. docs/extending.md, "A GEMM backend", adds one.
 //
 // The interface is per network layer (MlpKernels): forward (x W^T + b, then the hidden
-// activation), backward (dW = delta^T X and delta W). OpenBLAS runs each as one sgemm/sgemv,
-// exactly the calls the networks made before backends existed (so that path is bit-identical).
+// activation), backward (dW = delta^T X and delta W). OpenBLAS runs each as one sgemm/sgemv
+// (nn/gemm/openblas.hpp), exactly the calls the networks made before backends existed (so that
+// path is bit-identical); it needs no kernel object, since it plans nothing: it is the networks'
+// default path, double's only one, and every backend's fallback for an unplanned shape.
 // oneDNN runs each as one matmul primitive created when the workspace is built (MlpWorkspace
 // owns a plan): bias and activation fused into the forward matmul, user-managed scratchpads,
 // one primitive per (layer, operation, row count), so an update creates no primitive.
@@ -38,7 +44,6 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <cstring>
 #include <memory>
 #include <string>
 #include <vector>
@@ -67,13 +72,6 @@ struct GemmConfig {
   }
 };
 
-// Why this machine cannot run bf16 matmuls, or "" where it can. oneDNN 2.6 has bf16 matmul
-// kernels only for its AVX-512 ISAs (avx512_core emulates the bf16 dot products, AVX512_BF16
-// runs them natively); on an AVX2-only CPU, or under ONEDNN_MAX_CPU_ISA=AVX2, it has none. The
-// text names the CPU's flags, oneDNN's ISA and any limit, and the fix (precision: fp32).
-// Where oneDNN's ISA is an AVX-512 one, a small bf16 primitive is built once to be sure.
-const std::string& bf16Unavailable();
-
 // The backend `auto` chooses on this CPU (util/cpu.hpp's view of it, so under any ISA limit),
 // and why, in one line: oneDNN where its ISA is an AVX-512 one, OpenBLAS otherwise (on AVX2
 // oneDNN's gemm:jit path measured faster but a corrupted heap was seen on it; docs/training.md's
@@ -92,36 +90,6 @@ GemmConfig resolve(const GemmConfig& c);
 // the fix. The trainer refuses to train otherwise. A configuration this machine cannot run at
 // all (bf16 without AVX-512) returns resolve()'s text, which says so.
 std::string gemmSelfCheck(const GemmConfig& c);
-
-// A GEMM with blas::gemm<float>'s signature, computed by one oneDNN matmul created for the call
-// (for the check and the benchmark's peak, not for the networks). bf16 = true rounds A and B to
-// bf16 first (into temporaries).
-void oneDnnSgemm(bool bf16, bool ta, bool tb, int m, int n, int k, float alpha, const float* a, int lda, const float* b,
-                 int ldb, float beta, float* c, int ldc);
-
-// GFLOP/s of one n x n x n oneDNN matmul (fp32 or bf16 inputs, fp32 out) on this thread, the
-// primitive created once and run `reps` times after a warm-up (bench_update's yardstick).
-double oneDnnPeakGflops(bool bf16, int n, int reps);
-
-// True on a thread while it executes a oneDNN primitive (see "Allocation" above).
-bool inLibraryCall();
-
-// fp32 -> bf16 exactly as the bf16 kernels round their inputs: to nearest, ties to even; a NaN
-// stays a quiet NaN; denormals are rounded, not flushed. vectorised: the AVX-512 build of the
-// loop where the CPU has AVX-512BW (the kernels' choice), else the generic build; both give the
-// same bits (integer arithmetic only).
-void roundToBf16(const float* src, uint16_t* dst, size_t n, bool vectorised = true);
-
-// The rounding of one value (roundToBf16's loop body), for loops that round as they go (Adam's
-// pass writes the bf16 copy of the parameters it steps). Integer arithmetic only: the same bits
-// in every build.
-[[gnu::always_inline]] inline uint16_t toBf16Bits(float x) {
-  uint32_t u;
-  std::memcpy(&u, &x, sizeof(u));
-  const bool nan = (u & 0x7fffffffu) > 0x7f800000u;
-  const uint32_t rounded = (u + 0x7fffu + ((u >> 16) & 1u)) >> 16;
-  return static_cast<uint16_t>(nan ? ((u >> 16) | 0x40u) : rounded);
-}
 
 // --- the per-layer kernels a float workspace uses --------------------------------------------
 // One object per MlpWorkspace (created from the network's layer sizes and activation); calls for
@@ -161,7 +129,9 @@ class MlpKernels {
   virtual std::string describe() const = 0;
 };
 
-// The kernels for a resolved oneDNN config, nullptr for OpenBLAS (the networks' own code).
+// The kernels of a resolved config: its backend's factory (oneDNN: makeOneDnnKernels), nullptr
+// for OpenBLAS (the networks call nn/gemm/openblas.hpp themselves). A new backend is one case
+// here and its file.
 std::unique_ptr<MlpKernels> makeMlpKernels(const MlpShape& shape, int max_rows, const GemmConfig& resolved);
 
 }  // namespace cemsac::nn

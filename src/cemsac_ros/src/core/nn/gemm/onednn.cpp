@@ -1,4 +1,4 @@
-// The oneDNN side of nn/gemm_backend.hpp: matmul primitives per layer and row range, created
+// The oneDNN backend (nn/gemm/onednn.hpp): matmul primitives per layer and row range, created
 // once, executed through the C API with argument arrays built at construction.
 #include <oneapi/dnnl/dnnl.h>
 #include <oneapi/dnnl/dnnl.hpp>
@@ -9,7 +9,9 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "cemsac/nn/gemm_backend.hpp"
+#include "cemsac/nn/gemm/onednn.hpp"
+
+#include "cemsac/nn/gemm/bf16.hpp"
 #include "cemsac/util/cpu.hpp"
 #include "cemsac/util/thread_team.hpp"
 
@@ -43,33 +45,6 @@ void execute(dnnl_primitive_t p, dnnl_stream_t s, int nargs, const dnnl_exec_arg
   t_in_library = false;
   if (st != dnnl_success)
     throw std::runtime_error("oneDNN: primitive execution failed (status " + std::to_string(st) + ")");
-}
-
-// fp32 -> bf16, round to nearest even (NaN stays a quiet NaN); branch-free so it vectorises.
-// Integer arithmetic only, so every build below gives the same bits (the AVX512_BF16
-// instruction vcvtneps2bf16 would be faster still but flushes denormal inputs to zero).
-[[gnu::always_inline]] inline void toBf16Loop(const float* __restrict src, uint16_t* __restrict dst, size_t n) {
-  for (size_t i = 0; i < n; ++i) dst[i] = toBf16Bits(src[i]);
-}
-
-// The same loop compiled for AVX-512 (16 lanes): the build targets plain x86-64, where it runs
-// 4 wide, and the bf16 kernels convert every layer's weights on each forward and every input
-// and delta (bench_update's bf16_convert line times both builds). Every CPU oneDNN runs bf16 on
-// has AVX-512BW; elsewhere (and under an AVX2 ISA limit) the generic build runs.
-__attribute__((target("avx512f,avx512bw"))) void toBf16Avx512(const float* __restrict src, uint16_t* __restrict dst,
-                                                              size_t n) {
-  toBf16Loop(src, dst, n);
-}
-
-void toBf16Generic(const float* __restrict src, uint16_t* __restrict dst, size_t n) { toBf16Loop(src, dst, n); }
-
-void toBf16(const float* __restrict src, uint16_t* __restrict dst, size_t n) {
-  static const bool avx512 = util::useAvx512();  // honours ONEDNN_MAX_CPU_ISA, as oneDNN does
-  if (avx512) {
-    toBf16Avx512(src, dst, n);
-  } else {
-    toBf16Generic(src, dst, n);
-  }
 }
 
 // A primitive with its memory objects (handles set per call) and its C argument array.
@@ -256,11 +231,11 @@ class OneDnnKernels final : public MlpKernels {
       return;
     }
     uint16_t* xb = xbf_[l].data() + static_cast<size_t>(e.r0) * in;
-    toBf16(x, xb, static_cast<size_t>(rows) * in);
+    roundToBf16(x, xb, static_cast<size_t>(rows) * in);
     const uint16_t* wb = wbf;
     if (!wb) {
       uint16_t* own = e.wbf.data() + w_off_[l];
-      toBf16(w, own, static_cast<size_t>(out) * in);
+      roundToBf16(w, own, static_cast<size_t>(out) * in);
       wb = own;
     }
     e.wsrc[l] = w;
@@ -278,7 +253,7 @@ class OneDnnKernels final : public MlpKernels {
       if (next) ly.dx.run(e.stream.get(), delta, w, nullptr, next);
       return;
     }
-    toBf16(delta, e.dbf.data(), static_cast<size_t>(rows) * out);
+    roundToBf16(delta, e.dbf.data(), static_cast<size_t>(rows) * out);
     if (gw) ly.dw.run(e.stream.get(), e.dbf.data(), xbf_[l].data() + static_cast<size_t>(e.r0) * in, nullptr, gw);
     if (next) {
       ly.dx.run(e.stream.get(), e.dbf.data(), bf16Weights(e, l, w), nullptr, next);
@@ -298,7 +273,7 @@ class OneDnnKernels final : public MlpKernels {
       ly.dxc.run(e.stream.get(), delta, e.wcol.data(), nullptr, dxc);
       return;
     }
-    toBf16(delta, e.dbf.data(), static_cast<size_t>(rows) * out);
+    roundToBf16(delta, e.dbf.data(), static_cast<size_t>(rows) * out);
     if (gw) ly.dw.run(e.stream.get(), e.dbf.data(), xbf_[0].data() + static_cast<size_t>(e.r0) * in, nullptr, gw);
     const uint16_t* wb = bf16Weights(e, 0, w);
     for (int k = 0; k < out; ++k) std::copy_n(wb + k * static_cast<size_t>(in) + c0, nc, e.wcol_bf.data() + k * nc);
@@ -346,7 +321,7 @@ class OneDnnKernels final : public MlpKernels {
   const uint16_t* bf16Weights(Entry& e, int l, const float* w) {
     uint16_t* wb = e.wbf.data() + w_off_[l];
     if (e.wsrc[l] != w) {
-      toBf16(w, wb, static_cast<size_t>(shape_.sizes[l + 1]) * shape_.sizes[l]);
+      roundToBf16(w, wb, static_cast<size_t>(shape_.sizes[l + 1]) * shape_.sizes[l]);
       e.wsrc[l] = w;
       e.wext[l] = nullptr;
     }
@@ -370,7 +345,8 @@ class OneDnnKernels final : public MlpKernels {
 
 bool inLibraryCall() { return t_in_library; }
 
-namespace detail {
+namespace {
+// "" where oneDNN builds a small bf16 matmul, else oneDNN's message
 std::string oneDnnBf16Probe() {
   try {
     const memory::desc a({4, 4}, dt::bf16, tag::ab), c({4, 4}, dt::f32, tag::ab);
@@ -381,18 +357,30 @@ std::string oneDnnBf16Probe() {
     return statusCause(e.status) + " (" + e.what() + ")";
   }
 }
-}  // namespace detail
+}  // namespace
 
-void roundToBf16(const float* src, uint16_t* dst, size_t n, bool vectorised) {
-  if (vectorised) {
-    toBf16(src, dst, n);  // the kernels' own conversion
-  } else {
-    toBf16Generic(src, dst, n);
-  }
+const std::string& bf16Unavailable() {
+  static const std::string why = [] {
+    const util::CpuFeatures& f = util::cpu();
+    if (f.onednn_avx512) {
+      const std::string probe = oneDnnBf16Probe();
+      if (probe.empty()) return std::string();
+      return "precision = bf16: oneDNN (ISA " + f.onednn_isa + ") could not build a bf16 matmul on " +
+             util::cpuDescription() + ": " + probe + ". Use precision = fp32";
+    }
+    std::string s = "precision = bf16 needs oneDNN's AVX-512 kernels (oneDNN 2.6 has no bf16 matmul for AVX2), and ";
+    if (!f.avx512f) {
+      s += "this CPU lacks AVX-512 and AVX512_BF16: " + util::cpuDescription() + ". Use precision = fp32";
+    } else {
+      s += f.isa_limit_var + "=" + f.isa_limit + " limits oneDNN to " + f.onednn_isa + " on " + util::cpuDescription() +
+           ". Use precision = fp32, or unset " + f.isa_limit_var;
+    }
+    return s;
+  }();
+  return why;
 }
 
-std::unique_ptr<MlpKernels> makeMlpKernels(const MlpShape& shape, int max_rows, const GemmConfig& resolved) {
-  if (resolved.backend != GemmBackend::kOneDnn) return nullptr;
+std::unique_ptr<MlpKernels> makeOneDnnKernels(const MlpShape& shape, int max_rows, const GemmConfig& resolved) {
   return std::make_unique<OneDnnKernels>(shape, max_rows, resolved);
 }
 
@@ -423,8 +411,8 @@ void oneDnnSgemm(bool bf16, bool ta, bool tb, int m, int n, int k, float alpha, 
   if (bf16) {
     ab.resize(na);
     bb.resize(nb);
-    toBf16(a, ab.data(), na);
-    toBf16(b, bb.data(), nb);
+    roundToBf16(a, ab.data(), na);
+    roundToBf16(b, bb.data(), nb);
     ap = ab.data();
     bp = bb.data();
   }
@@ -447,8 +435,8 @@ double oneDnnPeakGflops(bool bf16, int n, int reps) {
     b[i] = static_cast<float>(i % 5) * 0.25f - 0.5f;
   }
   std::vector<uint16_t> ab(nn), bb(nn);
-  toBf16(a.data(), ab.data(), nn);
-  toBf16(b.data(), bb.data(), nn);
+  roundToBf16(a.data(), ab.data(), nn);
+  roundToBf16(b.data(), bb.data(), nn);
   const void* ap = bf16 ? static_cast<const void*>(ab.data()) : a.data();
   const void* bp = bf16 ? static_cast<const void*>(bb.data()) : b.data();
   dnnl::stream s(cpuEngine());

@@ -1,4 +1,6 @@
-#include "cemsac/nn/gemm_backend.hpp"
+#include "cemsac/nn/gemm/backend.hpp"
+
+#include "cemsac/nn/gemm/onednn.hpp"
 
 #include <stdexcept>
 
@@ -40,32 +42,6 @@ Precision precisionFromString(const std::string& name) {
   if (name == "fp32") return Precision::kFp32;
   if (name == "bf16") return Precision::kBf16;
   throw std::invalid_argument("precision = '" + name + "' is unknown; use fp32 or bf16");
-}
-
-namespace detail {
-// gemm_onednn.cpp: "" where oneDNN builds a small bf16 matmul, else oneDNN's message
-std::string oneDnnBf16Probe();
-}  // namespace detail
-
-const std::string& bf16Unavailable() {
-  static const std::string why = [] {
-    const util::CpuFeatures& f = util::cpu();
-    if (f.onednn_avx512) {
-      const std::string probe = detail::oneDnnBf16Probe();
-      if (probe.empty()) return std::string();
-      return "precision = bf16: oneDNN (ISA " + f.onednn_isa + ") could not build a bf16 matmul on " +
-             util::cpuDescription() + ": " + probe + ". Use precision = fp32";
-    }
-    std::string s = "precision = bf16 needs oneDNN's AVX-512 kernels (oneDNN 2.6 has no bf16 matmul for AVX2), and ";
-    if (!f.avx512f) {
-      s += "this CPU lacks AVX-512 and AVX512_BF16: " + util::cpuDescription() + ". Use precision = fp32";
-    } else {
-      s += f.isa_limit_var + "=" + f.isa_limit + " limits oneDNN to " + f.onednn_isa + " on " + util::cpuDescription() +
-           ". Use precision = fp32, or unset " + f.isa_limit_var;
-    }
-    return s;
-  }();
-  return why;
 }
 
 // oneDNN on its AVX-512 ISAs (brgemm kernels, about twice OpenBLAS's rate). On AVX2 oneDNN 2.6
@@ -134,6 +110,17 @@ std::string gemmSelfCheck(const GemmConfig& c) {
   if (problem.empty()) return "";
   return "oneDNN (ISA " + util::cpu().onednn_isa + ") computes wrong results in " + toString(r.precision) + ": " +
          problem + ". Refusing to train. Use gemm_backend = openblas and precision = fp32";
+}
+
+std::unique_ptr<MlpKernels> makeMlpKernels(const MlpShape& shape, int max_rows, const GemmConfig& resolved) {
+  switch (resolved.backend) {
+    case GemmBackend::kOneDnn:
+      return makeOneDnnKernels(shape, max_rows, resolved);
+    case GemmBackend::kOpenBlas:  // the networks' own calls (nn/gemm/openblas.hpp)
+    case GemmBackend::kAuto:      // not resolved: the default path
+      return nullptr;
+  }
+  return nullptr;
 }
 
 }  // namespace cemsac::nn
