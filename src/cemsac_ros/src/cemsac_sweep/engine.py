@@ -18,19 +18,9 @@ import time
 
 from . import bagstate
 from . import manifest as _manifest
-from .runner import _alive as _pid_alive, is_running, run_dir
+from .runner import _alive as _pid_alive, is_running, run_dir, run_one_command
+from .slurm import submit
 from .spec import Spec, SpecError, config_differences
-
-# stops.catch_early() first: a stop signal during run_one's imports ends it as interrupted
-RUN_ONE = ('import sys; from cemsac_sweep import stops; stops.catch_early(); '
-           'from cemsac_sweep.cli import run_one_main; sys.exit(run_one_main())')
-
-
-def run_one_command(manifest, index):
-    """The command line of the run entry point for one manifest entry (both engines)."""
-    return [sys.executable, '-c', RUN_ONE, '--manifest', manifest, '--index', str(index),
-            '--quiet']
-
 
 def plan(spec, out_dir, log=print):
     """(runs, states, refused): every run of the spec with its current state."""
@@ -130,7 +120,6 @@ def run_main(args):
                     [{k: v for k, v in r.items() if k != 'plan'} for r in runs])
     todo = [r for r in runs if r['plan'] in ('to resume', 'to start')]
     if args.engine == 'slurm':
-        from .slurm import submit
         return submit(spec, out_dir, todo, sbatch=args.sbatch)
     return LocalEngine(spec, out_dir, runs, todo, args.workers).run()
 

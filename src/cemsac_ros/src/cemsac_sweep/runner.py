@@ -50,6 +50,17 @@ from cemsac_analysis import reindex as _reindex
 from . import bagstate, stops
 from .spec import config_differences
 
+# stops.catch_early() first: a stop signal during run_one's imports ends it as interrupted
+RUN_ONE = ('import sys; from cemsac_sweep import stops; stops.catch_early(); '
+           'from cemsac_sweep.cli import run_one_main; sys.exit(run_one_main())')
+
+
+def run_one_command(manifest, index):
+    """The command line of the run entry point for one manifest entry (both engines)."""
+    return [sys.executable, '-c', RUN_ONE, '--manifest', manifest, '--index', str(index),
+            '--quiet']
+
+
 RUN_ENV = 'CEMSAC_RUN'
 _PR_SET_PDEATHSIG = 1
 

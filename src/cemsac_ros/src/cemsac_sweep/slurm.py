@@ -22,7 +22,7 @@ import time
 
 from . import bagstate
 from . import manifest as _manifest
-from .engine import RUN_ONE
+from .runner import RUN_ONE
 from .status import squeue_states
 
 ARRAY_SCRIPT = r'''#!/bin/bash

@@ -38,34 +38,21 @@ int run(int argc, char** argv) {
   int slot = 0;
   long only_episode = -1;
   render::VideoOptions o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "-h" || a == "--help") {
-      std::printf("%s%s", kUsage, render::kVideoOptionsHelp);
-      return 0;
-    }
-    if (render::parseVideoOption(argc, argv, i, o)) continue;
-    if (a == "--env")
-      env_id = value();
-    else if (a == "--topic")
-      topic = value();
-    else if (a == "--slot")
-      slot = render::toInt(a, value());
-    else if (a == "--episode")
-      only_episode = render::toInt(a, value());
-    else if (!a.empty() && a[0] == '-')
-      throw std::invalid_argument("unknown option " + a + "\n" + kUsage);
-    else if (bag_path.empty())
-      bag_path = a;
-    else
-      throw std::invalid_argument("one bag only, got a second: " + a);
-  }
-  if (bag_path.empty()) throw std::invalid_argument(std::string("no bag given\n") + kUsage);
-  if (o.output.empty()) throw std::invalid_argument("-o OUTPUT is required (.mp4, .gif or .png)");
+  const bool go = render::parseCommandLine(argc, argv, kUsage, "bag", o, bag_path,
+                                           [&](const std::string& a, const render::OptionValue& value) {
+                                             if (a == "--env")
+                                               env_id = value();
+                                             else if (a == "--topic")
+                                               topic = value();
+                                             else if (a == "--slot")
+                                               slot = render::toInt(a, value());
+                                             else if (a == "--episode")
+                                               only_episode = render::toInt(a, value());
+                                             else
+                                               return false;
+                                             return true;
+                                           });
+  if (!go) return 0;
   render::videoKindOf(o.output);
 
   rosbag::Bag bag;

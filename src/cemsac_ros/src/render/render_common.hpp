@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <stdexcept>
 #include <string>
 
@@ -103,6 +104,40 @@ inline const char* kVideoOptionsHelp =
     "  --no-overlay        no text on the frames\n"
     "  --track BODY        the body the camera follows (torso, or the first body)\n"
     "  --distance D --azimuth A --elevation E   the tracking camera (metres, degrees)\n";
+
+// The value of the option at argv[i], consuming it (throws when it is missing).
+using OptionValue = std::function<std::string()>;
+
+// A video tool's command line: -h / --help prints usage and the video options and returns
+// false (the tool then exits 0); the video options go to o; each other option goes to
+// `option(flag, value)`, which returns false for a flag it does not know (an error naming it);
+// the one positional argument (`what`: "bag", "checkpoint") goes to positional.
+inline bool parseCommandLine(int argc, char** argv, const char* usage, const char* what, VideoOptions& o,
+                             std::string& positional,
+                             const std::function<bool(const std::string&, const OptionValue&)>& option) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const OptionValue value = [&]() -> std::string {
+      if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "-h" || a == "--help") {
+      std::printf("%s%s", usage, kVideoOptionsHelp);
+      return false;
+    }
+    if (parseVideoOption(argc, argv, i, o)) continue;
+    if (!a.empty() && a[0] == '-') {
+      if (!option(a, value)) throw std::invalid_argument("unknown option " + a + "\n" + usage);
+    } else if (positional.empty()) {
+      positional = a;
+    } else {
+      throw std::invalid_argument(std::string("one ") + what + " only, got a second: " + a);
+    }
+  }
+  if (positional.empty()) throw std::invalid_argument(std::string("no ") + what + " given\n" + usage);
+  if (o.output.empty()) throw std::invalid_argument("-o OUTPUT is required (.mp4, .gif or .png)");
+  return true;
+}
 
 inline std::string fmt(const char* f, double v) {
   char b[64];

@@ -108,35 +108,22 @@ int run(int argc, char** argv) {
   std::string checkpoint, env_id, which;
   int episodes = 1, max_steps = 0;
   render::VideoOptions o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "-h" || a == "--help") {
-      std::printf("%s%s", kUsage, render::kVideoOptionsHelp);
-      return 0;
-    }
-    if (render::parseVideoOption(argc, argv, i, o)) continue;
-    if (a == "--env")
-      env_id = value();
-    else if (a == "--policy")
-      which = value();
-    else if (a == "--episodes")
-      episodes = render::toInt(a, value());
-    else if (a == "--max-steps")
-      max_steps = render::toInt(a, value());
-    else if (!a.empty() && a[0] == '-')
-      throw std::invalid_argument("unknown option " + a + "\n" + kUsage);
-    else if (checkpoint.empty())
-      checkpoint = a;
-    else
-      throw std::invalid_argument("one checkpoint only, got a second: " + a);
-  }
-  if (checkpoint.empty()) throw std::invalid_argument(std::string("no checkpoint given\n") + kUsage);
+  const bool go = render::parseCommandLine(argc, argv, kUsage, "checkpoint", o, checkpoint,
+                                           [&](const std::string& a, const render::OptionValue& value) {
+                                             if (a == "--env")
+                                               env_id = value();
+                                             else if (a == "--policy")
+                                               which = value();
+                                             else if (a == "--episodes")
+                                               episodes = render::toInt(a, value());
+                                             else if (a == "--max-steps")
+                                               max_steps = render::toInt(a, value());
+                                             else
+                                               return false;
+                                             return true;
+                                           });
+  if (!go) return 0;
   if (env_id.empty()) throw std::invalid_argument("--env is required: the task the checkpoint was trained on");
-  if (o.output.empty()) throw std::invalid_argument("-o OUTPUT is required (.mp4, .gif or .png)");
   if (episodes < 1 || episodes > 1000) throw std::invalid_argument("--episodes must be in [1, 1000]");
   if (max_steps < 0) throw std::invalid_argument("--max-steps must be >= 1");
   render::videoKindOf(o.output);  // a bad extension before any work

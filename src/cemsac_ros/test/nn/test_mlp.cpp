@@ -25,7 +25,6 @@ TEST(Mlp, FlatLayoutIsTorchStateDictOrder) {
   EXPECT_EQ(net.weightOffset(2), 41u);
   EXPECT_EQ(net.biasOffset(2), 51u);  // W2 is 2 x 5
   EXPECT_EQ(net.paramCount(), 53u);
-  EXPECT_DOUBLE_EQ(net.forwardMacs(), 12 + 20 + 10);
   EXPECT_THROW(MlpT<float>(0, {4}, 1), std::invalid_argument);
   EXPECT_THROW(MlpT<float>(3, {4, -1}, 1), std::invalid_argument);
 }
@@ -33,30 +32,20 @@ TEST(Mlp, FlatLayoutIsTorchStateDictOrder) {
 TEST(Mlp, InitialisationBoundsAndDeterminism) {
   MlpT<double> net(16, {64}, 4);
   std::vector<double> p(net.paramCount());
-  for (Init init : {Init::kTorchDefault, Init::kXavierUniform, Init::kHeUniform}) {
-    Rng rng(1);
-    net.initialize(p.data(), init, rng);
-    const double wb = init == Init::kTorchDefault    ? 1.0 / 4.0
-                      : init == Init::kXavierUniform ? std::sqrt(6.0 / 80)
-                                                     : std::sqrt(6.0 / 16);
-    double wmax = 0;
-    for (size_t i = 0; i < 16 * 64; ++i) wmax = std::max(wmax, std::fabs(p[i]));
-    EXPECT_LE(wmax, wb);
-    EXPECT_GT(wmax, 0.9 * wb);  // 1024 uniform draws reach close to the bound
-    const double b0 = p[net.biasOffset(0)];
-    if (init == Init::kTorchDefault) {
-      EXPECT_NE(b0, 0.0);
-      EXPECT_LE(std::fabs(b0), 0.25);
-    } else {
-      EXPECT_EQ(b0, 0.0);
-    }
-    std::vector<double> q(net.paramCount());
-    Rng rng2(1);
-    net.initialize(q.data(), init, rng2);
-    EXPECT_EQ(p, q);
-  }
-  EXPECT_EQ(initFromString("he_uniform"), Init::kHeUniform);
-  EXPECT_THROW(initFromString("glorot"), std::invalid_argument);
+  Rng rng(1);
+  net.initialize(p.data(), Init::kTorchDefault, rng);
+  const double wb = 1.0 / 4.0;  // 1 / sqrt(in)
+  double wmax = 0;
+  for (size_t i = 0; i < 16 * 64; ++i) wmax = std::max(wmax, std::fabs(p[i]));
+  EXPECT_LE(wmax, wb);
+  EXPECT_GT(wmax, 0.9 * wb);  // 1024 uniform draws reach close to the bound
+  const double b0 = p[net.biasOffset(0)];
+  EXPECT_NE(b0, 0.0);
+  EXPECT_LE(std::fabs(b0), 0.25);
+  std::vector<double> q(net.paramCount());
+  Rng rng2(1);
+  net.initialize(q.data(), Init::kTorchDefault, rng2);
+  EXPECT_EQ(p, q);
 }
 
 TEST(Mlp, ParameterCheckpointRoundTripAndArchitectureCheck) {
@@ -119,17 +108,9 @@ TEST(Mlp, ForwardHandComputedTanhAndLeakyRelu) {
 }
 
 TEST(Mlp, ActivationNames) {
-  for (Activation a : {Activation::kRelu, Activation::kTanh, Activation::kLeakyRelu}) {
-    EXPECT_EQ(activationFromString(toString(a)), a);
-  }
+  EXPECT_STREQ(toString(Activation::kRelu), "relu");
+  EXPECT_STREQ(toString(Activation::kTanh), "tanh");
   EXPECT_STREQ(toString(Activation::kLeakyRelu), "leaky_relu");
-  try {
-    activationFromString("sigmoid");
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("'sigmoid' is unknown; use relu, tanh or leaky_relu"), std::string::npos)
-        << e.what();
-  }
 }
 
 struct Case {

@@ -38,12 +38,9 @@ namespace cemsac::nn {
 // Initialisation schemes (the RNG draws W_l row-major then b_l, layer by layer):
 //   kTorchDefault  PyTorch's nn.Linear default (kaiming_uniform(a=sqrt(5))): W and b ~
 //                  U(-1/sqrt(in), 1/sqrt(in)). The reference code (Tianshou, CEM-RL) uses it.
-//   kXavierUniform Glorot: W ~ U(-sqrt(6/(in+out)), +), b = 0.
-//   kHeUniform     He/Kaiming for ReLU: W ~ U(-sqrt(6/in), +), b = 0.
-enum class Init { kTorchDefault, kXavierUniform, kHeUniform };
+// The only one: no configuration chooses another (Xavier and He were here, unreachable).
+enum class Init { kTorchDefault };
 const char* toString(Init init);
-// Parses "torch_default" | "xavier_uniform" | "he_uniform"; throws std::invalid_argument.
-Init initFromString(const std::string& name);
 
 // Hidden-layer activations (the output layer is always linear):
 //   kRelu       max(z, 0) (SAC's and CEM-SAC's networks, Tianshou).
@@ -54,8 +51,6 @@ Init initFromString(const std::string& name);
 enum class Activation { kRelu, kTanh, kLeakyRelu };
 inline constexpr double kLeakyReluSlope = 0.01;
 const char* toString(Activation a);
-// Parses "relu" | "tanh" | "leaky_relu"; throws std::invalid_argument naming the valid ones.
-Activation activationFromString(const std::string& name);
 
 template <class S>
 class MlpWorkspace;
@@ -77,8 +72,6 @@ class MlpT {
   size_t paramCount() const { return param_count_; }
   int maxHiddenWidth() const { return max_hidden_; }
   Activation activation() const { return activation_; }
-  // Multiply-adds of one forward pass of one sample (sum of in*out).
-  double forwardMacs() const;
 
   void initialize(S* params, Init init, Rng& rng) const;
 

@@ -14,19 +14,8 @@ const char* toString(Init init) {
   switch (init) {
     case Init::kTorchDefault:
       return "torch_default";
-    case Init::kXavierUniform:
-      return "xavier_uniform";
-    case Init::kHeUniform:
-      return "he_uniform";
   }
   return "?";
-}
-
-Init initFromString(const std::string& name) {
-  if (name == "torch_default") return Init::kTorchDefault;
-  if (name == "xavier_uniform") return Init::kXavierUniform;
-  if (name == "he_uniform") return Init::kHeUniform;
-  throw std::invalid_argument("init = '" + name + "' is unknown; use torch_default, xavier_uniform or he_uniform");
 }
 
 const char* toString(Activation a) {
@@ -39,13 +28,6 @@ const char* toString(Activation a) {
       return "leaky_relu";
   }
   return "?";
-}
-
-Activation activationFromString(const std::string& name) {
-  if (name == "relu") return Activation::kRelu;
-  if (name == "tanh") return Activation::kTanh;
-  if (name == "leaky_relu") return Activation::kLeakyRelu;
-  throw std::invalid_argument("activation = '" + name + "' is unknown; use relu, tanh or leaky_relu");
 }
 
 namespace {
@@ -197,32 +179,19 @@ MlpT<S>::MlpT(int in, const std::vector<int>& hidden, int out, Activation activa
 }
 
 template <class S>
-double MlpT<S>::forwardMacs() const {
-  double m = 0;
-  for (int l = 0; l < numLayers(); ++l) m += static_cast<double>(layerIn(l)) * layerOut(l);
-  return m;
-}
-
-template <class S>
 void MlpT<S>::initialize(S* params, Init init, Rng& rng) const {
   for (int l = 0; l < numLayers(); ++l) {
     const int in = layerIn(l), out = layerOut(l);
-    double wb = 0, bb = 0;
+    double bound = 0;
     switch (init) {
       case Init::kTorchDefault:
-        wb = bb = 1.0 / std::sqrt(static_cast<double>(in));
-        break;
-      case Init::kXavierUniform:
-        wb = std::sqrt(6.0 / (in + out));
-        break;
-      case Init::kHeUniform:
-        wb = std::sqrt(6.0 / in);
+        bound = 1.0 / std::sqrt(static_cast<double>(in));
         break;
     }
     S* w = params + weightOffset(l);
-    for (size_t i = 0; i < static_cast<size_t>(in) * out; ++i) w[i] = static_cast<S>(rng.uniform(-wb, wb));
+    for (size_t i = 0; i < static_cast<size_t>(in) * out; ++i) w[i] = static_cast<S>(rng.uniform(-bound, bound));
     S* b = params + biasOffset(l);
-    for (int j = 0; j < out; ++j) b[j] = bb > 0 ? static_cast<S>(rng.uniform(-bb, bb)) : S(0);
+    for (int j = 0; j < out; ++j) b[j] = static_cast<S>(rng.uniform(-bound, bound));
   }
 }
 
