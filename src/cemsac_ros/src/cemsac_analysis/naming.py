@@ -36,7 +36,7 @@ TASK_ORDER = (
 # the names of bags from before profiles). Not the trainer's default profile (reference_code):
 # a column of the published code's configuration always says so, so that a table mixing
 # profiles never has two unlabelled columns of different profiles.
-DEFAULT_PROFILES = ('paper', 'default', '')
+UNLABELLED_PROFILES = ('paper', 'default', '')
 
 # a line style per profile, so that two profiles of one algorithm differ in more than the label
 PROFILE_LINESTYLES = {'paper': '-', 'default': '-', '': '-', 'reference_code': '--'}
@@ -64,7 +64,7 @@ def task_sort_key(env_id):
 
 def profile_sort_key(profile):
     """Default profiles first, then the others alphabetically."""
-    return (0 if profile in DEFAULT_PROFILES else 1, profile)
+    return (0 if profile in UNLABELLED_PROFILES else 1, profile)
 
 
 def group_sort_key(algo, profile):
@@ -103,7 +103,7 @@ def profiles_to_show(pairs):
     by_algo = {}
     for algo, profile in pairs:
         by_algo.setdefault(algo, set()).add(profile)
-    return {(a, p) for a, p in pairs if p not in DEFAULT_PROFILES or len(by_algo[a]) > 1}
+    return {(a, p) for a, p in pairs if p not in UNLABELLED_PROFILES or len(by_algo[a]) > 1}
 
 
 # colours of the further variants (sweep arms) of one algorithm, when it has more than its two

@@ -211,7 +211,7 @@ def live_figure(config=None, curve=(), fitness=(), end=None, status=None, figsiz
                 label='learning curve (%d points)' % len(c))
     if config:
         title = '%s  %s' % (config.get('env_id', '?'), naming.algo_name(algo))
-        if config.get('profile') not in naming.DEFAULT_PROFILES:
+        if config.get('profile') not in naming.UNLABELLED_PROFILES:
             title += ' (%s)' % config.get('profile')
         title += '  seed %s' % config.get('seed', '?')
     else:

@@ -132,7 +132,7 @@ def _reference(cells, env_id, algo, profile):
     ref_algo = naming.REFERENCE_ALGO
     if algo != ref_algo and (env_id, ref_algo, profile) in cells:
         return cells[(env_id, ref_algo, profile)]
-    for p in naming.DEFAULT_PROFILES:
+    for p in naming.UNLABELLED_PROFILES:
         c = cells.get((env_id, ref_algo, p))
         if c is not None and (c.algo, c.profile) != (algo, profile):
             return c

@@ -92,7 +92,7 @@ TEST(TrainerConfig, CemSacPaperProfileIsTheText) {
   EXPECT_TRUE(c.elitism);
   EXPECT_EQ(c.warmup_steps, 0);
   EXPECT_EQ(c.eval_episodes, 10);
-  EXPECT_EQ(c.sigma_init, 1e-3);
+  EXPECT_EQ(c.variance_init, 1e-3);
   EXPECT_EQ(c.hidden, std::vector<int>({256, 256}));
 }
 

@@ -214,7 +214,7 @@ TEST(SepCem, NaNFitnessSortsLast) {
 TEST(SepCem, MinimisesThe100DimensionalSphere) {
   CemConfig c;
   c.population = 10;
-  c.sigma_init = 0.01;
+  c.variance_init = 0.01;
   c.eps_init = 0.01;
   c.eps_final = 0;
   c.eps_decay = 0.98;
@@ -244,12 +244,12 @@ TEST(SepCem, MinimisesThe100DimensionalSphere) {
 
 TEST(SepCem, ValidateNamesTheField) {
   CemConfig c;
-  c.sigma_init = 0;
+  c.variance_init = 0;
   try {
     c.validate();
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("CemConfig.sigma_init = 0 is invalid"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("CemConfig.variance_init = 0 is invalid"), std::string::npos) << e.what();
   }
   c = CemConfig();
   c.population = 1;  // population / 2 = 0 parents

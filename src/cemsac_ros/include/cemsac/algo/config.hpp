@@ -157,7 +157,7 @@ struct TrainerConfig {
 
   // --- CEM
   int64_t population = es::CemConfig{}.population;
-  double sigma_init = es::CemConfig{}.sigma_init;  // a variance
+  double variance_init = es::CemConfig{}.variance_init;  // parameter `sigma_init`: a variance, not a std
   double eps_init = es::CemConfig{}.eps_init;
   double eps_final = es::CemConfig{}.eps_final;
   double eps_decay = es::CemConfig{}.eps_decay;

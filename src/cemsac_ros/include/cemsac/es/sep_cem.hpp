@@ -2,7 +2,7 @@
 // genomes (an actor's whole parameter buffer). Fitness is maximised (episode returns).
 //
 // State: mean mu and diagonal variance var (double), extra variance eps, generation g, the elite.
-// Init: var = sigma_init (a VARIANCE; std = sqrt(1e-3) ~ 0.0316 by default), eps = eps_init.
+// Init: var = variance_init (the trainer parameter `sigma_init`; std = sqrt(1e-3) ~ 0.0316 by default), eps = eps_init.
 //
 // ask(rng, n): n genomes z = mu + sqrt(var) * e, e ~ N(0, I), computed in double and rounded
 //   to float. Antithetic (default) applies only when n is even (the spec; CEM-RL's and the
@@ -49,14 +49,14 @@ EpsOrder epsOrderFromString(const std::string& name);
 
 // Defaults: paper Table II and the spec.
 struct CemConfig {
-  int population = 10;       // genomes per ask() by default, >= 1
-  int parents = 0;           // Ne, the elites used by tell(); 0 = population / 2
-  double sigma_init = 1e-3;  // initial variance (not std), > 0
-  double eps_init = 1e-3;    // initial extra variance, >= 0
-  double eps_final = 1e-5;   // extra variance limit, >= 0
-  double eps_decay = 0.95;   // eps <- decay eps + (1 - decay) eps_final, in [0, 1]
-  bool antithetic = true;    // mirrored pairs
-  bool elitism = true;       // previous best replaces the last sample (paper: on)
+  int population = 10;          // genomes per ask() by default, >= 1
+  int parents = 0;              // Ne, the elites used by tell(); 0 = population / 2
+  double variance_init = 1e-3;  // initial variance (not std), > 0; the trainer parameter `sigma_init`
+  double eps_init = 1e-3;       // initial extra variance, >= 0
+  double eps_final = 1e-5;      // extra variance limit, >= 0
+  double eps_decay = 0.95;      // eps <- decay eps + (1 - decay) eps_final, in [0, 1]
+  bool antithetic = true;       // mirrored pairs
+  bool elitism = true;          // previous best replaces the last sample (paper: on)
   VarianceRule variance_rule = VarianceRule::kPaper;
   EpsOrder eps_order = EpsOrder::kAddThenDecay;  // the paper's eps_t; the CEM-RL code decays first
 

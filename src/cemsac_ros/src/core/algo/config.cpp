@@ -213,7 +213,9 @@ void TrainerConfig::visit(ParamVisitor& v) {
   v.real("noise_clip", noise_clip, 0.0, 10.0, "TD3 target smoothing noise clip, fraction of the box half-width");
   v.integer("td3_start_steps", td3_start_steps, 0, big, "CEM-TD3: counted steps before the first gradient step");
   v.integer("population", population, 2, 1000, "CEM population N (CEM-SAC samples N/2 and trains N/2 clones)");
-  v.real("sigma_init", sigma_init, 1e-12, 1e6, "initial CEM variance (a variance, not a std)");
+  // the key keeps its historical name (bags, checkpoints and sweep specs carry it); the field says
+  // what it holds
+  v.real("sigma_init", variance_init, 1e-12, 1e6, "initial CEM variance (a variance, not a std)");
   v.real("eps_init", eps_init, 0.0, 1e6, "initial extra variance added to the CEM variance");
   v.real("eps_final", eps_final, 0.0, 1e6, "limit of the extra variance");
   v.real("eps_decay", eps_decay, 0.0, 1.0, "eps <- eps_decay * eps + (1 - eps_decay) * eps_final per generation");
@@ -464,7 +466,7 @@ es::CemConfig TrainerConfig::cemConfig() const {
   es::CemConfig c;
   c.population = static_cast<int>(population);
   c.parents = static_cast<int>(population / 2);
-  c.sigma_init = sigma_init;
+  c.variance_init = variance_init;
   c.eps_init = eps_init;
   c.eps_final = eps_final;
   c.eps_decay = eps_decay;

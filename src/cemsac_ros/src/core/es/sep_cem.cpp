@@ -57,8 +57,8 @@ void CemConfig::validate() const {
     fail("parents", std::to_string(parents),
          "population / 2 is 0 for population " + std::to_string(population) + "; set parents >= 1 or population >= 2");
   }
-  if (!(sigma_init > 0) || !std::isfinite(sigma_init)) {
-    fail("sigma_init", numberText(sigma_init), "use a finite variance > 0 (paper 1e-3, a variance, not a std)");
+  if (!(variance_init > 0) || !std::isfinite(variance_init)) {
+    fail("variance_init", numberText(variance_init), "use a finite variance > 0 (paper 1e-3, a variance, not a std)");
   }
   if (!(eps_init >= 0) || !std::isfinite(eps_init))
     fail("eps_init", numberText(eps_init), "use a finite value >= 0 (paper 1e-3)");
@@ -82,7 +82,7 @@ SepCem::SepCem(const CemConfig& config, const float* mean0, size_t dim) : config
   config_.validate();
   if (dim == 0) throw std::invalid_argument("SepCem: the genome dimension is 0");
   mean_.assign(mean0, mean0 + dim);
-  var_.assign(dim, config.sigma_init);
+  var_.assign(dim, config.variance_init);
 }
 
 void SepCem::ask(Rng& rng, int n, std::vector<std::vector<float>>& out) const {
