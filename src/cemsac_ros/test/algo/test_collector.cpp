@@ -13,15 +13,10 @@
 namespace cemsac::algo {
 namespace {
 
-// The trainer's side of a collector: everything it points at.
-struct Owner {
-  Rng reset_rng = Rng::stream(7, "env_reset"), eval_rng = Rng::stream(7, "evaluation");
-  Rng noise_rng = Rng::stream(7, "exploration");
-  int64_t total = 0, uncounted = 0, episodes = 0, dropped = 0;
-  TimeBreakdown timing;
-  Collector::State state() {
-    return Collector::State{&reset_rng, &eval_rng, &noise_rng, &total, &uncounted, &episodes, &dropped, &timing};
-  }
+// The trainer's side of a collector: what the episodes advance, of seed 7.
+struct Owner : EpisodeState {
+  Owner() : EpisodeState(7) {}
+  EpisodeState& state() { return *this; }
 };
 
 struct Recorder : TrainerObserver {
@@ -58,7 +53,7 @@ TEST(Collector, CountsStoresOrNeitherAsAsked) {
   train.kind = "train";
   train.after_step = [&] { ++hooks; };
   const Collector::Result a = col.runEpisode(noisyPolicy(2), train);
-  EXPECT_EQ(o.total, a.length);
+  EXPECT_EQ(o.total_steps, a.length);
   EXPECT_EQ(buf.size(), a.length);
   EXPECT_EQ(hooks, a.length);
   Collector::Options eval;
@@ -66,8 +61,8 @@ TEST(Collector, CountsStoresOrNeitherAsAsked) {
   eval.count = false;
   eval.store = false;
   const Collector::Result b = col.runEpisode(noisyPolicy(2), eval);
-  EXPECT_EQ(o.total, a.length);  // unchanged
-  EXPECT_EQ(o.uncounted, b.length);
+  EXPECT_EQ(o.total_steps, a.length);  // unchanged
+  EXPECT_EQ(o.uncounted_steps, b.length);
   EXPECT_EQ(buf.size(), a.length);
   ASSERT_EQ(rec.episodes.size(), 2u);
   EXPECT_EQ(rec.episodes[0].kind, "train");
@@ -94,7 +89,7 @@ TEST(Collector, APopulationOverSlotsEqualsTheSameEpisodesOneByOne) {
     const int k = slots == 1 ? 0 : 1;
     for (const Collector::Result& r : col.runEpisodes(pop, o)) returns[k].push_back(r.ret);
     for (int64_t i = 0; i < buf.size(); ++i) rewards[k].push_back(buf.reward(i));
-    totals[k] = own.total;
+    totals[k] = own.total_steps;
   }
   EXPECT_EQ(returns[0], returns[1]);
   EXPECT_EQ(rewards[0], rewards[1]);  // stored per episode in index order
@@ -113,7 +108,7 @@ TEST(Collector, AnOutageWaitedOutRepeatsTheEpisodeAndForgetsThePartialOne) {
     rl::ReplayBuffer buf(env.spec().obs_dim, env.spec().act_dim);
     col.setReplay(&buf);
     clean_return = col.runEpisode(noisyPolicy(2), o).ret;
-    clean_total = own.total;
+    clean_total = own.total_steps;
   }
   FakeEnv env(fakeConfig(1));
   env.failAtStepCall(5, 10.0);  // down for 10 simulated seconds, within the 60 s timeout
@@ -125,7 +120,7 @@ TEST(Collector, AnOutageWaitedOutRepeatsTheEpisodeAndForgetsThePartialOne) {
   col.setObserver(&rec);
   const Collector::Result r = col.runEpisode(noisyPolicy(2), o);
   EXPECT_EQ(r.ret, clean_return);  // the same episode: same reset seed and noise stream
-  EXPECT_EQ(own.total, clean_total);
+  EXPECT_EQ(own.total_steps, clean_total);
   EXPECT_EQ(buf.size(), clean_total);
   ASSERT_EQ(rec.warnings.size(), 1u);
   EXPECT_NE(rec.warnings[0].find("unavailable"), std::string::npos) << rec.warnings[0];
@@ -145,14 +140,6 @@ TEST(Collector, AnOutageLongerThanTheTimeoutEndsTheRun) {
   } catch (const TrainerError& e) {
     EXPECT_NE(std::string(e.what()).find("did not come back within 5 s"), std::string::npos) << e.what();
   }
-}
-
-TEST(Collector, RefusesAStateThatPointsNowhere) {
-  FakeEnv env(fakeConfig(1));
-  Owner own;
-  Collector::State s = own.state();
-  s.timing = nullptr;
-  EXPECT_THROW(Collector(env, 60.0, s), std::invalid_argument);
 }
 
 }  // namespace

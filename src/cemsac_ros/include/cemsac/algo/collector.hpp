@@ -9,10 +9,10 @@
 // did during it (gradient updates) is kept, it cannot be undone. A step that diverged
 // (StepOutcome::diverged()) is counted but its transition is not stored; it is counted as dropped.
 //
-// State: the collector owns none of what it advances. The counters, the three random streams,
-// the replay buffer and the time accounting belong to the trainer (they are in its checkpoint);
-// the collector holds pointers to them (Collector::State), so a trainer's checkpoint covers the
-// collector and a resumed trainer continues the same streams.
+// State: the collector owns none of what it advances. The counters, the three random streams and
+// the time accounting are one EpisodeState, which the trainer owns (it is in its checkpoint) and
+// the collector advances through a reference; the replay buffer is the trainer's too. So a
+// trainer's checkpoint covers the collector and a resumed trainer continues the same streams.
 #pragma once
 
 #include <atomic>
@@ -28,6 +28,26 @@
 #include "cemsac/rl/replay_buffer.hpp"
 
 namespace cemsac::algo {
+
+// What running episodes advances. One struct, shared by reference between the trainer (which
+// owns it and checkpoints it) and its collector: no pointer per field, no dependence on the
+// order in which the trainer declares its members.
+struct EpisodeState {
+  // The named streams of the run's root seed that episodes draw from.
+  explicit EpisodeState(int64_t seed)
+      : reset_rng(Rng::stream(seed, "env_reset")),
+        eval_rng(Rng::stream(seed, "evaluation")),
+        noise_rng(Rng::stream(seed, "exploration")) {}
+
+  Rng reset_rng;                    // reset seeds of counted or stored episodes
+  Rng eval_rng;                     // reset seeds of the other (evaluation) episodes
+  Rng noise_rng;                    // the seed of each episode's exploration-noise stream
+  int64_t total_steps = 0;          // counted interaction steps (the budget's)
+  int64_t uncounted_steps = 0;      // uncounted warm-up and evaluation steps
+  int64_t episodes = 0;             // episodes run, all kinds
+  int64_t dropped_transitions = 0;  // diverged steps of stored episodes, not stored
+  TimeBreakdown timing;             // env and policy time (and the trainer's update time)
+};
 
 class Collector {
  public:
@@ -52,20 +72,9 @@ class Collector {
     int dropped = 0;  // transitions not stored (diverged)
   };
 
-  // What the collector reads and advances, owned by the trainer.
-  struct State {
-    Rng* reset_rng = nullptr;  // reset seeds of counted or stored episodes
-    Rng* eval_rng = nullptr;   // reset seeds of the other (evaluation) episodes
-    Rng* noise_rng = nullptr;  // the seed of each episode's exploration-noise stream
-    int64_t* total_steps = nullptr;
-    int64_t* uncounted_steps = nullptr;
-    int64_t* episodes = nullptr;
-    int64_t* dropped_transitions = nullptr;
-    TimeBreakdown* timing = nullptr;  // env and policy time
-  };
-
   // env_timeout: seconds to wait for a vanished env before the run fails (TrainerError).
-  Collector(Env& env, double env_timeout, const State& state);
+  // state: what the episodes advance, owned by the caller, which outlives the collector.
+  Collector(Env& env, double env_timeout, EpisodeState& state);
 
   // nullptr: nothing is stored (CEM); else the buffer stored episodes go into.
   void setReplay(rl::ReplayBuffer* replay) { replay_ = replay; }
@@ -98,7 +107,7 @@ class Collector {
   Env& env_;
   const EnvSpec spec_;
   const double env_timeout_;
-  State s_;
+  EpisodeState& s_;
   rl::ReplayBuffer* replay_ = nullptr;
   TrainerObserver* observer_ = nullptr;
   const std::atomic<bool>* stop_ = nullptr;

@@ -48,18 +48,18 @@ class Trainer {
 
   const TrainerConfig& config() const { return config_; }
   Env& env() { return env_; }
-  int64_t totalSteps() const { return total_steps_; }
+  int64_t totalSteps() const { return collected_.total_steps; }
   // Interaction steps that do not count towards the budget (uncounted warm-up, evaluation).
-  int64_t uncountedSteps() const { return uncounted_steps_; }
+  int64_t uncountedSteps() const { return collected_.uncounted_steps; }
   int64_t generation() const { return generation_; }
   int64_t updates() const { return updates_; }
   // Transitions of stored episodes that were not stored because the step diverged (run total).
-  int64_t droppedTransitions() const { return dropped_transitions_; }
+  int64_t droppedTransitions() const { return collected_.dropped_transitions; }
   double bestFitness() const { return best_fitness_; }
   double wallTime() const;
   const std::vector<CurvePoint>& curve() const { return curve_; }
   const rl::ReplayBuffer* replay() const { return replay_.get(); }
-  const TimeBreakdown& timing() const { return timing_; }
+  const TimeBreakdown& timing() const { return collected_.timing; }
 
   void setObserver(TrainerObserver* observer) {
     observer_ = observer;
@@ -137,6 +137,8 @@ class Trainer {
   PolicyFn randomPolicy() const;
   // Warm-up: uniform random episodes until warmup_steps transitions are stored (first step()).
   void runWarmup();
+  // The counter the trainers add their gradient-update time to (timing().updates).
+  double& updateTime() { return collected_.timing.updates; }
   bool warmupPending() const { return config_.warmup_steps > 0 && !warmup_done_; }
   // Inside a generation: the budget is used up and budget_rule says to cut the generation
   // there (cut_generation); finish_generation never cuts (done() is checked between generations).
@@ -159,10 +161,7 @@ class Trainer {
   TrainerObserver* observer_ = nullptr;
   const std::atomic<bool>* stop_ = nullptr;
 
-  // named streams of the run's seed
-  Rng reset_rng_;   // reset seeds of counted/stored episodes
-  Rng noise_rng_;   // per-episode action-noise stream seeds
-  Rng eval_rng_;    // reset seeds of evaluation episodes
+  // named streams of the run's seed (the episodes' own are in the EpisodeState below)
   Rng sample_rng_;  // minibatch indices
   Rng update_rng_;  // noise inside the updates
   Rng cem_rng_;     // CEM sampling
@@ -170,24 +169,21 @@ class Trainer {
   std::unique_ptr<rl::ReplayBuffer> replay_;
   std::unique_ptr<rl::ReplayLog> replay_log_;
   rl::ReplayLogState log_state_;
-  int64_t total_steps_ = 0;
-  int64_t uncounted_steps_ = 0;
   int64_t generation_ = 0;
   int64_t updates_ = 0;
-  int64_t episodes_ = 0;
-  int64_t dropped_transitions_ = 0;
   int64_t last_eval_steps_ = -1;
   bool warmup_done_ = false;
   double best_fitness_ = -std::numeric_limits<double>::infinity();
   UpdateStats last_update_;
   std::vector<CurvePoint> curve_;
-  TimeBreakdown timing_;
   double wall_offset_ = 0;  // wall time of earlier sessions (resume)
   std::chrono::steady_clock::time_point wall_start_;
 
  private:
-  // Runs the episodes; points at the counters, streams, buffer and timing above (declared after
-  // them), which stay the trainer's and its checkpoint's.
+  // What the episodes advance (counters, the reset and noise streams, timing): the trainer's and
+  // its checkpoint's; the collector advances it through a reference.
+  EpisodeState collected_;
+  // Runs the episodes.
   Collector collector_;
 };
 

@@ -28,11 +28,10 @@ CemSacTrainer::CemSacTrainer(const TrainerConfig& config, Env& env)
       policy_(sac_->actor(), nullptr, config_.gemmConfig()),
       updater_(config_, spec_.obs_dim, spec_.act_dim) {}
 
-int CemSacTrainer::updatesPerStep() const { return updater_.updatesPerStep(total_steps_, *replay_); }
+int CemSacTrainer::updatesPerStep() const { return updater_.updatesPerStep(totalSteps(), *replay_); }
 
 void CemSacTrainer::sacUpdates() {
-  updates_ +=
-      updater_.afterStep(*sac_, *replay_, total_steps_, sample_rng_, update_rng_, last_update_, timing_.updates);
+  updates_ += updater_.afterStep(*sac_, *replay_, totalSteps(), sample_rng_, update_rng_, last_update_, updateTime());
 }
 
 Trainer::PolicyFn CemSacTrainer::actingPolicy(const float* params, bool stochastic) {
@@ -87,7 +86,7 @@ double CemSacTrainer::trainClone(std::vector<float>& genome, double f_cem, int& 
 StepStats CemSacTrainer::step() {
   StepStats stats = beginStats();
   if (warmupPending()) runWarmup();
-  updater_.atGenerationStart(total_steps_);
+  updater_.atGenerationStart(totalSteps());
   const int half = static_cast<int>(config_.population / 2);
 
   // 1. sample N/2 actors and evaluate them (f_CEM), stored and counted

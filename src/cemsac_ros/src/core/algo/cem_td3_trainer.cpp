@@ -26,13 +26,13 @@ StepStats CemTd3Trainer::step() {
 
   // the first N/2 learn from the buffer: critic updates, then actor updates, per individual
   const bool learn =
-      total_steps_ >= config_.td3_start_steps && actor_steps_ > 0 && replay_->size() >= config_.learning_starts;
+      totalSteps() >= config_.td3_start_steps && actor_steps_ > 0 && replay_->size() >= config_.learning_starts;
   if (learn) {
     progress("rl_train");
     const int64_t critic_steps = 2 * actor_steps_ / n;
     for (int i = 0; i < n / 2; ++i) {
       checkStop();
-      ScopedTimer t(timing_.updates);
+      ScopedTimer t(updateTime());
       td3_->setActorParameters(genomes[i].data());
       td3_->resetActorOptimizer();
       for (int64_t k = 0; k < critic_steps; ++k) {

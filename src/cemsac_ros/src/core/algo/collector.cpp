@@ -4,24 +4,19 @@
 
 namespace cemsac::algo {
 
-Collector::Collector(Env& env, double env_timeout, const State& state)
-    : env_(env), spec_(env.spec()), env_timeout_(env_timeout), s_(state) {
-  if (!s_.reset_rng || !s_.eval_rng || !s_.noise_rng || !s_.total_steps || !s_.uncounted_steps || !s_.episodes ||
-      !s_.dropped_transitions || !s_.timing) {
-    throw std::invalid_argument("Collector: every field of its State must point at the trainer's state");
-  }
-}
+Collector::Collector(Env& env, double env_timeout, EpisodeState& state)
+    : env_(env), spec_(env.spec()), env_timeout_(env_timeout), s_(state) {}
 
 void Collector::checkStop() const {
   if (stop_ && stop_->load()) throw Interrupted("training interrupted");
 }
 
 void Collector::emitEpisode(int slot, const Result& r, const char* kind) {
-  ++*s_.episodes;
+  ++s_.episodes;
   if (!observer_) return;
   EpisodeEvent e;
   e.slot = slot;
-  e.episode = *s_.episodes - 1;
+  e.episode = s_.episodes - 1;
   e.ret = r.ret;
   e.length = r.length;
   e.terminated = r.terminated;
@@ -48,7 +43,7 @@ void Collector::waitForEnv(const EnvUnavailable& e) {
 // Reset seeds are 63-bit: the env server's ~reset takes a non-negative int64, so the in-process
 // and the ROS env see the same seeds and give the same episodes.
 uint64_t Collector::drawResetSeed(const Options& o) {
-  return ((o.count || o.store) ? s_.reset_rng->nextU64() : s_.eval_rng->nextU64()) >> 1;
+  return ((o.count || o.store) ? s_.reset_rng.nextU64() : s_.eval_rng.nextU64()) >> 1;
 }
 
 Collector::Result Collector::runEpisodeOnce(const PolicyFn& policy, const Options& o, uint64_t reset_seed,
@@ -57,17 +52,17 @@ Collector::Result Collector::runEpisodeOnce(const PolicyFn& policy, const Option
   Rng noise(noise_seed);
   Result r;
   {
-    ScopedTimer t(s_.timing->env);
+    ScopedTimer t(s_.timing.env);
     env_.reset(0, reset_seed, obs.data());
   }
   for (;;) {
     {
-      ScopedTimer t(s_.timing->policy);
+      ScopedTimer t(s_.timing.policy);
       policy(0, obs.data(), action.data(), noise);
     }
     StepOutcome s;
     {
-      ScopedTimer t(s_.timing->env);
+      ScopedTimer t(s_.timing.env);
       s = env_.step(0, action.data(), next.data());
     }
     r.ret += s.reward;
@@ -80,9 +75,9 @@ Collector::Result Collector::runEpisodeOnce(const PolicyFn& policy, const Option
       }
     }
     if (o.count) {
-      ++*s_.total_steps;
+      ++s_.total_steps;
     } else {
-      ++*s_.uncounted_steps;
+      ++s_.uncounted_steps;
     }
     if (o.after_step) o.after_step();
     if (s.terminated || s.truncated) {
@@ -98,25 +93,25 @@ Collector::Result Collector::runEpisodeOnce(const PolicyFn& policy, const Option
 Collector::Result Collector::runEpisode(const PolicyFn& policy, const Options& o) {
   checkStop();
   const uint64_t reset_seed = drawResetSeed(o);
-  const uint64_t noise_seed = s_.noise_rng->nextU64();
+  const uint64_t noise_seed = s_.noise_rng.nextU64();
   return runEpisodeRetrying(policy, o, reset_seed, noise_seed);
 }
 
 Collector::Result Collector::runEpisodeRetrying(const PolicyFn& policy, const Options& o, uint64_t reset_seed,
                                                 uint64_t noise_seed) {
   for (;;) {
-    const int64_t steps_before = *s_.total_steps, uncounted_before = *s_.uncounted_steps;
+    const int64_t steps_before = s_.total_steps, uncounted_before = s_.uncounted_steps;
     const int64_t size_before = replay_ ? replay_->size() : 0, pos_before = replay_ ? replay_->position() : 0;
     try {
       Result r = runEpisodeOnce(policy, o, reset_seed, noise_seed);
-      *s_.dropped_transitions += r.dropped;
+      s_.dropped_transitions += r.dropped;
       emitEpisode(0, r, o.kind);
       return r;
     } catch (const EnvUnavailable& e) {
       waitForEnv(e);
       // forget the partial attempt: its transitions and its steps
-      *s_.total_steps = steps_before;
-      *s_.uncounted_steps = uncounted_before;
+      s_.total_steps = steps_before;
+      s_.uncounted_steps = uncounted_before;
       if (replay_ && o.store) replay_->rewind(size_before, pos_before);
     }
   }
@@ -138,7 +133,7 @@ void Collector::runGroup(const std::vector<PolicyFn>& policies, size_t first, si
   std::vector<Trace> traces(count);
   for (size_t k = 0; k < count; ++k) {
     noise.emplace_back(noise_seeds[first + k]);
-    ScopedTimer t(s_.timing->env);
+    ScopedTimer t(s_.timing.env);
     env_.reset(static_cast<int>(k), reset_seeds[first + k], obs.data() + k * no);
     active[k] = 1;
     results[first + k] = Result();
@@ -146,13 +141,13 @@ void Collector::runGroup(const std::vector<PolicyFn>& policies, size_t first, si
   size_t running = count;
   while (running > 0) {
     {
-      ScopedTimer t(s_.timing->policy);
+      ScopedTimer t(s_.timing.policy);
       for (size_t k = 0; k < count; ++k) {
         if (active[k]) policies[first + k](static_cast<int>(k), obs.data() + k * no, actions.data() + k * na, noise[k]);
       }
     }
     {
-      ScopedTimer t(s_.timing->env);
+      ScopedTimer t(s_.timing.env);
       env_.stepBatch(actions.data(), active, next.data(), out);
     }
     for (size_t k = 0; k < count; ++k) {
@@ -192,11 +187,11 @@ void Collector::runGroup(const std::vector<PolicyFn>& policies, size_t first, si
       }
     }
     if (o.count) {
-      *s_.total_steps += r.length;
+      s_.total_steps += r.length;
     } else {
-      *s_.uncounted_steps += r.length;
+      s_.uncounted_steps += r.length;
     }
-    *s_.dropped_transitions += r.dropped;
+    s_.dropped_transitions += r.dropped;
     emitEpisode(static_cast<int>(k), r, o.kind);
   }
 }
@@ -207,7 +202,7 @@ std::vector<Collector::Result> Collector::runEpisodes(const std::vector<PolicyFn
   std::vector<uint64_t> reset_seeds(m), noise_seeds(m);
   for (size_t i = 0; i < m; ++i) {
     reset_seeds[i] = drawResetSeed(o);
-    noise_seeds[i] = s_.noise_rng->nextU64();
+    noise_seeds[i] = s_.noise_rng.nextU64();
   }
   std::vector<Result> results(m);
   const size_t slots = static_cast<size_t>(spec_.num_slots);

@@ -16,14 +16,13 @@ SacTrainer::SacTrainer(const TrainerConfig& config, Env& env)
       updater_(config_, spec_.obs_dim, spec_.act_dim) {}
 
 void SacTrainer::runUpdates() {
-  updates_ +=
-      updater_.afterStep(*sac_, *replay_, total_steps_, sample_rng_, update_rng_, last_update_, timing_.updates);
+  updates_ += updater_.afterStep(*sac_, *replay_, totalSteps(), sample_rng_, update_rng_, last_update_, updateTime());
 }
 
 StepStats SacTrainer::step() {
   StepStats stats = beginStats();
   if (warmupPending()) runWarmup();
-  updater_.atGenerationStart(total_steps_);
+  updater_.atGenerationStart(totalSteps());
   const float* live = sac_->actorParameters();
   rl::GaussianPolicy* p = &policy_;
   const PolicyFn train = [p, live](int, const double* obs, double* a, Rng& rng) { p->act(live, obs, a, rng); };
@@ -34,10 +33,10 @@ StepStats SacTrainer::step() {
   // (the episode in progress still finishes first), the overshoot of one point does not shift
   // the next. eval_every = 0: one training episode per point.
   const int64_t every = config_.eval_every;
-  const int64_t target = every > 0 ? (total_steps_ / every + 1) * every : total_steps_ + 1;
+  const int64_t target = every > 0 ? (totalSteps() / every + 1) * every : totalSteps() + 1;
   int index = 0;
   progress("train");
-  while (total_steps_ < target && !done()) {
+  while (totalSteps() < target && !done()) {
     const EpisodeResult r = runEpisode(train, o);
     reportFitness(index++, "rl", r.ret, r.length);
     progress("train");

@@ -39,16 +39,12 @@ Trainer::Trainer(const TrainerConfig& config, Env& env)
     : config_(config),
       env_(env),
       spec_(env.spec()),
-      reset_rng_(Rng::stream(config.seed, "env_reset")),
-      noise_rng_(Rng::stream(config.seed, "exploration")),
-      eval_rng_(Rng::stream(config.seed, "evaluation")),
       sample_rng_(Rng::stream(config.seed, "minibatch")),
       update_rng_(Rng::stream(config.seed, "update_noise")),
       cem_rng_(Rng::stream(config.seed, "cem")),
       wall_start_(std::chrono::steady_clock::now()),
-      collector_(env, config.env_timeout,
-                 Collector::State{&reset_rng_, &eval_rng_, &noise_rng_, &total_steps_, &uncounted_steps_, &episodes_,
-                                  &dropped_transitions_, &timing_}) {
+      collected_(config.seed),
+      collector_(env, config.env_timeout, collected_) {
   config_.validate();
   if (spec_.obs_dim < 1 || spec_.act_dim < 1 || spec_.num_slots < 1) {
     throw std::invalid_argument("env " + env.describe() + " reports an empty observation, action or slot set");
@@ -62,7 +58,7 @@ Trainer::Trainer(const TrainerConfig& config, Env& env)
 Trainer::~Trainer() = default;
 
 bool Trainer::done() const {
-  if (total_steps_ >= config_.budget) return true;
+  if (collected_.total_steps >= config_.budget) return true;
   return config_.max_generations > 0 && generation_ >= config_.max_generations;
 }
 
@@ -79,7 +75,7 @@ void Trainer::progress(const std::string& phase) {
   Progress p;
   p.phase = phase;
   p.generation = generation_;
-  p.total_steps = total_steps_;
+  p.total_steps = collected_.total_steps;
   p.budget = config_.budget;
   p.updates = updates_;
   observer_->onProgress(p);
@@ -94,7 +90,7 @@ void Trainer::reportFitness(int index, const std::string& origin, double fitness
   e.origin = origin;
   e.fitness = fitness;
   e.episode_length = length;
-  e.total_steps = total_steps_;
+  e.total_steps = collected_.total_steps;
   observer_->onFitness(e);
 }
 
@@ -110,7 +106,7 @@ std::vector<Trainer::EpisodeResult> Trainer::runEpisodes(const std::vector<Polic
 bool Trainer::evaluationDue() const {
   if (config_.eval_every <= 0) return true;
   if (last_eval_steps_ < 0) return true;
-  return total_steps_ - last_eval_steps_ >= config_.eval_every || done();
+  return collected_.total_steps - last_eval_steps_ >= config_.eval_every || done();
 }
 
 CurvePoint Trainer::evaluate(const PolicyFn& policy, double cem_std_mean) {
@@ -122,7 +118,7 @@ CurvePoint Trainer::evaluate(const PolicyFn& policy, double cem_std_mean) {
   const std::vector<PolicyFn> policies(static_cast<size_t>(config_.eval_episodes), policy);
   const std::vector<EpisodeResult> results = runEpisodes(policies, o);
   CurvePoint c;
-  c.total_steps = total_steps_;
+  c.total_steps = collected_.total_steps;
   c.generation = generation_;
   c.wall_time = wallTime();
   double sum = 0, sq = 0;
@@ -140,7 +136,7 @@ CurvePoint Trainer::evaluate(const PolicyFn& policy, double cem_std_mean) {
   c.best_fitness = std::isfinite(best_fitness_) ? best_fitness_ : std::numeric_limits<double>::quiet_NaN();
   c.cem_std_mean = cem_std_mean;
   c.updates = last_update_;
-  last_eval_steps_ = total_steps_;
+  last_eval_steps_ = collected_.total_steps;
   curve_.push_back(c);
   if (observer_) observer_->onCurve(c);
   return c;
@@ -194,23 +190,23 @@ void Trainer::endCemGeneration(StepStats& stats, const es::SepCem& cem,
 
 StepStats Trainer::beginStats() const {
   StepStats s;
-  s.steps = total_steps_;
-  s.uncounted_steps = uncounted_steps_;
+  s.steps = collected_.total_steps;
+  s.uncounted_steps = collected_.uncounted_steps;
   s.updates = updates_;
-  s.episodes = episodes_;
-  s.dropped_transitions = dropped_transitions_;
+  s.episodes = collected_.episodes;
+  s.dropped_transitions = collected_.dropped_transitions;
   s.seconds = wallTime();
   return s;
 }
 
 void Trainer::finishStats(StepStats& s, const CurvePoint* curve) {
   s.generation = generation_;
-  s.total_steps = total_steps_;
-  s.steps = total_steps_ - s.steps;
-  s.uncounted_steps = uncounted_steps_ - s.uncounted_steps;
+  s.total_steps = collected_.total_steps;
+  s.steps = collected_.total_steps - s.steps;
+  s.uncounted_steps = collected_.uncounted_steps - s.uncounted_steps;
   s.updates = updates_ - s.updates;
-  s.episodes = episodes_ - s.episodes;
-  s.dropped_transitions = dropped_transitions_ - s.dropped_transitions;
+  s.episodes = collected_.episodes - s.episodes;
+  s.dropped_transitions = collected_.dropped_transitions - s.dropped_transitions;
   s.seconds = wallTime() - s.seconds;
   s.best_fitness = std::isfinite(best_fitness_) ? best_fitness_ : std::numeric_limits<double>::quiet_NaN();
   s.done = done();
@@ -221,8 +217,8 @@ void Trainer::finishStats(StepStats& s, const CurvePoint* curve) {
   char line[512];
   std::snprintf(line, sizeof(line), "%s %s gen %ld: steps %ld/%ld (%.1f%%), +%ld steps %ld updates in %.1f s",
                 config_.algo.c_str(), spec_.env_id.c_str(), static_cast<long>(generation_),
-                static_cast<long>(total_steps_), static_cast<long>(config_.budget),
-                100.0 * static_cast<double>(total_steps_) / static_cast<double>(config_.budget),
+                static_cast<long>(collected_.total_steps), static_cast<long>(config_.budget),
+                100.0 * static_cast<double>(collected_.total_steps) / static_cast<double>(config_.budget),
                 static_cast<long>(s.steps), static_cast<long>(s.updates), s.seconds);
   s.summary = line;
   if (curve) {
@@ -253,13 +249,15 @@ uint32_t Trainer::stateChecksum() const {
   } discard;
   io::CrcStreambuf crc(&discard);
   std::ostream os(&crc);
-  for (int64_t v :
-       {total_steps_, uncounted_steps_, generation_, updates_, episodes_, last_eval_steps_, dropped_transitions_}) {
+  for (int64_t v : {collected_.total_steps, collected_.uncounted_steps, generation_, updates_, collected_.episodes,
+                    last_eval_steps_, collected_.dropped_transitions}) {
     io::writePod(os, v);
   }
   io::writePod<uint8_t>(os, warmup_done_);
   io::writePod(os, best_fitness_);
-  for (const Rng* r : {&reset_rng_, &noise_rng_, &eval_rng_, &sample_rng_, &update_rng_, &cem_rng_}) writeRng(os, *r);
+  for (const Rng* r :
+       {&collected_.reset_rng, &collected_.noise_rng, &collected_.eval_rng, &sample_rng_, &update_rng_, &cem_rng_})
+    writeRng(os, *r);
   saveState(os);
   os.flush();
   return crc.crc();
@@ -277,8 +275,8 @@ void Trainer::save(std::ostream& os) {
     writeString(os, k);
     writeString(os, v);
   }
-  for (int64_t v :
-       {total_steps_, uncounted_steps_, generation_, updates_, episodes_, last_eval_steps_, dropped_transitions_}) {
+  for (int64_t v : {collected_.total_steps, collected_.uncounted_steps, generation_, updates_, collected_.episodes,
+                    last_eval_steps_, collected_.dropped_transitions}) {
     io::writePod(os, v);
   }
   io::writePod<uint8_t>(os, warmup_done_);
@@ -286,7 +284,9 @@ void Trainer::save(std::ostream& os) {
   io::writePod(os, wallTime());
   io::writePod(os, last_update_);
   io::writeVector(os, curve_);
-  for (const Rng* r : {&reset_rng_, &noise_rng_, &eval_rng_, &sample_rng_, &update_rng_, &cem_rng_}) writeRng(os, *r);
+  for (const Rng* r :
+       {&collected_.reset_rng, &collected_.noise_rng, &collected_.eval_rng, &sample_rng_, &update_rng_, &cem_rng_})
+    writeRng(os, *r);
   saveState(os);
   ReplayMode mode = ReplayMode::kNone;
   if (replay_ && config_.checkpoint_replay) mode = replay_log_ ? ReplayMode::kLog : ReplayMode::kInline;
@@ -353,8 +353,8 @@ void Trainer::load(std::istream& is) {
                          ": resume with the run's original configuration");
     }
   }
-  for (int64_t* v : {&total_steps_, &uncounted_steps_, &generation_, &updates_, &episodes_, &last_eval_steps_,
-                     &dropped_transitions_}) {
+  for (int64_t* v : {&collected_.total_steps, &collected_.uncounted_steps, &generation_, &updates_,
+                     &collected_.episodes, &last_eval_steps_, &collected_.dropped_transitions}) {
     *v = io::readPod<int64_t>(is, "checkpoint counters");
   }
   warmup_done_ = io::readPod<uint8_t>(is, "checkpoint warmup flag") != 0;
@@ -363,7 +363,8 @@ void Trainer::load(std::istream& is) {
   wall_start_ = std::chrono::steady_clock::now();
   last_update_ = io::readPod<UpdateStats>(is, "checkpoint update stats");
   curve_ = io::readVector<CurvePoint>(is, 100000000, "checkpoint learning curve");
-  for (Rng* r : {&reset_rng_, &noise_rng_, &eval_rng_, &sample_rng_, &update_rng_, &cem_rng_})
+  for (Rng* r :
+       {&collected_.reset_rng, &collected_.noise_rng, &collected_.eval_rng, &sample_rng_, &update_rng_, &cem_rng_})
     readRng(is, *r, "checkpoint rng");
   loadState(is);
   const uint8_t mode = io::readPod<uint8_t>(is, "checkpoint replay mode");
