@@ -136,7 +136,7 @@ int runEvaluation(ros::NodeHandle& pnh) {
     rc.header.stamp = ros::Time::now();
     rc.run_id = reader.header.run_id;
     rc.env_id = env.spec().env_id;
-    rc.algo = toString(config.algo);
+    rc.algo = config.algo;
     rc.profile = toString(config.profile);
     rc.seed = config.seed;
     rc.budget = static_cast<uint64_t>(config.budget);
@@ -166,7 +166,7 @@ int runEvaluation(ros::NodeHandle& pnh) {
 
   const bool stochastic = which.find("_stochastic") != std::string::npos;
   std::printf("evaluating the %s policy of %s (%s on %s, generation %ld, %ld steps) for %d %s episodes\n",
-              which.c_str(), reader.header.run_id.c_str(), toString(config.algo), env.spec().env_id.c_str(),
+              which.c_str(), reader.header.run_id.c_str(), config.algo.c_str(), env.spec().env_id.c_str(),
               static_cast<long>(trainer->generation()), static_cast<long>(trainer->totalSteps()), episodes,
               stochastic ? "stochastic" : "deterministic");
   const auto results = trainer->evaluatePolicy(policy, episodes);

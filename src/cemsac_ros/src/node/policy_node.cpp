@@ -11,6 +11,7 @@
 #include <cemsac_msgs/GetSpec.h>
 #include <cemsac_common/ros_param_source.hpp>
 
+#include "cemsac/algo/algorithm.hpp"
 #include "checkpoint_file.hpp"
 #include "ros_env.hpp"
 
@@ -81,12 +82,13 @@ CheckpointPolicy::CheckpointPolicy(const std::string& path, const std::string& w
                                 "write a checkpoint of the current format");
   }
   spec_.num_slots = 1;
-  which_ = which.empty() ? (config_.algo == algo::Algo::kSac ? "actor" : "mean") : which;
+  which_ = which.empty() ? algo::findAlgorithm(config_.algo).default_policy : which;
   if (which_.find("_stochastic") != std::string::npos) {
     throw std::invalid_argument("policy " + which_ +
                                 " samples its actions: policy_node serves deterministic policies (the same "
                                 "observation, the same action); choose " +
-                                (config_.algo == algo::Algo::kSac ? "actor" : "mean, elite or actor"));
+                                "a deterministic one (default: " + algo::findAlgorithm(config_.algo).default_policy +
+                                ")");
   }
   SpecOnlyEnv env(spec_);
   // the trainer (its networks without a buffer) lives only while it loads: the policy below owns
@@ -165,7 +167,7 @@ PolicyNode::PolicyNode(ros::NodeHandle& pnh) : pnh_(pnh) {
   policy_ = std::make_unique<CheckpointPolicy>(checkpoint, which, fallback.get());
   const CheckpointPolicy& p = *policy_;
   ROS_INFO("policy_node: the %s policy of %s (%s on %s, generation %ld, %ld steps; %s, action box from %s)",
-           p.which().c_str(), p.runId().c_str(), toString(p.config().algo), p.spec().env_id.c_str(),
+           p.which().c_str(), p.runId().c_str(), p.config().algo.c_str(), p.spec().env_id.c_str(),
            static_cast<long>(p.generation()), static_cast<long>(p.totalSteps()), sizes(p.spec()).c_str(),
            p.specFromCheckpoint() ? "the checkpoint" : server.c_str());
 

@@ -18,6 +18,7 @@
 #include <mujoco_env_server/scene.hpp>
 
 #include "../node/checkpoint_file.hpp"
+#include "cemsac/algo/algorithm.hpp"
 #include "cemsac/algo/trainer.hpp"
 #include "cemsac/env/mujoco_env.hpp"
 #include "render_common.hpp"
@@ -107,35 +108,22 @@ int run(int argc, char** argv) {
   std::string checkpoint, env_id, which;
   int episodes = 1, max_steps = 0;
   render::VideoOptions o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "-h" || a == "--help") {
-      std::printf("%s%s", kUsage, render::kVideoOptionsHelp);
-      return 0;
-    }
-    if (render::parseVideoOption(argc, argv, i, o)) continue;
-    if (a == "--env")
-      env_id = value();
-    else if (a == "--policy")
-      which = value();
-    else if (a == "--episodes")
-      episodes = render::toInt(a, value());
-    else if (a == "--max-steps")
-      max_steps = render::toInt(a, value());
-    else if (!a.empty() && a[0] == '-')
-      throw std::invalid_argument("unknown option " + a + "\n" + kUsage);
-    else if (checkpoint.empty())
-      checkpoint = a;
-    else
-      throw std::invalid_argument("one checkpoint only, got a second: " + a);
-  }
-  if (checkpoint.empty()) throw std::invalid_argument(std::string("no checkpoint given\n") + kUsage);
+  const bool go = render::parseCommandLine(argc, argv, kUsage, "checkpoint", o, checkpoint,
+                                           [&](const std::string& a, const render::OptionValue& value) {
+                                             if (a == "--env")
+                                               env_id = value();
+                                             else if (a == "--policy")
+                                               which = value();
+                                             else if (a == "--episodes")
+                                               episodes = render::toInt(a, value());
+                                             else if (a == "--max-steps")
+                                               max_steps = render::toInt(a, value());
+                                             else
+                                               return false;
+                                             return true;
+                                           });
+  if (!go) return 0;
   if (env_id.empty()) throw std::invalid_argument("--env is required: the task the checkpoint was trained on");
-  if (o.output.empty()) throw std::invalid_argument("-o OUTPUT is required (.mp4, .gif or .png)");
   if (episodes < 1 || episodes > 1000) throw std::invalid_argument("--episodes must be in [1, 1000]");
   if (max_steps < 0) throw std::invalid_argument("--max-steps must be >= 1");
   render::videoKindOf(o.output);  // a bad extension before any work
@@ -144,15 +132,14 @@ int run(int argc, char** argv) {
   node::openCheckpoint(checkpoint, reader);  // verified whole; names the file and the fault
   algo::TrainerConfig config = algo::Trainer::peekConfig(reader.stream);
   config.policy_only = true;  // no replay buffer: acting needs none
-  if (which.empty()) which = config.algo == algo::Algo::kSac ? "actor" : "mean";
+  if (which.empty()) which = algo::findAlgorithm(config.algo).default_policy;
 
   algo::MujocoEnv env(env_id, 1, env::ContactForces::kBenchmark, 1);  // throws with the valid ids
   const mjModel* m = env.pool().env(0).model();
   render::OffscreenRenderer renderer(m, o.width, o.height, o.camera);
   const double fps = render::frameRate(o, env.spec().dt);
   render::VideoWriter video(o.output, o.width, o.height, fps, o.strip);
-  RenderingEnv rendering(env, renderer, video, o, env_id, std::string(toString(config.algo)) + " " + which, episodes,
-                         max_steps);
+  RenderingEnv rendering(env, renderer, video, o, env_id, config.algo + " " + which, episodes, max_steps);
   auto trainer = algo::makeTrainer(config, rendering);
   try {
     trainer->load(reader.stream);
@@ -165,7 +152,7 @@ int run(int argc, char** argv) {
   std::printf(
       "rendering the %s policy of %s (%s on %s, generation %ld, %ld steps): %d episode(s), %dx%d, a frame "
       "every %d step(s), %.3f fps, camera tracking %s (%s)\n",
-      which.c_str(), reader.header.run_id.c_str(), toString(config.algo), env_id.c_str(),
+      which.c_str(), reader.header.run_id.c_str(), config.algo.c_str(), env_id.c_str(),
       static_cast<long>(trainer->generation()), static_cast<long>(trainer->totalSteps()), episodes, o.width, o.height,
       rendering.spacing(), fps, renderer.trackedBody().c_str(), renderer.glDescription().c_str());
   std::fflush(stdout);

@@ -16,8 +16,8 @@
 // gradients are written (not accumulated) for the rows given: threads write to separate
 // gradient buffers and the optimiser sums them.
 //
-// GEMM backend (nn/gemm_backend.hpp): a float workspace takes the configuration in effect when
-// it is built (currentGemm(), or the one given) and, for oneDNN, owns the primitives of its
+// GEMM backend (nn/gemm/backend.hpp): a float workspace runs on the backend it is built with
+// (an argument; OpenBLAS fp32 when none is given) and, for oneDNN, owns the primitives of its
 // network's layers for its planned row ranges. double always runs on OpenBLAS.
 #pragma once
 
@@ -31,19 +31,16 @@
 
 #include <cemsac_common/rng.hpp>
 
-#include "cemsac/nn/gemm_backend.hpp"
+#include "cemsac/nn/gemm/backend.hpp"
 
 namespace cemsac::nn {
 
 // Initialisation schemes (the RNG draws W_l row-major then b_l, layer by layer):
 //   kTorchDefault  PyTorch's nn.Linear default (kaiming_uniform(a=sqrt(5))): W and b ~
 //                  U(-1/sqrt(in), 1/sqrt(in)). The reference code (Tianshou, CEM-RL) uses it.
-//   kXavierUniform Glorot: W ~ U(-sqrt(6/(in+out)), +), b = 0.
-//   kHeUniform     He/Kaiming for ReLU: W ~ U(-sqrt(6/in), +), b = 0.
-enum class Init { kTorchDefault, kXavierUniform, kHeUniform };
+// The only one: no configuration chooses another (Xavier and He were here, unreachable).
+enum class Init { kTorchDefault };
 const char* toString(Init init);
-// Parses "torch_default" | "xavier_uniform" | "he_uniform"; throws std::invalid_argument.
-Init initFromString(const std::string& name);
 
 // Hidden-layer activations (the output layer is always linear):
 //   kRelu       max(z, 0) (SAC's and CEM-SAC's networks, Tianshou).
@@ -54,8 +51,6 @@ Init initFromString(const std::string& name);
 enum class Activation { kRelu, kTanh, kLeakyRelu };
 inline constexpr double kLeakyReluSlope = 0.01;
 const char* toString(Activation a);
-// Parses "relu" | "tanh" | "leaky_relu"; throws std::invalid_argument naming the valid ones.
-Activation activationFromString(const std::string& name);
 
 template <class S>
 class MlpWorkspace;
@@ -77,8 +72,6 @@ class MlpT {
   size_t paramCount() const { return param_count_; }
   int maxHiddenWidth() const { return max_hidden_; }
   Activation activation() const { return activation_; }
-  // Multiply-adds of one forward pass of one sample (sum of in*out).
-  double forwardMacs() const;
 
   void initialize(S* params, Init init, Rng& rng) const;
 
@@ -115,17 +108,15 @@ class MlpT {
 template <class S>
 class MlpWorkspace {
  public:
-  // The backend of currentGemm() (float), OpenBLAS (double).
-  MlpWorkspace(const MlpT<S>& net, int max_rows);
-  // The given backend (resolved here; float only, double ignores it).
-  MlpWorkspace(const MlpT<S>& net, int max_rows, const GemmConfig& gemm);
-  // The backend of currentGemm(), for an owner whose backward() calls ask for the input gradient
-  // of columns [dx_first, dx_first + dx_count) (a critic: its action columns): oneDNN then
-  // computes those columns of the first layer's delta W alone, not all of them. Other column
-  // ranges still work (the whole product, then the copy). Throws std::invalid_argument when the
-  // range is not inside [0, inputSize()).
-  MlpWorkspace(const MlpT<S>& net, int max_rows, int dx_first, int dx_count);
-  // Both: the given backend and the declared columns.
+  // The given backend (resolved here; float only, double always runs on OpenBLAS). The default
+  // is OpenBLAS fp32, the behaviour before backends existed. The backend is the workspace's
+  // own: two workspaces of one network in one process may run on different backends.
+  explicit MlpWorkspace(const MlpT<S>& net, int max_rows, const GemmConfig& gemm = GemmConfig{});
+  // The same, for an owner whose backward() calls ask for the input gradient of columns
+  // [dx_first, dx_first + dx_count) (a critic: its action columns): oneDNN then computes those
+  // columns of the first layer's delta W alone, not all of them. Other column ranges still work
+  // (the whole product, then the copy). Throws std::invalid_argument when the range is not
+  // inside [0, inputSize()).
   MlpWorkspace(const MlpT<S>& net, int max_rows, const GemmConfig& gemm, int dx_first, int dx_count);
   // Copies get their own primitives and buffers (nothing mutable is shared).
   MlpWorkspace(const MlpWorkspace& o);

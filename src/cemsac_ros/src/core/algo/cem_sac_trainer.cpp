@@ -1,6 +1,8 @@
 #include "cemsac/algo/cem_sac_trainer.hpp"
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "cemsac/algo/policies.hpp"
 #include "cemsac/util/binary_io.hpp"
@@ -23,14 +25,13 @@ CemSacTrainer::CemSacTrainer(const TrainerConfig& config, Env& env)
       box_(boxOf(spec_)),
       sac_(makeSac(config_, spec_)),
       cem_(std::make_unique<es::SepCem>(config_.cemConfig(), sac_->actorParameters(), sac_->actorParamCount())),
-      policy_(sac_->actor()),
+      policy_(sac_->actor(), nullptr, config_.gemmConfig()),
       updater_(config_, spec_.obs_dim, spec_.act_dim) {}
 
-int CemSacTrainer::updatesPerStep() const { return updater_.updatesPerStep(total_steps_, *replay_); }
+int CemSacTrainer::updatesPerStep() const { return updater_.updatesPerStep(totalSteps(), *replay_); }
 
 void CemSacTrainer::sacUpdates() {
-  updates_ +=
-      updater_.afterStep(*sac_, *replay_, total_steps_, sample_rng_, update_rng_, last_update_, timing_.updates);
+  updates_ += updater_.afterStep(*sac_, *replay_, totalSteps(), sample_rng_, update_rng_, last_update_, updateTime());
 }
 
 Trainer::PolicyFn CemSacTrainer::actingPolicy(const float* params, bool stochastic) {
@@ -85,7 +86,7 @@ double CemSacTrainer::trainClone(std::vector<float>& genome, double f_cem, int& 
 StepStats CemSacTrainer::step() {
   StepStats stats = beginStats();
   if (warmupPending()) runWarmup();
-  updater_.atGenerationStart(total_steps_);
+  updater_.atGenerationStart(totalSteps());
   const int half = static_cast<int>(config_.population / 2);
 
   // 1. sample N/2 actors and evaluate them (f_CEM), stored and counted
@@ -154,8 +155,42 @@ Trainer::PolicyFn CemSacTrainer::evaluationPolicy(const std::string& which) cons
   }
   if (which == "actor_stochastic")
     return ownedStochasticPolicy(sac_->actor(), sac_->actorParameters(), sac_->actorParamCount());
-  unknownPolicy(which, toString(config_.algo),
+  unknownPolicy(which, config_.algo,
                 "mean, elite (after the first generation), actor, mean_stochastic, actor_stochastic (sampled actions)");
+}
+
+Algorithm cemSacAlgorithm() {
+  Algorithm a("cem_sac", "CEM-SAC");
+  a.set_defaults = [](Profile profile, TrainerConfig& c) {
+    const bool code = profile == Profile::kReferenceCode;
+    if (code) useCemRlCodeCem(c);
+    c.alpha = code ? 0.2 : 0.05;
+    c.elitism = !code;
+    if (code) {
+      c.warmup_steps = 10000;
+      c.warmup_counted = false;
+      c.updates_per_step = 1;
+      c.updates_per_step_late = 2;
+      // `if env_step >= 0.1 * max_step` at the top of each generation (esrl_trainer_v3.py): 100k
+      // for 1e6 steps, 10k for a 100k-step run
+      c.late_trigger = LateTrigger::kBudgetFraction;
+      c.late_trigger_value = 0.1;
+      c.budget_rule = BudgetRule::kFinishGeneration;
+      c.stop_rule = StopRule::kBlocks;
+      c.max_training_episodes = 0;
+      c.cem_eval_stochastic = true;
+      c.max_generations = 200;
+    }
+  };
+  a.check = [](const TrainerConfig& c) {
+    if (c.population % 2 != 0) {
+      throw std::invalid_argument("parameter 'population' = " + std::to_string(c.population) +
+                                  " must be even for cem_sac (N/2 CEM samples and N/2 trained clones)");
+    }
+    requireReluNetworks(c);
+  };
+  a.make = trainerOf<CemSacTrainer>;
+  return a;
 }
 
 }  // namespace cemsac::algo

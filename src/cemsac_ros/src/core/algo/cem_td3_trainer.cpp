@@ -14,7 +14,7 @@ CemTd3Trainer::CemTd3Trainer(const TrainerConfig& config, Env& env)
         return std::make_unique<rl::Td3>(spec_.obs_dim, rl::ActionBox{spec_.action_low, spec_.action_high},
                                          config_.td3Config(), init);
       }()),
-      policy_(td3_->actor()),
+      policy_(td3_->actor(), nullptr, config_.gemmConfig()),
       cem_(std::make_unique<es::SepCem>(config_.cemConfig(), td3_->actorParameters(), td3_->actorParamCount())),
       batch_(static_cast<int>(config_.batch_size), spec_.obs_dim, spec_.act_dim) {}
 
@@ -26,13 +26,13 @@ StepStats CemTd3Trainer::step() {
 
   // the first N/2 learn from the buffer: critic updates, then actor updates, per individual
   const bool learn =
-      total_steps_ >= config_.td3_start_steps && actor_steps_ > 0 && replay_->size() >= config_.learning_starts;
+      totalSteps() >= config_.td3_start_steps && actor_steps_ > 0 && replay_->size() >= config_.learning_starts;
   if (learn) {
     progress("rl_train");
     const int64_t critic_steps = 2 * actor_steps_ / n;
     for (int i = 0; i < n / 2; ++i) {
       checkStop();
-      ScopedTimer t(timing_.updates);
+      ScopedTimer t(updateTime());
       td3_->setActorParameters(genomes[i].data());
       td3_->resetActorOptimizer();
       for (int64_t k = 0; k < critic_steps; ++k) {
@@ -93,7 +93,18 @@ Trainer::PolicyFn CemTd3Trainer::evaluationPolicy(const std::string& which) cons
   if (which == "actor") {
     return ownedPolicy<rl::DeterministicPolicy>(td3_->actor(), td3_->actorParameters(), td3_->actorParamCount());
   }
-  unknownPolicy(which, toString(config_.algo), "mean, elite (after the first generation), actor");
+  unknownPolicy(which, config_.algo, "mean, elite (after the first generation), actor");
+}
+
+Algorithm cemTd3Algorithm() {
+  Algorithm a("cem_td3", "CEM-TD3");
+  a.set_defaults = [](Profile profile, TrainerConfig& c) {
+    setCemRlDefaults(profile, c);
+    c.batch_size = rl::Td3Config{}.batch_size;  // TD3's minibatch (100)
+  };
+  a.check = requireFinishedGenerations;
+  a.make = trainerOf<CemTd3Trainer>;
+  return a;
 }
 
 }  // namespace cemsac::algo

@@ -10,7 +10,7 @@ CemTrainer::CemTrainer(const TrainerConfig& config, Env& env)
     : Trainer(config, env),
       actor_(spec_.obs_dim, rl::ActionBox{spec_.action_low, spec_.action_high}, config_.hidden,
              config_.actorActivation()),
-      policy_(actor_) {
+      policy_(actor_, nullptr, config_.gemmConfig()) {
   std::vector<float> mean0(actor_.paramCount());
   Rng init = Rng::stream(config_.seed, "init");
   actor_.initialize(mean0.data(), nn::Init::kTorchDefault, init);
@@ -55,7 +55,16 @@ Trainer::PolicyFn CemTrainer::evaluationPolicy(const std::string& which) const {
   if (which == "elite" && cem_->hasElite()) {
     return ownedPolicy<rl::DeterministicPolicy>(actor_, cem_->elite().data(), cem_->elite().size());
   }
-  unknownPolicy(which, toString(config_.algo), "mean, elite (after the first generation)");
+  unknownPolicy(which, config_.algo, "mean, elite (after the first generation)");
+}
+
+Algorithm cemAlgorithm() {
+  Algorithm a("cem", "CEM");
+  a.uses_replay = false;
+  a.set_defaults = setCemRlDefaults;
+  a.check = requireFinishedGenerations;
+  a.make = trainerOf<CemTrainer>;
+  return a;
 }
 
 }  // namespace cemsac::algo

@@ -12,18 +12,17 @@ SacTrainer::SacTrainer(const TrainerConfig& config, Env& env)
         return std::make_unique<rl::Sac>(spec_.obs_dim, rl::ActionBox{spec_.action_low, spec_.action_high},
                                          config_.sacConfig(), init);
       }()),
-      policy_(sac_->actor()),
+      policy_(sac_->actor(), nullptr, config_.gemmConfig()),
       updater_(config_, spec_.obs_dim, spec_.act_dim) {}
 
 void SacTrainer::runUpdates() {
-  updates_ +=
-      updater_.afterStep(*sac_, *replay_, total_steps_, sample_rng_, update_rng_, last_update_, timing_.updates);
+  updates_ += updater_.afterStep(*sac_, *replay_, totalSteps(), sample_rng_, update_rng_, last_update_, updateTime());
 }
 
 StepStats SacTrainer::step() {
   StepStats stats = beginStats();
   if (warmupPending()) runWarmup();
-  updater_.atGenerationStart(total_steps_);
+  updater_.atGenerationStart(totalSteps());
   const float* live = sac_->actorParameters();
   rl::GaussianPolicy* p = &policy_;
   const PolicyFn train = [p, live](int, const double* obs, double* a, Rng& rng) { p->act(live, obs, a, rng); };
@@ -34,10 +33,10 @@ StepStats SacTrainer::step() {
   // (the episode in progress still finishes first), the overshoot of one point does not shift
   // the next. eval_every = 0: one training episode per point.
   const int64_t every = config_.eval_every;
-  const int64_t target = every > 0 ? (total_steps_ / every + 1) * every : total_steps_ + 1;
+  const int64_t target = every > 0 ? (totalSteps() / every + 1) * every : totalSteps() + 1;
   int index = 0;
   progress("train");
-  while (total_steps_ < target && !done()) {
+  while (totalSteps() < target && !done()) {
     const EpisodeResult r = runEpisode(train, o);
     reportFitness(index++, "rl", r.ret, r.length);
     progress("train");
@@ -66,8 +65,28 @@ Trainer::PolicyFn SacTrainer::evaluationPolicy(const std::string& which) const {
   if (which == "actor_stochastic") {
     return ownedStochasticPolicy(sac_->actor(), sac_->actorParameters(), sac_->actorParamCount());
   }
-  unknownPolicy(which, toString(config_.algo),
+  unknownPolicy(which, config_.algo,
                 "actor (SAC has no population; mean is accepted as a synonym), actor_stochastic (sampled actions)");
+}
+
+Algorithm sacAlgorithm() {
+  Algorithm a("sac", "SAC");
+  a.uses_population = false;
+  a.default_policy = "actor";
+  // Tianshou's mujoco_sac: 10k random steps first (not counted), one update per step,
+  // evaluation every 5000 steps
+  a.set_defaults = [](Profile profile, TrainerConfig& c) {
+    c.alpha = profile == Profile::kReferenceCode ? 0.2 : 0.05;
+    c.warmup_steps = 10000;
+    c.updates_per_step = 1;
+    c.updates_per_step_late = 1;
+    c.late_trigger = LateTrigger::kNever;
+    c.eval_every = 5000;
+    c.elitism = false;
+  };
+  a.check = requireReluNetworks;
+  a.make = trainerOf<SacTrainer>;
+  return a;
 }
 
 }  // namespace cemsac::algo

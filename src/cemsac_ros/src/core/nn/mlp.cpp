@@ -4,31 +4,18 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "cemsac/nn/gemm/openblas.hpp"
 #include "cemsac/util/binary_io.hpp"
-#include "cemsac/util/blas.hpp"
 #include "cemsac/util/eigen_maps.hpp"
 
 namespace cemsac::nn {
-
-using blas::Trans;
 
 const char* toString(Init init) {
   switch (init) {
     case Init::kTorchDefault:
       return "torch_default";
-    case Init::kXavierUniform:
-      return "xavier_uniform";
-    case Init::kHeUniform:
-      return "he_uniform";
   }
   return "?";
-}
-
-Init initFromString(const std::string& name) {
-  if (name == "torch_default") return Init::kTorchDefault;
-  if (name == "xavier_uniform") return Init::kXavierUniform;
-  if (name == "he_uniform") return Init::kHeUniform;
-  throw std::invalid_argument("init = '" + name + "' is unknown; use torch_default, xavier_uniform or he_uniform");
 }
 
 const char* toString(Activation a) {
@@ -41,13 +28,6 @@ const char* toString(Activation a) {
       return "leaky_relu";
   }
   return "?";
-}
-
-Activation activationFromString(const std::string& name) {
-  if (name == "relu") return Activation::kRelu;
-  if (name == "tanh") return Activation::kTanh;
-  if (name == "leaky_relu") return Activation::kLeakyRelu;
-  throw std::invalid_argument("activation = '" + name + "' is unknown; use relu, tanh or leaky_relu");
 }
 
 namespace {
@@ -199,32 +179,19 @@ MlpT<S>::MlpT(int in, const std::vector<int>& hidden, int out, Activation activa
 }
 
 template <class S>
-double MlpT<S>::forwardMacs() const {
-  double m = 0;
-  for (int l = 0; l < numLayers(); ++l) m += static_cast<double>(layerIn(l)) * layerOut(l);
-  return m;
-}
-
-template <class S>
 void MlpT<S>::initialize(S* params, Init init, Rng& rng) const {
   for (int l = 0; l < numLayers(); ++l) {
     const int in = layerIn(l), out = layerOut(l);
-    double wb = 0, bb = 0;
+    double bound = 0;
     switch (init) {
       case Init::kTorchDefault:
-        wb = bb = 1.0 / std::sqrt(static_cast<double>(in));
-        break;
-      case Init::kXavierUniform:
-        wb = std::sqrt(6.0 / (in + out));
-        break;
-      case Init::kHeUniform:
-        wb = std::sqrt(6.0 / in);
+        bound = 1.0 / std::sqrt(static_cast<double>(in));
         break;
     }
     S* w = params + weightOffset(l);
-    for (size_t i = 0; i < static_cast<size_t>(in) * out; ++i) w[i] = static_cast<S>(rng.uniform(-wb, wb));
+    for (size_t i = 0; i < static_cast<size_t>(in) * out; ++i) w[i] = static_cast<S>(rng.uniform(-bound, bound));
     S* b = params + biasOffset(l);
-    for (int j = 0; j < out; ++j) b[j] = bb > 0 ? static_cast<S>(rng.uniform(-bb, bb)) : S(0);
+    for (int j = 0; j < out; ++j) b[j] = static_cast<S>(rng.uniform(-bound, bound));
   }
 }
 
@@ -277,15 +244,7 @@ void MlpT<S>::forward(const S* params, const S* x, int ldx, int r0, int r1, MlpW
     // y starts as the bias in every row and the product is added (beta = 1): this saves BLAS's
     // zeroing pass for beta = 0 and a separate bias pass
     maps::rows(y, rows, out, out).rowwise() = maps::rowVec(b, out);
-    if (rows == 1) {
-      // acting on one observation: y = W x + b
-      blas::gemv<S>(Trans::kNo, out, in, S(1), w, in, xin, S(1), y);
-    } else if (out == 1) {
-      // a critic's output layer: y = X w + b
-      blas::gemv<S>(Trans::kNo, rows, in, S(1), xin, ldin, w, S(1), y);
-    } else {
-      blas::gemm<S>(Trans::kNo, Trans::kYes, rows, out, in, S(1), xin, ldin, w, in, S(1), y, out);
-    }
+    openblas::forwardProduct<S>(rows, in, out, xin, ldin, w, y);
     if (l + 1 < L) activate(activation_, maps::vec(y, static_cast<Eigen::Index>(rows) * out));
   }
 }
@@ -335,14 +294,7 @@ void MlpT<S>::backward(const S* params, const S* x, int ldx, int r0, int r1, Mlp
       }
     }
     // weight gradient: dW = delta^T X (the bias gradient was summed when delta was formed)
-    if (grad) {
-      S* gw = grad + weightOffset(l);
-      if (out == 1) {
-        blas::gemv<S>(Trans::kYes, rows, in, S(1), xin, ldin, delta, S(0), gw);
-      } else {
-        blas::gemm<S>(Trans::kYes, Trans::kNo, out, in, rows, S(1), delta, out, xin, ldin, S(0), gw, in);
-      }
-    }
+    if (grad) openblas::weightGradient<S>(rows, in, out, delta, xin, ldin, grad + weightOffset(l));
     if (l > 0) {
       // delta of the layer below: (delta W) times its activation's derivative
       std::vector<S>& buf = ((L - 1 - l) % 2 == 0) ? ws.delta_a_ : ws.delta_b_;
@@ -353,7 +305,7 @@ void MlpT<S>::backward(const S* params, const S* x, int ldx, int r0, int r1, Mlp
         // outer product delta w^T fused with the derivative: no GEMM for a width-1 layer
         outerMask(activation_, delta, w, a, rows, in, next, gb);
       } else {
-        blas::gemm<S>(Trans::kNo, Trans::kNo, rows, in, out, S(1), delta, out, w, in, S(0), next, in);
+        openblas::inputGradient<S>(rows, in, out, delta, w, 0, in, next, in);
         gradMask(activation_, next, a, rows, in, gb);
       }
       delta = next;
@@ -365,14 +317,11 @@ void MlpT<S>::backward(const S* params, const S* x, int ldx, int r0, int r1, Mlp
         maps::rows(d, rows, nxc, lddx).matrix().noalias() =
             maps::vec(delta, rows).matrix() * maps::rowVec(w + xc0, nxc).matrix();
       } else {
-        blas::gemm<S>(Trans::kNo, Trans::kNo, rows, nxc, out, S(1), delta, out, w + xc0, in, S(0), d, lddx);
+        openblas::inputGradient<S>(rows, in, out, delta, w, xc0, nxc, d, lddx);
       }
     }
   }
 }
-
-template <class S>
-MlpWorkspace<S>::MlpWorkspace(const MlpT<S>& net, int max_rows) : MlpWorkspace(net, max_rows, currentGemm()) {}
 
 template <class S>
 MlpWorkspace<S>::MlpWorkspace(const MlpWorkspace& o)
@@ -391,10 +340,6 @@ MlpWorkspace<S>& MlpWorkspace<S>::operator=(const MlpWorkspace& o) {
   if (this != &o) *this = MlpWorkspace(o);
   return *this;
 }
-
-template <class S>
-MlpWorkspace<S>::MlpWorkspace(const MlpT<S>& net, int max_rows, int dx_first, int dx_count)
-    : MlpWorkspace(net, max_rows, currentGemm(), dx_first, dx_count) {}
 
 template <class S>
 MlpWorkspace<S>::MlpWorkspace(const MlpT<S>& net, int max_rows, const GemmConfig& gemm)

@@ -1,4 +1,6 @@
-#include "cemsac/nn/gemm_backend.hpp"
+#include "cemsac/nn/gemm/backend.hpp"
+
+#include "cemsac/nn/gemm/onednn.hpp"
 
 #include <stdexcept>
 
@@ -19,7 +21,15 @@ const char* toString(GemmBackend b) {
   return "?";
 }
 
-const char* toString(Precision p) { return p == Precision::kBf16 ? "bf16" : "fp32"; }
+const char* toString(Precision p) {
+  switch (p) {
+    case Precision::kFp32:
+      return "fp32";
+    case Precision::kBf16:
+      return "bf16";
+  }
+  return "?";
+}
 
 GemmBackend gemmBackendFromString(const std::string& name) {
   if (name == "auto") return GemmBackend::kAuto;
@@ -34,32 +44,6 @@ Precision precisionFromString(const std::string& name) {
   throw std::invalid_argument("precision = '" + name + "' is unknown; use fp32 or bf16");
 }
 
-namespace detail {
-// gemm_onednn.cpp: "" where oneDNN builds a small bf16 matmul, else oneDNN's message
-std::string oneDnnBf16Probe();
-}  // namespace detail
-
-const std::string& bf16Unavailable() {
-  static const std::string why = [] {
-    const util::CpuFeatures& f = util::cpu();
-    if (f.onednn_avx512) {
-      const std::string probe = detail::oneDnnBf16Probe();
-      if (probe.empty()) return std::string();
-      return "precision = bf16: oneDNN (ISA " + f.onednn_isa + ") could not build a bf16 matmul on " +
-             util::cpuDescription() + ": " + probe + ". Use precision = fp32";
-    }
-    std::string s = "precision = bf16 needs oneDNN's AVX-512 kernels (oneDNN 2.6 has no bf16 matmul for AVX2), and ";
-    if (!f.avx512f) {
-      s += "this CPU lacks AVX-512 and AVX512_BF16: " + util::cpuDescription() + ". Use precision = fp32";
-    } else {
-      s += f.isa_limit_var + "=" + f.isa_limit + " limits oneDNN to " + f.onednn_isa + " on " + util::cpuDescription() +
-           ". Use precision = fp32, or unset " + f.isa_limit_var;
-    }
-    return s;
-  }();
-  return why;
-}
-
 // oneDNN on its AVX-512 ISAs (brgemm kernels, about twice OpenBLAS's rate). On AVX2 oneDNN 2.6
 // runs gemm:jit, measured about 10 % faster than OpenBLAS there, but trainers on it interrupted
 // by SIGINT died of a corrupted heap in 5 of 34 runs (0 of 18 on OpenBLAS; docs/learning_core.md
@@ -72,13 +56,6 @@ std::string autoBackendReason() {
   return "gemm_backend auto = " + chosen + " on oneDNN ISA " + f.onednn_isa + " (" + util::cpuLabel() + ")" +
          (f.onednn_avx512 ? "" : ": oneDNN only on its AVX-512 ISAs (gemm_backend: onednn forces it)");
 }
-
-namespace {
-GemmConfig& current() {
-  static GemmConfig c;
-  return c;
-}
-}  // namespace
 
 GemmConfig resolve(const GemmConfig& c) {
   if (c.threads < 1 || c.threads > 8) {
@@ -98,11 +75,6 @@ GemmConfig resolve(const GemmConfig& c) {
   }
   return r;
 }
-
-const GemmConfig& currentGemm() { return current(); }
-
-ScopedGemm::ScopedGemm(const GemmConfig& c) : previous_(current()) { current() = resolve(c); }
-ScopedGemm::~ScopedGemm() { current() = previous_; }
 
 namespace {
 void checkF32(blas::Trans ta, blas::Trans tb, int m, int n, int k, float alpha, const float* a, int lda, const float* b,
@@ -138,6 +110,17 @@ std::string gemmSelfCheck(const GemmConfig& c) {
   if (problem.empty()) return "";
   return "oneDNN (ISA " + util::cpu().onednn_isa + ") computes wrong results in " + toString(r.precision) + ": " +
          problem + ". Refusing to train. Use gemm_backend = openblas and precision = fp32";
+}
+
+std::unique_ptr<MlpKernels> makeMlpKernels(const MlpShape& shape, int max_rows, const GemmConfig& resolved) {
+  switch (resolved.backend) {
+    case GemmBackend::kOneDnn:
+      return makeOneDnnKernels(shape, max_rows, resolved);
+    case GemmBackend::kOpenBlas:  // the networks' own calls (nn/gemm/openblas.hpp)
+    case GemmBackend::kAuto:      // not resolved: the default path
+      return nullptr;
+  }
+  return nullptr;
 }
 
 }  // namespace cemsac::nn
