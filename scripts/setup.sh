@@ -17,6 +17,8 @@ packages=(
   # nodelets: the env server and the trainer in one process (train.launch transport:=nodelet)
   libnodeletlib-dev libnodeletlib-tools
   libmujoco-dev libeigen3-dev libopenblas-dev libdnnl-dev
+  # task files (mujoco_env_server: docs/task_files.md)
+  libyaml-cpp-dev
   python3-numpy python3-matplotlib python3-scipy python3-yaml python3-rosunit procps
   # the sweep tool's slurm engine test starts a throwaway single-node cluster of its own
   slurmctld slurmd slurm-client munge

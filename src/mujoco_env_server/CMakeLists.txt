@@ -14,6 +14,8 @@ add_compile_options(-Wall -Wextra)
 find_package(catkin REQUIRED COMPONENTS roscpp std_msgs cemsac_msgs cemsac_common rosbag geometry_msgs tf2_msgs
              visualization_msgs nodelet pluginlib)
 find_package(Threads REQUIRED)
+# task files (task_file.hpp): Debian's libyaml-cpp-dev; its headers stay inside the core's sources
+find_package(yaml-cpp REQUIRED)
 # Debian's mujoco CMake config is broken (it names a missing qhull include dir and needs
 # OpenGL), so find the header and the library directly.
 find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
@@ -42,6 +44,7 @@ add_library(mujoco_env_core
   src/core/mujoco_runtime.cpp
   src/core/task.cpp
   src/core/tasks.cpp
+  src/core/task_file.cpp
   src/core/env.cpp
   src/core/env_pool.cpp
   src/core/scene.cpp
@@ -59,7 +62,8 @@ if(NOT TARGET cemsac_rng)
   message(FATAL_ERROR "mujoco_env_core needs cemsac_common's cemsac_rng target: build the packages in one "
                       "catkin_make workspace (src/cemsac_common beside src/mujoco_env_server)")
 endif()
-target_link_libraries(mujoco_env_core cemsac_rng ${MUJOCO_LIBRARY} Threads::Threads)
+target_include_directories(mujoco_env_core PRIVATE ${YAML_CPP_INCLUDE_DIR})
+target_link_libraries(mujoco_env_core cemsac_rng ${MUJOCO_LIBRARY} ${YAML_CPP_LIBRARIES} Threads::Threads)
 
 ## Node: one library, run as a process of its own (env_server) or as a nodelet
 ## (mujoco_env_server/EnvServer, nodelet_plugins.xml) that also offers the contract in-process
@@ -125,6 +129,10 @@ if(CATKIN_ENABLE_TESTING)
   core_gtest(test_env_pool)
   core_gtest(test_model_conformance)
   core_gtest(test_scene)
+  core_gtest(test_task_file)
+  core_gtest(test_task_registry)
+  target_compile_definitions(test_task_file PRIVATE MUJOCO_ENV_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test"
+    MUJOCO_ENV_MODEL_DIR="${MODEL_DIR_SOURCE}")
   target_compile_definitions(test_model_conformance PRIVATE
     MUJOCO_ENV_MODEL_DIR="${MODEL_DIR_SOURCE}" CEMSAC_SHARED_DIR="${CEMSAC_SHARED_DIR}")
 

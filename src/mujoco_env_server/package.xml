@@ -21,6 +21,8 @@
   <depend>nodelet</depend>
   <depend>pluginlib</depend>
   <build_depend>libmujoco-dev</build_depend>
+  <build_depend>yaml-cpp</build_depend>
+  <exec_depend>yaml-cpp</exec_depend>
   <exec_depend>libmujoco2.2.2</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>tf2_ros</test_depend>

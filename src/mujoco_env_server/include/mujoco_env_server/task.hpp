@@ -9,6 +9,7 @@
 
 #include <mujoco/mujoco.h>
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -87,10 +88,32 @@ class Task {
   std::vector<std::string> info_keys_;
 };
 
-// The ids of every task, in the order of the spec.
-const std::vector<std::string>& taskIds();
+// One task of the registry: everything the registry knows of it, in one place.
+//
+// Adding a built-in task is one new file (a Task subclass and a function returning its
+// TaskRegistration) plus one registration line in builtinTasks() (src/core/tasks.cpp); a
+// program or a test may also add one at run time with registerTask(). docs/task_files.md has
+// the worked example; a task that the fixed vocabulary of a task file covers needs no C++ at all.
+struct TaskRegistration {
+  TaskSpec spec;  // id, model file (inside modelDirectory()), frame skip, limit, reset noise, obs size
+  // The observation size the task's definition gives for a compiled model; loadTask() refuses
+  // a model for which it differs from spec.observation_dim.
+  std::function<int(const mjModel* m)> observation_size;
+  // Binds the task to a compiled model (resolves body and site ids; throws MujocoError naming
+  // what the model lacks).
+  std::function<std::shared_ptr<const Task>(const TaskSpec& spec, const mjModel* m)> make;
+};
 
-// The spec of a task id. Throws std::invalid_argument listing the valid ids.
+// Adds a task after those already registered. Throws std::invalid_argument for an id that is
+// taken, an empty id or model file, missing functions or sizes below 1. Thread-safe.
+void registerTask(TaskRegistration registration);
+
+// The ids of every registered task: the built-in ones in the order of the spec, then the ones
+// registerTask() added, in that order. (`rosrun mujoco_env_server env_server --list-tasks`
+// prints them, one per line: the list that the Python tools and the launch checks read.)
+std::vector<std::string> taskIds();
+
+// The spec of a registered task id. Throws std::invalid_argument listing the valid ids.
 const TaskSpec& findTaskSpec(const std::string& id);
 
 // A compiled task: the shared const model and the task logic bound to it.
@@ -100,8 +123,10 @@ struct LoadedTask {
 };
 
 // Loads the task's model from model_dir and binds the task to it (resolves body and site ids,
-// checks nq/nv/nu and the observation size against the spec). Throws std::invalid_argument for
-// an unknown id and MujocoError for a model that is missing or does not fit the task.
+// checks nq/nv/nu and the observation size against the spec). `id` may also be the path of a
+// task file (*.yaml, *.yml: task_file.hpp), which names its own model. Throws
+// std::invalid_argument for an unknown id, TaskFileError for a bad task file and MujocoError
+// for a model that is missing or does not fit the task.
 LoadedTask loadTask(const std::string& id, const std::string& model_dir = modelDirectory());
 
 }  // namespace cemsac::env

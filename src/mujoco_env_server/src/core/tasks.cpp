@@ -1,12 +1,16 @@
-// The eight Gym MuJoCo tasks, one class each, following shared/spec/tasks.md line by line.
+// The eight Gym MuJoCo tasks, one class each, following shared/spec/tasks.md line by line, and
+// the task registry (builtinTasks(): one registration per task).
 // Info values are reward components (costs as negative contributions, as gym reports them),
 // then x_position and x_velocity of the task's tracked position.
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <limits>
+#include <mutex>
 #include <stdexcept>
 
 #include "mujoco_env_server/task.hpp"
+#include "mujoco_env_server/task_file.hpp"
 
 namespace cemsac::env {
 namespace {
@@ -310,21 +314,8 @@ class InvertedDoublePendulumTask : public Task {
 };
 
 // ---------------------------------------------------------------------------------------------
-// The registry: the spec table of shared/spec/tasks.md.
-const std::vector<TaskSpec>& allSpecs() {
-  using R = ResetNoise;
-  static const std::vector<TaskSpec> specs = {
-      {"Hopper-v3", "hopper.xml", 4, 1000, R::kUniform, 5e-3, 11},
-      {"Walker2d-v3", "walker2d.xml", 4, 1000, R::kUniform, 5e-3, 17},
-      {"HalfCheetah-v3", "half_cheetah.xml", 5, 1000, R::kUniformNormal, 0.1, 17},
-      {"Ant-v3", "ant.xml", 5, 1000, R::kUniformNormal, 0.1, 111},
-      {"Humanoid-v3", "humanoid.xml", 5, 1000, R::kUniform, 1e-2, 376},
-      {"HumanoidStandup-v2", "humanoidstandup.xml", 5, 1000, R::kUniform, 1e-2, 376},
-      {"InvertedPendulum-v2", "inverted_pendulum.xml", 2, 1000, R::kUniform, 0.01, 4},
-      {"InvertedDoublePendulum-v2", "inverted_double_pendulum.xml", 5, 1000, R::kUniformNormal, 0.1, 11},
-  };
-  return specs;
-}
+// The registrations: the spec table of shared/spec/tasks.md, one entry per task with its spec,
+// the observation size its definition gives for a compiled model, and how it binds.
 
 int requireName(const mjModel* m, mjtObj type, const char* name, const TaskSpec& spec) {
   const int id = mj_name2id(m, type, name);
@@ -335,64 +326,122 @@ int requireName(const mjModel* m, mjtObj type, const char* name, const TaskSpec&
   return id;
 }
 
-std::shared_ptr<const Task> makeTask(const TaskSpec& spec, const mjModel* m) {
-  const std::string& id = spec.id;
-  if (id == "Hopper-v3") return std::make_shared<HopperTask>(spec);
-  if (id == "Walker2d-v3") return std::make_shared<Walker2dTask>(spec);
-  if (id == "HalfCheetah-v3") return std::make_shared<HalfCheetahTask>(spec);
-  if (id == "Ant-v3") return std::make_shared<AntTask>(spec, requireName(m, mjOBJ_BODY, "torso", spec));
-  if (id == "Humanoid-v3") return std::make_shared<HumanoidTask>(spec);
-  if (id == "HumanoidStandup-v2") return std::make_shared<HumanoidStandupTask>(spec);
-  if (id == "InvertedPendulum-v2") return std::make_shared<InvertedPendulumTask>(spec);
-  if (id == "InvertedDoublePendulum-v2")
-    return std::make_shared<InvertedDoublePendulumTask>(spec, requireName(m, mjOBJ_SITE, "tip", spec));
-  throw std::logic_error("task " + id + " is in the spec table but has no implementation");
+// A task class whose constructor takes the spec only.
+template <class T>
+TaskRegistration simple(TaskSpec spec, int (*observation_size)(const mjModel*)) {
+  return {std::move(spec), observation_size,
+          [](const TaskSpec& s, const mjModel*) -> std::shared_ptr<const Task> { return std::make_shared<T>(s); }};
 }
 
-// The observation size a task's definition gives for a compiled model.
-int observationSizeFor(const TaskSpec& spec, const mjModel* m) {
-  const std::string& id = spec.id;
-  if (id == "Hopper-v3" || id == "Walker2d-v3" || id == "HalfCheetah-v3") return (m->nq - 1) + m->nv;
-  if (id == "Ant-v3") return (m->nq - 2) + m->nv + 6 * m->nbody;
-  if (id == "Humanoid-v3" || id == "HumanoidStandup-v2")
-    return (m->nq - 2) + m->nv + 10 * m->nbody + 6 * m->nbody + m->nv + 6 * m->nbody;
-  if (id == "InvertedPendulum-v2") return m->nq + m->nv;
-  return 1 + 2 * (m->nq - 1) + 2 * m->nv;  // InvertedDoublePendulum-v2
+int planarObservation(const mjModel* m) { return (m->nq - 1) + m->nv; }
+int humanoidObservation(const mjModel* m) {
+  return (m->nq - 2) + m->nv + 10 * m->nbody + 6 * m->nbody + m->nv + 6 * m->nbody;
+}
+
+std::vector<TaskRegistration> builtinTasks() {
+  using R = ResetNoise;
+  return {
+      simple<HopperTask>({"Hopper-v3", "hopper.xml", 4, 1000, R::kUniform, 5e-3, 11}, planarObservation),
+      simple<Walker2dTask>({"Walker2d-v3", "walker2d.xml", 4, 1000, R::kUniform, 5e-3, 17}, planarObservation),
+      simple<HalfCheetahTask>({"HalfCheetah-v3", "half_cheetah.xml", 5, 1000, R::kUniformNormal, 0.1, 17},
+                              planarObservation),
+      {{"Ant-v3", "ant.xml", 5, 1000, R::kUniformNormal, 0.1, 111},
+       [](const mjModel* m) { return (m->nq - 2) + m->nv + 6 * m->nbody; },
+       [](const TaskSpec& s, const mjModel* m) -> std::shared_ptr<const Task> {
+         return std::make_shared<AntTask>(s, requireName(m, mjOBJ_BODY, "torso", s));
+       }},
+      simple<HumanoidTask>({"Humanoid-v3", "humanoid.xml", 5, 1000, R::kUniform, 1e-2, 376}, humanoidObservation),
+      simple<HumanoidStandupTask>({"HumanoidStandup-v2", "humanoidstandup.xml", 5, 1000, R::kUniform, 1e-2, 376},
+                                  humanoidObservation),
+      simple<InvertedPendulumTask>({"InvertedPendulum-v2", "inverted_pendulum.xml", 2, 1000, R::kUniform, 0.01, 4},
+                                   [](const mjModel* m) { return m->nq + m->nv; }),
+      {{"InvertedDoublePendulum-v2", "inverted_double_pendulum.xml", 5, 1000, R::kUniformNormal, 0.1, 11},
+       [](const mjModel* m) { return 1 + 2 * (m->nq - 1) + 2 * m->nv; },
+       [](const TaskSpec& s, const mjModel* m) -> std::shared_ptr<const Task> {
+         return std::make_shared<InvertedDoublePendulumTask>(s, requireName(m, mjOBJ_SITE, "tip", s));
+       }},
+  };
+}
+
+// The registry: the built-in tasks in the order of the spec, then those registerTask() added.
+// A deque, so that the references findTaskSpec() hands out stay valid when a task is added.
+struct Registry {
+  std::mutex mutex;
+  std::deque<TaskRegistration> tasks;
+  Registry() {
+    for (auto& r : builtinTasks()) tasks.push_back(std::move(r));
+  }
+};
+
+Registry& registry() {
+  static Registry r;
+  return r;
+}
+
+const TaskRegistration* findRegistration(const std::string& id) {
+  Registry& r = registry();
+  std::lock_guard<std::mutex> lock(r.mutex);
+  for (const auto& t : r.tasks)
+    if (t.spec.id == id) return &t;
+  return nullptr;
 }
 
 }  // namespace
 
-const std::vector<std::string>& taskIds() {
-  static const std::vector<std::string> ids = [] {
-    std::vector<std::string> v;
-    for (const auto& s : allSpecs()) v.push_back(s.id);
-    return v;
-  }();
+void registerTask(TaskRegistration registration) {
+  const TaskSpec& spec = registration.spec;
+  if (spec.id.empty() || spec.model_file.empty()) {
+    throw std::invalid_argument("registerTask: a task needs an id and a model_file");
+  }
+  if (!registration.observation_size || !registration.make) {
+    throw std::invalid_argument("registerTask: task " + spec.id + " needs observation_size and make");
+  }
+  if (spec.frame_skip < 1 || spec.max_episode_steps < 1 || spec.observation_dim < 1) {
+    throw std::invalid_argument("registerTask: task " + spec.id +
+                                " needs frame_skip, max_episode_steps and observation_dim >= 1");
+  }
+  Registry& r = registry();
+  std::lock_guard<std::mutex> lock(r.mutex);
+  for (const auto& t : r.tasks) {
+    if (t.spec.id == spec.id) throw std::invalid_argument("registerTask: task " + spec.id + " is already registered");
+  }
+  r.tasks.push_back(std::move(registration));
+}
+
+std::vector<std::string> taskIds() {
+  Registry& r = registry();
+  std::lock_guard<std::mutex> lock(r.mutex);
+  std::vector<std::string> ids;
+  for (const auto& t : r.tasks) ids.push_back(t.spec.id);
   return ids;
 }
 
 const TaskSpec& findTaskSpec(const std::string& id) {
-  for (const auto& s : allSpecs())
-    if (s.id == id) return s;
+  if (const TaskRegistration* t = findRegistration(id)) return t->spec;
   std::string valid;
-  for (const auto& s : allSpecs()) valid += (valid.empty() ? "" : ", ") + s.id;
-  throw std::invalid_argument("unknown task id '" + id + "'; valid ids: " + valid);
+  for (const auto& v : taskIds()) valid += (valid.empty() ? "" : ", ") + v;
+  throw std::invalid_argument("unknown task id '" + id + "'; valid ids: " + valid +
+                              " (or a task file, *.yaml: docs/task_files.md)");
 }
 
 LoadedTask loadTask(const std::string& id, const std::string& model_dir) {
-  const TaskSpec& spec = findTaskSpec(id);
+  // a task file describes its own task (task_file.hpp)
+  if (isTaskFilePath(id)) return loadTaskFile(id);
+  findTaskSpec(id);  // throws with the list of valid ids
+  const TaskRegistration& reg = *findRegistration(id);
+  const TaskSpec& spec = reg.spec;
   LoadedTask loaded;
   loaded.model = loadModel(model_dir + "/" + spec.model_file);
   const mjModel* m = loaded.model.get();
   // the observation layout is defined over the model's sizes: refuse a model that does not fit
-  const int obs = observationSizeFor(spec, m);
+  const int obs = reg.observation_size(m);
   if (obs != spec.observation_dim) {
     throw MujocoError("model " + spec.model_file + " gives a " + std::to_string(obs) + "-dimensional observation for " +
                       id + ", which has " + std::to_string(spec.observation_dim) + " (nq=" + std::to_string(m->nq) +
                       ", nv=" + std::to_string(m->nv) + ", nbody=" + std::to_string(m->nbody) + ")");
   }
   if (m->nu <= 0) throw MujocoError("model " + spec.model_file + " has no actuators");
-  loaded.task = makeTask(spec, m);
+  loaded.task = reg.make(spec, m);
   return loaded;
 }
 
