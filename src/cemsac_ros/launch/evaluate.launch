@@ -4,7 +4,7 @@
        them), recording those topics in a bag, and printing the returns.
        roslaunch cemsac_ros evaluate.launch checkpoint:=$HOME/.ros/cemsac/RUN.ckpt env:=Hopper-v3 -->
   <arg name="checkpoint" doc="the run's checkpoint (.ckpt, beside its bag)"/>
-  <arg name="env" doc="the task of the run (the checkpoint must be of it)"/>
+  <arg name="env" doc="the task of the run (the checkpoint must be of it): a task id, or the run's task file (*.yaml)"/>
   <arg name="policy" default="mean" doc="mean (the CEM mean), elite (the last generation's best individual) or actor (the RL actor; SAC's only policy)"/>
   <arg name="episodes" default="10" doc="number of deterministic episodes"/>
   <!-- (not an empty default: roslaunch lists an arg with an empty default as required) -->
@@ -15,9 +15,12 @@
   <arg name="transport" default="nodelet" doc="nodelet (the env server and the evaluation in one process, cemsac_nodelet_manager; the default) or service (two processes over the env server's services); the same episodes (docs/transport.md)"/>
   <arg name="view" default="false" doc="show the episodes (env slot 0) in rviz, played in real time (view.launch)"/>
 
-  <!-- a typo in env stops roslaunch here with the valid task ids -->
+  <!-- env:= as the nodes take it: a task id, or a task file as an absolute path (relative: to the
+       directory roslaunch was started in). Written out where used rather than as <arg>s of
+       their own, which roslaunch's ros-args listing would evaluate without env:= given. -->
+  <!-- a typo in env stops roslaunch here with the valid task ids (a bad task file: its message) -->
   <param name="/cemsac/launch_arguments"
-         command="$(find cemsac_ros)/check_launch_args evaluate.launch --tasks $(find cemsac_ros)/config/tasks 'env:=$(arg env)' 'transport:=$(arg transport)'"/>
+         command="$(find cemsac_ros)/check_launch_args evaluate.launch --env-server $(find mujoco_env_server)/env_server 'env:=$(arg env)' --cwd '$(optenv PWD .)' 'transport:=$(arg transport)'"/>
 
   <!-- transport:=nodelet: one process (the manager) holds both nodelets; the <node> tags below are
        then `nodelet load` clients. The manager ends with the evaluation's exit status. -->
@@ -29,7 +32,8 @@
         type="$(eval 'nodelet' if arg('_nodelet') else 'env_server')"
         args="$(eval 'load mujoco_env_server/EnvServer cemsac_manager' if arg('_nodelet') else '')"
         name="env" output="log">
-    <param name="env" value="$(arg env)"/>
+    <param name="env" value="$(arg env)" unless="$(eval arg('env').endswith(('.yaml', '.yml')))"/>
+    <param name="task_file" value="$(eval ((arg('env') if arg('env').startswith('/') else optenv('PWD', '.') + '/' + arg('env')) if arg('env').endswith(('.yaml', '.yml')) else arg('env')))" if="$(eval arg('env').endswith(('.yaml', '.yml')))"/>
     <!-- every parameter set here, so that none is left over from an earlier launch on this master -->
     <param name="num_envs" value="$(arg num_envs)"/>
     <param name="seed" value="0"/>
@@ -44,7 +48,7 @@
         args="$(eval 'load cemsac_ros/Evaluate cemsac_manager' if arg('_nodelet') else '')"
         name="cemsac_evaluate" output="screen" required="true">
     <param name="checkpoint" value="$(arg checkpoint)"/>
-    <param name="env" value="$(arg env)"/>
+    <param name="env" value="$(eval '' if arg('env').endswith(('.yaml', '.yml')) else arg('env'))"/>
     <param name="env_server" value="/env"/>
     <param name="policy" value="$(arg policy)"/>
     <param name="episodes" value="$(arg episodes)"/>

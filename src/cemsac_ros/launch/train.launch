@@ -5,7 +5,7 @@
        roslaunch cemsac_ros train.launch env:=Ant-v3
        rostopic echo /cemsac/fitness -->
   <arg name="env" default="InvertedPendulum-v2"
-       doc="task id: Hopper-v3, Walker2d-v3, HalfCheetah-v3, Ant-v3, Humanoid-v3, HumanoidStandup-v2, InvertedPendulum-v2 (default: trains to its maximum return in a few minutes), InvertedDoublePendulum-v2"/>
+       doc="task id (the list: rosrun mujoco_env_server env_server --list-tasks; the default, InvertedPendulum-v2, trains to its maximum return in a few minutes) or a task file, *.yaml, absolute or relative to the current directory (your robot: docs/task_files.md)"/>
   <arg name="algo" default="cem_sac" doc="cem_sac (the method), or a baseline: sac, cem, cem_td3"/>
   <arg name="profile" default="reference_code" doc="reference_code (the published code's defaults, budget rule and update switch; the default; not known to be what produced Table III, see docs/deviations.md) or paper (the paper's text and Table II)"/>
   <arg name="seed" default="0" doc="root seed of the run (>= 0)"/>
@@ -23,10 +23,15 @@
   <arg name="transport" default="nodelet" doc="nodelet (the env server and the trainer in one process, cemsac_nodelet_manager: env steps are in-process calls, no service round trip; the default) or service (two processes over the env server's services); same runs, bit for bit (docs/transport.md)"/>
   <arg name="view" default="false" doc="show env slot 0 in rviz while training (view.launch; TF and markers at the task's real-time rate)"/>
 
+  <!-- env:= as the nodes take it: a task id, or a task file as an absolute path (the nodes run in
+       ~/.ros, so a relative path is taken relative to the directory roslaunch was started in) -->
+  <arg name="_task_file" value="$(eval arg('env').endswith(('.yaml', '.yml')))"/>
+  <arg name="_env" value="$(eval (arg('env') if arg('env').startswith('/') else optenv('PWD', '.') + '/' + arg('env')) if arg('_task_file') else arg('env'))"/>
+
   <!-- Before anything uses them: a typo in algo, profile or env stops roslaunch here with a message
        naming the argument and the valid values (not later as a missing YAML file). -->
   <param name="/cemsac/launch_arguments"
-         command="$(find cemsac_ros)/check_launch_args train.launch --tasks $(find cemsac_ros)/config/tasks --trainer $(find cemsac_ros)/cemsac_trainer 'algo:=$(arg algo)' 'profile:=$(arg profile)' 'env:=$(arg env)' 'transport:=$(arg transport)'"/>
+         command="$(find cemsac_ros)/check_launch_args train.launch --env-server $(find mujoco_env_server)/env_server --trainer $(find cemsac_ros)/cemsac_trainer 'algo:=$(arg algo)' 'profile:=$(arg profile)' 'env:=$(arg env)' --cwd '$(optenv PWD .)' 'transport:=$(arg transport)'"/>
 
   <!-- transport:=nodelet: one process (the manager) holds both nodelets; the two <node> tags below
        then are `nodelet load` clients, whose parameters are the nodelets' own. The manager ends
@@ -39,7 +44,8 @@
         type="$(eval 'nodelet' if arg('_nodelet') else 'env_server')"
         args="$(eval 'load mujoco_env_server/EnvServer cemsac_manager' if arg('_nodelet') else '')"
         name="env" output="log" respawn="false">
-    <param name="env" value="$(arg env)"/>
+    <param name="env" value="$(arg env)" unless="$(arg _task_file)"/>
+    <param name="task_file" value="$(arg _env)" if="$(arg _task_file)"/>
     <param name="num_envs" value="$(arg num_envs)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="contact_forces" value="$(arg contact_forces)"/>
@@ -54,11 +60,13 @@
         args="$(eval 'load cemsac_ros/Trainer cemsac_manager' if arg('_nodelet') else '')"
         name="cemsac_trainer" output="screen" required="true">
     <rosparam command="load" file="$(find cemsac_ros)/config/$(arg algo)_$(arg profile).yaml"/>
-    <rosparam command="load" file="$(find cemsac_ros)/config/tasks/$(arg env).yaml"/>
+    <!-- the per-task overrides of a built-in task; a task file's task has none (use config:=) -->
+    <rosparam command="load" file="$(find cemsac_ros)/config/tasks/$(arg env).yaml" unless="$(arg _task_file)"/>
     <rosparam command="load" file="$(arg config)"/>
     <param name="algo" value="$(arg algo)"/>
     <param name="profile" value="$(arg profile)"/>
-    <param name="env" value="$(arg env)"/>
+    <!-- the server's task (a task file names its own id, which the trainer takes from the server) -->
+    <param name="env" value="$(eval '' if arg('_task_file') else arg('env'))"/>
     <param name="env_server" value="/env"/>
     <param name="transport" value="$(eval 'in_process' if arg('_nodelet') else 'service')"/>
     <param name="seed" value="$(arg seed)"/>

@@ -4,6 +4,10 @@ The order of algorithms is the paper's (Table III, Fig. 2): CEM-SAC, CEM-TD3, SA
 colours are fixed per algorithm so that every panel and every figure uses the same ones.
 """
 
+import functools
+
+from cemsac_analysis import tasks as _tasks
+
 # algo id (RunConfig.algo) -> display name, in the paper's column order
 ALGORITHMS = (
     ('cem_sac', 'CEM-SAC'),
@@ -26,11 +30,18 @@ ALGO_COLOURS = {
 }
 _SPARE_COLOURS = ('#9467bd', '#8c564b', '#e377c2', '#7f7f7f', '#bcbd22', '#17becf')
 
-# the paper's task order (Table III), then the small test tasks
-TASK_ORDER = (
-    'Hopper-v3', 'Walker2d-v3', 'HalfCheetah-v3', 'Ant-v3', 'Humanoid-v3',
-    'HumanoidStandup-v2', 'InvertedPendulum-v2', 'InvertedDoublePendulum-v2',
-)
+
+# the task order: the env server's registry (the paper's order, Table III, then the small test
+# tasks), read from its one source by cemsac_analysis.tasks; task files after them
+@functools.lru_cache(maxsize=None)
+def task_order():
+    """The built-in task ids in the registry's order; () where the workspace is not built (then
+    every task sorts alphabetically)."""
+    try:
+        return _tasks.builtin_tasks()
+    except _tasks.TaskListError:
+        return ()
+
 
 # profiles not shown in labels unless an algorithm has several profiles: the paper's own (and
 # the names of bags from before profiles). Not the trainer's default profile (reference_code):
@@ -56,9 +67,10 @@ def algo_sort_key(algo):
 
 
 def task_sort_key(env_id):
-    """Paper order first, then unknown tasks alphabetically."""
-    if env_id in TASK_ORDER:
-        return (0, TASK_ORDER.index(env_id), '')
+    """Paper order first, then other tasks (task files) alphabetically."""
+    order = task_order()
+    if env_id in order:
+        return (0, order.index(env_id), '')
     return (1, 0, env_id)
 
 

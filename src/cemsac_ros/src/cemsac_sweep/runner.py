@@ -343,7 +343,9 @@ class Runner:
 
     def _launch_args(self, resume, overrides_path):
         r = self.run
-        args = ['env:=%s' % r['env'], 'algo:=%s' % r['algo'], 'profile:=%s' % r['profile'],
+        # env_arg: the task file of a task that is not built in (manifests written before task
+        # files existed have only env)
+        args = ['env:=%s' % (r.get('env_arg') or r['env']), 'algo:=%s' % r['algo'], 'profile:=%s' % r['profile'],
                 'seed:=%d' % r['seed'], 'budget:=%d' % r['budget'], 'bag:=%s' % self.bag,
                 'record:=true', 'resume:=%s' % ('true' if resume else 'false'),
                 # a fresh start here is run_one's decision (no bag, an empty one, or no

@@ -20,9 +20,8 @@ import subprocess
 import yaml
 
 from cemsac_analysis import runs as _runs
+from cemsac_analysis import tasks as _tasks
 
-TASKS = ('Hopper-v3', 'Walker2d-v3', 'HalfCheetah-v3', 'Ant-v3', 'Humanoid-v3',
-         'HumanoidStandup-v2', 'InvertedPendulum-v2', 'InvertedDoublePendulum-v2')
 ALGOS = ('cem_sac', 'sac', 'cem', 'cem_td3')
 PROFILES = ('paper', 'reference_code')
 # the profile of an arm that names none: the trainer's default (kDefaultProfile in
@@ -225,8 +224,35 @@ def package_dir():
         raise SpecError('cannot find the cemsac_ros package (%s): source devel/setup.bash' % e)
 
 
+def builtin_tasks():
+    """The env server's task ids (its registry, `env_server --list-tasks`): the one list."""
+    try:
+        return _tasks.builtin_tasks()
+    except _tasks.TaskListError as e:
+        raise SpecError(str(e))
+
+
+def resolve_task(where, text, base):
+    """(env_id, env:= argument) of a task given as a built-in id or a task file (a path ending
+    in .yaml/.yml, relative to `base`: the spec's folder, or the current one on a command line)."""
+    if _tasks.is_task_file(text):
+        path = os.path.normpath(text if os.path.isabs(text) else os.path.join(base, text))
+        try:
+            return _tasks.task_file_id(path), path
+        except ValueError as e:
+            raise SpecError('%s: %s' % (where, e))
+    tasks = builtin_tasks()
+    if text not in tasks:
+        raise SpecError('%s: unknown task %r%s; valid: %s, or a task file (*.yaml, docs/task_files.md)'
+                        % (where, text, _near(text, tasks), ', '.join(tasks)))
+    return text, text
+
+
 def task_overrides(env_id):
-    """config/tasks/ENV.yaml, as train.launch loads it after the algorithm's file."""
+    """config/tasks/ENV.yaml, as train.launch loads it after the algorithm's file; a task file's
+    task has none (train.launch loads nothing for it)."""
+    if env_id not in builtin_tasks():
+        return {}
     path = os.path.join(package_dir(), 'config', 'tasks', env_id + '.yaml')
     data = load_yaml(path, 'the task file') or {}
     if not isinstance(data, dict):
@@ -433,7 +459,13 @@ class Spec:
             if key not in d:
                 raise SpecError('%s: missing (see docs/sweeps.md)' % key)
         self.name = str(d.get('name') or os.path.splitext(os.path.basename(self.path))[0])
-        self.tasks = _str_list('tasks', d['tasks'], TASKS)
+        # each task as (env_id, env:= argument): a built-in id, or a task file relative to the spec
+        written = _str_list('tasks', d['tasks'])
+        resolved = [resolve_task('tasks[%d]' % i, t, self.base) for i, t in enumerate(written)]
+        self.tasks = [env for env, _ in resolved]
+        if len(set(self.tasks)) != len(self.tasks):
+            raise SpecError('tasks: two entries name the same task id (%s)' % ', '.join(self.tasks))
+        self.task_args = dict(resolved)
         seeds = d['seeds']
         if isinstance(seeds, list):
             if not seeds:
@@ -537,7 +569,8 @@ class Spec:
             overrides.update(check_overrides(where + '.overrides', algo, profile, data))
         tasks = self.tasks
         if arm.get('tasks') is not None:
-            tasks = _str_list(where + '.tasks', arm['tasks'], TASKS)
+            tasks = [resolve_task('%s.tasks[%d]' % (where, i), t, self.base)[0]
+                     for i, t in enumerate(_str_list(where + '.tasks', arm['tasks']))]
         priority = arm.get('priority', 0)
         if isinstance(priority, bool) or not isinstance(priority, int):
             raise SpecError('%s.priority: must be an integer (lower runs first; default 0), got %r'
@@ -596,7 +629,8 @@ class Spec:
                     rel = os.path.join(env, arm['name'], 's%d' % seed)
                     runs.append({
                         'priority': arm['priority'],
-                        'id': rel, 'env': env, 'arm': arm['name'], 'algo': arm['algo'],
+                        'id': rel, 'env': env, 'env_arg': self.task_args[env],
+                        'arm': arm['name'], 'algo': arm['algo'],
                         'profile': arm['profile'], 'seed': seed, 'budget': expected['budget'],
                         'threads': self.threads, 'env_slots': self.env_slots,
                         'env_timeout': self.env_timeout, 'contact_forces': self.contact_forces,
@@ -626,16 +660,14 @@ def single_run(env, algo, profile, seed, budget, threads, env_slots, env_timeout
                contact_forces, overrides, bag):
     """A manifest entry for one run named on run_one's command line."""
     where = 'run_one'
-    if env not in TASKS:
-        raise SpecError('--env: unknown task %r%s; valid: %s' % (env, _near(env, TASKS),
-                                                                 ', '.join(TASKS)))
+    env, env_arg = resolve_task('--env', env, os.getcwd())
     if algo not in ALGOS:
         raise SpecError('--algo: unknown algorithm %r%s' % (algo, _near(algo, ALGOS)))
     if profile not in PROFILES:
         raise SpecError('--profile: unknown profile %r%s' % (profile, _near(profile, PROFILES)))
     overrides = check_overrides(where + ' --config', algo, profile, overrides)
     expected = resolved_config(algo, profile, env, overrides, seed, budget, threads, env_timeout)
-    return {'id': os.path.splitext(os.path.basename(bag))[0], 'index': 0, 'env': env,
+    return {'id': os.path.splitext(os.path.basename(bag))[0], 'index': 0, 'env': env, 'env_arg': env_arg,
             'arm': '%s_%s' % (algo, profile), 'algo': algo, 'profile': profile, 'seed': seed,
             'budget': expected['budget'], 'threads': threads, 'env_slots': env_slots,
             'env_timeout': env_timeout, 'contact_forces': contact_forces,

@@ -11,14 +11,24 @@ No master is needed: a bad argument stops roslaunch while it reads the launch fi
 would start one (each run gets its own port all the same, in case it did).
 """
 import os
+import shutil
 import socket
 import subprocess
+import tempfile
 import unittest
 
 import yaml
 
 PKG_DIR = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-TASKS = sorted(f[:-len('.yaml')] for f in os.listdir(os.path.join(PKG_DIR, 'config', 'tasks')) if f.endswith('.yaml'))
+# the per-task trainer overrides that train.launch loads for a built-in task
+TASK_CONFIGS = sorted(f[:-len('.yaml')] for f in os.listdir(os.path.join(PKG_DIR, 'config', 'tasks'))
+                      if f.endswith('.yaml'))
+ENV_SERVER = subprocess.check_output(['catkin_find', '--first-only', 'mujoco_env_server', 'env_server'],
+                                     universal_newlines=True).strip()
+# the task ids, from the env server's registry (their one source)
+TASKS = subprocess.check_output([ENV_SERVER, '--list-tasks'], universal_newlines=True).split()
+EXAMPLE = os.path.join(subprocess.check_output(['rospack', 'find', 'mujoco_env_server'], universal_newlines=True).strip(),
+                       'models', 'examples', 'wheeled_cart.yaml')
 ALGOS = ['cem_sac', 'sac', 'cem', 'cem_td3']
 PROFILES = ['paper', 'reference_code']
 
@@ -64,6 +74,27 @@ class TypoInAnArgument(unittest.TestCase):
         rc, out = roslaunch('cemsac_ros', 'evaluate.launch', 'env:=hopper-v3', 'checkpoint:=/nonexistent.ckpt')
         self.assertNamesArgument(rc, out, 'evaluate.launch: env:=hopper-v3 is not a task; valid values:', TASKS)
 
+    def test_bad_task_file_is_named_with_the_loaders_message(self):
+        work = tempfile.mkdtemp()
+        try:
+            bad = os.path.join(work, 'robot.yaml')
+            with open(bad, 'w') as f:
+                f.write('model: %s\nreward:\n  forward: {body: chassis, axes: x}\n'
+                        % EXAMPLE.replace('.yaml', '.xml'))
+            rc, out = roslaunch('cemsac_ros', 'train.launch', 'env:=' + bad)
+            self.assertNotEqual(rc, 0, out)
+            self.assertIn('train.launch: env:=%s: task file %s, line 3: reward.forward.axes: unknown key '
+                          '(did you mean reward.forward.axis?)' % (bad, bad), out)
+            # relative to the directory roslaunch was started in
+            p = subprocess.run(['roslaunch', '-p', str(free_port()), 'cemsac_ros', 'evaluate.launch',
+                                'env:=missing.yaml', 'checkpoint:=/x.ckpt'], cwd=work,
+                               env=dict(os.environ, ROS_HOSTNAME='localhost', PWD=work), stdout=subprocess.PIPE,
+                               stderr=subprocess.STDOUT, universal_newlines=True, timeout=60)
+            self.assertNotEqual(p.returncode, 0, p.stdout)
+            self.assertIn('task file %s/missing.yaml not found' % work, p.stdout)
+        finally:
+            shutil.rmtree(work)
+
     def test_transport(self):
         rc, out = roslaunch('cemsac_ros', 'train.launch', 'transport:=nodlet')
         self.assertNamesArgument(rc, out, 'train.launch: transport:=nodlet is not a transport', ('nodelet', 'service'))
@@ -77,14 +108,17 @@ class ValidArguments(unittest.TestCase):
 
     def test_every_algo_profile_and_task_passes_the_check(self):
         self.assertEqual(len(TASKS), 8)
+        # train.launch loads the trainer overrides of every built-in task
+        self.assertEqual(sorted(TASKS), TASK_CONFIGS)
         exe = os.path.join(PKG_DIR, 'scripts', 'check_launch_args')
         trainer = subprocess.check_output(['catkin_find', '--first-only', 'cemsac_ros', 'cemsac_trainer'],
                                           universal_newlines=True).strip()
-        tasks = os.path.join(PKG_DIR, 'config', 'tasks')
-        # every algo with every profile, every task (with one algo: the checks are independent)
+        # every algo with every profile, every task (with one algo: the checks are independent),
+        # and a task file
         cases = [(a, p, 'Hopper-v3') for a in ALGOS for p in PROFILES] + [('cem_sac', 'paper', e) for e in TASKS]
+        cases.append(('sac', 'reference_code', EXAMPLE))
         for algo, profile, env in cases:
-            p = subprocess.run([exe, 'train.launch', '--tasks', tasks, '--trainer', trainer, 'algo:=' + algo,
+            p = subprocess.run([exe, 'train.launch', '--env-server', ENV_SERVER, '--trainer', trainer, 'algo:=' + algo,
                                 'profile:=' + profile, 'env:=' + env], stdout=subprocess.PIPE,
                                stderr=subprocess.PIPE, universal_newlines=True)
             self.assertEqual(p.returncode, 0, p.stderr)
@@ -106,6 +140,26 @@ class ValidArguments(unittest.TestCase):
         rc, out, err = dump_params('train.launch', 'env:=Hopper-v3', 'transport:=service')
         self.assertEqual(rc, 0, err)
         self.assertEqual(yaml.safe_load(out)['/cemsac_trainer/transport'], 'service')
+
+    def test_train_launch_takes_a_task_file(self):
+        rc, out, err = dump_params('train.launch', 'env:=' + EXAMPLE, 'algo:=sac')
+        self.assertEqual(rc, 0, err)
+        params = yaml.safe_load(out)
+        # the server reads the file; the trainer takes the task id from the server
+        self.assertEqual(params['/env/task_file'], EXAMPLE)
+        self.assertNotIn('/env/env', params)
+        self.assertEqual(params['/cemsac_trainer/env'], '')
+        # no per-task overrides are loaded: the budget is the algorithm file's
+        self.assertEqual(params['/cemsac_trainer/budget'], 1000000)
+        # a relative path is taken from the directory roslaunch runs in
+        p = subprocess.run(['roslaunch', '--dump-params', 'cemsac_ros', 'evaluate.launch',
+                            'env:=' + os.path.basename(EXAMPLE), 'checkpoint:=/tmp/run.ckpt'],
+                           cwd=os.path.dirname(EXAMPLE), env=dict(os.environ, PWD=os.path.dirname(EXAMPLE)),
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, universal_newlines=True, timeout=60)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        params = yaml.safe_load(p.stdout)
+        self.assertEqual(params['/env/task_file'], EXAMPLE)
+        self.assertEqual(params['/cemsac_evaluate/env'], '')
 
     def test_evaluate_launch_loads_with_a_valid_env(self):
         rc, out, err = dump_params('evaluate.launch', 'env:=Ant-v3', 'checkpoint:=/tmp/run.ckpt')

@@ -11,6 +11,8 @@
 #include <cemsac_msgs/EpisodeSummary.h>
 #include <cemsac_common/ros_param_source.hpp>
 
+#include "mujoco_env_server/task_file.hpp"
+
 namespace cemsac::env {
 namespace {
 
@@ -33,8 +35,19 @@ std::string firstNonFinite(const std::vector<double>& v, const char* name) {
 }  // namespace
 
 void EnvServerConfig::validate() const {
-  if (env_id.empty()) throw std::invalid_argument("parameter ~env is required: one of " + validIds());
-  findTaskSpec(env_id);  // throws with the list of valid ids
+  if (env_id.empty() && task_file.empty()) {
+    throw std::invalid_argument("parameter ~env is required: one of " + validIds() +
+                                ", or a task file (~task_file or ~env ending in .yaml)");
+  }
+  if (!env_id.empty() && !task_file.empty()) {
+    throw std::invalid_argument("parameters ~env (" + env_id + ") and ~task_file (" + task_file +
+                                ") are both set: give one (a task file names its own task id)");
+  }
+  if (!task_file.empty() && !isTaskFilePath(task_file)) {
+    throw std::invalid_argument("parameter ~task_file must name a .yaml or .yml file, got '" + task_file + "'");
+  }
+  // a task file is checked when it loads (its own messages name the key and the line)
+  if (task_file.empty() && !isTaskFilePath(env_id)) findTaskSpec(env_id);  // throws with the valid ids
   common::checkInRange("num_envs", num_envs, 1, kMaxSlots);
   common::checkAtLeast<int64_t>("seed", seed, 0);
   common::checkInRange("threads", threads, 0, kMaxThreads, kThreadsNote);
@@ -44,8 +57,12 @@ EnvServerConfig EnvServerConfig::fromParameters(const ros::NodeHandle& pnh) {
   common::ParamReader params =
       common::rosParamReader(pnh, "env_server", "`roslaunch mujoco_env_server env_server.launch --ros-args`");
   EnvServerConfig c;
-  const std::optional<std::string> env = params.text("env", "the task id: one of " + validIds());
+  const std::optional<std::string> env =
+      params.text("env", "the task id: one of " + validIds() + ", or a task file (*.yaml)");
   if (env) c.env_id = *env;
+  const std::optional<std::string> task_file =
+      params.text("task_file", "a task file (*.yaml: your robot's model, reward, observation; docs/task_files.md)");
+  if (task_file) c.task_file = *task_file;
   if (auto n = params.integer("num_envs", "the number of env slots, 1..1024", 1, kMaxSlots)) {
     c.num_envs = static_cast<int>(*n);
   }
@@ -64,8 +81,9 @@ EnvServerConfig EnvServerConfig::fromParameters(const ros::NodeHandle& pnh) {
   c.view = ViewConfig::read(params, c.num_envs);
   // after every read, so that a typo of a key (_evn:=Hopper-v3) is named as one
   params.rejectUnknown();
-  if (!env) {
-    throw std::invalid_argument("parameter ~env is required (for example _env:=Hopper-v3): one of " + validIds());
+  if (!env && !task_file) {
+    throw std::invalid_argument("parameter ~env is required (for example _env:=Hopper-v3): one of " + validIds() +
+                                "; or give a task file: _task_file:=my_robot.yaml");
   }
   c.validate();
   return c;
@@ -73,7 +91,12 @@ EnvServerConfig EnvServerConfig::fromParameters(const ros::NodeHandle& pnh) {
 
 EnvServerNode::EnvServerNode(const ros::NodeHandle& pnh, const EnvServerConfig& config) : pnh_(pnh), config_(config) {
   config_.validate();
-  const LoadedTask task = loadTask(config_.env_id);
+  const std::string source = config_.taskSource();
+  const LoadedTask task = loadTask(source);
+  // a task file names its own id: the node serves and reports that one (config_ is not
+  // validated again: it now holds both the id and the file)
+  config_.env_id = task.task->spec().id;
+  config_.task_file = isTaskFilePath(source) ? source : "";
   pool_ = std::make_unique<EnvPool>(task, config_.num_envs, EnvOptions{config_.contact_forces},
                                     static_cast<uint64_t>(config_.seed), config_.threads);
   info_.resize(pool_->env(0).infoDim());
@@ -94,10 +117,12 @@ void EnvServerNode::advertise() {
   view_ = SlotView::create(pnh_, config_.view, pool_->env(0));
 
   const Env& e = pool_->env(0);
+  const std::string from = config_.task_file.empty() ? "" : " from task file " + config_.task_file;
   ROS_INFO(
-      "env_server: serving %s (MuJoCo %s) with %d slot(s) on %d thread(s), seed %ld, contact_forces=%s, "
+      "env_server: serving %s%s (MuJoCo %s) with %d slot(s) on %d thread(s), seed %ld, contact_forces=%s, "
       "observation %d, action %d, dt %g",
-      config_.env_id.c_str(), mujocoVersionString().c_str(), pool_->size(), pool_->threads(),
+      config_.env_id.c_str(), from.c_str(),
+      mujocoVersionString().c_str(), pool_->size(), pool_->threads(),
       static_cast<long>(config_.seed), toString(config_.contact_forces).c_str(), e.observationDim(), e.actionDim(),
       e.dt());
 }
@@ -312,7 +337,8 @@ std::string EnvServerNode::claim(const std::string& caller) {
   if (!user_.empty() && nodeAlive(user_)) {
     return "this env server's slots are in use by " + user_ +
            " (a second trainer would step the first one's episodes): start an env server of its own for " + caller +
-           " (rosrun mujoco_env_server env_server __name:=env2 _env:=" + config_.env_id +
+           " (rosrun mujoco_env_server env_server __name:=env2 " +
+           (config_.task_file.empty() ? "_env:=" + config_.env_id : "_task_file:=" + config_.task_file) +
            ") and set the client's ~env_server to it";
   }
   if (!user_.empty()) ROS_INFO("env_server: %s is gone; its slots go to %s", user_.c_str(), caller.c_str());

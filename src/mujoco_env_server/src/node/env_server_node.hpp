@@ -35,7 +35,8 @@ struct EnvServerConfig {
   static constexpr int kMaxSlots = 1024, kMaxThreads = 256;
   static constexpr const char* kThreadsNote = "0 = one per core, at most num_envs";
 
-  std::string env_id;                                        // ~env, required
+  std::string env_id;     // ~env: a task id, or a task file (*.yaml); this or ~task_file is required
+  std::string task_file;  // ~task_file: a task file (docs/task_files.md); "" = none
   int num_envs = 1;                                          // ~num_envs, 1..kMaxSlots
   int64_t seed = 0;                                          // ~seed, >= 0
   ContactForces contact_forces = ContactForces::kBenchmark;  // ~contact_forces
@@ -45,6 +46,8 @@ struct EnvServerConfig {
 
   // Throws std::invalid_argument naming the parameter and the allowed values.
   void validate() const;
+  // What loadTask() loads: the task file (given as ~task_file or as ~env), else the task id.
+  const std::string& taskSource() const { return task_file.empty() ? env_id : task_file; }
   // Reads the private parameters (the view's too) with the strict reader of cemsac_common;
   // throws std::invalid_argument on a missing, bad or unknown one.
   static EnvServerConfig fromParameters(const ros::NodeHandle& pnh);
