@@ -141,6 +141,12 @@ if(CATKIN_ENABLE_TESTING)
   # an env server of our own in Python (examples/point_reach_env, cemsac_env.EnvServer): its
   # contract answers, and SAC and CEM-SAC learn its task with nothing of the MuJoCo task list
   add_rostest(test/node/python_env.test DEPENDENCIES cemsac_trainer)
+  # a robot of one's own from a task file (mujoco_env_server's models/examples/): CEM-SAC learns
+  # it through train.launch env:=FILE (the README's example on a CI budget, about 30 s) and
+  # evaluate.launch replays it
+  add_rostest(test/node/task_file.test DEPENDENCIES cemsac_trainer cemsac_evaluate cemsac_ros_nodelets
+              cemsac_nodelet_manager env_server mujoco_env_server_nodelet)
+  set_tests_properties(_ctest_cemsac_ros_rostest_test_node_task_file.test PROPERTIES LABELS "learning")
   # train.launch transport:=nodelet against transport:=service: the same runs, bit for bit, for
   # the four algorithms; the nodelet manager's exit status; SIGINT
   add_rostest(test/node/transport.test DEPENDENCIES cemsac_trainer cemsac_ros_nodelets cemsac_nodelet_manager

@@ -63,6 +63,33 @@ class SpecTest(unittest.TestCase):
         s = self._spec({'tasks': ['InvertedPendulum-v2'], 'algorithms': ['cem'], 'seeds': 1})
         self.assertEqual(s.runs(self.tmp)[0]['budget'], 25000)  # config/tasks/...yaml
 
+    def test_task_files_are_tasks(self):
+        # a task file relative to the spec, beside a built-in task: runs under the file's id,
+        # launched with the file's absolute path, and without per-task trainer overrides
+        robot = os.path.join(self.tmp, 'robots', 'cart.yaml')
+        os.makedirs(os.path.dirname(robot))
+        with open(robot, 'w') as f:
+            f.write('id: MyCart-v1\nmodel: cart.xml\nreward: {ctrl_cost: {weight: 1}}\n')
+        s = self._spec(self.base(tasks=['InvertedPendulum-v2', 'robots/cart.yaml'], budget=None))
+        runs = s.runs(os.path.join(self.tmp, 'out'))
+        cart = [r for r in runs if r['env'] == 'MyCart-v1']
+        self.assertEqual(len(cart), 2)
+        self.assertEqual(cart[0]['env_arg'], robot)
+        self.assertEqual(cart[0]['expected']['budget'], 1000000)
+        self.assertTrue(cart[0]['bag'].endswith('/out/MyCart-v1/sac_reference_code/s0.bag'))
+        pendulum = next(r for r in runs if r['env'] == 'InvertedPendulum-v2')
+        self.assertEqual((pendulum['env_arg'], pendulum['expected']['budget']), ('InvertedPendulum-v2', 25000))
+        # an arm may name it too, as written or by id
+        s = self._spec({'tasks': ['Hopper-v3', 'robots/cart.yaml'], 'seeds': 1,
+                        'arms': [{'name': 'a', 'algo': 'sac', 'tasks': ['robots/cart.yaml']}]})
+        self.assertEqual([r['env'] for r in s.runs(self.tmp)], ['MyCart-v1'])
+        # a file without an id runs under its file name; a missing one is named
+        with open(os.path.join(self.tmp, 'walker.yml'), 'w') as f:
+            f.write('model: w.xml\nreward: {ctrl_cost: {weight: 1}}\n')
+        self.assertEqual(self._spec(self.base(tasks=['walker.yml'])).runs(self.tmp)[0]['env'], 'walker')
+        self._refused(self.base(tasks=['Hopper-v3', 'gone.yaml']), 'tasks[1]: task file', 'gone.yaml')
+        self._refused(self.base(tasks=['robots/cart.yaml', robot]), 'two entries name the same task id')
+
     def test_arms_and_overrides(self):
         override = os.path.join(self.tmp, 'warm.yaml')
         with open(override, 'w') as f:
