@@ -159,6 +159,29 @@ TEST(TaskFile, ReproductionTestDetectsAChangedWeight) {
             0);
 }
 
+// position: com with body: world is Humanoid-v3's mass centre, bit for bit (its observation is
+// beyond the vocabulary, so the trajectories cannot be compared whole)
+TEST(TaskFile, ComOfTheWorldIsHumanoidsMassCentre) {
+  ScratchDir dir;
+  const LoadedTask file = loadTaskFile(dir.write(
+      "h.yaml", "model: " + kModelDir + "/humanoid.xml\nreward:\n  forward: {body: world, position: com, weight: 1.25}\n"));
+  const LoadedTask builtin = loadTask("Humanoid-v3");
+  const mjModel* m = builtin.model.get();
+  DataPtr d = makeData(m);
+  Rng rng(5);
+  for (int k = 0; k < 20; ++k) {
+    mj_resetData(m, d.get());
+    for (int i = 0; i < m->nq; ++i) d->qpos[i] += rng.uniform(-0.3, 0.3);
+    mj_forward(m, d.get());
+    const double a = builtin.task->trackedPosition(m, d.get()), b = file.task->trackedPosition(m, d.get());
+    EXPECT_EQ(std::memcmp(&a, &b, sizeof(double)), 0) << a << " " << b;
+  }
+  // a subtree's mass centre is its own: a thigh's is not the whole model's
+  const LoadedTask thigh = loadTaskFile(dir.write(
+      "t.yaml", "model: " + kModelDir + "/humanoid.xml\nreward:\n  forward: {body: right_thigh, position: com}\n"));
+  EXPECT_NE(thigh.task->trackedPosition(m, d.get()), builtin.task->trackedPosition(m, d.get()));
+}
+
 // Defaults: the id is the file name, the info keys follow the components present.
 TEST(TaskFile, DefaultsAndInfoKeys) {
   ScratchDir dir;
