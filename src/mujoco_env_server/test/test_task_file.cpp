@@ -137,12 +137,13 @@ TEST_P(TaskFileReproduces, TheBuiltinTaskBitForBit) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Builtins, TaskFileReproduces,
-    ::testing::Values(Reproduction{"Hopper-v3", "hopper.yaml", ContactForces::kBenchmark},
-                      Reproduction{"Walker2d-v3", "walker2d.yaml", ContactForces::kBenchmark},
-                      Reproduction{"Ant-v3", "ant.yaml", ContactForces::kComputed}),
-    [](const auto& info) { return std::string(info.param.file).substr(0, std::string(info.param.file).find('.')); });
+INSTANTIATE_TEST_SUITE_P(Builtins, TaskFileReproduces,
+                         ::testing::Values(Reproduction{"Hopper-v3", "hopper.yaml", ContactForces::kBenchmark},
+                                           Reproduction{"Walker2d-v3", "walker2d.yaml", ContactForces::kBenchmark},
+                                           Reproduction{"Ant-v3", "ant.yaml", ContactForces::kComputed}),
+                         [](const auto& info) {
+                           return std::string(info.param.file).substr(0, std::string(info.param.file).find('.'));
+                         });
 
 // The comparison can fail: one weight off in the 4th digit changes the rewards.
 TEST(TaskFile, ReproductionTestDetectsAChangedWeight) {
@@ -164,7 +165,8 @@ TEST(TaskFile, ReproductionTestDetectsAChangedWeight) {
 TEST(TaskFile, ComOfTheWorldIsHumanoidsMassCentre) {
   ScratchDir dir;
   const LoadedTask file = loadTaskFile(dir.write(
-      "h.yaml", "model: " + kModelDir + "/humanoid.xml\nreward:\n  forward: {body: world, position: com, weight: 1.25}\n"));
+      "h.yaml",
+      "model: " + kModelDir + "/humanoid.xml\nreward:\n  forward: {body: world, position: com, weight: 1.25}\n"));
   const LoadedTask builtin = loadTask("Humanoid-v3");
   const mjModel* m = builtin.model.get();
   DataPtr d = makeData(m);
@@ -272,9 +274,9 @@ TEST(TaskFileErrors, BadRangeIsNamedWithItsLine) {
 
 TEST(TaskFileErrors, ModelThatDoesNotCompileGivesMujocosMessage) {
   ScratchDir dir;
-  const std::string model = dir.write("broken.xml", "<mujoco>\n  <worldbody>\n    <bodyy/>\n  </worldbody>\n</mujoco>\n");
-  const std::string msg =
-      loadError(dir.write("t.yaml", "model: broken.xml\nreward:\n  ctrl_cost: {weight: 0.1}\n"));
+  const std::string model =
+      dir.write("broken.xml", "<mujoco>\n  <worldbody>\n    <bodyy/>\n  </worldbody>\n</mujoco>\n");
+  const std::string msg = loadError(dir.write("t.yaml", "model: broken.xml\nreward:\n  ctrl_cost: {weight: 0.1}\n"));
   EXPECT_NE(msg.find("line 1: model: cannot compile model"), std::string::npos) << msg;
   // MuJoCo's own words, with the XML line
   EXPECT_NE(msg.find("bodyy"), std::string::npos) << msg;
@@ -286,11 +288,11 @@ TEST(TaskFileErrors, ModelThatDoesNotCompileGivesMujocosMessage) {
 
 TEST(TaskFileErrors, WrongTypesAndValuesAreNamed) {
   ScratchDir dir;
-  const std::string type = loadError(
-      dir.write("t.yaml", "model: " + kModelDir + "/hopper.xml\nframe_skip: four\nreward:\n  ctrl_cost: {weight: 1}\n"));
+  const std::string type = loadError(dir.write(
+      "t.yaml", "model: " + kModelDir + "/hopper.xml\nframe_skip: four\nreward:\n  ctrl_cost: {weight: 1}\n"));
   EXPECT_NE(type.find("line 2: frame_skip: must be an integer (got 'four')"), std::string::npos) << type;
-  const std::string skip =
-      loadError(dir.write("s.yaml", "model: " + kModelDir + "/hopper.xml\nframe_skip: 0\nreward:\n  ctrl_cost: {weight: 1}\n"));
+  const std::string skip = loadError(
+      dir.write("s.yaml", "model: " + kModelDir + "/hopper.xml\nframe_skip: 0\nreward:\n  ctrl_cost: {weight: 1}\n"));
   EXPECT_NE(skip.find("line 2: frame_skip: is 0 but must be >= 1"), std::string::npos) << skip;
   const std::string noise = loadError(dir.write(
       "n.yaml", hopperFile("  ctrl_cost: {weight: 1}\n", "reset_noise: {distribution: gaussian, scale: 0.1}\n")));

@@ -61,9 +61,9 @@ struct ForwardReward {
 // reward.healthy: paid on every step while healthy, and on every step (the terminal one
 // included) when unhealthy states terminate, as gym pays it. Info key reward_survive.
 struct HealthyReward {
-  std::string body;      // the body whose height and angle are checked
-  double reward = 1.0;   // the bonus per step
-  bool terminate = true;  // an unhealthy state ends the episode (terminated)
+  std::string body;              // the body whose height and angle are checked
+  double reward = 1.0;           // the bonus per step
+  bool terminate = true;         // an unhealthy state ends the episode (terminated)
   std::optional<Range> z_range;  // the body's height, read as position says
   PositionSource z_position = PositionSource::kJoint;
   std::optional<Range> angle_range;  // qpos of the body's hinge joint (or of angle_joint)
@@ -97,18 +97,18 @@ struct ObservationLayout {
 // The parsed file. The only copy of each default; validate() checks what needs no model,
 // bind-time checks (loadTaskFile) what needs it.
 struct TaskFile {
-  std::string path;   // the file as given
-  std::string id;     // id: the env_id the server reports (default: the file name without .yaml)
-  std::string model;  // model: the MJCF path, resolved against the file's directory
+  std::string path;              // the file as given
+  std::string id;                // id: the env_id the server reports (default: the file name without .yaml)
+  std::string model;             // model: the MJCF path, resolved against the file's directory
   int frame_skip = 1;            // frame_skip: mj_step calls per env step, >= 1
   int max_episode_steps = 1000;  // max_episode_steps: the time limit (truncation), >= 1
   ResetNoise reset_noise = ResetNoise::kUniform;  // reset_noise.distribution
   double reset_noise_scale = 0.0;                 // reset_noise.scale, >= 0
-  std::optional<ForwardReward> forward;       // reward.forward
-  std::optional<HealthyReward> healthy;       // reward.healthy
-  std::optional<CtrlCost> ctrl_cost;          // reward.ctrl_cost
-  std::optional<ContactCost> contact_cost;    // reward.contact_cost
-  ObservationLayout observation;              // observation
+  std::optional<ForwardReward> forward;           // reward.forward
+  std::optional<HealthyReward> healthy;           // reward.healthy
+  std::optional<CtrlCost> ctrl_cost;              // reward.ctrl_cost
+  std::optional<ContactCost> contact_cost;        // reward.contact_cost
+  ObservationLayout observation;                  // observation
 
   // Line (1-based) of each key as written ("reward.healthy.z_range"), for messages; 0 unknown.
   std::map<std::string, int> lines;

@@ -4,12 +4,12 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <sys/stat.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <initializer_list>
 #include <memory>
-#include <sys/stat.h>
 #include <vector>
 
 namespace cemsac::env {
@@ -18,8 +18,8 @@ namespace {
 // ---------------------------------------------------------------------------------------------
 // the vocabulary: the keys each mapping accepts
 
-const std::vector<std::string> kTopKeys = {"id", "model", "frame_skip", "max_episode_steps", "reset_noise", "reward",
-                                           "observation"};
+const std::vector<std::string> kTopKeys = {"id",          "model",  "frame_skip", "max_episode_steps",
+                                           "reset_noise", "reward", "observation"};
 const std::vector<std::string> kNoiseKeys = {"distribution", "scale"};
 const std::vector<std::string> kRewardKeys = {"forward", "healthy", "ctrl_cost", "contact_cost"};
 const std::vector<std::string> kForwardKeys = {"body", "axis", "weight", "position"};
@@ -139,8 +139,8 @@ class Reader {
   // [lo, hi] with lo < hi; either may be .inf / -.inf.
   Range range(const YAML::Node& node, const std::string& key) const {
     if (!node.IsSequence() || node.size() != 2) {
-      fail(key, "must be a range [lo, hi] of two numbers with lo < hi (-.inf/.inf for no bound; got " +
-                    describe(node) + ")");
+      fail(key, "must be a range [lo, hi] of two numbers with lo < hi (-.inf/.inf for no bound; got " + describe(node) +
+                    ")");
     }
     Range r{number(node[0], key), number(node[1], key)};
     if (std::isnan(r.lo) || std::isnan(r.hi) || !(r.lo < r.hi)) {
@@ -163,8 +163,10 @@ class Reader {
     if (p == "joint") return PositionSource::kJoint;
     if (p == "frame") return PositionSource::kFrame;
     if (p == "com") return PositionSource::kCom;
-    fail(key, "must be joint (the qpos of the body's free or slide joint), frame (its xpos) or com (its subtree's "
-              "mass centre); got '" + p + "'");
+    fail(key,
+         "must be joint (the qpos of the body's free or slide joint), frame (its xpos) or com (its subtree's "
+         "mass centre); got '" +
+             p + "'");
   }
 
  private:
@@ -217,7 +219,10 @@ class FileTask : public Task {
  public:
   FileTask(TaskSpec spec, std::vector<std::string> keys, const TaskFile& file, std::optional<PositionReader> forward,
            std::optional<PositionReader> z, int angle_adr)
-      : Task(std::move(spec), std::move(keys)), f_(file), forward_(std::move(forward)), z_(std::move(z)),
+      : Task(std::move(spec), std::move(keys)),
+        f_(file),
+        forward_(std::move(forward)),
+        z_(std::move(z)),
         angle_adr_(angle_adr) {}
 
   double trackedPosition(const mjModel* m, const mjData* d) const override {
@@ -328,15 +333,15 @@ class Binder {
     const int id = mj_name2id(m_, mjOBJ_BODY, name.c_str());
     if (id < 0) {
       std::vector<std::string> names;
-      for (int b = 0; b < m_->nbody; ++b) names.push_back(mj_id2name(m_, mjOBJ_BODY, b) ? mj_id2name(m_, mjOBJ_BODY, b) : "");
+      for (int b = 0; b < m_->nbody; ++b)
+        names.push_back(mj_id2name(m_, mjOBJ_BODY, b) ? mj_id2name(m_, mjOBJ_BODY, b) : "");
       throw TaskFileError(f_.where(key) + "the model " + f_.model + " has no body named '" + name +
                           "'; its bodies: " + joined(names));
     }
     return id;
   }
 
-  PositionReader position(const std::string& body_name, int axis, PositionSource source,
-                          const std::string& key) const {
+  PositionReader position(const std::string& body_name, int axis, PositionSource source, const std::string& key) const {
     PositionReader r;
     r.source = source;
     r.axis = axis;
@@ -349,7 +354,8 @@ class Binder {
       }
       double mass = 0.0;
       for (int b : r.subtree) mass += m_->body_mass[b];
-      if (!(mass > 0.0)) throw TaskFileError(f_.where(key + ".body") + "body '" + body_name + "' and its subtree have no mass");
+      if (!(mass > 0.0))
+        throw TaskFileError(f_.where(key + ".body") + "body '" + body_name + "' and its subtree have no mass");
     } else if (source == PositionSource::kJoint) {
       static const char* kAxis = "xyz";
       for (int j = m_->body_jntadr[r.body]; j >= 0 && j < m_->body_jntadr[r.body] + m_->body_jntnum[r.body]; ++j) {
@@ -358,14 +364,16 @@ class Binder {
           break;
         }
         const mjtNum* ax = m_->jnt_axis + 3 * j;
-        if (m_->jnt_type[j] == mjJNT_SLIDE && ax[axis] == 1.0 && ax[(axis + 1) % 3] == 0.0 && ax[(axis + 2) % 3] == 0.0) {
+        if (m_->jnt_type[j] == mjJNT_SLIDE && ax[axis] == 1.0 && ax[(axis + 1) % 3] == 0.0 &&
+            ax[(axis + 2) % 3] == 0.0) {
           r.qpos_adr = m_->jnt_qposadr[j];
           break;
         }
       }
       if (r.qpos_adr < 0) {
-        throw TaskFileError(f_.where(key + ".body") + "body '" + body_name + "' has no free joint and no slide joint along " +
-                            kAxis[axis] + " (axis \"" + std::string(1, kAxis[axis]) +
+        throw TaskFileError(f_.where(key + ".body") + "body '" + body_name +
+                            "' has no free joint and no slide joint along " + kAxis[axis] + " (axis \"" +
+                            std::string(1, kAxis[axis]) +
                             "\"), which position: joint reads; use position: frame (the body's xpos) or com");
       }
     }
@@ -376,7 +384,9 @@ class Binder {
     const int b = body(h.body, "reward.healthy.body");
     if (!h.angle_joint.empty()) {
       const int j = mj_name2id(m_, mjOBJ_JOINT, h.angle_joint.c_str());
-      if (j < 0) throw TaskFileError(f_.where("reward.healthy.angle_joint") + "the model has no joint named '" + h.angle_joint + "'");
+      if (j < 0)
+        throw TaskFileError(f_.where("reward.healthy.angle_joint") + "the model has no joint named '" + h.angle_joint +
+                            "'");
       if (m_->jnt_type[j] != mjJNT_HINGE) {
         throw TaskFileError(f_.where("reward.healthy.angle_joint") + "joint '" + h.angle_joint +
                             "' is not a hinge joint: angle_range reads a hinge's qpos (radians)");
@@ -388,7 +398,8 @@ class Binder {
       if (m_->jnt_type[j] == mjJNT_HINGE) found = j, ++count;
     }
     if (count != 1) {
-      throw TaskFileError(f_.where("reward.healthy.angle_range") + "body '" + h.body + "' has " + std::to_string(count) +
+      throw TaskFileError(f_.where("reward.healthy.angle_range") + "body '" + h.body + "' has " +
+                          std::to_string(count) +
                           " hinge joints; angle_range reads the body's only hinge joint: name it with angle_joint");
     }
     return m_->jnt_qposadr[found];
@@ -452,7 +463,8 @@ void TaskFile::validate() const {
   }
   if (observation.qpos_skip < 0) fail("observation.qpos_skip", "must be >= 0");
   if (observation.qvel_clip && !(*observation.qvel_clip > 0.0)) {
-    fail("observation.qvel_clip", "must be > 0 (qvel is clipped into [-qvel_clip, qvel_clip]); leave it out for no clip");
+    fail("observation.qvel_clip",
+         "must be > 0 (qvel is clipped into [-qvel_clip, qvel_clip]); leave it out for no clip");
   }
   if (observation.cfrc_ext_clip && !observation.cfrc_ext) {
     fail("observation.cfrc_ext_clip", "is set but cfrc_ext is false: set cfrc_ext: true or drop the clip");
@@ -471,7 +483,8 @@ TaskFile parseTaskFile(const std::string& path) {
   try {
     root = YAML::LoadFile(path);
   } catch (const YAML::ParserException& e) {
-    throw TaskFileError("task file " + path + ", line " + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
+    throw TaskFileError("task file " + path + ", line " + std::to_string(e.mark.line + 1) +
+                        ": not valid YAML: " + e.msg);
   } catch (const YAML::Exception& e) {
     throw TaskFileError("task file " + path + ": cannot read it: " + e.what());
   }
@@ -493,8 +506,10 @@ TaskFile parseTaskFile(const std::string& path) {
       } else if (dist == "uniform_normal") {
         f.reset_noise = ResetNoise::kUniformNormal;
       } else {
-        r.fail("reset_noise.distribution", "must be uniform (qpos and qvel += U(-scale, scale)) or uniform_normal "
-                                           "(qpos += U(-scale, scale), qvel += scale * N(0, 1)); got '" + dist + "'");
+        r.fail("reset_noise.distribution",
+               "must be uniform (qpos and qvel += U(-scale, scale)) or uniform_normal "
+               "(qpos += U(-scale, scale), qvel += scale * N(0, 1)); got '" +
+                   dist + "'");
       }
     }
     if (n["scale"]) f.reset_noise_scale = r.number(n["scale"], "reset_noise.scale");
@@ -568,7 +583,8 @@ LoadedTask loadTaskFile(const std::string& path) {
     throw TaskFileError(f.where("model") + e.what());
   }
   const mjModel* m = loaded.model.get();
-  if (m->nu <= 0) throw TaskFileError(f.where("model") + "the model " + f.model + " has no actuators: nothing to control");
+  if (m->nu <= 0)
+    throw TaskFileError(f.where("model") + "the model " + f.model + " has no actuators: nothing to control");
 
   // resolve every name the file uses, and the kinds of joints the vocabulary reads
   Binder bind(f, m);
@@ -608,8 +624,7 @@ LoadedTask loadTaskFile(const std::string& path) {
   spec.max_episode_steps = f.max_episode_steps;
   spec.reset_noise = f.reset_noise;
   spec.reset_noise_scale = f.reset_noise_scale;
-  spec.observation_dim =
-      (m->nq - f.observation.qpos_skip) + m->nv + (f.observation.cfrc_ext ? 6 * m->nbody : 0);
+  spec.observation_dim = (m->nq - f.observation.qpos_skip) + m->nv + (f.observation.cfrc_ext ? 6 * m->nbody : 0);
   if (spec.observation_dim < 1) {
     throw TaskFileError(f.where("observation.qpos_skip") + "leaves an empty observation");
   }

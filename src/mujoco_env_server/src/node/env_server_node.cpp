@@ -121,8 +121,7 @@ void EnvServerNode::advertise() {
   ROS_INFO(
       "env_server: serving %s%s (MuJoCo %s) with %d slot(s) on %d thread(s), seed %ld, contact_forces=%s, "
       "observation %d, action %d, dt %g",
-      config_.env_id.c_str(), from.c_str(),
-      mujocoVersionString().c_str(), pool_->size(), pool_->threads(),
+      config_.env_id.c_str(), from.c_str(), mujocoVersionString().c_str(), pool_->size(), pool_->threads(),
       static_cast<long>(config_.seed), toString(config_.contact_forces).c_str(), e.observationDim(), e.actionDim(),
       e.dt());
 }

@@ -37,8 +37,8 @@ struct EnvServerConfig {
 
   std::string env_id;     // ~env: a task id, or a task file (*.yaml); this or ~task_file is required
   std::string task_file;  // ~task_file: a task file (docs/task_files.md); "" = none
-  int num_envs = 1;                                          // ~num_envs, 1..kMaxSlots
-  int64_t seed = 0;                                          // ~seed, >= 0
+  int num_envs = 1;       // ~num_envs, 1..kMaxSlots
+  int64_t seed = 0;       // ~seed, >= 0
   ContactForces contact_forces = ContactForces::kBenchmark;  // ~contact_forces
   bool publish_state = true;                                 // ~publish_state
   int threads = 0;                                           // ~threads, 0 = min(num_envs, cores)
