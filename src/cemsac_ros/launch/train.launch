@@ -10,7 +10,7 @@
   <arg name="profile" default="reference_code" doc="reference_code (the published code's defaults, budget rule and update switch; the default; not known to be what produced Table III, see docs/deviations.md) or paper (the paper's text and Table II)"/>
   <arg name="seed" default="0" doc="root seed of the run (>= 0)"/>
   <!-- (not empty defaults: roslaunch lists an arg with an empty default as required) -->
-  <arg name="budget" default="config" doc="interaction steps; config: the configuration's (1e6, or the task file's)"/>
+  <arg name="budget" default="config" doc="interaction steps; config: the configuration's (1e6, or config/tasks/ENV.yaml's)"/>
   <arg name="bag" default="auto" doc="run bag path; auto: ~/.ros/cemsac/ENV_ALGO_sSEED_TIME.bag (its checkpoint .ckpt sits beside it)"/>
   <arg name="record" default="true" doc="record the run bag"/>
   <arg name="resume" default="false" doc="continue from the checkpoint of bag:= (or of the newest run of env, algo and seed)"/>

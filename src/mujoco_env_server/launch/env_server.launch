@@ -1,7 +1,7 @@
 <launch>
   <!-- One env server: serves ~get_spec, ~reset, ~step, ~step_batch, ~get_state, ~set_state and
        publishes ~state and ~episode under /$(arg name)/. -->
-  <arg name="env" doc="task id: Hopper-v3, Walker2d-v3, HalfCheetah-v3, Ant-v3, Humanoid-v3, HumanoidStandup-v2, InvertedPendulum-v2, InvertedDoublePendulum-v2"/>
+  <arg name="env" doc="task id (the list: rosrun mujoco_env_server env_server --list-tasks) or the absolute path of a task file, *.yaml (docs/task_files.md)"/>
   <arg name="name" default="env" doc="node name, hence the namespace of its services and topics"/>
   <arg name="num_envs" default="1" doc="number of env slots (parallel episodes for ~step_batch)"/>
   <arg name="seed" default="0" doc="root seed of the slots' reset-noise streams (>= 0)"/>
