@@ -92,6 +92,7 @@ if(CATKIN_ENABLE_TESTING)
     test/algo/test_config.cpp
     test/algo/test_collector.cpp
     test/env/test_fake_env.cpp
+    test/env/test_mujoco_env.cpp
     test/algo/test_trainers.cpp
     test/algo/test_sac_schedule.cpp
     test/algo/test_sac_updater.cpp

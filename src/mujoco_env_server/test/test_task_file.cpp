@@ -304,6 +304,14 @@ TEST(TaskFileErrors, WrongTypesAndValuesAreNamed) {
   EXPECT_NE(qpos.find("observation.qpos_skip: is 7 but the model has only nq = 6"), std::string::npos) << qpos;
 }
 
+TEST(TaskFileErrors, KeysWrittenTwiceOrWithoutTheirRangeAreNamed) {
+  ScratchDir dir;
+  const std::string twice = loadError(dir.write("t.yaml", hopperFile("  ctrl_cost: {weight: 1}\n", "frame_skip: 5\n")));
+  EXPECT_NE(twice.find("frame_skip: appears twice (the second at line 5)"), std::string::npos) << twice;
+  const std::string skip = loadError(dir.write("s.yaml", hopperFile("  healthy: {body: torso, state_skip: 2}\n")));
+  EXPECT_NE(skip.find("reward.healthy.state_skip: is set but state_range is not"), std::string::npos) << skip;
+}
+
 TEST(TaskFileErrors, SyntaxErrorAndMissingFile) {
   ScratchDir dir;
   const std::string syntax = loadError(dir.write("t.yaml", "model: a.xml\nreward: [1, 2\n"));

@@ -216,7 +216,7 @@ def trainer_defaults(algo, profile):
 
 
 def package_dir():
-    """The cemsac_ros package folder (its config/ holds the task files)."""
+    """The cemsac_ros package folder (its config/tasks/ holds the per-task trainer overrides)."""
     try:
         import rospkg
         return rospkg.RosPack().get_path('cemsac_ros')
@@ -254,7 +254,7 @@ def task_overrides(env_id):
     if env_id not in builtin_tasks():
         return {}
     path = os.path.join(package_dir(), 'config', 'tasks', env_id + '.yaml')
-    data = load_yaml(path, 'the task file') or {}
+    data = load_yaml(path, 'the per-task overrides') or {}
     if not isinstance(data, dict):
         raise SpecError('%s: not a mapping of parameters' % path)
     return data
@@ -282,7 +282,8 @@ def check_overrides(where, algo, profile, overrides):
 
 def resolved_config(algo, profile, env_id, overrides, seed, budget, threads, env_timeout):
     """The configuration the trainer will run with, as {key: typed value}: the compiled defaults
-    (= config/ALGO_PROFILE.yaml), the task file, the overrides, then train.launch's arguments."""
+    (= config/ALGO_PROFILE.yaml), the per-task overrides (config/tasks/ENV.yaml), the overrides,
+    then train.launch's arguments."""
     params = trainer_defaults(algo, profile)
     cfg = {k: copy.deepcopy(p.default) for k, p in params.items()}
     for key, value in task_overrides(env_id).items():

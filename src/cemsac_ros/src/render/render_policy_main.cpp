@@ -30,7 +30,7 @@ using namespace cemsac;
 const char* kUsage =
     "usage: render_policy CHECKPOINT --env ENV -o OUTPUT [options]\n"
     "  CHECKPOINT          a run's .ckpt (beside its bag)\n"
-    "  --env ENV           the task the checkpoint was trained on (Hopper-v3, ...)   [required]\n"
+    "  --env ENV           the task the checkpoint was trained on (Hopper-v3, ..., or its task file)   [required]\n"
     "  --policy P          mean (the CEM mean), elite (the last generation's best) or actor (the RL\n"
     "                      actor; SAC's only policy); default mean, or actor for SAC\n"
     "  --episodes N        deterministic episodes, one after the other (1)\n"

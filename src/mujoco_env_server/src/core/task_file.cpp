@@ -86,8 +86,15 @@ class Reader {
       fail(key.empty() ? "(top level)" : key,
            "must be a mapping (KEY: VALUE lines" + std::string(allowed.empty() ? "" : ": " + joined(allowed)) + ")");
     }
+    std::vector<std::string> seen;
     for (auto it = node.begin(); it != node.end(); ++it) {
-      const std::string name = it->first.as<std::string>();
+      const std::string name = it->first.IsScalar() ? it->first.Scalar() : "?";
+      // (a key written twice: yaml-cpp would keep one of them silently)
+      if (std::find(seen.begin(), seen.end(), name) != seen.end()) {
+        throw TaskFileError(f_.where(prefix + name) + "appears twice (the second at line " +
+                            std::to_string(it->first.Mark().line + 1) + "): keep one");
+      }
+      seen.push_back(name);
       f_.lines[prefix + name] = it->first.Mark().line + 1;
       if (std::find(allowed.begin(), allowed.end(), name) != allowed.end()) continue;
       std::string nearest;
@@ -455,6 +462,12 @@ void TaskFile::validate() const {
     if (!healthy->angle_joint.empty() && !healthy->angle_range) {
       fail("reward.healthy.angle_joint", "is set but angle_range is not: give the range its angle must stay in");
     }
+    if (lines.count("reward.healthy.state_skip") && !healthy->state_range) {
+      fail("reward.healthy.state_skip", "is set but state_range is not: give the range the state must stay in");
+    }
+    if (lines.count("reward.healthy.z_position") && !healthy->z_range) {
+      fail("reward.healthy.z_position", "is set but z_range is not: give the range the height must stay in");
+    }
   }
   if (ctrl_cost) finite("reward.ctrl_cost.weight", ctrl_cost->weight);
   if (contact_cost) {
@@ -471,7 +484,22 @@ void TaskFile::validate() const {
   }
 }
 
+namespace {
+TaskFile parseBody(const std::string& path);
+}  // namespace
+
 TaskFile parseTaskFile(const std::string& path) {
+  try {
+    return parseBody(path);
+  } catch (const YAML::Exception& e) {
+    // a YAML construct the reader does not expect (a list where a key should be, ...)
+    throw TaskFileError("task file " + path + ", line " + std::to_string(e.mark.line + 1) + ": " + e.msg +
+                        " (docs/task_files.md has the format)");
+  }
+}
+
+namespace {
+TaskFile parseBody(const std::string& path) {
   TaskFile f;
   f.path = path;
   Reader r(f);
@@ -572,6 +600,7 @@ TaskFile parseTaskFile(const std::string& path) {
   f.validate();
   return f;
 }
+}  // namespace
 
 LoadedTask loadTaskFile(const std::string& path) {
   const TaskFile f = parseTaskFile(path);

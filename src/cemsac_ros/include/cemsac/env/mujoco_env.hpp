@@ -13,8 +13,8 @@ namespace cemsac::algo {
 
 class MujocoEnv : public Env {
  public:
-  // num_slots env slots of task `env_id`, stepped in parallel by step_batch on `threads` threads
-  // (0: one per core, at most num_slots).
+  // num_slots env slots of task `env_id` (an id, or a task file: spec().env_id is then its id),
+  // stepped in parallel by step_batch on `threads` threads (0: one per core, at most num_slots).
   MujocoEnv(const std::string& env_id, int num_slots = 1,
             env::ContactForces contact_forces = env::ContactForces::kBenchmark, int threads = 0);
 

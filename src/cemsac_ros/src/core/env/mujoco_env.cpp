@@ -9,7 +9,7 @@ MujocoEnv::MujocoEnv(const std::string& env_id, int num_slots, env::ContactForce
   const env::LoadedTask task = env::loadTask(env_id);
   pool_ = std::make_unique<env::EnvPool>(task, num_slots, env::EnvOptions{contact_forces}, 0, threads);
   const env::Env& e = pool_->env(0);
-  spec_.env_id = env_id;
+  spec_.env_id = e.spec().id;  // a task file names its own id
   spec_.obs_dim = e.observationDim();
   spec_.act_dim = e.actionDim();
   spec_.action_low = e.actionLow();
