@@ -41,6 +41,20 @@ struct TopicRecorder {
   }
 };
 
+// Records each episode's reset seed in the order the episodes start, so that the printed
+// returns name their initial states: deploy.launch (drive_env ~seeds) replays the same episodes
+// through policy_node. Episodes start in index order (Trainer::runEpisodes), one reset each
+// unless the env server vanished and a group was repeated (then the seeds are not printed).
+class SeedLogEnv : public ForwardingEnv {
+ public:
+  explicit SeedLogEnv(algo::Env& inner) : ForwardingEnv(inner) {}
+  void reset(int slot, uint64_t seed, double* obs) override {
+    inner_.reset(slot, seed, obs);
+    seeds.push_back(seed);
+  }
+  std::vector<uint64_t> seeds;
+};
+
 }  // namespace
 
 int runEvaluation(ros::NodeHandle& pnh) {
@@ -49,7 +63,9 @@ int runEvaluation(ros::NodeHandle& pnh) {
   const std::string checkpoint = params.text("checkpoint", "the .ckpt file beside a run's bag").value_or("");
   const std::string server = params.text("env_server", "the namespace of the env server's services").value_or("/env");
   const std::string expected_env = params.text("env", "the task the env server must serve; \"\": any").value_or("");
-  const std::string which = params.text("policy", "mean, elite or actor").value_or("mean");
+  const std::string which =
+      params.text("policy", "mean, elite or actor; actor_stochastic, mean_stochastic: sampled actions")
+          .value_or("mean");
   const int episodes = static_cast<int>(
       params.integer("episodes", "the number of deterministic episodes, 1..100000", 1, 100000).value_or(10));
   const bool record = params.flag("record", "record the env server's topics in ~bag").value_or(true);
@@ -90,7 +106,8 @@ int runEvaluation(ros::NodeHandle& pnh) {
   CheckpointReader reader;
   openCheckpoint(checkpoint, reader);
   std::ifstream& is = reader.stream;
-  const algo::TrainerConfig config = algo::Trainer::peekConfig(is);
+  algo::TrainerConfig config = algo::Trainer::peekConfig(is);
+  config.policy_only = true;  // no replay buffer (gigabytes for Humanoid): acting needs none
 
   const std::unique_ptr<ContractEnv> env_ptr =
       connectEnv(server, connect_timeout, expected_env, transport, nullptr, pnh.getNamespace());
@@ -100,7 +117,8 @@ int runEvaluation(ros::NodeHandle& pnh) {
                                 env.spec().env_id);
   }
   RealTimeEnv paced(env);
-  auto trainer = algo::makeTrainer(config, realtime ? static_cast<algo::Env&>(paced) : env);
+  SeedLogEnv seed_log(realtime ? static_cast<algo::Env&>(paced) : env);
+  auto trainer = algo::makeTrainer(config, seed_log);
   trainer->load(is);  // refuses a checkpoint of another task, with the reason
   reader.finish();
   const algo::Trainer::PolicyFn policy = trainer->evaluationPolicy(which);
@@ -146,14 +164,22 @@ int runEvaluation(ros::NodeHandle& pnh) {
   }
   ros::WallDuration(0.3).sleep();
 
-  std::printf("evaluating the %s policy of %s (%s on %s, generation %ld, %ld steps) for %d deterministic episodes\n",
+  const bool stochastic = which.find("_stochastic") != std::string::npos;
+  std::printf("evaluating the %s policy of %s (%s on %s, generation %ld, %ld steps) for %d %s episodes\n",
               which.c_str(), reader.header.run_id.c_str(), toString(config.algo), env.spec().env_id.c_str(),
-              static_cast<long>(trainer->generation()), static_cast<long>(trainer->totalSteps()), episodes);
+              static_cast<long>(trainer->generation()), static_cast<long>(trainer->totalSteps()), episodes,
+              stochastic ? "stochastic" : "deterministic");
   const auto results = trainer->evaluatePolicy(policy, episodes);
   size_t steps = 0;
   double sum = 0, sq = 0;
+  const bool seeds_known = seed_log.seeds.size() == results.size();
   for (size_t i = 0; i < results.size(); ++i) {
-    std::printf("episode %zu: return %.3f, length %d\n", i, results[i].first, results[i].second);
+    if (seeds_known) {
+      std::printf("episode %zu: return %.3f, length %d, seed %llu\n", i, results[i].first, results[i].second,
+                  static_cast<unsigned long long>(seed_log.seeds[i]));
+    } else {
+      std::printf("episode %zu: return %.3f, length %d\n", i, results[i].first, results[i].second);
+    }
     steps += results[i].second;
     sum += results[i].first;
   }
