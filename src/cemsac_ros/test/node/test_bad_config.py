@@ -89,8 +89,8 @@ class BadConfig(unittest.TestCase):
         rc, out = run_trainer('_bagg:=x')
         self.assertEqual(rc, 1, out)
         self.assertIn('unknown parameter ~bagg (did you mean ~bag?): cemsac_trainer reads ~env, ~env_server, '
-                      '~transport, ~bag, ~record, ~resume, ~overwrite, ~checkpoint, ~status_period, ~algo, ~profile, '
-                      '~seed', out)
+                      '~transport, ~bag, ~record, ~resume, ~overwrite, ~checkpoint, ~status_period, '
+                      '~keep_checkpoint_every, ~algo, ~profile, ~seed', out)
         self.assertIn('--print-defaults', out)
 
     def test_node_options_of_the_wrong_type(self):
