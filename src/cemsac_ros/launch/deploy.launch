@@ -6,7 +6,7 @@
        roslaunch cemsac_ros deploy.launch checkpoint:=$HOME/.ros/cemsac/RUN.ckpt env:=Hopper-v3
        On a robot of your own, start policy_node alone (docs/deploy.md). -->
   <arg name="checkpoint" doc="the run's checkpoint (.ckpt, beside its bag)"/>
-  <arg name="env" doc="the task the run trained on"/>
+  <arg name="env" doc="the task the run trained on: a task id, or its task file (*.yaml; relative: to the directory roslaunch was started in)"/>
   <arg name="policy" default="auto" doc="mean, elite or actor; auto: actor for SAC, mean otherwise"/>
   <arg name="episodes" default="3" doc="number of episodes"/>
   <arg name="seeds" default="[]" doc="the episodes' reset seeds, one per episode (&quot;[3, 17]&quot;, as cemsac_evaluate prints them); []: 0, 1, 2, ..."/>
@@ -15,10 +15,12 @@
   <arg name="view" default="false" doc="show the episodes in rviz, in real time (view.launch)"/>
 
   <param name="/cemsac/launch_arguments"
-         command="$(find cemsac_ros)/check_launch_args deploy.launch --tasks $(find cemsac_ros)/config/tasks 'env:=$(arg env)'"/>
+         command="$(find cemsac_ros)/check_launch_args deploy.launch --env-server $(find mujoco_env_server)/env_server 'env:=$(arg env)' --cwd '$(optenv PWD .)'"/>
 
   <node pkg="mujoco_env_server" type="env_server" name="env" output="log">
-    <param name="env" value="$(arg env)"/>
+    <!-- a task id, or a task file as an absolute path (see evaluate.launch) -->
+    <param name="env" value="$(arg env)" unless="$(eval arg('env').endswith(('.yaml', '.yml')))"/>
+    <param name="task_file" value="$(eval ((arg('env') if arg('env').startswith('/') else optenv('PWD', '.') + '/' + arg('env')) if arg('env').endswith(('.yaml', '.yml')) else arg('env')))" if="$(eval arg('env').endswith(('.yaml', '.yml')))"/>
     <param name="num_envs" value="1"/>
     <param name="seed" value="0"/>
     <param name="contact_forces" value="$(arg contact_forces)"/>
