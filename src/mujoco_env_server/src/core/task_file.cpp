@@ -108,35 +108,21 @@ class Reader {
     }
   }
 
-  double number(const YAML::Node& node, const std::string& key) const {
+  // A scalar read as T, or a message naming the key and what it must be (`requirement`).
+  template <class T>
+  T scalar(const YAML::Node& node, const std::string& key, const char* requirement) const {
     if (node.IsScalar()) {
       try {
-        return node.as<double>();
+        return node.as<T>();
       } catch (const YAML::BadConversion&) {
       }
     }
-    fail(key, "must be a number (got " + describe(node) + ")");
+    fail(key, std::string("must be ") + requirement + " (got " + describe(node) + ")");
   }
 
-  int integer(const YAML::Node& node, const std::string& key) const {
-    if (node.IsScalar()) {
-      try {
-        return node.as<int>();
-      } catch (const YAML::BadConversion&) {
-      }
-    }
-    fail(key, "must be an integer (got " + describe(node) + ")");
-  }
-
-  bool flag(const YAML::Node& node, const std::string& key) const {
-    if (node.IsScalar()) {
-      try {
-        return node.as<bool>();
-      } catch (const YAML::BadConversion&) {
-      }
-    }
-    fail(key, "must be true or false (got " + describe(node) + ")");
-  }
+  double number(const YAML::Node& node, const std::string& key) const { return scalar<double>(node, key, "a number"); }
+  int integer(const YAML::Node& node, const std::string& key) const { return scalar<int>(node, key, "an integer"); }
+  bool flag(const YAML::Node& node, const std::string& key) const { return scalar<bool>(node, key, "true or false"); }
 
   std::string text(const YAML::Node& node, const std::string& key) const {
     if (node.IsScalar() && !node.Scalar().empty()) return node.Scalar();
