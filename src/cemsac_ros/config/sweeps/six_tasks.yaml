@@ -5,7 +5,12 @@
 # large task is not shown). The order is the question's: CEM-SAC and SAC on Humanoid-v3 and
 # Ant-v3 first (the scalability claim), then Walker2d-v3 and HumanoidStandup-v2, then Hopper-v3
 # and HalfCheetah-v3; then CEM-TD3 and CEM everywhere (priority 1). On a 2-core workstation:
-#   rosrun cemsac_ros sweep run config/sweeps/six_tasks.yaml --out /work/sweeps/six_tasks --workers 2
+#   rosrun cemsac_ros sweep run config/sweeps/six_tasks.yaml --out /work/sweeps/six_tasks
+# runs one run at a time on both cores (threads: 2, so --workers defaults to 1). Two 1-thread
+# runs side by side cost the same core-hours, but each takes twice as long (a 1e6-step
+# Humanoid-v3 run about 2.5-3.2 h instead of 1.4-1.8 h, docs/benchmarks.md): on a machine that is
+# lent for a few hours at a time, and whose unfinished runs are lost with it, one run at a time
+# is what finishes the large tasks.
 # (it resumes what was left); finished bags go to docs/results/six_tasks/ with
 #   scripts/collect_runs.py docs/results/six_tasks /work/sweeps/six_tasks
 name: six_tasks
@@ -19,7 +24,7 @@ arms:
     priority: 1
 seeds: [0]
 budget: 1000000
-threads: 1           # one update thread per run: two runs share the two cores
+threads: 2           # two update threads per run, one run at a time (see above)
 env_slots: 5
 slurm:
   cpus_per_task: 2
