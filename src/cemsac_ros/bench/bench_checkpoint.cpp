@@ -118,7 +118,7 @@ int main(int argc, char** argv) {
     uint64_t rest_bytes = 0;
     for (int r = 0; r < reps; ++r) {
       const auto t = Clock::now();
-      cemsac::io::writeFileAtomic(stem + ".ckpt", [&](std::ostream& os) { trainer->save(os); });
+      cemsac::util::io::writeFileAtomic(stem + ".ckpt", [&](std::ostream& os) { trainer->save(os); });
       rest_s.push_back(since(t));
       rest_bytes = fileSize(stem + ".ckpt");
     }

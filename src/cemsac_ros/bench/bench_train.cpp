@@ -181,7 +181,7 @@ Result runOne(const std::string& env_id, node::ContractEnv& env, const std::stri
   }
   auto trainer = algo::makeTrainer(c, env);
   const auto t0 = Clock::now();
-  while (!trainer->done()) trainer->step();
+  while (!trainer->done()) trainer->runGeneration();
   Result r;
   r.wall = std::chrono::duration<double>(Clock::now() - t0).count();
   const algo::TimeBreakdown& t = trainer->timing();

@@ -147,19 +147,19 @@ double peakGflops(int threads, int runs = 7) {
   Rng rng(1);
   for (auto& v : a) v = static_cast<float>(rng.uniform(-1, 1));
   for (auto& v : b) v = static_cast<float>(rng.uniform(-1, 1));
-  cemsac::blas::setThreads(threads);
+  cemsac::util::blas::setThreads(threads);
   double best = 0;
   for (int r = 0; r < runs; ++r) {
     const int it = 10;
     const auto t0 = Clock::now();
     for (int i = 0; i < it; ++i) {
-      cemsac::blas::gemm<float>(cemsac::blas::Trans::kNo, cemsac::blas::Trans::kNo, n, n, n, 1.0f, a.data(), n,
-                                b.data(), n, 0.0f, c.data(), n);
+      cemsac::util::blas::gemm<float>(cemsac::util::blas::Trans::kNo, cemsac::util::blas::Trans::kNo, n, n, n, 1.0f,
+                                      a.data(), n, b.data(), n, 0.0f, c.data(), n);
     }
     const double t = std::chrono::duration<double>(Clock::now() - t0).count() / it;
     best = std::max(best, 2.0 * n * n * n / t / 1e9);
   }
-  cemsac::blas::setThreads(1);
+  cemsac::util::blas::setThreads(1);
   return best;
 }
 
@@ -172,7 +172,7 @@ const Backend kBackends[] = {{"openblas", "fp32"}, {"onednn", "fp32"}, {"onednn"
 
 cemsac::nn::GemmConfig gemmOf(const Backend& b, int threads) {
   cemsac::nn::GemmConfig g;
-  g.backend = cemsac::nn::gemmBackendFromString(b.backend);
+  g.backend = b.backend;  // resolve() refuses a name the registry does not hold
   g.precision = cemsac::nn::precisionFromString(b.precision);
   g.threads = threads;
   return g;
@@ -402,7 +402,7 @@ int main(int argc, char** argv) {
   const char* F = label.c_str();
   std::printf(
       "# bench_update: openblas_core=%s (OPENBLAS_CORETYPE=%s) %s reps=%d seconds=%.2f load=%.2f\n# cpu: %s; %s\n",
-      cemsac::blas::coreName(), std::getenv("OPENBLAS_CORETYPE") ? std::getenv("OPENBLAS_CORETYPE") : "unset", F,
+      cemsac::util::blas::coreName(), std::getenv("OPENBLAS_CORETYPE") ? std::getenv("OPENBLAS_CORETYPE") : "unset", F,
       o.reps, o.seconds, loadAverage(), cemsac::util::cpuDescription().c_str(),
       cemsac::nn::autoBackendReason().c_str());
   const bool bf16_ok = cemsac::nn::bf16Unavailable().empty();

@@ -25,10 +25,10 @@ int main() {
     c.td3_start_steps = 500;
     c.population = 4;
     c.eval_episodes = 2;
-    c.gemm_backend = nn::GemmBackend::kOpenBlas;
+    c.gemm_backend = nn::gemm_backend::kOpenBlas;
     algo::MujocoEnv env("InvertedPendulum-v2", 2);
     auto t = algo::makeTrainer(c, env);
-    while (!t->done()) t->step();
+    while (!t->done()) t->runGeneration();
     std::printf("%s steps=%lld updates=%lld", algo, (long long)t->totalSteps(), (long long)t->updates());
     for (const auto& p : t->curve()) std::printf(" %.17g", p.return_mean);
     std::printf("\n");

@@ -78,9 +78,9 @@ int main(int argc, char** argv) {
   nn::GemmConfig g;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--onednn") == 0) {
-      g.backend = nn::GemmBackend::kOneDnn;
+      g.backend = nn::gemm_backend::kOneDnn;
     } else if (std::strcmp(argv[i], "--bf16") == 0) {
-      g.backend = nn::GemmBackend::kOneDnn;
+      g.backend = nn::gemm_backend::kOneDnn;
       g.precision = nn::Precision::kBf16;
     } else {
       std::fprintf(stderr, "usage: update_checksum [--onednn | --bf16]\n");

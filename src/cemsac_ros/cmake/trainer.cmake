@@ -111,6 +111,7 @@ if(CATKIN_ENABLE_TESTING)
     test/algo/test_sac_schedule.cpp
     test/algo/test_sac_updater.cpp
     test/algo/test_trainer_networks.cpp
+    test/nn/test_gemm_registry.cpp
   )
   target_include_directories(test_cemsac_algo PRIVATE ${CEMSAC_ROS_FREE_INCLUDE_DIR})
   target_link_libraries(test_cemsac_algo cemsac_core gtest_main)

@@ -90,11 +90,11 @@ void checkOffPolicyThreads(int threads, const Fail& fail, const std::string& adv
 // The start of an agent's checkpoint: magic (version 1), scalar size, dimensions, hidden sizes.
 template <class S>
 void writeAgentHeader(std::ostream& os, const char* magic, int obs_dim, int act_dim, const std::vector<int>& hidden) {
-  io::writeHeader(os, magic, 1);
-  io::writePod<uint32_t>(os, sizeof(S));
-  io::writePod<int32_t>(os, obs_dim);
-  io::writePod<int32_t>(os, act_dim);
-  io::writeVector(os, hidden);
+  util::io::writeHeader(os, magic, 1);
+  util::io::writePod<uint32_t>(os, sizeof(S));
+  util::io::writePod<int32_t>(os, obs_dim);
+  util::io::writePod<int32_t>(os, act_dim);
+  util::io::writeVector(os, hidden);
 }
 
 // Reads and checks writeAgentHeader's fields; `who` names the agent in errors ("Sac") and
@@ -102,11 +102,11 @@ void writeAgentHeader(std::ostream& os, const char* magic, int obs_dim, int act_
 template <class S>
 void readAgentHeader(std::istream& is, const char* magic, const std::string& who, int obs_dim, int act_dim,
                      const std::vector<int>& hidden, const char* hidden_field) {
-  io::readHeader(is, magic, 1, who);
-  io::readExpect<uint32_t>(is, sizeof(S), who + ": scalar size in bytes");
-  io::readExpect<int32_t>(is, obs_dim, who + ": obs_dim");
-  io::readExpect<int32_t>(is, act_dim, who + ": act_dim");
-  const auto stored = io::readVector<int>(is, 64, who + ": hidden sizes");
+  util::io::readHeader(is, magic, 1, who);
+  util::io::readExpect<uint32_t>(is, sizeof(S), who + ": scalar size in bytes");
+  util::io::readExpect<int32_t>(is, obs_dim, who + ": obs_dim");
+  util::io::readExpect<int32_t>(is, act_dim, who + ": act_dim");
+  const auto stored = util::io::readVector<int>(is, 64, who + ": hidden sizes");
   if (stored != hidden) throw std::runtime_error(who + ": checkpoint hidden sizes differ from " + hidden_field);
 }
 

@@ -206,8 +206,8 @@ void BagRecorder::write(bool append, const std::function<void(rosbag::Bag&)>& fi
       kept = restoreBag(path_, snap) ? "; the bag keeps every generation committed before"
                                      : "; the bag could not be put back as it was: `rosbag reindex` it";
     }
-    throw std::runtime_error(std::string("cannot ") + what + " the run bag " + path_ + ": " + io::ioCause(path_, err) +
-                             " (" + e.what() + ")" + kept);
+    throw std::runtime_error(std::string("cannot ") + what + " the run bag " + path_ + ": " +
+                             util::io::ioCause(path_, err) + " (" + e.what() + ")" + kept);
   }
 }
 
@@ -324,8 +324,8 @@ BagRecorder BagRecorder::resume(const std::string& path, const ros::Time& cutoff
     out.release();  // leaked on purpose, as in write()
     in.release();
     std::remove(fresh.c_str());
-    throw std::runtime_error("cannot rebuild the run bag " + path + " for resuming: " + io::ioCause(fresh, err) + " (" +
-                             e.what() + "); the bag is unchanged");
+    throw std::runtime_error("cannot rebuild the run bag " + path + " for resuming: " + util::io::ioCause(fresh, err) +
+                             " (" + e.what() + "); the bag is unchanged");
   }
   if (!reindex_dir.empty()) {
     std::remove(source.c_str());

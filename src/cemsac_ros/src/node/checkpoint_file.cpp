@@ -15,9 +15,9 @@ constexpr uint32_t kVersion = 3;  // 2: whole-file CRC-32C trailer; 3: the env's
 constexpr uint32_t kOldestVersion = 2;
 constexpr size_t kTrailer = 8 + 8 + 4;
 
-void writeString(std::ostream& os, const std::string& s) { io::writeArray(os, s.data(), s.size()); }
+void writeString(std::ostream& os, const std::string& s) { util::io::writeArray(os, s.data(), s.size()); }
 std::string readString(std::istream& is, const std::string& what) {
-  const auto v = io::readVector<char>(is, 1 << 20, what);
+  const auto v = util::io::readVector<char>(is, 1 << 20, what);
   return std::string(v.begin(), v.end());
 }
 
@@ -26,9 +26,9 @@ uint32_t readNodeHeader(std::istream& is, const std::string& what) {
   const auto start = is.tellg();
   char magic[8];
   is.read(magic, 8);
-  const uint32_t v = io::readPod<uint32_t>(is, what);  // throws on a stream too short for a header
+  const uint32_t v = util::io::readPod<uint32_t>(is, what);  // throws on a stream too short for a header
   is.seekg(start);
-  io::readHeader(is, kMagic, v, what);  // checks the magic (the version is v by construction)
+  util::io::readHeader(is, kMagic, v, what);  // checks the magic (the version is v by construction)
   if (v < kOldestVersion || v > kVersion) {
     throw std::runtime_error(what + ": checkpoint format version " + std::to_string(v) +
                              " is not supported (this build reads versions " + std::to_string(kOldestVersion) + " to " +
@@ -38,30 +38,30 @@ uint32_t readNodeHeader(std::istream& is, const std::string& what) {
 }
 
 void writeSpec(std::ostream& os, const CheckpointHeader& h) {
-  io::writePod<uint8_t>(os, h.has_spec ? 1 : 0);
+  util::io::writePod<uint8_t>(os, h.has_spec ? 1 : 0);
   if (!h.has_spec) return;
   const algo::EnvSpec& s = h.spec;
   writeString(os, s.env_id);
-  io::writePod<int32_t>(os, s.obs_dim);
-  io::writePod<int32_t>(os, s.act_dim);
-  io::writeVector(os, s.action_low);
-  io::writeVector(os, s.action_high);
-  io::writePod<int32_t>(os, s.max_episode_steps);
-  io::writePod<double>(os, s.dt);
+  util::io::writePod<int32_t>(os, s.obs_dim);
+  util::io::writePod<int32_t>(os, s.act_dim);
+  util::io::writeVector(os, s.action_low);
+  util::io::writeVector(os, s.action_high);
+  util::io::writePod<int32_t>(os, s.max_episode_steps);
+  util::io::writePod<double>(os, s.dt);
   writeString(os, s.contact_forces);
 }
 
 void readSpec(std::istream& is, CheckpointHeader& h) {
-  h.has_spec = io::readPod<uint8_t>(is, "checkpoint spec flag") != 0;
+  h.has_spec = util::io::readPod<uint8_t>(is, "checkpoint spec flag") != 0;
   if (!h.has_spec) return;
   algo::EnvSpec& s = h.spec;
   s.env_id = readString(is, "checkpoint spec env id");
-  s.obs_dim = io::readPod<int32_t>(is, "checkpoint spec obs_dim");
-  s.act_dim = io::readPod<int32_t>(is, "checkpoint spec act_dim");
-  s.action_low = io::readVector<double>(is, 1 << 20, "checkpoint spec action_low");
-  s.action_high = io::readVector<double>(is, 1 << 20, "checkpoint spec action_high");
-  s.max_episode_steps = io::readPod<int32_t>(is, "checkpoint spec max_episode_steps");
-  s.dt = io::readPod<double>(is, "checkpoint spec dt");
+  s.obs_dim = util::io::readPod<int32_t>(is, "checkpoint spec obs_dim");
+  s.act_dim = util::io::readPod<int32_t>(is, "checkpoint spec act_dim");
+  s.action_low = util::io::readVector<double>(is, 1 << 20, "checkpoint spec action_low");
+  s.action_high = util::io::readVector<double>(is, 1 << 20, "checkpoint spec action_high");
+  s.max_episode_steps = util::io::readPod<int32_t>(is, "checkpoint spec max_episode_steps");
+  s.dt = util::io::readPod<double>(is, "checkpoint spec dt");
   s.contact_forces = readString(is, "checkpoint spec contact_forces");
   s.num_slots = 1;
   if (s.obs_dim < 1 || s.act_dim < 1 || s.action_low.size() != static_cast<size_t>(s.act_dim) ||
@@ -74,25 +74,25 @@ void readSpec(std::istream& is, CheckpointHeader& h) {
 
 void writeCheckpoint(const std::string& path, const CheckpointHeader& h,
                      const std::function<void(std::ostream&)>& body) {
-  io::writeFileAtomic(path, [&](std::ostream& os) {
+  util::io::writeFileAtomic(path, [&](std::ostream& os) {
     // everything before the trailer passes through the CRC
-    io::CrcStreambuf crc_buf(os.rdbuf());
+    util::io::CrcStreambuf crc_buf(os.rdbuf());
     std::ostream cos(&crc_buf);
-    io::writeHeader(cos, kMagic, kVersion);
+    util::io::writeHeader(cos, kMagic, kVersion);
     writeString(cos, h.run_id);
     writeString(cos, h.bag_path);
-    io::writePod<uint32_t>(cos, h.bag_stamp.sec);
-    io::writePod<uint32_t>(cos, h.bag_stamp.nsec);
+    util::io::writePod<uint32_t>(cos, h.bag_stamp.sec);
+    util::io::writePod<uint32_t>(cos, h.bag_stamp.nsec);
     writeSpec(cos, h);
     body(cos);
     cos.flush();
-    io::checkStream(cos, "checkpoint body");
+    util::io::checkStream(cos, "checkpoint body");
     char end[8] = {0};
     std::memcpy(end, kEndMagic, std::strlen(kEndMagic));
     os.write(end, 8);
-    io::writePod<uint64_t>(os, crc_buf.bytes());
-    io::writePod<uint32_t>(os, crc_buf.crc());
-    io::checkStream(os, "checkpoint trailer");
+    util::io::writePod<uint64_t>(os, crc_buf.bytes());
+    util::io::writePod<uint32_t>(os, crc_buf.crc());
+    util::io::checkStream(os, "checkpoint trailer");
   });
 }
 
@@ -117,8 +117,8 @@ void openCheckpoint(const std::string& path, CheckpointReader& r) {
   is.seekg(static_cast<std::streamoff>(size - kTrailer));
   char end[8];
   is.read(end, 8);
-  const uint64_t length = io::readPod<uint64_t>(is, "checkpoint trailer");
-  const uint32_t stored = io::readPod<uint32_t>(is, "checkpoint trailer");
+  const uint64_t length = util::io::readPod<uint64_t>(is, "checkpoint trailer");
+  const uint32_t stored = util::io::readPod<uint32_t>(is, "checkpoint trailer");
   char want[8] = {0};
   std::memcpy(want, kEndMagic, std::strlen(kEndMagic));
   if (std::memcmp(end, want, 8) != 0 || length != size - kTrailer) {
@@ -133,7 +133,7 @@ void openCheckpoint(const std::string& path, CheckpointReader& r) {
     const size_t n = static_cast<size_t>(std::min<uint64_t>(left, chunk.size()));
     is.read(chunk.data(), static_cast<std::streamsize>(n));
     if (!is) throw std::runtime_error("cannot read the checkpoint " + path + ": " + std::strerror(errno));
-    crc = io::crc32c(crc, chunk.data(), n);
+    crc = util::io::crc32c(crc, chunk.data(), n);
     left -= n;
   }
   if (crc != stored) {
@@ -148,8 +148,8 @@ void openCheckpoint(const std::string& path, CheckpointReader& r) {
   r.header.format_version = readNodeHeader(is, "checkpoint " + path);
   r.header.run_id = readString(is, "checkpoint run id");
   r.header.bag_path = readString(is, "checkpoint bag path");
-  const uint32_t sec = io::readPod<uint32_t>(is, "checkpoint stamp");
-  const uint32_t nsec = io::readPod<uint32_t>(is, "checkpoint stamp");
+  const uint32_t sec = util::io::readPod<uint32_t>(is, "checkpoint stamp");
+  const uint32_t nsec = util::io::readPod<uint32_t>(is, "checkpoint stamp");
   r.header.bag_stamp = ros::Time(sec, nsec);
   if (r.header.format_version >= 3) readSpec(is, r.header);
   r.body_end = length;

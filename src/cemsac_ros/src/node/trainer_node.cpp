@@ -97,7 +97,7 @@ void TrainerNode::setUp() {
   config_ = loadTrainerConfig(params);
   params.rejectUnknown();
   // the arithmetic every update rests on: refuse to train on a BLAS that computes wrong results
-  const std::string blas_problem = blas::selfCheck();
+  const std::string blas_problem = util::blas::selfCheck();
   if (!blas_problem.empty()) throw std::runtime_error(blas_problem);
   // the start-up wait for the env server is env_timeout, as every later wait
   env_ = connectEnv(options_.env_server, config_.env_timeout, options_.env, options_.transport, stop_,
@@ -167,8 +167,8 @@ void TrainerNode::attachReplayLog() {
   // checkpoint writes only the transitions added since the previous one. Attached on resume
   // even when checkpoint_replay is now off: a checkpoint that names a log restores its buffer.
   if (!config_.checkpoint_replay && !options_.resume) return;
-  const uint64_t id = io::crc32c(0, run_id_.data(), run_id_.size()) |
-                      (static_cast<uint64_t>(io::crc32c(0x5eed, run_id_.data(), run_id_.size())) << 32);
+  const uint64_t id = util::io::crc32c(0, run_id_.data(), run_id_.size()) |
+                      (static_cast<uint64_t>(util::io::crc32c(0x5eed, run_id_.data(), run_id_.size())) << 32);
   trainer_->attachReplayLog(std::make_unique<rl::ReplayLog>(replayLogBeside(checkpoint_path_), id));
 }
 
@@ -230,12 +230,9 @@ void TrainerNode::publishConfig() {
   // the same resolved backend)
   const nn::GemmConfig used = nn::resolve(config_.gemmConfig());
   const std::vector<std::pair<std::string, std::string>> resolved = {
-      {"env_slots", std::to_string(env_->spec().num_slots)},
-      {"gemm_backend_resolved", nn::toString(used.backend)},
-      {"cpu_family", std::to_string(util::cpu().family)},
-      {"avx512f", util::cpu().avx512f ? "true" : "false"},
-      {"avx512_bf16", util::cpu().avx512_bf16 ? "true" : "false"},
-      {"onednn_isa", util::cpu().onednn_isa}};
+      {"env_slots", std::to_string(env_->spec().num_slots)},       {"gemm_backend_resolved", used.backend},
+      {"cpu_family", std::to_string(util::cpu().family)},          {"avx512f", util::cpu().avx512f ? "true" : "false"},
+      {"avx512_bf16", util::cpu().avx512_bf16 ? "true" : "false"}, {"onednn_isa", util::cpu().onednn_isa}};
   m.yaml = config_.yaml() + "env_id: " + m.env_id + "\ncontact_forces: " + m.contact_forces + "\n";
   for (const auto& [k, v] : resolved) {
     m.keys.push_back(k);
@@ -418,7 +415,7 @@ int TrainerNode::run() {
   try {
     while (!trainer_->done()) {
       if (stop_->load()) throw algo::Interrupted("stopped before the next generation");
-      const algo::StepStats s = trainer_->step();
+      const algo::GenerationStats s = trainer_->runGeneration();
       const ros::Time stamp = ros::Time::now();
       publishStatus(phase_, true);
       if (bag_) bag_->commit();

@@ -16,15 +16,15 @@
 namespace cemsac::algo {
 namespace {
 
-// A test-only algorithm: each step() is one counted, stored episode of uniform random actions,
+// A test-only algorithm: each runGeneration() is one counted, stored episode of uniform random actions,
 // then a learning-curve point of the policy that always acts with the middle of the box. It
 // learns nothing; it shows what an algorithm has to provide.
 class MiddleActionTrainer : public Trainer {
  public:
   MiddleActionTrainer(const TrainerConfig& config, Env& env) : Trainer(config, env) {}
 
-  StepStats step() override {
-    StepStats stats = beginStats();
+  GenerationStats runGeneration() override {
+    GenerationStats stats = beginStats();
     EpisodeOptions o;
     o.kind = "train";
     const EpisodeResult r = runEpisode(randomPolicy(), o);
@@ -48,12 +48,12 @@ class MiddleActionTrainer : public Trainer {
 
  protected:
   void saveState(std::ostream& os) const override {
-    io::writeHeader(os, "MIDTRN", 1);
-    io::writePod(os, episodes_run_);
+    util::io::writeHeader(os, "MIDTRN", 1);
+    util::io::writePod(os, episodes_run_);
   }
   void loadState(std::istream& is) override {
-    io::readHeader(is, "MIDTRN", 1, "middle-action trainer checkpoint");
-    episodes_run_ = io::readPod<int64_t>(is, "middle-action episodes");
+    util::io::readHeader(is, "MIDTRN", 1, "middle-action trainer checkpoint");
+    episodes_run_ = util::io::readPod<int64_t>(is, "middle-action episodes");
   }
 
  private:
@@ -161,11 +161,11 @@ TEST(AlgorithmRegistry, ATestOnlyAlgorithmTrainsChecksAndResumesLikeAShippedOne)
   auto t = makeTrainer(c, env);
   ASSERT_NE(dynamic_cast<MiddleActionTrainer*>(t.get()), nullptr);
   ASSERT_NE(t->replay(), nullptr);  // uses_replay: the base trainer built its buffer
-  t->step();
-  t->step();
+  t->runGeneration();
+  t->runGeneration();
   std::stringstream ckpt;
   t->save(ckpt);
-  while (!t->done()) t->step();
+  while (!t->done()) t->runGeneration();
   // random episodes end early when they stray (FakeEnv terminates): the last one crosses the budget
   EXPECT_GE(t->totalSteps(), 100);
   EXPECT_EQ(t->replay()->size(), t->totalSteps());  // every counted step stored
@@ -176,7 +176,7 @@ TEST(AlgorithmRegistry, ATestOnlyAlgorithmTrainsChecksAndResumesLikeAShippedOne)
   auto resumed = makeTrainer(c, env2);
   resumed->load(ckpt);
   EXPECT_EQ(static_cast<MiddleActionTrainer&>(*resumed).episodesRun(), 2);
-  while (!resumed->done()) resumed->step();
+  while (!resumed->done()) resumed->runGeneration();
   EXPECT_EQ(resumed->stateChecksum(), t->stateChecksum());
   EXPECT_EQ(resumed->curve().back().return_mean, t->curve().back().return_mean);
 }

@@ -14,7 +14,6 @@ using cemsac::algo::TrainerConfig;
 using cemsac::es::EpsOrder;
 using cemsac::es::VarianceRule;
 using cemsac::nn::Activation;
-using cemsac::nn::GemmBackend;
 using cemsac::nn::Precision;
 
 namespace {
@@ -258,7 +257,7 @@ TEST(TrainerConfig, CemVarianceRuleAndEpsOrderPerProfile) {
 
 TEST(TrainerConfig, GemmBackendAndPrecisionAreValidatedAndRecorded) {
   TrainerConfig c = TrainerConfig::defaults("sac", "paper");
-  EXPECT_EQ(c.gemm_backend, GemmBackend::kAuto);
+  EXPECT_EQ(c.gemm_backend, cemsac::nn::gemm_backend::kAuto);
   EXPECT_EQ(c.precision, Precision::kFp32);
   bool listed_backend = false, listed_precision = false;
   for (const auto& [k, v] : c.entries()) {
@@ -271,7 +270,7 @@ TEST(TrainerConfig, GemmBackendAndPrecisionAreValidatedAndRecorded) {
     EXPECT_NE(m.find("gemm_backend"), std::string::npos) << m;
     EXPECT_NE(m.find("onednn"), std::string::npos) << m;
   }
-  c.gemm_backend = GemmBackend::kOpenBlas;
+  c.gemm_backend = cemsac::nn::gemm_backend::kOpenBlas;
   c.precision = Precision::kBf16;
   try {
     c.validate();
@@ -279,14 +278,14 @@ TEST(TrainerConfig, GemmBackendAndPrecisionAreValidatedAndRecorded) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("precision"), std::string::npos) << e.what();
   }
-  c.gemm_backend = GemmBackend::kOneDnn;
+  c.gemm_backend = cemsac::nn::gemm_backend::kOneDnn;
   EXPECT_NO_THROW(c.validate());
   const auto g = c.gemmConfig();
-  EXPECT_EQ(g.backend, cemsac::nn::GemmBackend::kOneDnn);
+  EXPECT_EQ(g.backend, cemsac::nn::gemm_backend::kOneDnn);
   EXPECT_EQ(g.precision, cemsac::nn::Precision::kBf16);
   // a checkpoint's entries give back the same choice
   const TrainerConfig back = TrainerConfig::fromEntries(c.entries());
-  EXPECT_EQ(back.gemm_backend, GemmBackend::kOneDnn);
+  EXPECT_EQ(back.gemm_backend, cemsac::nn::gemm_backend::kOneDnn);
   EXPECT_EQ(back.precision, Precision::kBf16);
 }
 

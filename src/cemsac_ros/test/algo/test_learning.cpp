@@ -22,7 +22,7 @@ double bestReturn(TrainerConfig c) {
   auto t = makeTrainer(c, env);
   double best = -1;
   while (!t->done() && best < 1000) {
-    const StepStats s = t->step();
+    const GenerationStats s = t->runGeneration();
     if (s.evaluated) {
       best = std::max(best, s.curve.return_mean);
       std::printf("%s\n", s.summary.c_str());
@@ -43,8 +43,8 @@ TrainerConfig sacConfig(const char* precision) {
   c.warmup_steps = 1000;
   c.eval_every = 1000;
   c.precision = cemsac::nn::precisionFromString(precision);
-  c.gemm_backend = c.precision == cemsac::nn::Precision::kBf16 ? cemsac::nn::GemmBackend::kOneDnn
-                                                               : cemsac::nn::GemmBackend::kOpenBlas;
+  c.gemm_backend = c.precision == cemsac::nn::Precision::kBf16 ? cemsac::nn::gemm_backend::kOneDnn
+                                                               : cemsac::nn::gemm_backend::kOpenBlas;
   return c;
 }
 
@@ -55,8 +55,8 @@ TrainerConfig cemSacConfig(const char* precision) {
   // the budget leaves room, and the run stops as soon as it is solved
   c.budget = 40000;
   c.precision = cemsac::nn::precisionFromString(precision);
-  c.gemm_backend = c.precision == cemsac::nn::Precision::kBf16 ? cemsac::nn::GemmBackend::kOneDnn
-                                                               : cemsac::nn::GemmBackend::kOpenBlas;
+  c.gemm_backend = c.precision == cemsac::nn::Precision::kBf16 ? cemsac::nn::gemm_backend::kOneDnn
+                                                               : cemsac::nn::gemm_backend::kOpenBlas;
   return c;
 }
 

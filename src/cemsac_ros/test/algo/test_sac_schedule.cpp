@@ -46,7 +46,7 @@ std::vector<int64_t> evaluationPoints(bool warmup_counted, EpisodeEnds& log) {
   SacTrainer t(c, env);
   log.count_warmup = warmup_counted;
   t.setObserver(&log);
-  while (!t.done()) t.step();
+  while (!t.done()) t.runGeneration();
   std::vector<int64_t> points;
   for (const CurvePoint& p : t.curve()) points.push_back(p.total_steps);
   EXPECT_EQ(log.counted, t.totalSteps());  // the log saw every counted step

@@ -89,23 +89,23 @@ bool bitEqual(const std::vector<T>& a, const std::vector<T>& b) {
 // Walks the layout Trainer::save writes (a layout change makes it throw or unmask a time, and
 // the comparison then fails: it never hides a difference of another field).
 std::string maskWallTimes(const std::string& ckpt) {
-  namespace io = cemsac::io;
+  namespace util = cemsac::util;
   std::string out = ckpt;
   std::istringstream is(ckpt);
   const auto zero = [&out](std::streamoff pos, size_t n) { std::fill_n(out.begin() + pos, n, '\0'); };
   is.seekg(8 + 4);  // magic, version
-  for (int i = 0; i < 2; ++i) io::readVector<char>(is, 1 << 20, "algo/env");
-  io::readPod<int32_t>(is, "obs_dim");
-  io::readPod<int32_t>(is, "act_dim");
-  const uint64_t entries = io::readPod<uint64_t>(is, "entries");
-  for (uint64_t i = 0; i < 2 * entries; ++i) io::readVector<char>(is, 1 << 20, "entry");
-  for (int i = 0; i < 7; ++i) io::readPod<int64_t>(is, "counter");
-  io::readPod<uint8_t>(is, "warmup flag");
-  io::readPod<double>(is, "best fitness");
+  for (int i = 0; i < 2; ++i) util::io::readVector<char>(is, 1 << 20, "algo/env");
+  util::io::readPod<int32_t>(is, "obs_dim");
+  util::io::readPod<int32_t>(is, "act_dim");
+  const uint64_t entries = util::io::readPod<uint64_t>(is, "entries");
+  for (uint64_t i = 0; i < 2 * entries; ++i) util::io::readVector<char>(is, 1 << 20, "entry");
+  for (int i = 0; i < 7; ++i) util::io::readPod<int64_t>(is, "counter");
+  util::io::readPod<uint8_t>(is, "warmup flag");
+  util::io::readPod<double>(is, "best fitness");
   zero(is.tellg(), sizeof(double));
-  io::readPod<double>(is, "wall time");
-  io::readPod<UpdateStats>(is, "update stats");
-  const uint64_t points = io::readPod<uint64_t>(is, "curve length");
+  util::io::readPod<double>(is, "wall time");
+  util::io::readPod<UpdateStats>(is, "update stats");
+  const uint64_t points = util::io::readPod<uint64_t>(is, "curve length");
   // the bytes of a CurvePoint that belong to a field other than wall_time
   std::vector<bool> keep(sizeof(CurvePoint), false);
   const auto field = [&keep](size_t offset, size_t size) { std::fill_n(keep.begin() + offset, size, true); };
@@ -211,7 +211,7 @@ TEST(CemSacTrainer, CountsCemTrainingAndScoringEpisodesButNotEvaluation) {
   CemSacTrainer t(small("cem_sac"), env);
   Log log;
   t.setObserver(&log);
-  const StepStats s = t.step();
+  const GenerationStats s = t.runGeneration();
   EXPECT_EQ(s.steps, log.lengthOf({"cem", "rl_train", "rl_score"}));
   EXPECT_EQ(t.totalSteps(), s.steps);
   EXPECT_EQ(s.uncounted_steps, log.lengthOf({"eval"}));
@@ -236,7 +236,7 @@ TEST(CemSacTrainer, BeatCemStopRuleAndTheMergedSelection) {
   CemSacTrainer t(c, env);
   Log log;
   t.setObserver(&log);
-  t.step();
+  t.runGeneration();
   // The trainer reports each clone's fitness when its training stops, so the episodes between
   // two reports are that clone's (rl_train, rl_score) pairs: the stop rule is read off where
   // the trainer itself drew the line. Paper rule: stop at the first score above f_CEM, or after
@@ -310,7 +310,7 @@ TEST(CemSacTrainer, BlocksRuleOfTheReferenceCode) {
   CemSacTrainer t(c, env);
   Log log;
   t.setObserver(&log);
-  t.step();
+  t.runGeneration();
   const auto& ep = log.episodes;
   size_t k = 0;
   while (ep[k].kind == "warmup") ++k;
@@ -344,7 +344,7 @@ TEST(CemSacTrainer, UpdateScheduleTwoThenThreeAtTenPercentOfTheBuffer) {
   Log log;
   t.setObserver(&log);
   EXPECT_EQ(t.updatesPerStep(), 2);
-  t.step();
+  t.runGeneration();
   EXPECT_EQ(t.updatesPerStep(), 3);
   // replay the accounting: each training step stores one transition, then updates
   int64_t size = 0, expected = 0;
@@ -383,7 +383,7 @@ TEST(CemSacTrainer, BudgetRulesOnABudgetThatEndsInsideAGeneration) {
     Log log;
     t.setObserver(&log);
     ASSERT_FALSE(t.done());
-    const StepStats s = t.step();
+    const GenerationStats s = t.runGeneration();
     EXPECT_TRUE(t.done()) << toString(rule);
     EXPECT_EQ(t.generation(), 1);
     EXPECT_TRUE(s.evaluated);  // both rules end the generation with the CEM update and evaluation
@@ -420,7 +420,7 @@ TEST(CemSacTrainer, CodeScheduleSwitchesAtTheFirstGenerationStartPastTenPercentO
   {
     FakeEnv env(fake());
     CemSacTrainer probe(c, env);
-    probe.step();
+    probe.runGeneration();
     first = probe.totalSteps();  // the first generation's counted steps (independent of the budget)
   }
   // 0.1 x budget falls 50 steps before the first generation ends: past the last clone's last
@@ -432,12 +432,12 @@ TEST(CemSacTrainer, CodeScheduleSwitchesAtTheFirstGenerationStartPastTenPercentO
   Log log;
   t.setObserver(&log);
   EXPECT_EQ(t.updatesPerStep(), 1);
-  t.step();
+  t.runGeneration();
   ASSERT_EQ(t.totalSteps(), first);
   EXPECT_EQ(t.updatesPerStep(), 1);  // past the mark, but no generation has started since
   const size_t episodes_of_first = log.episodes.size();
   const int64_t updates_of_first = t.updates();
-  t.step();
+  t.runGeneration();
   EXPECT_EQ(t.updatesPerStep(), 2);
   // replay the accounting: each stored step adds a transition, then rl_train steps update
   int64_t size = 0, expected = 0;
@@ -456,7 +456,7 @@ TEST(CemSacTrainer, CodeScheduleSwitchesAtTheFirstGenerationStartPastTenPercentO
   mid.late_trigger_value = static_cast<double>(c.budget) / 10;
   FakeEnv env2(fake());
   CemSacTrainer m(mid, env2);
-  m.step();
+  m.runGeneration();
   EXPECT_EQ(m.updatesPerStep(), 2);
   EXPECT_GT(m.updates(), updates_of_first);  // its last training steps of the first generation updated twice
 }
@@ -466,7 +466,7 @@ TEST(SacTrainer, WarmupUncountedEvaluationEveryEvalEvery) {
   SacTrainer t(small("sac"), env);
   Log log;
   t.setObserver(&log);
-  StepStats s = t.step();
+  GenerationStats s = t.runGeneration();
   // whole random episodes until at least 50 transitions are stored
   const int64_t warm = log.lengthOf({"warmup"});
   size_t last_warm = 0;
@@ -482,7 +482,7 @@ TEST(SacTrainer, WarmupUncountedEvaluationEveryEvalEvery) {
   size_t train_episodes = 0;
   for (const auto& e : log.episodes) train_episodes += e.kind == "train";
   EXPECT_EQ(log.fitness.size(), train_episodes);
-  while (!t.done()) s = t.step();
+  while (!t.done()) s = t.runGeneration();
   EXPECT_GE(t.totalSteps(), 600);
   EXPECT_EQ(log.curve.size(), t.curve().size());
   for (size_t i = 1; i < log.curve.size(); ++i) EXPECT_GT(log.curve[i].total_steps, log.curve[i - 1].total_steps);
@@ -493,7 +493,7 @@ TEST(CemTrainer, EvaluatesTheWholePopulationAndStoresNothing) {
   CemTrainer t(small("cem"), env);
   Log log;
   t.setObserver(&log);
-  const StepStats s = t.step();
+  const GenerationStats s = t.runGeneration();
   EXPECT_EQ(log.fitness.size(), 10u);
   EXPECT_EQ(s.steps, log.lengthOf({"cem"}));
   EXPECT_EQ(t.replay(), nullptr);
@@ -510,7 +510,7 @@ TEST(CemTd3Trainer, CriticAndActorUpdateCountsFollowActorSteps) {
   int64_t prev_steps = 0;
   for (int g = 0; g < 4; ++g) {
     const int64_t before = t.totalSteps();
-    const StepStats s = t.step();
+    const GenerationStats s = t.runGeneration();
     const bool learned = before >= c.td3_start_steps && prev_steps > 0;
     // N/2 individuals x ((2 * actor_steps) / N critic updates + actor_steps actor updates)
     const int64_t expected = learned ? 5 * (2 * prev_steps / 10 + prev_steps) : 0;
@@ -531,7 +531,7 @@ TEST(Trainers, EveryAlgorithmActsInsideANarrowBox) {
     c.budget = 300;
     auto t = makeTrainer(c, env);
     EXPECT_NO_THROW({
-      while (!t->done()) t->step();
+      while (!t->done()) t->runGeneration();
     }) << algo;
   }
 }
@@ -543,7 +543,7 @@ TEST(Trainers, BatchedEvaluationEqualsOneByOne) {
     FakeEnv one(fake(1)), five(fake(5));
     auto a = makeTrainer(small(algo), one), b = makeTrainer(small(algo), five);
     for (int g = 0; g < 3 && !a->done(); ++g) {
-      const StepStats sa = a->step(), sb = b->step();
+      const GenerationStats sa = a->runGeneration(), sb = b->runGeneration();
       EXPECT_EQ(sa.total_steps, sb.total_steps) << algo;
       EXPECT_EQ(sa.curve.return_mean, sb.curve.return_mean) << algo;
     }
@@ -561,9 +561,9 @@ TEST(Trainers, SameSeedSameRunDifferentSeedDifferentRun) {
   c.seed = 4;
   CemSacTrainer d(c, e3);
   for (int g = 0; g < 2; ++g) {
-    a.step();
-    b.step();
-    d.step();
+    a.runGeneration();
+    b.runGeneration();
+    d.runGeneration();
   }
   EXPECT_TRUE(bitEqual(sacActor(a), sacActor(b)));
   EXPECT_TRUE(bitEqual(a.cem().mean(), b.cem().mean()));
@@ -578,7 +578,7 @@ TEST(Trainers, AVanishedEnvIsWaitedForAndTheEpisodeRepeated) {
   CemSacTrainer a(small("cem_sac"), clean), b(small("cem_sac"), flaky);
   Log log;
   b.setObserver(&log);
-  const StepStats sa = a.step(), sb = b.step();
+  const GenerationStats sa = a.runGeneration(), sb = b.runGeneration();
   EXPECT_EQ(sa.total_steps, sb.total_steps);
   EXPECT_TRUE(bitEqual(a.cem().mean(), b.cem().mean()));
   EXPECT_EQ(b.replay()->size(), b.totalSteps());
@@ -591,7 +591,7 @@ TEST(Trainers, AVanishedEnvIsWaitedForAndTheEpisodeRepeated) {
   CemSacTrainer c(small("cem_sac"), flaky2);
   Log log2;
   c.setObserver(&log2);
-  c.step();
+  c.runGeneration();
   EXPECT_EQ(c.totalSteps(), log2.lengthOf({"cem", "rl_train", "rl_score"}));
   EXPECT_EQ(c.replay()->size(), c.totalSteps());
 }
@@ -613,7 +613,8 @@ bool holds(const cemsac::rl::ReplayBuffer& rb, const std::vector<double>& obs, c
   return false;
 }
 
-void expectDroppedOnce(const Trainer& t, const FakeEnv& env, const Log& log, const StepStats& s, int64_t stored_steps) {
+void expectDroppedOnce(const Trainer& t, const FakeEnv& env, const Log& log, const GenerationStats& s,
+                       int64_t stored_steps) {
   ASSERT_FALSE(env.divergedAction().empty()) << "the fake env did not diverge";
   EXPECT_EQ(t.droppedTransitions(), 1);
   EXPECT_EQ(s.dropped_transitions, 1);
@@ -644,7 +645,7 @@ TEST(Trainers, ADivergedStepIsCountedButNotStored) {
   SacTrainer t(small("sac"), env);
   Log log;
   t.setObserver(&log);
-  const StepStats s = t.step();
+  const GenerationStats s = t.runGeneration();
   EXPECT_EQ(t.totalSteps(), log.lengthOf({"train"}));  // the diverged step was spent: it counts
   expectDroppedOnce(t, env, log, s, log.lengthOf({"warmup", "train"}));
 }
@@ -656,7 +657,7 @@ TEST(Trainers, ADivergedStepOfAConcurrentPopulationIsNotStored) {
   CemSacTrainer t(small("cem_sac"), env);
   Log log;
   t.setObserver(&log);
-  const StepStats s = t.step();
+  const GenerationStats s = t.runGeneration();
   EXPECT_EQ(t.totalSteps(), log.lengthOf({"cem", "rl_train", "rl_score"}));
   expectDroppedOnce(t, env, log, s, t.totalSteps());
   ASSERT_EQ(log.episodes[0].kind, "cem");
@@ -676,14 +677,14 @@ TEST(Trainers, ADivergedEvaluationStepDropsNothing) {
   CemTrainer t(small("cem"), env);
   Log log;
   t.setObserver(&log);
-  t.step();
+  t.runGeneration();
   const int64_t calls = env.stepCalls();
   FakeEnv env2(fake());
   env2.divergeAtStepCall(calls - 1);  // inside the last evaluation episode
   CemTrainer t2(small("cem"), env2);
   Log log2;
   t2.setObserver(&log2);
-  const StepStats s = t2.step();
+  const GenerationStats s = t2.runGeneration();
   ASSERT_FALSE(env2.divergedAction().empty());
   EXPECT_EQ(log2.episodes.back().kind, "eval");
   EXPECT_EQ(log2.episodes.back().reason.rfind("diverged: ", 0), 0u);
@@ -697,7 +698,7 @@ TEST(Trainers, AnOutageJustInsideEnvTimeoutIsWaitedOut) {
   FakeEnv clean(fake()), flaky(fake());
   flaky.failAtStepCall(10, 9.5);
   CemSacTrainer a(c, clean), b(c, flaky);
-  const StepStats sa = a.step(), sb = b.step();
+  const GenerationStats sa = a.runGeneration(), sb = b.runGeneration();
   EXPECT_EQ(sa.total_steps, sb.total_steps);
   EXPECT_TRUE(bitEqual(a.cem().mean(), b.cem().mean()));
 }
@@ -711,7 +712,7 @@ TEST(Trainers, AnEnvThatDoesNotComeBackInTimeEndsTheRunWithAClearError) {
     env.failAtStepCall(10, outage);
     CemSacTrainer t(c, env);
     try {
-      t.step();
+      t.runGeneration();
       ADD_FAILURE() << "outage " << outage << " s: the run went on";
     } catch (const TrainerError& e) {
       EXPECT_NE(std::string(e.what()).find("did not come back within 10 s"), std::string::npos) << e.what();
@@ -731,7 +732,7 @@ TEST(Trainers, ResumeFromACheckpointContinuesExactly) {
     RunRecord straight;
     auto s = makeTrainer(c, e0);
     s->setObserver(&straight.log);
-    for (int i = 0; i < kGenerations; ++i) s->step();
+    for (int i = 0; i < kGenerations; ++i) s->runGeneration();
     straight.finish(*s);
 
     // k generations, a checkpoint, and the rest in a fresh trainer over a fresh env; without
@@ -741,14 +742,14 @@ TEST(Trainers, ResumeFromACheckpointContinuesExactly) {
       RunRecord r;
       auto first = makeTrainer(c, e1);
       first->setObserver(&r.log);
-      for (int i = 0; i < k; ++i) first->step();
+      for (int i = 0; i < k; ++i) first->runGeneration();
       std::stringstream ckpt;
       first->save(ckpt);
       first.reset();
       auto second = makeTrainer(c, e2);
       second->setObserver(&r.log);
       if (load) second->load(ckpt);
-      for (int i = k; i < kGenerations; ++i) second->step();
+      for (int i = k; i < kGenerations; ++i) second->runGeneration();
       r.finish(*second);
       return r;
     };
@@ -764,7 +765,7 @@ TEST(Trainers, ACheckpointOfAnotherConfigurationIsRefused) {
   FakeEnv e1, e2;
   TrainerConfig c = small("cem_sac");
   CemSacTrainer a(c, e1);
-  a.step();
+  a.runGeneration();
   std::stringstream ckpt;
   a.save(ckpt);
   c.alpha = 0.2;
@@ -788,5 +789,5 @@ TEST(Trainers, StopFlagInterruptsAtTheNextEpisode) {
   CemSacTrainer t(small("cem_sac"), env);
   std::atomic<bool> stop{true};
   t.setStopFlag(&stop);
-  EXPECT_THROW(t.step(), Interrupted);
+  EXPECT_THROW(t.runGeneration(), Interrupted);
 }

@@ -87,9 +87,7 @@ TEST(SepCem, ExtraVarianceUsedByEachUpdateInBothOrders) {
       ASSERT_NEAR(cem.eps(), eps, 1e-18) << toString(order);
     }
   }
-  EXPECT_EQ(epsOrderFromString("decay_then_add"), EpsOrder::kDecayThenAdd);
   EXPECT_STREQ(toString(EpsOrder::kAddThenDecay), "add_then_decay");
-  EXPECT_THROW(epsOrderFromString("decay"), std::invalid_argument);
 }
 
 TEST(SepCem, EpsDecaysTowardsTheFinalValue) {
@@ -260,7 +258,6 @@ TEST(SepCem, ValidateNamesTheField) {
   c.eps_decay = 1.5;
   EXPECT_THROW(c.validate(), std::invalid_argument);
   EXPECT_EQ(CemConfig().resolvedParents(), 5);
-  EXPECT_EQ(varianceRuleFromString("cemrl_code"), VarianceRule::kCemRlCode);
 }
 
 TEST(SepCem, CheckpointRoundTrip) {

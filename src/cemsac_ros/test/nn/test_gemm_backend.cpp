@@ -7,6 +7,7 @@
 
 #include <dirent.h>
 #include <gtest/gtest.h>
+#include <algorithm>
 
 #include <cmath>
 #include <cstring>
@@ -25,24 +26,33 @@ namespace {
 
 GemmConfig oneDnn(Precision p, int threads = 1) {
   GemmConfig c;
-  c.backend = GemmBackend::kOneDnn;
+  c.backend = gemm_backend::kOneDnn;
   c.precision = p;
   c.threads = threads;
   return c;
 }
 
 TEST(GemmBackend, NamesParseAndResolve) {
-  EXPECT_EQ(gemmBackendFromString("onednn"), GemmBackend::kOneDnn);
+  EXPECT_EQ(findGemmBackend("onednn").name, gemm_backend::kOneDnn);
   EXPECT_EQ(precisionFromString("bf16"), Precision::kBf16);
-  EXPECT_THROW(gemmBackendFromString("mkl"), std::invalid_argument);
+  EXPECT_THROW(findGemmBackend("mkl"), std::invalid_argument);
   EXPECT_THROW(precisionFromString("fp16"), std::invalid_argument);
+  const std::vector<std::string> shipped = {"auto", "openblas", "onednn"};
+  EXPECT_TRUE(std::equal(shipped.begin(), shipped.end(), gemmBackendNames().begin()));
   GemmConfig c;
-  c.backend = GemmBackend::kOpenBlas;
+  c.backend = "mkl";
+  try {
+    resolve(c);
+    ADD_FAILURE() << "an unknown backend was resolved";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("openblas, onednn"), std::string::npos) << e.what();
+  }
+  c.backend = gemm_backend::kOpenBlas;
   c.precision = Precision::kBf16;
   EXPECT_THROW(resolve(c), std::invalid_argument);
-  c.backend = GemmBackend::kAuto;
+  c.backend = gemm_backend::kAuto;
   if (bf16Unavailable().empty()) {
-    EXPECT_EQ(resolve(c).backend, GemmBackend::kOneDnn);  // bf16 is oneDNN's only
+    EXPECT_EQ(resolve(c).backend, gemm_backend::kOneDnn);  // bf16 is oneDNN's only
   } else {
     EXPECT_THROW(resolve(c), std::invalid_argument);  // bf16Unavailable()'s text (next test)
   }
@@ -50,13 +60,13 @@ TEST(GemmBackend, NamesParseAndResolve) {
   // auto: oneDNN on its AVX-512 ISAs, OpenBLAS elsewhere (docs/training.md's backend table says why)
   const util::CpuFeatures& cpu = util::cpu();
   const bool onednn = cpu.onednn_avx512;
-  EXPECT_EQ(resolve(c).backend, onednn ? GemmBackend::kOneDnn : GemmBackend::kOpenBlas) << util::cpuLabel();
+  EXPECT_EQ(resolve(c).backend, onednn ? gemm_backend::kOneDnn : gemm_backend::kOpenBlas) << util::cpuLabel();
   EXPECT_EQ(autoBackend(), resolve(c).backend);
-  EXPECT_NE(autoBackendReason().find(toString(autoBackend())), std::string::npos) << autoBackendReason();
+  EXPECT_NE(autoBackendReason().find(autoBackend()), std::string::npos) << autoBackendReason();
   c.threads = 9;
   EXPECT_THROW(resolve(c), std::invalid_argument);
   // the default configuration is OpenBLAS fp32 (the behaviour before backends)
-  EXPECT_EQ(GemmConfig{}.backend, GemmBackend::kOpenBlas);
+  EXPECT_EQ(GemmConfig{}.backend, gemm_backend::kOpenBlas);
   EXPECT_EQ(GemmConfig{}.precision, Precision::kFp32);
 }
 
@@ -91,14 +101,14 @@ TEST(GemmBackend, CpuChecksFollowOneDnnsIsaAndLimit) {
     // a workspace asked for bf16 is refused with that text
     Mlp net(7, {16}, 3);
     try {
-      MlpWorkspace<float> ws(net, 8, GemmConfig{GemmBackend::kOneDnn, Precision::kBf16, 1});
+      MlpWorkspace<float> ws(net, 8, GemmConfig{gemm_backend::kOneDnn, Precision::kBf16, 1});
       ADD_FAILURE() << "a bf16 workspace was built without bf16 kernels";
     } catch (const std::invalid_argument& e) {
       EXPECT_EQ(std::string(e.what()), why);
     }
     // and kernels built past that check get oneDNN's refusal as a message naming shape and ISA
     try {
-      makeMlpKernels(MlpShape{{7, 16, 3}, 0}, 8, GemmConfig{GemmBackend::kOneDnn, Precision::kBf16, 1});
+      makeMlpKernels(MlpShape{{7, 16, 3}, 0}, 8, GemmConfig{gemm_backend::kOneDnn, Precision::kBf16, 1});
       ADD_FAILURE() << "bf16 kernels were built without bf16 support";
     } catch (const std::runtime_error& e) {
       const std::string m = e.what();
@@ -123,12 +133,13 @@ TEST(GemmBackend, SelfChecksPassForEveryBackendAndPrecision) {
 
 // The bf16 check is tight enough to matter: the real bf16 product fails the fp32 tolerance, and
 // a product whose inputs keep only 5 significant bits (2^-5 relative) fails the bf16 tolerance.
-void bf16Real(blas::Trans ta, blas::Trans tb, int m, int n, int k, float alpha, const float* a, int lda, const float* b,
-              int ldb, float beta, float* c, int ldc) {
-  oneDnnSgemm(true, ta == blas::Trans::kYes, tb == blas::Trans::kYes, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc);
+void bf16Real(util::blas::Trans ta, util::blas::Trans tb, int m, int n, int k, float alpha, const float* a, int lda,
+              const float* b, int ldb, float beta, float* c, int ldc) {
+  oneDnnSgemm(true, ta == util::blas::Trans::kYes, tb == util::blas::Trans::kYes, m, n, k, alpha, a, lda, b, ldb, beta,
+              c, ldc);
 }
-void fiveBits(blas::Trans ta, blas::Trans tb, int m, int n, int k, float alpha, const float* a, int lda, const float* b,
-              int ldb, float beta, float* c, int ldc) {
+void fiveBits(util::blas::Trans ta, util::blas::Trans tb, int m, int n, int k, float alpha, const float* a, int lda,
+              const float* b, int ldb, float beta, float* c, int ldc) {
   auto cut = [](const float* src, size_t n) {
     std::vector<float> v(src, src + n);
     for (float& x : v) {
@@ -139,17 +150,17 @@ void fiveBits(blas::Trans ta, blas::Trans tb, int m, int n, int k, float alpha, 
     }
     return v;
   };
-  const auto ac = cut(a, static_cast<size_t>(ta == blas::Trans::kNo ? m : k) * lda);
-  const auto bc = cut(b, static_cast<size_t>(tb == blas::Trans::kNo ? k : n) * ldb);
-  blas::gemm<float>(ta, tb, m, n, k, alpha, ac.data(), lda, bc.data(), ldb, beta, c, ldc);
+  const auto ac = cut(a, static_cast<size_t>(ta == util::blas::Trans::kNo ? m : k) * lda);
+  const auto bc = cut(b, static_cast<size_t>(tb == util::blas::Trans::kNo ? k : n) * ldb);
+  util::blas::gemm<float>(ta, tb, m, n, k, alpha, ac.data(), lda, bc.data(), ldb, beta, c, ldc);
 }
 
 TEST(GemmBackend, Bf16CheckToleranceIsTightEnoughToCatchACoarserProduct) {
   CEMSAC_SKIP_WITHOUT_BF16();
-  EXPECT_EQ(blas::checkSgemm(&bf16Real, blas::kBf16Tolerance, blas::kBf16TolerancePerTerm), "");
-  EXPECT_NE(blas::checkSgemm(&bf16Real), "");  // fp32's 1e-4
+  EXPECT_EQ(util::blas::checkSgemm(&bf16Real, util::blas::kBf16Tolerance, util::blas::kBf16TolerancePerTerm), "");
+  EXPECT_NE(util::blas::checkSgemm(&bf16Real), "");  // fp32's 1e-4
   const std::string coarse =
-      blas::checkSgemm(&fiveBits, blas::kBf16Tolerance, blas::kBf16TolerancePerTerm, "five bits");
+      util::blas::checkSgemm(&fiveBits, util::blas::kBf16Tolerance, util::blas::kBf16TolerancePerTerm, "five bits");
   EXPECT_NE(coarse.find("five bits"), std::string::npos) << coarse;
 }
 

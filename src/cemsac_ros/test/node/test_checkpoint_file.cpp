@@ -27,21 +27,21 @@ std::string tempPath(const char* name) {
 // against the layout, not against the writer of this build.
 void writeByHand(const std::string& path, uint32_t version, const std::string& body) {
   std::ostringstream os;
-  io::writeHeader(os, "CSNODE", version);
+  util::io::writeHeader(os, "CSNODE", version);
   const std::string run = "old_run", bag = "/runs/old.bag";
-  io::writeArray(os, run.data(), run.size());
-  io::writeArray(os, bag.data(), bag.size());
-  io::writePod<uint32_t>(os, 12);
-  io::writePod<uint32_t>(os, 34);
-  if (version >= 3) io::writePod<uint8_t>(os, 0);
+  util::io::writeArray(os, run.data(), run.size());
+  util::io::writeArray(os, bag.data(), bag.size());
+  util::io::writePod<uint32_t>(os, 12);
+  util::io::writePod<uint32_t>(os, 34);
+  if (version >= 3) util::io::writePod<uint8_t>(os, 0);
   os << body;
   const std::string bytes = os.str();
   std::ofstream f(path, std::ios::binary);
   f << bytes;
   char end[8] = {'C', 'S', 'C', 'K', 'E', 'N', 'D', 0};
   f.write(end, 8);
-  io::writePod<uint64_t>(f, bytes.size());
-  io::writePod<uint32_t>(f, io::crc32c(0, bytes.data(), bytes.size()));
+  util::io::writePod<uint64_t>(f, bytes.size());
+  util::io::writePod<uint32_t>(f, util::io::crc32c(0, bytes.data(), bytes.size()));
 }
 
 std::string rest(CheckpointReader& r) {

@@ -90,7 +90,7 @@ TEST(RunFiles, KeptCheckpointsAreLinksThatSurviveTheNextCheckpointAndAreNotResum
 
   std::ofstream(ckpt) << "generation 1";
   keepCheckpoint(ckpt, 5000);
-  // the trainer replaces its checkpoint by rename (io::writeFileAtomic): the kept one stays
+  // the trainer replaces its checkpoint by rename (util::io::writeFileAtomic): the kept one stays
   std::ofstream(dir + "/run.ckpt.tmp") << "generation 2";
   ASSERT_EQ(std::rename((dir + "/run.ckpt.tmp").c_str(), ckpt.c_str()), 0);
   keepCheckpoint(ckpt, 10000);

@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
     c.validate();
     algo::MujocoEnv env(env_id, 2, env::ContactForces::kBenchmark, 1);
     auto trainer = algo::makeTrainer(c, env);
-    while (!trainer->done()) trainer->step();
+    while (!trainer->done()) trainer->runGeneration();
     node::CheckpointHeader header;
     header.run_id = "test_" + env_id + "_" + algo_name;
     header.has_spec = with_spec;

@@ -146,7 +146,7 @@ TEST(NoAllocation, SacUpdateOnOneDnnFromTheFirstCall) {
   for (nn::Precision p : precisions) {
     for (int threads : {1, 2}) {
       nn::GemmConfig g;
-      g.backend = nn::GemmBackend::kOneDnn;
+      g.backend = nn::gemm_backend::kOneDnn;
       g.precision = p;
       g.threads = threads;
       SacConfig c;

@@ -53,8 +53,6 @@ TEST(Temperature, CheckpointAndParsing) {
   a.save(s2);
   Temperature fixed(AlphaStrategy::kFixed, 0.2, -6.0, 3e-4);
   EXPECT_THROW(fixed.load(s2), std::runtime_error);
-  EXPECT_EQ(alphaStrategyFromString("auto"), AlphaStrategy::kAuto);
-  EXPECT_THROW(alphaStrategyFromString("learned"), std::invalid_argument);
   EXPECT_THROW(Temperature(AlphaStrategy::kFixed, 0.0, 0.0, 1e-3), std::invalid_argument);
 }
 

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-namespace cemsac::io {
+namespace cemsac::util::io {
 namespace {
 
 std::string errorOf(const std::function<void()>& f) {
@@ -116,4 +116,4 @@ TEST(BinaryIo, AtomicFileFailureKeepsThePreviousFileAndNamesTheCause) {
 }
 
 }  // namespace
-}  // namespace cemsac::io
+}  // namespace cemsac::util::io

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-namespace cemsac::blas {
+namespace cemsac::util::blas {
 namespace {
 
 template <class S>
@@ -99,6 +99,11 @@ TEST(Blas, SelfCheckPassesOpenBlasAndCatchesWrongResults) {
 }
 
 TEST(Blas, ThreadCountAndCoreName) {
+  // single-threaded from the library's load on, before any network is built and whatever the
+  // core count (OpenBLAS alone would start one thread per core)
+  EXPECT_EQ(threads(), 1);
+  setThreads(2);
+  EXPECT_EQ(threads(), 2);
   setThreads(1);
   EXPECT_EQ(threads(), 1);
   ASSERT_NE(coreName(), nullptr);
@@ -106,4 +111,4 @@ TEST(Blas, ThreadCountAndCoreName) {
 }
 
 }  // namespace
-}  // namespace cemsac::blas
+}  // namespace cemsac::util::blas

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace cemsac::io {
+namespace cemsac::util::io {
 namespace {
 
 TEST(Checksum, Crc32cCheckValue) {
@@ -51,4 +51,4 @@ TEST(Checksum, StreambufForwardsAndSums) {
 }
 
 }  // namespace
-}  // namespace cemsac::io
+}  // namespace cemsac::util::io

@@ -29,7 +29,7 @@ namespace cemsac::algo {
 class CemSacTrainer : public Trainer {
  public:
   CemSacTrainer(const TrainerConfig& config, Env& env);
-  StepStats step() override;
+  GenerationStats runGeneration() override;
   PolicyFn evaluationPolicy(const std::string& which) const override;
 
   const es::SepCem& cem() const { return *cem_; }

@@ -22,7 +22,7 @@ namespace cemsac::algo {
 class CemTd3Trainer : public Trainer {
  public:
   CemTd3Trainer(const TrainerConfig& config, Env& env);
-  StepStats step() override;
+  GenerationStats runGeneration() override;
   PolicyFn evaluationPolicy(const std::string& which) const override;
   const es::SepCem& cem() const { return *cem_; }
   const rl::Td3& td3() const { return *td3_; }

@@ -17,7 +17,7 @@ namespace cemsac::algo {
 class CemTrainer : public Trainer {
  public:
   CemTrainer(const TrainerConfig& config, Env& env);
-  StepStats step() override;
+  GenerationStats runGeneration() override;
   PolicyFn evaluationPolicy(const std::string& which) const override;
   const es::SepCem& cem() const { return *cem_; }
 

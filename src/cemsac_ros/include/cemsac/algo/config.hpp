@@ -24,12 +24,12 @@
 namespace cemsac::algo {
 
 // The choices of a run that only the trainer knows; the learning core's own choices
-// (nn::Activation, nn::GemmBackend, nn::Precision, rl::AlphaStrategy, es::VarianceRule,
-// es::EpsOrder) are enums of their headers. The parameter text of each value is its toString(),
-// which returns kUnknownName for a value outside the enum: the names lists count their values
-// from that (namesOf in config.cpp), so adding a value is adding its case.
-// The algorithm is not among them: it is a name of the algorithm registry (algo/algorithm.hpp),
-// which a test or a tool may extend.
+// (nn::Activation, nn::Precision, rl::AlphaStrategy, es::VarianceRule, es::EpsOrder) are enums
+// of their headers. The parameter text of each value is its toString(), which returns
+// kUnknownName for a value outside the enum: the names lists count their values from that
+// (namesOf in config.cpp), so adding a value is adding its case.
+// The algorithm and the GEMM backend are not among them: each is a name of a registry
+// (algo/algorithm.hpp, nn/gemm/backend.hpp), which a test or a tool may extend.
 enum class Profile { kPaper, kReferenceCode };
 enum class StopRule { kBeatCem, kBlocks };
 enum class LateTrigger { kBufferFraction, kCountedSteps, kNever, kBudgetFraction };
@@ -46,8 +46,10 @@ const char* toString(Profile p);
 // code's defaults (not known to be what produced Table III: the repository holds no Table III
 // configuration, docs/deviations.md), and on the reduced Table III (3 seeds, 100k steps) it beat
 // `paper` on both tasks; docs/deviations.md "Which profile is the default" has the figures and the rule.
-// TrainerConfig's own initialisers below stay the `paper` values, which defaults() starts from.
+// A default-constructed TrainerConfig is that run: kDefaultAlgo in kDefaultProfile.
 inline constexpr Profile kDefaultProfile = Profile::kReferenceCode;
+// The algorithm of a run that names none (train.launch's `algo:=` default).
+inline constexpr const char* kDefaultAlgo = "cem_sac";
 const char* toString(StopRule r);
 const char* toString(LateTrigger t);
 const char* toString(BudgetRule r);
@@ -115,9 +117,21 @@ class ParamVisitor {
 struct TrainerConfig {
   static constexpr double kInf = std::numeric_limits<double>::infinity();
 
+  // The configuration of a run that names nothing: defaults(kDefaultAlgo, kDefaultProfile), the
+  // same values as `cemsac_trainer --print-defaults` and train.launch without arguments.
+  TrainerConfig();
+
+ private:
+  // The field initialisers alone: the `paper` profile's values, which defaults() starts every
+  // algorithm and profile from before the algorithm's set_defaults (algo/algorithm.hpp). Not a
+  // configuration of its own, hence private.
+  struct InitialisersOnly {};
+  explicit TrainerConfig(InitialisersOnly) {}
+
+ public:
   // --- the run
-  std::string algo = "cem_sac";       // a name of the algorithm registry (algo/algorithm.hpp): the method
-  Profile profile = Profile::kPaper;  // the initialisers' profile; runs default to kDefaultProfile
+  std::string algo = kDefaultAlgo;    // a name of the algorithm registry (algo/algorithm.hpp): the method
+  Profile profile = Profile::kPaper;  // the initialisers' profile (TrainerConfig() sets kDefaultProfile)
   int64_t seed = 0;                   // root of every random stream of the run
   int64_t budget = 1000000;           // interaction steps counted towards the stopping rule
   BudgetRule budget_rule = BudgetRule::kCutGeneration;  // where the budget is checked (above)
@@ -127,7 +141,7 @@ struct TrainerConfig {
   int64_t threads = rl::SacConfig{}.threads;            // threads per gradient update
   // GEMM kernels of the float networks (nn/gemm/backend.hpp): auto | openblas | onednn, and
   // fp32 | bf16 (bf16 matmul inputs, fp32 accumulation and master weights; oneDNN only)
-  nn::GemmBackend gemm_backend = nn::GemmBackend::kAuto;
+  std::string gemm_backend = nn::gemm_backend::kAuto;  // a name of the backend registry, or auto
   nn::Precision precision = nn::GemmConfig{}.precision;
   double env_timeout = 60.0;      // seconds to wait for a vanished env server before giving up
   bool checkpoint_replay = true;  // store the replay buffer in checkpoints (exact resume)

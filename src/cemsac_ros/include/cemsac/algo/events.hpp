@@ -69,15 +69,15 @@ class TrainerObserver {
   virtual void onWarning(const std::string&) {}
 };
 
-// What one step() did.
-struct StepStats {
+// What one runGeneration() did.
+struct GenerationStats {
   int64_t generation = 0;           // generations completed after this step
   int64_t total_steps = 0;          // counted interaction steps so far
-  int64_t steps = 0;                // counted steps in this step()
-  int64_t uncounted_steps = 0;      // warm-up (if uncounted) and evaluation steps in this step()
-  int64_t updates = 0;              // gradient updates in this step()
-  int64_t episodes = 0;             // episodes run in this step() (all kinds)
-  int64_t dropped_transitions = 0;  // diverged steps of stored episodes not stored, in this step()
+  int64_t steps = 0;                // counted steps in this runGeneration()
+  int64_t uncounted_steps = 0;      // warm-up (if uncounted) and evaluation steps in this runGeneration()
+  int64_t updates = 0;              // gradient updates in this runGeneration()
+  int64_t episodes = 0;             // episodes run in this runGeneration() (all kinds)
+  int64_t dropped_transitions = 0;  // diverged steps of stored episodes not stored, in this runGeneration()
   double seconds = 0;
   bool evaluated = false;
   CurvePoint curve;                                                // valid when evaluated
@@ -111,7 +111,7 @@ class TrainerError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
-// step() was interrupted through the stop flag; the partial unit of work is abandoned (resume
+// runGeneration() was interrupted through the stop flag; the partial unit of work is abandoned (resume
 // from the last checkpoint repeats it).
 class Interrupted : public std::runtime_error {
  public:

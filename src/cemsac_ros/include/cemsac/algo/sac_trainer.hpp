@@ -1,7 +1,7 @@
 // The SAC baseline (Algorithm 1): warm-up with uniform random actions (warmup_steps, counted or
 // not: warmup_counted), then training episodes with updates_per_step updates per env step; a
 // learning-curve point (eval_episodes deterministic episodes) every eval_every counted steps.
-// One step() trains until the next multiple k * eval_every of the counted steps, finishing the
+// One runGeneration() trains until the next multiple k * eval_every of the counted steps, finishing the
 // episode in progress (so that a checkpoint never holds half an episode), then evaluates: each
 // point is the first episode end at or after its multiple, and an overshoot does not delay the
 // next one. Each training episode's return is
@@ -22,7 +22,7 @@ namespace cemsac::algo {
 class SacTrainer : public Trainer {
  public:
   SacTrainer(const TrainerConfig& config, Env& env);
-  StepStats step() override;
+  GenerationStats runGeneration() override;
   PolicyFn evaluationPolicy(const std::string& which) const override;
   const rl::Sac& sac() const { return *sac_; }
 

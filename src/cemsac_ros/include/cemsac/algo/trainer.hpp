@@ -1,13 +1,14 @@
 // The resumable trainers: CEM-SAC (Algorithm 4) and the baselines SAC, CEM and CEM-TD3, each a
-// step() that does one bounded unit of work (one generation; for SAC, the training steps up to
-// the next evaluation point) and returns typed statistics.
+// runGeneration() that runs one generation and returns its typed statistics. A generation is the
+// unit between two learning-curve points: for the CEM methods one CEM generation; for SAC, which
+// has none, the training steps up to the next evaluation point. generation() counts them.
 //
 // Common machinery lives in this base class: the env, the named random streams derived from
 // the run's seed, evaluation of a policy, the learning curve, events for an observer (the ROS
 // node publishes and records them), and checkpoints. Episodes, their step accounting and the
 // recovery from a vanished env are the collector's (algo/collector.hpp), which the trainer owns
 // and whose state it keeps. The algorithms (rl/sac.hpp, rl/td3.hpp, es/sep_cem.hpp) are the
-// policies' learning side; each trainer subclass combines them in its step().
+// policies' learning side; each trainer subclass combines them in its runGeneration().
 //
 // Accounting (counted, stored, repeated after an env outage, dropped when diverged): see
 // algo/collector.hpp.
@@ -41,8 +42,8 @@ class Trainer {
  public:
   virtual ~Trainer();
 
-  // One bounded unit of work. Precondition: !done().
-  virtual StepStats step() = 0;
+  // One generation (above), then its learning-curve point. Precondition: !done().
+  virtual GenerationStats runGeneration() = 0;
   // The budget (or max_generations) is used up.
   bool done() const;
 
@@ -65,7 +66,7 @@ class Trainer {
     observer_ = observer;
     collector_.setObserver(observer);
   }
-  // Checked at episode boundaries; when set, step() throws Interrupted.
+  // Checked at episode boundaries; when set, runGeneration() throws Interrupted.
   void setStopFlag(const std::atomic<bool>* flag) {
     stop_ = flag;
     collector_.setStopFlag(flag);
@@ -135,7 +136,7 @@ class Trainer {
 
   // Uniform random actions in the box.
   PolicyFn randomPolicy() const;
-  // Warm-up: uniform random episodes until warmup_steps transitions are stored (first step()).
+  // Warm-up: uniform random episodes until warmup_steps transitions are stored (first runGeneration()).
   void runWarmup();
   // The counter the trainers add their gradient-update time to (timing().updates).
   double& updateTime() { return collected_.timing.updates; }
@@ -146,14 +147,14 @@ class Trainer {
 
   // The end of a CEM-based generation: the CEM mean's learning-curve point when due (acted
   // with act_with(genome), and the CEM spread), then the generation count and the statistics.
-  void endCemGeneration(StepStats& stats, const es::SepCem& cem,
+  void endCemGeneration(GenerationStats& stats, const es::SepCem& cem,
                         const std::function<PolicyFn(const float* genome)>& act_with);
 
   void reportFitness(int index, const std::string& origin, double fitness, int length);
   void progress(const std::string& phase);
   void checkStop() const;
-  StepStats beginStats() const;
-  void finishStats(StepStats& s, const CurvePoint* curve);
+  GenerationStats beginStats() const;
+  void finishStats(GenerationStats& s, const CurvePoint* curve);
 
   const TrainerConfig config_;
   Env& env_;

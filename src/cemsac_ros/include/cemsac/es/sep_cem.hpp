@@ -39,13 +39,9 @@ namespace cemsac::es {
 
 enum class VarianceRule { kPaper, kCemRlCode };
 const char* toString(VarianceRule r);
-// "paper" | "cemrl_code"; throws std::invalid_argument.
-VarianceRule varianceRuleFromString(const std::string& name);
 
 enum class EpsOrder { kAddThenDecay, kDecayThenAdd };
 const char* toString(EpsOrder o);
-// "add_then_decay" | "decay_then_add"; throws std::invalid_argument.
-EpsOrder epsOrderFromString(const std::string& name);
 
 // Defaults: paper Table II and the spec.
 struct CemConfig {

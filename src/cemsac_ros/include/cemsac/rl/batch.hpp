@@ -28,12 +28,12 @@ struct BatchView {
   const S* truncated = nullptr;   // size, 1 = time-limit cut (bootstrapped; informative only)
 
   // Eigen views of the `size` rows (terminations(), truncations(): the 0/1 flags).
-  maps::ConstRows<S> obsRows() const { return maps::rows(obs, size, obs_dim, obs_dim); }
-  maps::ConstRows<S> actRows() const { return maps::rows(act, size, act_dim, act_dim); }
-  maps::ConstRows<S> nextObsRows() const { return maps::rows(next_obs, size, obs_dim, obs_dim); }
-  maps::ConstVec<S> rewards() const { return maps::vec(reward, size); }
-  maps::ConstVec<S> terminations() const { return maps::vec(terminated, size); }
-  maps::ConstVec<S> truncations() const { return maps::vec(truncated, size); }
+  util::maps::ConstRows<S> obsRows() const { return util::maps::rows(obs, size, obs_dim, obs_dim); }
+  util::maps::ConstRows<S> actRows() const { return util::maps::rows(act, size, act_dim, act_dim); }
+  util::maps::ConstRows<S> nextObsRows() const { return util::maps::rows(next_obs, size, obs_dim, obs_dim); }
+  util::maps::ConstVec<S> rewards() const { return util::maps::vec(reward, size); }
+  util::maps::ConstVec<S> terminations() const { return util::maps::vec(terminated, size); }
+  util::maps::ConstVec<S> truncations() const { return util::maps::vec(truncated, size); }
 };
 
 template <class S>
@@ -59,9 +59,9 @@ struct BatchT {
   std::vector<int64_t> index;  // the replay-buffer slot of each row (set by ReplayBuffer::sample)
 
   // Eigen views of the first `rows` rows of the storage (rows <= capacity), for filling it.
-  maps::Rows<S> obsRows(int rows) { return maps::rows(obs.data(), rows, obs_dim, obs_dim); }
-  maps::Rows<S> actRows(int rows) { return maps::rows(act.data(), rows, act_dim, act_dim); }
-  maps::Rows<S> nextObsRows(int rows) { return maps::rows(next_obs.data(), rows, obs_dim, obs_dim); }
+  util::maps::Rows<S> obsRows(int rows) { return util::maps::rows(obs.data(), rows, obs_dim, obs_dim); }
+  util::maps::Rows<S> actRows(int rows) { return util::maps::rows(act.data(), rows, act_dim, act_dim); }
+  util::maps::Rows<S> nextObsRows(int rows) { return util::maps::rows(next_obs.data(), rows, obs_dim, obs_dim); }
 
   BatchView<S> view() const {
     BatchView<S> v;

@@ -17,8 +17,6 @@ namespace cemsac::rl {
 
 enum class AlphaStrategy { kFixed, kAuto };
 const char* toString(AlphaStrategy s);
-// "fixed" | "auto"; throws std::invalid_argument.
-AlphaStrategy alphaStrategyFromString(const std::string& name);
 
 class Temperature {
  public:

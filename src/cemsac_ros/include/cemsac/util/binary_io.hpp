@@ -16,7 +16,7 @@
 #include <type_traits>
 #include <vector>
 
-namespace cemsac::io {
+namespace cemsac::util::io {
 
 // Writes magic (exactly 8 characters, padded with '\0' if shorter) and version.
 void writeHeader(std::ostream& os, const char* magic, uint32_t version);
@@ -106,13 +106,13 @@ std::string ioCause(const std::string& path, int err);
 void commitTempFile(const std::string& tmp_path, const std::string& path);
 [[noreturn]] void failTempFile(const std::string& tmp_path, const std::string& path, const std::string& what, int err);
 
-}  // namespace cemsac::io
+}  // namespace cemsac::util::io
 
 #include <cerrno>
 #include <fstream>
 
 template <class Writer>
-void cemsac::io::writeFileAtomic(const std::string& path, Writer&& writer) {
+void cemsac::util::io::writeFileAtomic(const std::string& path, Writer&& writer) {
   const std::string tmp = path + ".tmp";
   try {
     {

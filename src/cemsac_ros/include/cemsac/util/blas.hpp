@@ -6,13 +6,14 @@
 // difference). <cblas.h> is included by blas.cpp only, so users of the core need no BLAS headers.
 //
 // Threads: the core never runs two thread pools against each other. Its own threads
-// (util/thread_team.hpp) split a batch, and OpenBLAS is pinned to one thread while they run;
-// setThreads() is process-wide (OpenBLAS has a single pool).
+// (util/thread_team.hpp) split a batch, and OpenBLAS runs on one thread in any process that links
+// the core (set once when the library loads, blas.cpp); setThreads() is process-wide (OpenBLAS
+// has a single pool) and is for benchmarks of OpenBLAS itself, which set it back to 1.
 #pragma once
 
 #include <string>
 
-namespace cemsac::blas {
+namespace cemsac::util::blas {
 
 enum class Trans { kNo, kYes };
 
@@ -53,11 +54,12 @@ std::string checkSgemm(SgemmFn fn, double tol = 1e-4, double tol_per_term = 0, c
 // checkSgemm(gemm<float>), with the fix in the message: "" when OpenBLAS computes correctly.
 std::string selfCheck();
 
-// OpenBLAS's own thread count (process-wide). The core's updates require 1 (see above).
+// OpenBLAS's own thread count (process-wide; 1 from the library's load on). The core's updates
+// require 1 (see above).
 void setThreads(int threads);
 int threads();
 // The kernel family OpenBLAS selected for this CPU (e.g. "Haswell", "SkylakeX"); it can be
 // forced with the environment variable OPENBLAS_CORETYPE before the process starts.
 const char* coreName();
 
-}  // namespace cemsac::blas
+}  // namespace cemsac::util::blas

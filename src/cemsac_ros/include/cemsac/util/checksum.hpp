@@ -12,7 +12,7 @@
 #include <ostream>
 #include <streambuf>
 
-namespace cemsac::io {
+namespace cemsac::util::io {
 
 // CRC-32C of data, continuing from crc (start with 0): crc32c(crc32c(0, a), b) == crc32c(0, a+b).
 uint32_t crc32c(uint32_t crc, const void* data, size_t size);
@@ -37,4 +37,4 @@ class CrcStreambuf : public std::streambuf {
   uint64_t bytes_ = 0;
 };
 
-}  // namespace cemsac::io
+}  // namespace cemsac::util::io

@@ -18,7 +18,7 @@
 
 #include <Eigen/Core>
 
-namespace cemsac::maps {
+namespace cemsac::util::maps {
 
 template <class S>
 using RowArray = Eigen::Array<S, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
@@ -64,7 +64,7 @@ ConstRowVec<S> rowVec(const S* data, Eigen::Index n) {
   return ConstRowVec<S>(data, n);
 }
 
-// The C library's functions as Eigen functors: x.unaryExpr(maps::StdTanh()).
+// The C library's functions as Eigen functors: x.unaryExpr(util::maps::StdTanh()).
 struct StdTanh {
   template <class S>
   S operator()(S v) const {
@@ -90,4 +90,4 @@ struct StdSqrt {
   }
 };
 
-}  // namespace cemsac::maps
+}  // namespace cemsac::util::maps

@@ -83,8 +83,8 @@ double CemSacTrainer::trainClone(std::vector<float>& genome, double f_cem, int& 
   return f_rl;
 }
 
-StepStats CemSacTrainer::step() {
-  StepStats stats = beginStats();
+GenerationStats CemSacTrainer::runGeneration() {
+  GenerationStats stats = beginStats();
   if (warmupPending()) runWarmup();
   updater_.atGenerationStart(totalSteps());
   const int half = static_cast<int>(config_.population / 2);
@@ -128,13 +128,13 @@ StepStats CemSacTrainer::step() {
 }
 
 void CemSacTrainer::saveState(std::ostream& os) const {
-  io::writeHeader(os, "CEMSAC", 1);
+  util::io::writeHeader(os, "CEMSAC", 1);
   sac_->save(os);
   cem_->save(os);
 }
 
 void CemSacTrainer::loadState(std::istream& is) {
-  io::readHeader(is, "CEMSAC", 1, "CEM-SAC checkpoint");
+  util::io::readHeader(is, "CEMSAC", 1, "CEM-SAC checkpoint");
   sac_->load(is);
   cem_->load(is);
 }

@@ -18,8 +18,8 @@ CemTd3Trainer::CemTd3Trainer(const TrainerConfig& config, Env& env)
       cem_(std::make_unique<es::SepCem>(config_.cemConfig(), td3_->actorParameters(), td3_->actorParamCount())),
       batch_(static_cast<int>(config_.batch_size), spec_.obs_dim, spec_.act_dim) {}
 
-StepStats CemTd3Trainer::step() {
-  StepStats stats = beginStats();
+GenerationStats CemTd3Trainer::runGeneration() {
+  GenerationStats stats = beginStats();
   const int n = static_cast<int>(config_.population);
   std::vector<std::vector<float>> genomes = cem_->ask(cem_rng_, n);
   const bool elite_last = config_.elitism && cem_->hasElite();
@@ -69,15 +69,15 @@ StepStats CemTd3Trainer::step() {
 }
 
 void CemTd3Trainer::saveState(std::ostream& os) const {
-  io::writeHeader(os, "CEMTD3", 1);
-  io::writePod(os, actor_steps_);
+  util::io::writeHeader(os, "CEMTD3", 1);
+  util::io::writePod(os, actor_steps_);
   td3_->save(os);
   cem_->save(os);
 }
 
 void CemTd3Trainer::loadState(std::istream& is) {
-  io::readHeader(is, "CEMTD3", 1, "CEM-TD3 checkpoint");
-  actor_steps_ = io::readPod<int64_t>(is, "CEM-TD3 actor steps");
+  util::io::readHeader(is, "CEMTD3", 1, "CEM-TD3 checkpoint");
+  actor_steps_ = util::io::readPod<int64_t>(is, "CEM-TD3 actor steps");
   td3_->load(is);
   cem_->load(is);
 }

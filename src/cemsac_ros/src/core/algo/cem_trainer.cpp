@@ -17,8 +17,8 @@ CemTrainer::CemTrainer(const TrainerConfig& config, Env& env)
   cem_ = std::make_unique<es::SepCem>(config_.cemConfig(), mean0);
 }
 
-StepStats CemTrainer::step() {
-  StepStats stats = beginStats();
+GenerationStats CemTrainer::runGeneration() {
+  GenerationStats stats = beginStats();
   progress("cem_eval");
   const std::vector<std::vector<float>> genomes = cem_->ask(cem_rng_, static_cast<int>(config_.population));
   const bool elite_last = config_.elitism && cem_->hasElite();
@@ -38,12 +38,12 @@ StepStats CemTrainer::step() {
 }
 
 void CemTrainer::saveState(std::ostream& os) const {
-  io::writeHeader(os, "CEMTRN", 1);
+  util::io::writeHeader(os, "CEMTRN", 1);
   cem_->save(os);
 }
 
 void CemTrainer::loadState(std::istream& is) {
-  io::readHeader(is, "CEMTRN", 1, "CEM trainer checkpoint");
+  util::io::readHeader(is, "CEMTRN", 1, "CEM trainer checkpoint");
   cem_->load(is);
 }
 

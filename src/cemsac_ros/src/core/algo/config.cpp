@@ -187,7 +187,7 @@ void TrainerConfig::visit(ParamVisitor& v) {
             "counted steps between learning-curve points; 0 = after every generation");
   v.integer("max_generations", max_generations, 0, big, "stop after this many generations; 0 = no limit");
   v.integer("threads", threads, 1, 8, "threads per gradient update (2 on a 2-core machine)");
-  v.choice("gemm_backend", {gemm_backend, namesOf<nn::GemmBackend>()},
+  v.choice("gemm_backend", {gemm_backend, nn::gemmBackendNames()},
            "GEMM kernels of the networks; auto: onednn where oneDNN runs AVX-512 kernels, else openblas");
   v.choice(
       "precision", {precision, namesOf<nn::Precision>()},
@@ -258,9 +258,11 @@ TrainerConfig TrainerConfig::defaults(const std::string& algo, const std::string
   return defaults(algo, static_cast<Profile>(p - profiles().begin()));
 }
 
+TrainerConfig::TrainerConfig() { *this = defaults(kDefaultAlgo, kDefaultProfile); }
+
 TrainerConfig TrainerConfig::defaults(const std::string& algo, Profile profile) {
   const Algorithm& a = findAlgorithm(algo);
-  TrainerConfig c;
+  TrainerConfig c{InitialisersOnly{}};
   c.algo = a.name;
   c.profile = profile;
   a.set_defaults(profile, c);
@@ -306,10 +308,10 @@ void TrainerConfig::validate() const {
                                 " is a fraction of the budget with late_trigger: budget_fraction; use a value in "
                                 "[0, 1] (the code's 0.1)");
   }
-  if (precision == nn::Precision::kBf16 && gemm_backend == nn::GemmBackend::kOpenBlas) {
-    throw std::invalid_argument(
-        "parameter 'precision' = 'bf16' needs gemm_backend onednn or auto (OpenBLAS has no bf16 "
-        "GEMM here); set gemm_backend: onednn, or precision: fp32");
+  if (precision == nn::Precision::kBf16 && gemm_backend != nn::gemm_backend::kAuto &&
+      !nn::findGemmBackend(gemm_backend).bf16) {
+    throw std::invalid_argument("parameter 'precision' = 'bf16' needs gemm_backend onednn or auto (" + gemm_backend +
+                                " has no bf16 GEMM here); set gemm_backend: onednn, or precision: fp32");
   }
 }
 
@@ -411,8 +413,9 @@ TrainerConfig TrainerConfig::fromEntries(const std::vector<std::pair<std::string
     auto it = m.find(k);
     return it == m.end() ? std::string(fallback) : it->second;
   };
-  const TrainerConfig fallback;
-  TrainerConfig c = defaults(get("algo", fallback.algo.c_str()), get("profile", toString(fallback.profile)));
+  // entries written before algorithms and profiles were recorded are CEM-SAC in `paper` (the
+  // only profile there was then), whatever the defaults of a run are now
+  TrainerConfig c = defaults(get("algo", "cem_sac"), get("profile", toString(Profile::kPaper)));
   Setter s(m);
   try {
     c.visit(s);

@@ -19,8 +19,8 @@ void SacTrainer::runUpdates() {
   updates_ += updater_.afterStep(*sac_, *replay_, totalSteps(), sample_rng_, update_rng_, last_update_, updateTime());
 }
 
-StepStats SacTrainer::step() {
-  StepStats stats = beginStats();
+GenerationStats SacTrainer::runGeneration() {
+  GenerationStats stats = beginStats();
   if (warmupPending()) runWarmup();
   updater_.atGenerationStart(totalSteps());
   const float* live = sac_->actorParameters();
@@ -49,12 +49,12 @@ StepStats SacTrainer::step() {
 }
 
 void SacTrainer::saveState(std::ostream& os) const {
-  io::writeHeader(os, "SACTRN", 1);
+  util::io::writeHeader(os, "SACTRN", 1);
   sac_->save(os);
 }
 
 void SacTrainer::loadState(std::istream& is) {
-  io::readHeader(is, "SACTRN", 1, "SAC trainer checkpoint");
+  util::io::readHeader(is, "SACTRN", 1, "SAC trainer checkpoint");
   sac_->load(is);
 }
 

@@ -20,16 +20,16 @@ constexpr uint32_t kVersion = 2;
 const std::set<std::string> kResumableKeys = {"budget",        "threads",    "env_timeout",    "checkpoint_replay",
                                               "eval_episodes", "eval_every", "max_generations"};
 
-void writeString(std::ostream& os, const std::string& s) { io::writeArray(os, s.data(), s.size()); }
+void writeString(std::ostream& os, const std::string& s) { util::io::writeArray(os, s.data(), s.size()); }
 std::string readString(std::istream& is, const std::string& what) {
-  const auto v = io::readVector<char>(is, 1 << 20, what);
+  const auto v = util::io::readVector<char>(is, 1 << 20, what);
   return std::string(v.begin(), v.end());
 }
 
-void writeRng(std::ostream& os, const Rng& r) { io::writeArray(os, r.state().data(), 4); }
+void writeRng(std::ostream& os, const Rng& r) { util::io::writeArray(os, r.state().data(), 4); }
 void readRng(std::istream& is, Rng& r, const std::string& what) {
   Rng::State s;
-  io::readArray(is, s.data(), 4, what);
+  util::io::readArray(is, s.data(), 4, what);
   r.setState(s);
 }
 
@@ -173,7 +173,7 @@ void Trainer::runWarmup() {
   warmup_done_ = true;
 }
 
-void Trainer::endCemGeneration(StepStats& stats, const es::SepCem& cem,
+void Trainer::endCemGeneration(GenerationStats& stats, const es::SepCem& cem,
                                const std::function<PolicyFn(const float*)>& act_with) {
   CurvePoint c;
   const CurvePoint* point = nullptr;
@@ -189,8 +189,8 @@ void Trainer::endCemGeneration(StepStats& stats, const es::SepCem& cem,
   finishStats(stats, point);
 }
 
-StepStats Trainer::beginStats() const {
-  StepStats s;
+GenerationStats Trainer::beginStats() const {
+  GenerationStats s;
   s.steps = collected_.total_steps;
   s.uncounted_steps = collected_.uncounted_steps;
   s.updates = updates_;
@@ -200,7 +200,7 @@ StepStats Trainer::beginStats() const {
   return s;
 }
 
-void Trainer::finishStats(StepStats& s, const CurvePoint* curve) {
+void Trainer::finishStats(GenerationStats& s, const CurvePoint* curve) {
   s.generation = generation_;
   s.total_steps = collected_.total_steps;
   s.steps = collected_.total_steps - s.steps;
@@ -248,14 +248,14 @@ uint32_t Trainer::stateChecksum() const {
     int_type overflow(int_type ch) override { return traits_type::not_eof(ch); }
     std::streamsize xsputn(const char*, std::streamsize n) override { return n; }
   } discard;
-  io::CrcStreambuf crc(&discard);
+  util::io::CrcStreambuf crc(&discard);
   std::ostream os(&crc);
   for (int64_t v : {collected_.total_steps, collected_.uncounted_steps, generation_, updates_, collected_.episodes,
                     last_eval_steps_, collected_.dropped_transitions}) {
-    io::writePod(os, v);
+    util::io::writePod(os, v);
   }
-  io::writePod<uint8_t>(os, warmup_done_);
-  io::writePod(os, best_fitness_);
+  util::io::writePod<uint8_t>(os, warmup_done_);
+  util::io::writePod(os, best_fitness_);
   for (const Rng* r :
        {&collected_.reset_rng, &collected_.noise_rng, &collected_.eval_rng, &sample_rng_, &update_rng_, &cem_rng_})
     writeRng(os, *r);
@@ -265,55 +265,55 @@ uint32_t Trainer::stateChecksum() const {
 }
 
 void Trainer::save(std::ostream& os) {
-  io::writeHeader(os, kMagic, kVersion);
+  util::io::writeHeader(os, kMagic, kVersion);
   writeString(os, config_.algo);
   writeString(os, spec_.env_id);
-  io::writePod<int32_t>(os, spec_.obs_dim);
-  io::writePod<int32_t>(os, spec_.act_dim);
+  util::io::writePod<int32_t>(os, spec_.obs_dim);
+  util::io::writePod<int32_t>(os, spec_.act_dim);
   const auto entries = config_.entries();
-  io::writePod<uint64_t>(os, entries.size());
+  util::io::writePod<uint64_t>(os, entries.size());
   for (const auto& [k, v] : entries) {
     writeString(os, k);
     writeString(os, v);
   }
   for (int64_t v : {collected_.total_steps, collected_.uncounted_steps, generation_, updates_, collected_.episodes,
                     last_eval_steps_, collected_.dropped_transitions}) {
-    io::writePod(os, v);
+    util::io::writePod(os, v);
   }
-  io::writePod<uint8_t>(os, warmup_done_);
-  io::writePod(os, best_fitness_);
-  io::writePod(os, wallTime());
-  io::writePod(os, last_update_);
-  io::writeVector(os, curve_);
+  util::io::writePod<uint8_t>(os, warmup_done_);
+  util::io::writePod(os, best_fitness_);
+  util::io::writePod(os, wallTime());
+  util::io::writePod(os, last_update_);
+  util::io::writeVector(os, curve_);
   for (const Rng* r :
        {&collected_.reset_rng, &collected_.noise_rng, &collected_.eval_rng, &sample_rng_, &update_rng_, &cem_rng_})
     writeRng(os, *r);
   saveState(os);
   ReplayMode mode = ReplayMode::kNone;
   if (replay_ && config_.checkpoint_replay) mode = replay_log_ ? ReplayMode::kLog : ReplayMode::kInline;
-  io::writePod<uint8_t>(os, static_cast<uint8_t>(mode));
+  util::io::writePod<uint8_t>(os, static_cast<uint8_t>(mode));
   if (mode == ReplayMode::kInline) replay_->save(os);
   if (mode == ReplayMode::kLog) {
     // the log's new segment is durable before the stream that names it is written
     log_state_ = replay_log_->append(*replay_, log_state_);
-    io::writePod(os, log_state_.valid_bytes);
-    io::writePod(os, log_state_.segments);
-    io::writePod(os, log_state_.added);
-    io::writePod(os, log_state_.written);
+    util::io::writePod(os, log_state_.valid_bytes);
+    util::io::writePod(os, log_state_.segments);
+    util::io::writePod(os, log_state_.added);
+    util::io::writePod(os, log_state_.written);
   }
-  io::checkStream(os, "trainer checkpoint");
+  util::io::checkStream(os, "trainer checkpoint");
 }
 
 TrainerConfig Trainer::peekConfig(std::istream& is) {
   const auto start = is.tellg();
   try {
-    io::readHeader(is, kMagic, kVersion, "trainer checkpoint");
+    util::io::readHeader(is, kMagic, kVersion, "trainer checkpoint");
     readString(is, "checkpoint algo");
     readString(is, "checkpoint env");
-    io::readPod<int32_t>(is, "checkpoint obs_dim");
-    io::readPod<int32_t>(is, "checkpoint act_dim");
+    util::io::readPod<int32_t>(is, "checkpoint obs_dim");
+    util::io::readPod<int32_t>(is, "checkpoint act_dim");
     std::vector<std::pair<std::string, std::string>> entries;
-    const uint64_t n = io::readPod<uint64_t>(is, "checkpoint config");
+    const uint64_t n = util::io::readPod<uint64_t>(is, "checkpoint config");
     for (uint64_t i = 0; i < n; ++i) {
       std::string k = readString(is, "checkpoint config key");
       entries.emplace_back(k, readString(is, "checkpoint config value"));
@@ -326,7 +326,7 @@ TrainerConfig Trainer::peekConfig(std::istream& is) {
 }
 
 void Trainer::load(std::istream& is) {
-  io::readHeader(is, kMagic, kVersion, "trainer checkpoint");
+  util::io::readHeader(is, kMagic, kVersion, "trainer checkpoint");
   const std::string algo = readString(is, "checkpoint algo"), env_id = readString(is, "checkpoint env");
   if (algo != config_.algo) {
     throw TrainerError("the checkpoint is of a " + algo + " run, this run is " + config_.algo +
@@ -335,12 +335,12 @@ void Trainer::load(std::istream& is) {
   if (env_id != spec_.env_id) {
     throw TrainerError("the checkpoint is of " + env_id + ", the env server serves " + spec_.env_id);
   }
-  const int32_t obs = io::readPod<int32_t>(is, "checkpoint obs_dim"),
-                act = io::readPod<int32_t>(is, "checkpoint act_dim");
+  const int32_t obs = util::io::readPod<int32_t>(is, "checkpoint obs_dim"),
+                act = util::io::readPod<int32_t>(is, "checkpoint act_dim");
   if (obs != spec_.obs_dim || act != spec_.act_dim)
     throw TrainerError("the checkpoint's observation/action sizes differ");
   std::map<std::string, std::string> saved;
-  const uint64_t n = io::readPod<uint64_t>(is, "checkpoint config");
+  const uint64_t n = util::io::readPod<uint64_t>(is, "checkpoint config");
   for (uint64_t i = 0; i < n; ++i) {
     std::string k = readString(is, "checkpoint config key");
     saved[k] = readString(is, "checkpoint config value");
@@ -356,19 +356,19 @@ void Trainer::load(std::istream& is) {
   }
   for (int64_t* v : {&collected_.total_steps, &collected_.uncounted_steps, &generation_, &updates_,
                      &collected_.episodes, &last_eval_steps_, &collected_.dropped_transitions}) {
-    *v = io::readPod<int64_t>(is, "checkpoint counters");
+    *v = util::io::readPod<int64_t>(is, "checkpoint counters");
   }
-  warmup_done_ = io::readPod<uint8_t>(is, "checkpoint warmup flag") != 0;
-  best_fitness_ = io::readPod<double>(is, "checkpoint best fitness");
-  wall_offset_ = io::readPod<double>(is, "checkpoint wall time");
+  warmup_done_ = util::io::readPod<uint8_t>(is, "checkpoint warmup flag") != 0;
+  best_fitness_ = util::io::readPod<double>(is, "checkpoint best fitness");
+  wall_offset_ = util::io::readPod<double>(is, "checkpoint wall time");
   wall_start_ = std::chrono::steady_clock::now();
-  last_update_ = io::readPod<UpdateStats>(is, "checkpoint update stats");
-  curve_ = io::readVector<CurvePoint>(is, 100000000, "checkpoint learning curve");
+  last_update_ = util::io::readPod<UpdateStats>(is, "checkpoint update stats");
+  curve_ = util::io::readVector<CurvePoint>(is, 100000000, "checkpoint learning curve");
   for (Rng* r :
        {&collected_.reset_rng, &collected_.noise_rng, &collected_.eval_rng, &sample_rng_, &update_rng_, &cem_rng_})
     readRng(is, *r, "checkpoint rng");
   loadState(is);
-  const uint8_t mode = io::readPod<uint8_t>(is, "checkpoint replay mode");
+  const uint8_t mode = util::io::readPod<uint8_t>(is, "checkpoint replay mode");
   if (mode == static_cast<uint8_t>(ReplayMode::kInline)) {
     if (config_.policy_only) {
       rl::ReplayBuffer::skip(is);
@@ -378,10 +378,10 @@ void Trainer::load(std::istream& is) {
     replay_->load(is);
   } else if (mode == static_cast<uint8_t>(ReplayMode::kLog)) {
     rl::ReplayLogState st;
-    st.valid_bytes = io::readPod<uint64_t>(is, "checkpoint replay log bytes");
-    st.segments = io::readPod<uint64_t>(is, "checkpoint replay log segments");
-    st.added = io::readPod<int64_t>(is, "checkpoint replay log transitions");
-    st.written = io::readPod<int64_t>(is, "checkpoint replay log high water");
+    st.valid_bytes = util::io::readPod<uint64_t>(is, "checkpoint replay log bytes");
+    st.segments = util::io::readPod<uint64_t>(is, "checkpoint replay log segments");
+    st.added = util::io::readPod<int64_t>(is, "checkpoint replay log transitions");
+    st.written = util::io::readPod<int64_t>(is, "checkpoint replay log high water");
     if (config_.policy_only) return;  // acting needs no buffer
     if (!replay_) throw TrainerError("the checkpoint names a replay log but " + config_.algo + " has no buffer");
     if (replay_log_) {

@@ -28,12 +28,6 @@ const char* toString(VarianceRule r) {
   return "?";
 }
 
-VarianceRule varianceRuleFromString(const std::string& name) {
-  if (name == "paper") return VarianceRule::kPaper;
-  if (name == "cemrl_code") return VarianceRule::kCemRlCode;
-  throw std::invalid_argument("variance_rule = '" + name + "' is unknown; use paper or cemrl_code");
-}
-
 const char* toString(EpsOrder o) {
   switch (o) {
     case EpsOrder::kAddThenDecay:
@@ -42,12 +36,6 @@ const char* toString(EpsOrder o) {
       return "decay_then_add";
   }
   return "?";
-}
-
-EpsOrder epsOrderFromString(const std::string& name) {
-  if (name == "add_then_decay") return EpsOrder::kAddThenDecay;
-  if (name == "decay_then_add") return EpsOrder::kDecayThenAdd;
-  throw std::invalid_argument("eps_order = '" + name + "' is unknown; use add_then_decay or decay_then_add");
 }
 
 void CemConfig::validate() const {
@@ -179,30 +167,30 @@ std::vector<float> SepCem::meanGenome() const {
 }
 
 void SepCem::save(std::ostream& os) const {
-  io::writeHeader(os, "CSSEPCEM", 1);
-  io::writePod<uint64_t>(os, dim());
-  io::writeVector(os, mean_);
-  io::writeVector(os, var_);
-  io::writePod<double>(os, eps_);
-  io::writePod<int64_t>(os, generation_);
-  io::writePod<uint8_t>(os, has_elite_ ? 1 : 0);
-  io::writeVector(os, has_elite_ ? elite_ : std::vector<float>());
-  io::writePod<double>(os, elite_fitness_);
-  io::checkStream(os, "SepCem: save");
+  util::io::writeHeader(os, "CSSEPCEM", 1);
+  util::io::writePod<uint64_t>(os, dim());
+  util::io::writeVector(os, mean_);
+  util::io::writeVector(os, var_);
+  util::io::writePod<double>(os, eps_);
+  util::io::writePod<int64_t>(os, generation_);
+  util::io::writePod<uint8_t>(os, has_elite_ ? 1 : 0);
+  util::io::writeVector(os, has_elite_ ? elite_ : std::vector<float>());
+  util::io::writePod<double>(os, elite_fitness_);
+  util::io::checkStream(os, "SepCem: save");
 }
 
 void SepCem::load(std::istream& is) {
-  io::readHeader(is, "CSSEPCEM", 1, "SepCem");
-  io::readExpect<uint64_t>(is, dim(), "SepCem: genome dimension");
+  util::io::readHeader(is, "CSSEPCEM", 1, "SepCem");
+  util::io::readExpect<uint64_t>(is, dim(), "SepCem: genome dimension");
   std::vector<double> m(dim()), v(dim());
-  io::readArray(is, m.data(), m.size(), "SepCem: mean");
-  io::readArray(is, v.data(), v.size(), "SepCem: variance");
-  const double eps = io::readPod<double>(is, "SepCem: eps");
-  const int64_t gen = io::readPod<int64_t>(is, "SepCem: generation");
-  const bool has_elite = io::readPod<uint8_t>(is, "SepCem: elite flag") != 0;
+  util::io::readArray(is, m.data(), m.size(), "SepCem: mean");
+  util::io::readArray(is, v.data(), v.size(), "SepCem: variance");
+  const double eps = util::io::readPod<double>(is, "SepCem: eps");
+  const int64_t gen = util::io::readPod<int64_t>(is, "SepCem: generation");
+  const bool has_elite = util::io::readPod<uint8_t>(is, "SepCem: elite flag") != 0;
   std::vector<float> elite(has_elite ? dim() : 0);
-  io::readArray(is, elite.data(), elite.size(), "SepCem: elite");
-  const double ef = io::readPod<double>(is, "SepCem: elite fitness");
+  util::io::readArray(is, elite.data(), elite.size(), "SepCem: elite");
+  const double ef = util::io::readPod<double>(is, "SepCem: elite fitness");
   mean_.swap(m);
   var_.swap(v);
   eps_ = eps;

@@ -232,23 +232,23 @@ void AdamT<S>::reset() {
 
 template <class S>
 void AdamT<S>::save(std::ostream& os) const {
-  io::writeHeader(os, "CSADAM", 1);
-  io::writePod<uint32_t>(os, sizeof(S));
-  io::writePod<int64_t>(os, t_);
-  io::writePod<double>(os, config_.lr);
-  io::writeVector(os, m_);
-  io::writeVector(os, v_);
+  util::io::writeHeader(os, "CSADAM", 1);
+  util::io::writePod<uint32_t>(os, sizeof(S));
+  util::io::writePod<int64_t>(os, t_);
+  util::io::writePod<double>(os, config_.lr);
+  util::io::writeVector(os, m_);
+  util::io::writeVector(os, v_);
 }
 
 template <class S>
 void AdamT<S>::load(std::istream& is) {
-  io::readHeader(is, "CSADAM", 1, "Adam");
-  io::readExpect<uint32_t>(is, sizeof(S), "Adam: scalar size in bytes");
-  const int64_t t = io::readPod<int64_t>(is, "Adam: step count");
-  const double lr = io::readPod<double>(is, "Adam: learning rate");
+  util::io::readHeader(is, "CSADAM", 1, "Adam");
+  util::io::readExpect<uint32_t>(is, sizeof(S), "Adam: scalar size in bytes");
+  const int64_t t = util::io::readPod<int64_t>(is, "Adam: step count");
+  const double lr = util::io::readPod<double>(is, "Adam: learning rate");
   std::vector<S> m(m_.size()), v(v_.size());
-  io::readArray(is, m.data(), m.size(), "Adam: first moments");
-  io::readArray(is, v.data(), v.size(), "Adam: second moments");
+  util::io::readArray(is, m.data(), m.size(), "Adam: first moments");
+  util::io::readArray(is, v.data(), v.size(), "Adam: second moments");
   if (t < 0) throw std::runtime_error("Adam: checkpoint has a negative step count");
   // commit only after everything was read
   t_ = t;

@@ -36,13 +36,13 @@ namespace {
 // and leaky ReLU are NaN-preserving on purpose (select(v < 0, ., v) keeps a NaN), so a diverging
 // network shows NaNs at its output instead of having them masked.
 template <class S>
-void activate(Activation act, maps::Vec<S> y) {
+void activate(Activation act, util::maps::Vec<S> y) {
   switch (act) {
     case Activation::kRelu:
       y = (y < S(0)).select(S(0), y);
       break;
     case Activation::kTanh:
-      y = y.unaryExpr(maps::StdTanh());
+      y = y.unaryExpr(util::maps::StdTanh());
       break;
     case Activation::kLeakyRelu:
       y = (y < S(0)).select(static_cast<S>(kLeakyReluSlope) * y, y);
@@ -78,8 +78,8 @@ struct LeakyReluGrad {
 // the loop this replaced (Eigen's colwise().sum() adds in a tree, which would change the bits).
 template <class S>
 void colSum(const S* d, int rows, int n, S* gb) {
-  const maps::ConstRows<S> D = maps::rows(d, rows, n, n);
-  maps::RowVec<S> g = maps::rowVec(gb, n);
+  const util::maps::ConstRows<S> D = util::maps::rows(d, rows, n, n);
+  util::maps::RowVec<S> g = util::maps::rowVec(gb, n);
   g.setZero();
   for (int r = 0; r < rows; ++r) g += D.row(r);
 }
@@ -89,13 +89,13 @@ void colSum(const S* d, int rows, int n, S* gb) {
 template <class G, class S>
 void gradMaskT(S* d, const S* a, int rows, int n, S* gb) {
   if (!gb) {
-    maps::Vec<S> dv = maps::vec(d, static_cast<Eigen::Index>(rows) * n);
-    dv = G::apply(maps::vec(a, dv.size()), dv);
+    util::maps::Vec<S> dv = util::maps::vec(d, static_cast<Eigen::Index>(rows) * n);
+    dv = G::apply(util::maps::vec(a, dv.size()), dv);
     return;
   }
-  maps::Rows<S> D = maps::rows(d, rows, n, n);
-  const maps::ConstRows<S> A = maps::rows(a, rows, n, n);
-  maps::RowVec<S> g = maps::rowVec(gb, n);
+  util::maps::Rows<S> D = util::maps::rows(d, rows, n, n);
+  const util::maps::ConstRows<S> A = util::maps::rows(a, rows, n, n);
+  util::maps::RowVec<S> g = util::maps::rowVec(gb, n);
   g.setZero();
   for (int r = 0; r < rows; ++r) {
     auto dr = D.row(r);
@@ -108,17 +108,17 @@ void gradMaskT(S* d, const S* a, int rows, int n, S* gb) {
 // fused with the bias gradient of the layer below when gb is given.
 template <class G, class S>
 void outerMaskT(const S* delta, const S* w, const S* a, int rows, int n, S* next, S* gb) {
-  const maps::ConstRowVec<S> wr = maps::rowVec(w, n);
-  const maps::ConstRows<S> A = maps::rows(a, rows, n, n);
-  maps::Rows<S> N = maps::rows(next, rows, n, n);
-  if (gb) maps::rowVec(gb, n).setZero();
+  const util::maps::ConstRowVec<S> wr = util::maps::rowVec(w, n);
+  const util::maps::ConstRows<S> A = util::maps::rows(a, rows, n, n);
+  util::maps::Rows<S> N = util::maps::rows(next, rows, n, n);
+  if (gb) util::maps::rowVec(gb, n).setZero();
   for (int r = 0; r < rows; ++r) {
     auto nr = N.row(r);
     // the product first, then the mask over it: as one expression g++ compiles the select over
     // a product into a branch per element (not vectorised, mispredicted on ReLU's random signs)
     nr = delta[r] * wr;
     nr = G::apply(A.row(r), nr);
-    if (gb) maps::rowVec(gb, n) += nr;
+    if (gb) util::maps::rowVec(gb, n) += nr;
   }
 }
 
@@ -197,25 +197,25 @@ void MlpT<S>::initialize(S* params, Init init, Rng& rng) const {
 
 template <class S>
 void MlpT<S>::saveParameters(std::ostream& os, const S* params) const {
-  io::writeHeader(os, "CSMLP", 1);
-  io::writePod<uint32_t>(os, sizeof(S));
-  io::writeVector(os, sizes_);
-  io::writeArray(os, params, param_count_);
-  io::checkStream(os, "Mlp: save");
+  util::io::writeHeader(os, "CSMLP", 1);
+  util::io::writePod<uint32_t>(os, sizeof(S));
+  util::io::writeVector(os, sizes_);
+  util::io::writeArray(os, params, param_count_);
+  util::io::checkStream(os, "Mlp: save");
 }
 
 template <class S>
 void MlpT<S>::loadParameters(std::istream& is, S* params) const {
-  io::readHeader(is, "CSMLP", 1, "Mlp");
-  io::readExpect<uint32_t>(is, sizeof(S), "Mlp: scalar size in bytes");
-  const auto sizes = io::readVector<int>(is, 1024, "Mlp: layer sizes");
+  util::io::readHeader(is, "CSMLP", 1, "Mlp");
+  util::io::readExpect<uint32_t>(is, sizeof(S), "Mlp: scalar size in bytes");
+  const auto sizes = util::io::readVector<int>(is, 1024, "Mlp: layer sizes");
   if (sizes != sizes_) {
     std::string a, b;
     for (int v : sizes) a += std::to_string(v) + " ";
     for (int v : sizes_) b += std::to_string(v) + " ";
     throw std::runtime_error("Mlp: checkpoint layer sizes [ " + a + "] differ from this network's [ " + b + "]");
   }
-  io::readArray(is, params, param_count_, "Mlp: parameters");
+  util::io::readArray(is, params, param_count_, "Mlp: parameters");
 }
 
 template <class S>
@@ -243,9 +243,9 @@ void MlpT<S>::forward(const S* params, const S* x, int ldx, int r0, int r1, MlpW
     }
     // y starts as the bias in every row and the product is added (beta = 1): this saves BLAS's
     // zeroing pass for beta = 0 and a separate bias pass
-    maps::rows(y, rows, out, out).rowwise() = maps::rowVec(b, out);
+    util::maps::rows(y, rows, out, out).rowwise() = util::maps::rowVec(b, out);
     openblas::forwardProduct<S>(rows, in, out, xin, ldin, w, y);
-    if (l + 1 < L) activate(activation_, maps::vec(y, static_cast<Eigen::Index>(rows) * out));
+    if (l + 1 < L) activate(activation_, util::maps::vec(y, static_cast<Eigen::Index>(rows) * out));
   }
 }
 
@@ -279,15 +279,15 @@ void MlpT<S>::backward(const S* params, const S* x, int ldx, int r0, int r1, Mlp
           // the declared columns alone (rows x nxc, then into dx's leading dimension)
           S* cols = ws.dx_full_.data() + static_cast<size_t>(r0) * nxc;
           ws.kernels_->backwardInputColumns(e, delta, xin, w, gw, cols);
-          maps::rows(dx + static_cast<size_t>(r0) * lddx, rows, nxc, lddx) =
-              maps::rows(static_cast<const S*>(cols), rows, nxc, nxc);
+          util::maps::rows(dx + static_cast<size_t>(r0) * lddx, rows, nxc, lddx) =
+              util::maps::rows(static_cast<const S*>(cols), rows, nxc, nxc);
         } else {
           const bool want_dx = dx && nxc > 0;
           S* full = want_dx ? ws.dx_full_.data() + static_cast<size_t>(r0) * in : nullptr;
           ws.kernels_->backwardLayer(e, l, delta, xin, w, gw, full);
           if (want_dx) {
-            maps::rows(dx + static_cast<size_t>(r0) * lddx, rows, nxc, lddx) =
-                maps::rows(static_cast<const S*>(full), rows, in, in).middleCols(xc0, nxc);
+            util::maps::rows(dx + static_cast<size_t>(r0) * lddx, rows, nxc, lddx) =
+                util::maps::rows(static_cast<const S*>(full), rows, in, in).middleCols(xc0, nxc);
           }
         }
         continue;
@@ -314,8 +314,8 @@ void MlpT<S>::backward(const S* params, const S* x, int ldx, int r0, int r1, Mlp
       S* d = dx + static_cast<size_t>(r0) * lddx;
       if (out == 1) {
         // the outer product delta w[xc0 .. xc0+nxc)
-        maps::rows(d, rows, nxc, lddx).matrix().noalias() =
-            maps::vec(delta, rows).matrix() * maps::rowVec(w + xc0, nxc).matrix();
+        util::maps::rows(d, rows, nxc, lddx).matrix().noalias() =
+            util::maps::vec(delta, rows).matrix() * util::maps::rowVec(w + xc0, nxc).matrix();
       } else {
         openblas::inputGradient<S>(rows, in, out, delta, w, xc0, nxc, d, lddx);
       }
@@ -366,16 +366,14 @@ MlpWorkspace<S>::MlpWorkspace(const MlpT<S>& net, int max_rows, const GemmConfig
   (void)gemm;  // double: always OpenBLAS
   if constexpr (std::is_same_v<S, float>) {
     const GemmConfig r = resolve(gemm);
-    if (r.backend == GemmBackend::kOneDnn) {
-      MlpShape shape;
-      shape.sizes.push_back(net.inputSize());
-      for (int l = 0; l < net.numLayers(); ++l) shape.sizes.push_back(net.layerOut(l));
-      shape.activation = static_cast<int>(net.activation());
-      shape.dx_first = dx_first;
-      shape.dx_count = dx_count;
-      kernels_ = makeMlpKernels(shape, max_rows, r);
-      dx_full_.assign(static_cast<size_t>(max_rows) * net.inputSize(), S(0));
-    }
+    MlpShape shape;
+    shape.sizes.push_back(net.inputSize());
+    for (int l = 0; l < net.numLayers(); ++l) shape.sizes.push_back(net.layerOut(l));
+    shape.activation = static_cast<int>(net.activation());
+    shape.dx_first = dx_first;
+    shape.dx_count = dx_count;
+    kernels_ = makeMlpKernels(shape, max_rows, r);  // nullptr: OpenBLAS, the networks' own calls
+    if (kernels_) dx_full_.assign(static_cast<size_t>(max_rows) * net.inputSize(), S(0));
   }
 }
 

@@ -144,29 +144,29 @@ void TwinCriticT<S>::polyakRange(size_t begin, size_t end, double tau) {
 
 template <class S>
 void TwinCriticT<S>::save(std::ostream& os) const {
-  io::writeHeader(os, "CSTWINQ", 1);
-  io::writePod<uint32_t>(os, sizeof(S));
-  io::writePod<int32_t>(os, obs_dim_);
-  io::writePod<int32_t>(os, act_dim_);
-  io::writeVector(os, net_.hiddenSizes());
-  io::writeVector(os, params_);
-  io::writeVector(os, target_);
+  util::io::writeHeader(os, "CSTWINQ", 1);
+  util::io::writePod<uint32_t>(os, sizeof(S));
+  util::io::writePod<int32_t>(os, obs_dim_);
+  util::io::writePod<int32_t>(os, act_dim_);
+  util::io::writeVector(os, net_.hiddenSizes());
+  util::io::writeVector(os, params_);
+  util::io::writeVector(os, target_);
   adam_.save(os);
 }
 
 template <class S>
 void TwinCriticT<S>::load(std::istream& is) {
-  io::readHeader(is, "CSTWINQ", 1, "TwinCritic");
-  io::readExpect<uint32_t>(is, sizeof(S), "TwinCritic: scalar size in bytes");
-  io::readExpect<int32_t>(is, obs_dim_, "TwinCritic: obs_dim");
-  io::readExpect<int32_t>(is, act_dim_, "TwinCritic: act_dim");
-  const auto hidden = io::readVector<int>(is, 64, "TwinCritic: hidden sizes");
+  util::io::readHeader(is, "CSTWINQ", 1, "TwinCritic");
+  util::io::readExpect<uint32_t>(is, sizeof(S), "TwinCritic: scalar size in bytes");
+  util::io::readExpect<int32_t>(is, obs_dim_, "TwinCritic: obs_dim");
+  util::io::readExpect<int32_t>(is, act_dim_, "TwinCritic: act_dim");
+  const auto hidden = util::io::readVector<int>(is, 64, "TwinCritic: hidden sizes");
   if (hidden != net_.hiddenSizes()) {
     throw std::runtime_error("TwinCritic: checkpoint hidden sizes differ from this object's");
   }
   std::vector<S> p(params_.size()), t(target_.size());
-  io::readArray(is, p.data(), p.size(), "TwinCritic: parameters");
-  io::readArray(is, t.data(), t.size(), "TwinCritic: target parameters");
+  util::io::readArray(is, p.data(), p.size(), "TwinCritic: parameters");
+  util::io::readArray(is, t.data(), t.size(), "TwinCritic: target parameters");
   adam_.load(is);
   params_.swap(p);
   target_.swap(t);

@@ -37,10 +37,10 @@ void DeterministicActorT<S>::forward(const S* params, const S* obs, int ld_obs, 
   const int A = actDim(), n = r1 - r0;
   if (n <= 0) return;
   const size_t o = static_cast<size_t>(r0) * A;
-  maps::Rows<S> t = maps::rows(ws.tanh_y.data() + o, n, A, A);
-  t = maps::rows(static_cast<const S*>(ws.mlp.output()) + o, n, A, A).unaryExpr(maps::StdTanh());
-  maps::rows(act + static_cast<size_t>(r0) * ld_act, n, A, ld_act) =
-      (t.rowwise() * maps::rowVec(half_.data(), A)).rowwise() + maps::rowVec(centre_.data(), A);
+  util::maps::Rows<S> t = util::maps::rows(ws.tanh_y.data() + o, n, A, A);
+  t = util::maps::rows(static_cast<const S*>(ws.mlp.output()) + o, n, A, A).unaryExpr(util::maps::StdTanh());
+  util::maps::rows(act + static_cast<size_t>(r0) * ld_act, n, A, ld_act) =
+      (t.rowwise() * util::maps::rowVec(half_.data(), A)).rowwise() + util::maps::rowVec(centre_.data(), A);
 }
 
 template <class S>
@@ -49,11 +49,11 @@ void DeterministicActorT<S>::backward(const S* params, const S* obs, int ld_obs,
   const int A = actDim(), n = r1 - r0;
   if (n > 0) {
     const size_t o = static_cast<size_t>(r0) * A;
-    const maps::ConstRows<S> t = maps::rows(static_cast<const S*>(ws.tanh_y.data()) + o, n, A, A);
+    const util::maps::ConstRows<S> t = util::maps::rows(static_cast<const S*>(ws.tanh_y.data()) + o, n, A, A);
     // dL/dy = dL/da * h * (1 - tanh(y)^2)
-    maps::rows(ws.mlp.outputGrad() + o, n, A, A) =
-        (maps::rows(dact + static_cast<size_t>(r0) * ld_dact, n, A, ld_dact).rowwise() *
-         maps::rowVec(half_.data(), A)) *
+    util::maps::rows(ws.mlp.outputGrad() + o, n, A, A) =
+        (util::maps::rows(dact + static_cast<size_t>(r0) * ld_dact, n, A, ld_dact).rowwise() *
+         util::maps::rowVec(half_.data(), A)) *
         (S(1) - t.square());
   }
   net_.backward(params, obs, ld_obs, r0, r1, ws.mlp, grad, nullptr, 0, 0, 0);

@@ -41,28 +41,31 @@ void GaussianActorT<S>::sample(const S* params, const S* obs, int ld_obs, int r0
   if (n <= 0) return;
   const size_t o = static_cast<size_t>(r0) * A;
   // the two heads: columns 0..A-1 of the output rows are mu, A..2A-1 the raw log-std
-  const maps::ConstRows<S> head = maps::rows(static_cast<const S*>(ws.mlp.output()) + 2 * o, n, 2 * A, 2 * A);
+  const util::maps::ConstRows<S> head =
+      util::maps::rows(static_cast<const S*>(ws.mlp.output()) + 2 * o, n, 2 * A, 2 * A);
   const auto mu = head.leftCols(A);
   const auto l = head.rightCols(A);
-  maps::Rows<S> t = maps::rows(ws.tanh_u.data() + o, n, A, A), sd = maps::rows(ws.std_dev.data() + o, n, A, A),
-                e = maps::rows(ws.eps.data() + o, n, A, A), inside = maps::rows(ws.inside.data() + o, n, A, A);
+  util::maps::Rows<S> t = util::maps::rows(ws.tanh_u.data() + o, n, A, A),
+                      sd = util::maps::rows(ws.std_dev.data() + o, n, A, A),
+                      e = util::maps::rows(ws.eps.data() + o, n, A, A),
+                      inside = util::maps::rows(ws.inside.data() + o, n, A, A);
   const S lo = static_cast<S>(kLogStdMin), hi = static_cast<S>(kLogStdMax);
   // the clamp keeps a NaN (comparisons are false), so divergence stays visible
   const auto log_std = (l < lo).select(lo, (l > hi).select(hi, l));
-  e = maps::rows(eps + o, n, A, A);
-  sd = log_std.unaryExpr(maps::StdExp());
-  t = (mu + sd * e).unaryExpr(maps::StdTanh());
+  e = util::maps::rows(eps + o, n, A, A);
+  sd = log_std.unaryExpr(util::maps::StdExp());
+  t = (mu + sd * e).unaryExpr(util::maps::StdTanh());
   inside = (l >= lo && l <= hi).template cast<S>();
-  maps::rows(act + static_cast<size_t>(r0) * ld_act, n, A, ld_act) =
-      (t.rowwise() * maps::rowVec(half_.data(), A)).rowwise() + maps::rowVec(centre_.data(), A);
+  util::maps::rows(act + static_cast<size_t>(r0) * ld_act, n, A, ld_act) =
+      (t.rowwise() * util::maps::rowVec(half_.data(), A)).rowwise() + util::maps::rowVec(centre_.data(), A);
   if (!logp) return;
   // log pi, summed dimension by dimension (the order of the per-row loop this replaced)
   const S half_log_2pi = static_cast<S>(kHalfLog2Pi), sq_eps = static_cast<S>(kSquashEpsilon);
-  maps::Vec<S> lp = maps::vec(logp + r0, n);
+  util::maps::Vec<S> lp = util::maps::vec(logp + r0, n);
   lp.setZero();
   for (int j = 0; j < A; ++j) {
     lp += S(-0.5) * e.col(j) * e.col(j) - log_std.col(j) - half_log_2pi -
-          (half_[j] * (S(1) - t.col(j).square()) + sq_eps).unaryExpr(maps::StdLog());
+          (half_[j] * (S(1) - t.col(j).square()) + sq_eps).unaryExpr(util::maps::StdLog());
   }
 }
 
@@ -72,11 +75,11 @@ void GaussianActorT<S>::meanAction(const S* params, const S* obs, int ld_obs, in
   net_.forward(params, obs, ld_obs, r0, r1, ws.mlp);
   const int A = act_dim_, n = r1 - r0;
   if (n <= 0) return;
-  const maps::ConstRows<S> head =
-      maps::rows(static_cast<const S*>(ws.mlp.output()) + static_cast<size_t>(r0) * 2 * A, n, 2 * A, 2 * A);
-  maps::rows(act + static_cast<size_t>(r0) * ld_act, n, A, ld_act) =
-      (head.leftCols(A).unaryExpr(maps::StdTanh()).rowwise() * maps::rowVec(half_.data(), A)).rowwise() +
-      maps::rowVec(centre_.data(), A);
+  const util::maps::ConstRows<S> head =
+      util::maps::rows(static_cast<const S*>(ws.mlp.output()) + static_cast<size_t>(r0) * 2 * A, n, 2 * A, 2 * A);
+  util::maps::rows(act + static_cast<size_t>(r0) * ld_act, n, A, ld_act) =
+      (head.leftCols(A).unaryExpr(util::maps::StdTanh()).rowwise() * util::maps::rowVec(half_.data(), A)).rowwise() +
+      util::maps::rowVec(centre_.data(), A);
 }
 
 template <class S>
@@ -85,12 +88,12 @@ void GaussianActorT<S>::backward(const S* params, const S* obs, int ld_obs, int 
   const int A = act_dim_, n = r1 - r0;
   if (n > 0) {
     const size_t o = static_cast<size_t>(r0) * A;
-    const maps::ConstRows<S> t = maps::rows(static_cast<const S*>(ws.tanh_u.data()) + o, n, A, A),
-                             sd = maps::rows(static_cast<const S*>(ws.std_dev.data()) + o, n, A, A),
-                             e = maps::rows(static_cast<const S*>(ws.eps.data()) + o, n, A, A),
-                             inside = maps::rows(static_cast<const S*>(ws.inside.data()) + o, n, A, A),
-                             da = maps::rows(dact + static_cast<size_t>(r0) * ld_dact, n, A, ld_dact);
-    maps::Rows<S> dhead = maps::rows(ws.mlp.outputGrad() + 2 * o, n, 2 * A, 2 * A);
+    const util::maps::ConstRows<S> t = util::maps::rows(static_cast<const S*>(ws.tanh_u.data()) + o, n, A, A),
+                                   sd = util::maps::rows(static_cast<const S*>(ws.std_dev.data()) + o, n, A, A),
+                                   e = util::maps::rows(static_cast<const S*>(ws.eps.data()) + o, n, A, A),
+                                   inside = util::maps::rows(static_cast<const S*>(ws.inside.data()) + o, n, A, A),
+                                   da = util::maps::rows(dact + static_cast<size_t>(r0) * ld_dact, n, A, ld_dact);
+    util::maps::Rows<S> dhead = util::maps::rows(ws.mlp.outputGrad() + 2 * o, n, 2 * A, 2 * A);
     auto dmu = dhead.leftCols(A);
     auto dl = dhead.rightCols(A);
     const S sq_eps = static_cast<S>(kSquashEpsilon);

@@ -109,12 +109,14 @@ void ReplayBuffer::sample(Rng& rng, int batch_size, Batch& out) const {
   // the rows kPrefetchAhead ahead already in flight
   int64_t* idx = out.index.data();
   for (int k = 0; k < batch_size; ++k) idx[k] = static_cast<int64_t>(rng.uniformInt(static_cast<uint64_t>(size_)));
-  const maps::ConstRows<float> obs = maps::rows(static_cast<const float*>(obs_.get()), size_, obs_dim_, obs_dim_);
-  const maps::ConstRows<float> next_obs =
-      maps::rows(static_cast<const float*>(next_obs_.get()), size_, obs_dim_, obs_dim_);
-  const maps::ConstRows<float> act = maps::rows(static_cast<const float*>(act_.get()), size_, act_dim_, act_dim_);
-  maps::Rows<float> out_obs = out.obsRows(batch_size), out_next_obs = out.nextObsRows(batch_size),
-                    out_act = out.actRows(batch_size);
+  const util::maps::ConstRows<float> obs =
+      util::maps::rows(static_cast<const float*>(obs_.get()), size_, obs_dim_, obs_dim_);
+  const util::maps::ConstRows<float> next_obs =
+      util::maps::rows(static_cast<const float*>(next_obs_.get()), size_, obs_dim_, obs_dim_);
+  const util::maps::ConstRows<float> act =
+      util::maps::rows(static_cast<const float*>(act_.get()), size_, act_dim_, act_dim_);
+  util::maps::Rows<float> out_obs = out.obsRows(batch_size), out_next_obs = out.nextObsRows(batch_size),
+                          out_act = out.actRows(batch_size);
   for (int k = 0; k < batch_size; ++k) {
     if (k + kPrefetchAhead < batch_size) {
       const int64_t j = idx[k + kPrefetchAhead];
@@ -128,43 +130,44 @@ void ReplayBuffer::sample(Rng& rng, int batch_size, Batch& out) const {
     out_act.row(k) = act.row(i);
   }
   // the per-row scalars gathered by index (Eigen's indexed views)
-  const auto rows = maps::vec(static_cast<const int64_t*>(idx), batch_size);
-  maps::vec(out.reward.data(), batch_size) = maps::vec(static_cast<const float*>(reward_.get()), size_)(rows);
-  maps::vec(out.terminated.data(), batch_size) =
-      (maps::vec(static_cast<const uint8_t*>(terminated_.get()), size_)(rows) != 0).cast<float>();
-  maps::vec(out.truncated.data(), batch_size) =
-      (maps::vec(static_cast<const uint8_t*>(truncated_.get()), size_)(rows) != 0).cast<float>();
+  const auto rows = util::maps::vec(static_cast<const int64_t*>(idx), batch_size);
+  util::maps::vec(out.reward.data(), batch_size) =
+      util::maps::vec(static_cast<const float*>(reward_.get()), size_)(rows);
+  util::maps::vec(out.terminated.data(), batch_size) =
+      (util::maps::vec(static_cast<const uint8_t*>(terminated_.get()), size_)(rows) != 0).cast<float>();
+  util::maps::vec(out.truncated.data(), batch_size) =
+      (util::maps::vec(static_cast<const uint8_t*>(truncated_.get()), size_)(rows) != 0).cast<float>();
   out.size = batch_size;
 }
 
 void ReplayBuffer::save(std::ostream& os) const {
-  io::writeHeader(os, "CSREPLAY", 2);
-  io::writePod<int32_t>(os, obs_dim_);
-  io::writePod<int32_t>(os, act_dim_);
-  io::writePod<int64_t>(os, capacity_);
-  io::writePod<int64_t>(os, size_);
-  io::writePod<int64_t>(os, pos_);
-  io::writePod<int64_t>(os, added_);
-  io::writePod<int64_t>(os, high_water_);
+  util::io::writeHeader(os, "CSREPLAY", 2);
+  util::io::writePod<int32_t>(os, obs_dim_);
+  util::io::writePod<int32_t>(os, act_dim_);
+  util::io::writePod<int64_t>(os, capacity_);
+  util::io::writePod<int64_t>(os, size_);
+  util::io::writePod<int64_t>(os, pos_);
+  util::io::writePod<int64_t>(os, added_);
+  util::io::writePod<int64_t>(os, high_water_);
   const uint64_t n = static_cast<uint64_t>(size_);
-  io::writeArray(os, obs_.get(), n * obs_dim_);
-  io::writeArray(os, act_.get(), n * act_dim_);
-  io::writeArray(os, reward_.get(), n);
-  io::writeArray(os, next_obs_.get(), n * obs_dim_);
-  io::writeArray(os, terminated_.get(), n);
-  io::writeArray(os, truncated_.get(), n);
-  io::checkStream(os, "ReplayBuffer: save");
+  util::io::writeArray(os, obs_.get(), n * obs_dim_);
+  util::io::writeArray(os, act_.get(), n * act_dim_);
+  util::io::writeArray(os, reward_.get(), n);
+  util::io::writeArray(os, next_obs_.get(), n * obs_dim_);
+  util::io::writeArray(os, terminated_.get(), n);
+  util::io::writeArray(os, truncated_.get(), n);
+  util::io::checkStream(os, "ReplayBuffer: save");
 }
 
 void ReplayBuffer::load(std::istream& is) {
-  io::readHeader(is, "CSREPLAY", 2, "ReplayBuffer");
-  io::readExpect<int32_t>(is, obs_dim_, "ReplayBuffer: obs_dim");
-  io::readExpect<int32_t>(is, act_dim_, "ReplayBuffer: act_dim");
-  io::readExpect<int64_t>(is, capacity_, "ReplayBuffer: capacity");
-  const int64_t size = io::readPod<int64_t>(is, "ReplayBuffer: size");
-  const int64_t pos = io::readPod<int64_t>(is, "ReplayBuffer: position");
-  const int64_t added = io::readPod<int64_t>(is, "ReplayBuffer: added");
-  const int64_t high_water = io::readPod<int64_t>(is, "ReplayBuffer: high water");
+  util::io::readHeader(is, "CSREPLAY", 2, "ReplayBuffer");
+  util::io::readExpect<int32_t>(is, obs_dim_, "ReplayBuffer: obs_dim");
+  util::io::readExpect<int32_t>(is, act_dim_, "ReplayBuffer: act_dim");
+  util::io::readExpect<int64_t>(is, capacity_, "ReplayBuffer: capacity");
+  const int64_t size = util::io::readPod<int64_t>(is, "ReplayBuffer: size");
+  const int64_t pos = util::io::readPod<int64_t>(is, "ReplayBuffer: position");
+  const int64_t added = util::io::readPod<int64_t>(is, "ReplayBuffer: added");
+  const int64_t high_water = util::io::readPod<int64_t>(is, "ReplayBuffer: high water");
   if (high_water < added || size < 0 || size > capacity_ || pos < 0 || pos >= capacity_ ||
       (size < capacity_ && pos != size) || added < size || added % capacity_ != pos) {
     throw std::runtime_error("ReplayBuffer: checkpoint has an inconsistent size " + std::to_string(size) +
@@ -176,12 +179,12 @@ void ReplayBuffer::load(std::istream& is) {
   pos_ = 0;
   added_ = 0;
   high_water_ = 0;
-  io::readArray(is, obs_.get(), n * obs_dim_, "ReplayBuffer: observations");
-  io::readArray(is, act_.get(), n * act_dim_, "ReplayBuffer: actions");
-  io::readArray(is, reward_.get(), n, "ReplayBuffer: rewards");
-  io::readArray(is, next_obs_.get(), n * obs_dim_, "ReplayBuffer: next observations");
-  io::readArray(is, terminated_.get(), n, "ReplayBuffer: terminated flags");
-  io::readArray(is, truncated_.get(), n, "ReplayBuffer: truncated flags");
+  util::io::readArray(is, obs_.get(), n * obs_dim_, "ReplayBuffer: observations");
+  util::io::readArray(is, act_.get(), n * act_dim_, "ReplayBuffer: actions");
+  util::io::readArray(is, reward_.get(), n, "ReplayBuffer: rewards");
+  util::io::readArray(is, next_obs_.get(), n * obs_dim_, "ReplayBuffer: next observations");
+  util::io::readArray(is, terminated_.get(), n, "ReplayBuffer: terminated flags");
+  util::io::readArray(is, truncated_.get(), n, "ReplayBuffer: truncated flags");
   size_ = size;
   pos_ = pos;
   added_ = added;
@@ -189,12 +192,12 @@ void ReplayBuffer::load(std::istream& is) {
 }
 
 void ReplayBuffer::skip(std::istream& is) {
-  io::readHeader(is, "CSREPLAY", 2, "ReplayBuffer");
-  const int32_t obs_dim = io::readPod<int32_t>(is, "ReplayBuffer: obs_dim");
-  const int32_t act_dim = io::readPod<int32_t>(is, "ReplayBuffer: act_dim");
-  io::readPod<int64_t>(is, "ReplayBuffer: capacity");
-  const int64_t size = io::readPod<int64_t>(is, "ReplayBuffer: size");
-  for (int i = 0; i < 3; ++i) io::readPod<int64_t>(is, "ReplayBuffer: counters");
+  util::io::readHeader(is, "CSREPLAY", 2, "ReplayBuffer");
+  const int32_t obs_dim = util::io::readPod<int32_t>(is, "ReplayBuffer: obs_dim");
+  const int32_t act_dim = util::io::readPod<int32_t>(is, "ReplayBuffer: act_dim");
+  util::io::readPod<int64_t>(is, "ReplayBuffer: capacity");
+  const int64_t size = util::io::readPod<int64_t>(is, "ReplayBuffer: size");
+  for (int i = 0; i < 3; ++i) util::io::readPod<int64_t>(is, "ReplayBuffer: counters");
   if (obs_dim <= 0 || act_dim <= 0 || size < 0) {
     throw std::runtime_error("ReplayBuffer: checkpoint has sizes obs " + std::to_string(obs_dim) + ", act " +
                              std::to_string(act_dim) + ", " + std::to_string(size) + " slots: not a buffer");
@@ -208,7 +211,7 @@ void ReplayBuffer::skip(std::istream& is) {
                                                   {1, sizeof(uint8_t)},
                                                   {1, sizeof(uint8_t)}};
   for (const auto& [per_slot, bytes] : arrays) {
-    const uint64_t count = io::readPod<uint64_t>(is, "ReplayBuffer: array length");
+    const uint64_t count = util::io::readPod<uint64_t>(is, "ReplayBuffer: array length");
     if (count != n * per_slot) {
       throw std::runtime_error("ReplayBuffer: an array of " + std::to_string(count) + " elements in a buffer of " +
                                std::to_string(n) + " slots: the checkpoint is damaged");
@@ -219,7 +222,7 @@ void ReplayBuffer::skip(std::istream& is) {
 }
 
 void ReplayBuffer::saveFile(const std::string& path) const {
-  io::writeFileAtomic(path, [this](std::ostream& os) { save(os); });
+  util::io::writeFileAtomic(path, [this](std::ostream& os) { save(os); });
 }
 
 void ReplayBuffer::loadFile(const std::string& path) {

@@ -31,7 +31,7 @@ struct SegmentHeader {
 #pragma pack(pop)
 static_assert(sizeof(SegmentHeader) == 48, "the segment header is 48 bytes on disk");
 
-uint32_t headerCrc(const SegmentHeader& h) { return io::crc32c(0, &h, offsetof(SegmentHeader, header_crc)); }
+uint32_t headerCrc(const SegmentHeader& h) { return util::io::crc32c(0, &h, offsetof(SegmentHeader, header_crc)); }
 
 // Bytes of a segment's data (without header and trailing CRC) for count transitions.
 uint64_t dataBytes(int64_t count, int obs, int act) {
@@ -49,7 +49,7 @@ struct Fd {
 // Writes all of data, updating crc; returns errno on failure, 0 on success.
 int writeAll(int fd, const void* data, size_t n, uint32_t& crc) {
   const char* p = static_cast<const char*>(data);
-  crc = io::crc32c(crc, data, n);
+  crc = util::io::crc32c(crc, data, n);
   while (n > 0) {
     const ssize_t w = ::write(fd, p, n);
     if (w < 0) {
@@ -133,14 +133,14 @@ ReplayLogState ReplayLog::append(const ReplayBuffer& buffer, const ReplayLogStat
   Fd f;
   f.fd = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
   if (f.fd < 0) {
-    throw std::runtime_error("cannot open the replay log " + path_ + ": " + io::ioCause(path_, errno));
+    throw std::runtime_error("cannot open the replay log " + path_ + ": " + util::io::ioCause(path_, errno));
   }
   auto fail = [&](int err, const char* what) {
     // cut the file back to what the last checkpoint names; keep the first error's cause
     if (::ftruncate(f.fd, static_cast<off_t>(previous.valid_bytes)) != 0) {
     }
     throw std::runtime_error(std::string("cannot ") + what + " the replay log " + path_ + ": " +
-                             io::ioCause(path_, err) + "; the last checkpoint and its log are kept");
+                             util::io::ioCause(path_, err) + "; the last checkpoint and its log are kept");
   };
   // a torn tail of an earlier attempt, or a segment no checkpoint names, goes first
   if (::ftruncate(f.fd, static_cast<off_t>(previous.valid_bytes)) != 0) fail(errno, "truncate");
@@ -185,7 +185,7 @@ ReplayLogState ReplayLog::append(const ReplayBuffer& buffer, const ReplayLogStat
     again.fd = ::open(path_.c_str(), O_WRONLY | O_CLOEXEC);
     if (again.fd >= 0 && ::ftruncate(again.fd, static_cast<off_t>(previous.valid_bytes)) != 0) {
     }
-    throw std::runtime_error("cannot close the replay log " + path_ + ": " + io::ioCause(path_, e));
+    throw std::runtime_error("cannot close the replay log " + path_ + ": " + util::io::ioCause(path_, e));
   }
   ReplayLogState next;
   next.valid_bytes = previous.valid_bytes + sizeof(SegmentHeader) + dataBytes(count, obs, act) + sizeof(uint32_t);
@@ -248,7 +248,7 @@ ReplayRestoreReport ReplayLog::restore(ReplayBuffer& buffer, const ReplayLogStat
     if (h.count <= 0 || h.count > cap || h.first < 0) damaged(seg, offset, "an impossible transition count");
     const uint64_t seg_bytes = sizeof(h) + dataBytes(h.count, obs, act) + sizeof(uint32_t);
     if (offset + seg_bytes > state.valid_bytes) damaged(seg, offset, "it runs past the bytes the checkpoint names");
-    uint32_t crc = io::crc32c(0, &h, sizeof(h));
+    uint32_t crc = util::io::crc32c(0, &h, sizeof(h));
     const Ranges r = ringRanges(h.first, h.count, cap);
     auto readRows = [&](auto* base, int width) {
       using T = std::remove_pointer_t<decltype(base)>;
@@ -256,7 +256,7 @@ ReplayRestoreReport ReplayLog::restore(ReplayBuffer& buffer, const ReplayLogStat
         const size_t bytes = static_cast<size_t>(r.rows[k]) * width * sizeof(T);
         T* dst = base + r.slot[k] * width;
         if (!readAll(f.fd, dst, bytes, err)) damaged(seg, offset, "its data is cut off");
-        crc = io::crc32c(crc, dst, bytes);
+        crc = util::io::crc32c(crc, dst, bytes);
       }
     };
     readRows(buffer.obsData(), obs);

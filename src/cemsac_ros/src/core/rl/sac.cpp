@@ -8,7 +8,6 @@
 
 #include "../core_support.hpp"
 #include "cemsac/util/binary_io.hpp"
-#include "cemsac/util/blas.hpp"
 
 namespace cemsac::rl {
 
@@ -71,8 +70,6 @@ SacT<S>::SacT(int obs_dim, const ActionBox& box, const SacConfig& config, Rng& i
   partial_.resize(config.threads);
   actor_.initialize(actor_params_.data(), config.init, init_rng);
   critic_.initialize(config.init, init_rng);
-  // our threads split the batch; a second (OpenBLAS) pool would spin against them
-  blas::setThreads(1);
 }
 
 template <class S>
@@ -288,17 +285,17 @@ double SacT<S>::actorLoss(const BatchView<S>& b, const S* eps, S* grad, double* 
 template <class S>
 void SacT<S>::save(std::ostream& os) const {
   detail::writeAgentHeader<S>(os, "CSSAC", obs_dim_, act_dim_, config_.hidden);
-  io::writeVector(os, actor_params_);
+  util::io::writeVector(os, actor_params_);
   actor_adam_.save(os);
   critic_.save(os);
   temperature_.save(os);
-  io::checkStream(os, "Sac: save");
+  util::io::checkStream(os, "Sac: save");
 }
 
 template <class S>
 void SacT<S>::load(std::istream& is) {
   detail::readAgentHeader<S>(is, "CSSAC", "Sac", obs_dim_, act_dim_, config_.hidden, "SacConfig.hidden");
-  io::readArray(is, actor_params_.data(), actor_params_.size(), "Sac: actor parameters");
+  util::io::readArray(is, actor_params_.data(), actor_params_.size(), "Sac: actor parameters");
   actor_adam_.load(is);
   critic_.load(is);
   temperature_.load(is);

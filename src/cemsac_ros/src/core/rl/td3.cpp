@@ -8,7 +8,6 @@
 
 #include "../core_support.hpp"
 #include "cemsac/util/binary_io.hpp"
-#include "cemsac/util/blas.hpp"
 #include "cemsac/util/eigen_maps.hpp"
 
 namespace cemsac::rl {
@@ -76,7 +75,6 @@ Td3T<S>::Td3T(int obs_dim, const ActionBox& box, const Td3Config& config, Rng& i
   actor_.initialize(actor_params_.data(), config.init, init_rng);
   actor_target_ = actor_params_;
   critic_.initialize(config.init, init_rng);
-  blas::setThreads(1);
 }
 
 template <class S>
@@ -102,12 +100,12 @@ void Td3T<S>::targetActions(const BatchView<S>& b, int r0, int r1) {
   actor_.forward(actor_target_.data(), b.next_obs, O, r0, r1, ws_target_, an, W);
   const S sigma = static_cast<S>(config_.policy_noise), clip = static_cast<S>(config_.noise_clip);
   // per action dimension: the noise scale and clip in units of the box's half-width, and the box
-  const auto half = maps::rowVec(half_.data(), A), lo = maps::rowVec(low_.data(), A),
-             hi = maps::rowVec(high_.data(), A);
+  const auto half = util::maps::rowVec(half_.data(), A), lo = util::maps::rowVec(low_.data(), A),
+             hi = util::maps::rowVec(high_.data(), A);
   const auto c = clip * half;
   for (int r = r0; r < r1; ++r) {  // row by row: lazy expressions over maps, no temporary
-    const auto noise = sigma * half * maps::rowVec(noise_.data() + static_cast<size_t>(r) * A, A);
-    auto act = maps::rowVec(an + static_cast<size_t>(r) * W, A);
+    const auto noise = sigma * half * util::maps::rowVec(noise_.data() + static_cast<size_t>(r) * A, A);
+    auto act = util::maps::rowVec(an + static_cast<size_t>(r) * W, A);
     // clamps as selects: a NaN (a diverged target actor) stays a NaN for the trainer's checks,
     // where min/max could replace it by a bound
     act += (noise < -c).select(-c, (noise > c).select(c, noise));
@@ -212,18 +210,18 @@ double Td3T<S>::actorLoss(const BatchView<S>& b, S* grad) {
 template <class S>
 void Td3T<S>::save(std::ostream& os) const {
   detail::writeAgentHeader<S>(os, "CSTD3", obs_dim_, act_dim_, config_.hidden);
-  io::writeVector(os, actor_params_);
-  io::writeVector(os, actor_target_);
+  util::io::writeVector(os, actor_params_);
+  util::io::writeVector(os, actor_target_);
   actor_adam_.save(os);
   critic_.save(os);
-  io::checkStream(os, "Td3: save");
+  util::io::checkStream(os, "Td3: save");
 }
 
 template <class S>
 void Td3T<S>::load(std::istream& is) {
   detail::readAgentHeader<S>(is, "CSTD3", "Td3", obs_dim_, act_dim_, config_.hidden, "Td3Config.hidden");
-  io::readArray(is, actor_params_.data(), actor_params_.size(), "Td3: actor parameters");
-  io::readArray(is, actor_target_.data(), actor_target_.size(), "Td3: target actor parameters");
+  util::io::readArray(is, actor_params_.data(), actor_params_.size(), "Td3: actor parameters");
+  util::io::readArray(is, actor_target_.data(), actor_target_.size(), "Td3: target actor parameters");
   actor_adam_.load(is);
   critic_.load(is);
 }

@@ -17,12 +17,6 @@ const char* toString(AlphaStrategy s) {
   return "?";
 }
 
-AlphaStrategy alphaStrategyFromString(const std::string& name) {
-  if (name == "fixed") return AlphaStrategy::kFixed;
-  if (name == "auto") return AlphaStrategy::kAuto;
-  throw std::invalid_argument("alpha_strategy = '" + name + "' is unknown; use fixed or auto");
-}
-
 namespace {
 nn::AdamConfig adamWithLr(double lr) {
   nn::AdamConfig c;
@@ -53,21 +47,21 @@ double Temperature::update(double mean_logp) {
 }
 
 void Temperature::save(std::ostream& os) const {
-  io::writeHeader(os, "CSALPHA", 1);
-  io::writePod<int32_t>(os, strategy_ == AlphaStrategy::kFixed ? 0 : 1);
-  io::writePod<double>(os, log_alpha_);
-  io::writePod<double>(os, alpha_);
-  io::writePod<double>(os, target_entropy_);
+  util::io::writeHeader(os, "CSALPHA", 1);
+  util::io::writePod<int32_t>(os, strategy_ == AlphaStrategy::kFixed ? 0 : 1);
+  util::io::writePod<double>(os, log_alpha_);
+  util::io::writePod<double>(os, alpha_);
+  util::io::writePod<double>(os, target_entropy_);
   adam_.save(os);
 }
 
 void Temperature::load(std::istream& is) {
-  io::readHeader(is, "CSALPHA", 1, "Temperature");
-  io::readExpect<int32_t>(is, strategy_ == AlphaStrategy::kFixed ? 0 : 1,
-                          "Temperature: alpha strategy (0 fixed, 1 auto)");
-  const double la = io::readPod<double>(is, "Temperature: log alpha");
-  const double a = io::readPod<double>(is, "Temperature: alpha");
-  const double te = io::readPod<double>(is, "Temperature: target entropy");
+  util::io::readHeader(is, "CSALPHA", 1, "Temperature");
+  util::io::readExpect<int32_t>(is, strategy_ == AlphaStrategy::kFixed ? 0 : 1,
+                                "Temperature: alpha strategy (0 fixed, 1 auto)");
+  const double la = util::io::readPod<double>(is, "Temperature: log alpha");
+  const double a = util::io::readPod<double>(is, "Temperature: alpha");
+  const double te = util::io::readPod<double>(is, "Temperature: target entropy");
   adam_.load(is);
   log_alpha_ = la;
   alpha_ = a;

@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <cstring>
 
-namespace cemsac::io {
+namespace cemsac::util::io {
 
 namespace {
 std::string printableMagic(const char* m) {
@@ -96,4 +96,4 @@ void failTempFile(const std::string& tmp_path, const std::string& path, const st
                            "); the previous file is kept");
 }
 
-}  // namespace cemsac::io
+}  // namespace cemsac::util::io

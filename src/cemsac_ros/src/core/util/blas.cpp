@@ -16,9 +16,19 @@ int openblas_get_num_threads(void);
 char* openblas_get_corename(void);
 }
 
-namespace cemsac::blas {
+namespace cemsac::util::blas {
 namespace {
 CBLAS_TRANSPOSE cblasTrans(Trans t) { return t == Trans::kNo ? CblasNoTrans : CblasTrans; }
+
+// The core runs OpenBLAS single-threaded, in every process that links it: its own threads
+// (util/thread_team.hpp) split a batch, and an OpenBLAS pool would spin against them. OpenBLAS
+// has one pool per process and no per-call thread count (0.3.21), so the rule is set once, here,
+// when the library loads (after OpenBLAS's own initialisation, which the dynamic loader runs
+// first), and not by whichever network happens to be built first.
+const bool kSingleThreaded = [] {
+  openblas_set_num_threads(1);
+  return true;
+}();
 }  // namespace
 
 template <>
@@ -125,4 +135,4 @@ void setThreads(int threads) { openblas_set_num_threads(threads < 1 ? 1 : thread
 int threads() { return openblas_get_num_threads(); }
 const char* coreName() { return openblas_get_corename(); }
 
-}  // namespace cemsac::blas
+}  // namespace cemsac::util::blas

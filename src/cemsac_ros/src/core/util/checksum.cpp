@@ -3,7 +3,7 @@
 #include <array>
 #include <cstring>
 
-namespace cemsac::io {
+namespace cemsac::util::io {
 namespace {
 
 constexpr uint32_t kPoly = 0x82F63B78u;  // CRC-32C, reflected
@@ -94,4 +94,4 @@ std::streamsize CrcStreambuf::xsputn(const char* s, std::streamsize n) {
   return w;
 }
 
-}  // namespace cemsac::io
+}  // namespace cemsac::util::io

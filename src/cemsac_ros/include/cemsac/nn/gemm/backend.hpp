@@ -1,9 +1,11 @@
 // The GEMM backends' interface: which kernels the float networks run on, OpenBLAS
 // (cblas_sgemm, nn/gemm/openblas.hpp) or oneDNN (Debian's libdnnl 2.6 matmul primitives,
 // nn/gemm/onednn.hpp), in fp32 or bf16 (nn/gemm/bf16.hpp), and the per-layer kernel object a
-// workspace owns (MlpKernels). One file per backend under this interface; a network workspace
-// is handed its GemmConfig explicitly (nn/mlp.hpp), so two networks in one process may run on
-// different backends. docs/extending.md, "A GEMM backend", adds one.
+// workspace owns (MlpKernels). One file per backend under this interface, each giving one
+// GemmBackendRecord to the backend registry (below); a network workspace is handed its
+// GemmConfig explicitly (nn/mlp.hpp), so two networks in one process may run on different
+// backends. docs/extending.md, "A GEMM backend", adds one; test/nn/test_gemm_registry.cpp
+// registers a test-only backend and trains on it.
 //
 // The interface is per network layer (MlpKernels): forward (x W^T + b, then the hidden
 // activation), backward (dW = delta^T X and delta W). OpenBLAS runs each as one sgemm/sgemv
@@ -44,22 +46,28 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
 namespace cemsac::nn {
 
-enum class GemmBackend { kAuto, kOpenBlas, kOneDnn };
+// A backend is named by its registry name (GemmBackendRecord::name), the value of a run's
+// `gemm_backend:`; "auto" is a rule that resolve() turns into one. The shipped names:
+namespace gemm_backend {
+inline constexpr const char* kAuto = "auto";
+inline constexpr const char* kOpenBlas = "openblas";
+inline constexpr const char* kOneDnn = "onednn";
+}  // namespace gemm_backend
+
 enum class Precision { kFp32, kBf16 };
-const char* toString(GemmBackend b);
 const char* toString(Precision p);
-// Parse "auto" | "openblas" | "onednn" and "fp32" | "bf16"; throw std::invalid_argument.
-GemmBackend gemmBackendFromString(const std::string& name);
+// Parse "fp32" | "bf16"; throws std::invalid_argument.
 Precision precisionFromString(const std::string& name);
 
 struct GemmConfig {
-  GemmBackend backend = GemmBackend::kOpenBlas;
+  std::string backend = gemm_backend::kOpenBlas;  // a registered name, or "auto"
   Precision precision = Precision::kFp32;
   // The team size whose row split of a batch the plans hold primitives for (SacConfig::threads).
   int threads = 1;
@@ -75,20 +83,22 @@ struct GemmConfig {
 // The backend `auto` chooses on this CPU (util/cpu.hpp's view of it, so under any ISA limit),
 // and why, in one line: oneDNN where its ISA is an AVX-512 one, OpenBLAS otherwise (on AVX2
 // oneDNN's gemm:jit path measured faster but a corrupted heap was seen on it; docs/training.md's
-// backend table, docs/benchmarks.md the measurements).
-GemmBackend autoBackend();
+// backend table, docs/benchmarks.md the measurements). bf16 under auto is oneDNN.
+const char* autoBackend();
 std::string autoBackendReason();
 
-// The backend actually used: auto resolves to autoBackend(); bf16 always resolves to oneDNN.
-// Throws std::invalid_argument for openblas + bf16 (OpenBLAS has no bf16 GEMM here), for bf16 on
-// a machine that cannot run it (bf16Unavailable()'s text) and for threads outside 1..8.
+// The backend actually used: auto resolves to autoBackend() (oneDNN for bf16). Throws
+// std::invalid_argument for a name the registry does not hold (listing those it holds), for bf16
+// with a backend that has no bf16 GEMM, for a precision this machine cannot run on the backend
+// (its record's unavailable() text, e.g. bf16 without AVX-512) and for threads outside 1..8.
 GemmConfig resolve(const GemmConfig& c);
 
-// Start-up check of a backend and precision (OpenBLAS: blas::selfCheck(); oneDNN: the same
-// small cases through oneDNN matmul, fp32 within 1e-4 and bf16 within the bound stated in
-// blas::checkSgemm's bf16 tolerance). "" when it computes correctly, else what went wrong and
-// the fix. The trainer refuses to train otherwise. A configuration this machine cannot run at
-// all (bf16 without AVX-512) returns resolve()'s text, which says so.
+// Start-up check of a backend and precision: OpenBLAS's util::blas::selfCheck() (OpenBLAS stays
+// in use with every backend: GEMV, width-1 layers, unplanned shapes), then the backend's own
+// (oneDNN: the same small cases through oneDNN matmul, fp32 within 1e-4 and bf16 within the
+// bound stated in util::blas::checkSgemm's bf16 tolerance). "" when it computes correctly, else
+// what went wrong and the fix. The trainer refuses to train otherwise. A configuration this
+// machine cannot run at all (bf16 without AVX-512) returns resolve()'s text, which says so.
 std::string gemmSelfCheck(const GemmConfig& c);
 
 // --- the per-layer kernels a float workspace uses --------------------------------------------
@@ -129,9 +139,36 @@ class MlpKernels {
   virtual std::string describe() const = 0;
 };
 
-// The kernels of a resolved config: its backend's factory (oneDNN: makeOneDnnKernels), nullptr
-// for OpenBLAS (the networks call nn/gemm/openblas.hpp themselves). A new backend is one case
-// here and its file.
+// The kernels of a resolved config: its backend's make() (oneDNN: makeOneDnnKernels), nullptr
+// for OpenBLAS (the networks call nn/gemm/openblas.hpp themselves).
 std::unique_ptr<MlpKernels> makeMlpKernels(const MlpShape& shape, int max_rows, const GemmConfig& resolved);
+
+// --- the backend registry --------------------------------------------------------------------
+// One backend: the name it is asked for by, what it checks, and the factory of its kernels. The
+// shipped ones come from their own files (openBlasBackend() in openblas.cpp, oneDnnBackend() in
+// onednn.cpp), listed once in builtinGemmBackends() (backend.cpp).
+struct GemmBackendRecord {
+  std::string name;   // gemm_backend's value: lower case letters, digits and '_', not "auto"
+  bool bf16 = false;  // it runs precision bf16 (resolve() refuses bf16 with any other backend)
+  // "" when this machine can run the backend in precision p, else why not and the fix (resolve()
+  // throws it). Empty function: always available.
+  std::function<std::string(Precision p)> unavailable;
+  // Its own start-up check of a resolved config, after OpenBLAS's (gemmSelfCheck): "" or what
+  // is wrong and the fix. Empty function: nothing beyond OpenBLAS's check.
+  std::function<std::string(const GemmConfig& resolved)> self_check;
+  // The kernels of one workspace (MlpKernels above). Empty function, or nullptr returned: that
+  // workspace runs the networks' own OpenBLAS calls.
+  std::function<std::unique_ptr<MlpKernels>(const MlpShape& shape, int max_rows, const GemmConfig& resolved)> make;
+};
+
+// Adds a backend after the shipped ones. Throws std::invalid_argument for a taken or malformed
+// name. Register once, from one thread, before building any configuration that names it: like
+// the algorithm registry, nothing reads it on a hot path, so it takes no lock.
+void registerGemmBackend(GemmBackendRecord record);
+// The record of a registered name; throws std::invalid_argument naming the registered ones.
+const GemmBackendRecord& findGemmBackend(const std::string& name);
+// "auto", then every registered name in order: the values of gemm_backend (the reference stays
+// valid; registration appends to it).
+const std::vector<std::string>& gemmBackendNames();
 
 }  // namespace cemsac::nn

@@ -6,6 +6,14 @@
 // Shapes as nn/mlp.hpp: rows are samples, W is out x in row-major.
 #pragma once
 
+#include "cemsac/nn/gemm/backend.hpp"
+
+namespace cemsac::nn {
+// The registry's record of OpenBLAS (fp32 only; no kernels object, no check beyond
+// util::blas::selfCheck(), which gemmSelfCheck runs for every backend).
+GemmBackendRecord openBlasBackend();
+}  // namespace cemsac::nn
+
 namespace cemsac::nn::openblas {
 
 // y (rows x out, leading dimension out) += x W^T: y holds the bias on entry. x has leading

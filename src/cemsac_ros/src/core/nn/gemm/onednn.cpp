@@ -12,6 +12,7 @@
 #include "cemsac/nn/gemm/onednn.hpp"
 
 #include "cemsac/nn/gemm/bf16.hpp"
+#include "cemsac/util/blas.hpp"
 #include "cemsac/util/cpu.hpp"
 #include "cemsac/util/thread_team.hpp"
 
@@ -382,6 +383,47 @@ const std::string& bf16Unavailable() {
 
 std::unique_ptr<MlpKernels> makeOneDnnKernels(const MlpShape& shape, int max_rows, const GemmConfig& resolved) {
   return std::make_unique<OneDnnKernels>(shape, max_rows, resolved);
+}
+
+namespace {
+void checkF32(util::blas::Trans ta, util::blas::Trans tb, int m, int n, int k, float alpha, const float* a, int lda,
+              const float* b, int ldb, float beta, float* c, int ldc) {
+  oneDnnSgemm(false, ta == util::blas::Trans::kYes, tb == util::blas::Trans::kYes, m, n, k, alpha, a, lda, b, ldb, beta,
+              c, ldc);
+}
+void checkBf16(util::blas::Trans ta, util::blas::Trans tb, int m, int n, int k, float alpha, const float* a, int lda,
+               const float* b, int ldb, float beta, float* c, int ldc) {
+  oneDnnSgemm(true, ta == util::blas::Trans::kYes, tb == util::blas::Trans::kYes, m, n, k, alpha, a, lda, b, ldb, beta,
+              c, ldc);
+}
+
+// The small cases of util::blas::checkSgemm through oneDNN matmul: fp32 within 1e-4, bf16
+// within the bf16 bound.
+std::string oneDnnSelfCheck(const GemmConfig& r) {
+  std::string problem;
+  try {
+    problem = r.precision == Precision::kBf16
+                  ? util::blas::checkSgemm(&checkBf16, util::blas::kBf16Tolerance, util::blas::kBf16TolerancePerTerm,
+                                           "oneDNN bf16 matmul")
+                  : util::blas::checkSgemm(&checkF32, 1e-4, 0, "oneDNN f32 matmul");
+  } catch (const std::exception& e) {
+    // it did not compute at all (oneDNN refused a primitive): its message names shape, ISA, cause
+    return std::string(e.what()) + ". Refusing to train. Use gemm_backend = openblas and precision = fp32";
+  }
+  if (problem.empty()) return "";
+  return "oneDNN (ISA " + util::cpu().onednn_isa + ") computes wrong results in " + toString(r.precision) + ": " +
+         problem + ". Refusing to train. Use gemm_backend = openblas and precision = fp32";
+}
+}  // namespace
+
+GemmBackendRecord oneDnnBackend() {
+  GemmBackendRecord b;
+  b.name = gemm_backend::kOneDnn;
+  b.bf16 = true;
+  b.unavailable = [](Precision p) { return p == Precision::kBf16 ? bf16Unavailable() : std::string(); };
+  b.self_check = oneDnnSelfCheck;
+  b.make = makeOneDnnKernels;
+  return b;
 }
 
 void oneDnnSgemm(bool bf16, bool ta, bool tb, int m, int n, int k, float alpha, const float* a, int lda, const float* b,
