@@ -7,12 +7,7 @@ project(cemsac_common)
 ## process helpers, and the registry that nodelets in one process share (in_process.hpp: the env
 ## servers loaded there, the trainers running there). No ROS and no MuJoCo here, so neither
 ## package's core has to include the other's headers to share them.
-set(CMAKE_CXX_STANDARD 17)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
-if(NOT CMAKE_BUILD_TYPE)
-  set(CMAKE_BUILD_TYPE Release)
-endif()
-add_compile_options(-Wall -Wextra)
+include(cmake/cemsac_compile_options.cmake)
 
 find_package(catkin REQUIRED)
 
@@ -20,7 +15,7 @@ find_package(catkin REQUIRED)
 # export (LIBRARIES would make dependents link one that does not exist); the one real library is
 # the in-process registry.
 #catkin_lint: ignore missing_export_lib
-catkin_package(INCLUDE_DIRS include LIBRARIES cemsac_in_process)
+catkin_package(INCLUDE_DIRS include LIBRARIES cemsac_in_process CFG_EXTRAS cemsac_compile_options.cmake)
 
 # Targets for the packages of this workspace (linked by target, so they bring this include
 # directory and nothing else). cemsac_rng is the public RNG and the parameter reader (one include

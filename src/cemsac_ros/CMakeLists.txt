@@ -1,16 +1,7 @@
 cmake_minimum_required(VERSION 3.10)
 project(cemsac_ros)
 
-## Compile options: C++17, Release by default, warnings on, never -ffast-math
-## (it defeats the NaN checks the trainer relies on).
-set(CMAKE_CXX_STANDARD 17)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
-if(NOT CMAKE_BUILD_TYPE)
-  set(CMAKE_BUILD_TYPE Release)
-endif()
-add_compile_options(-Wall -Wextra)
-
-## Dependencies
+## Dependencies (the compile options come with cemsac_common: its cmake/cemsac_compile_options.cmake)
 find_package(catkin REQUIRED COMPONENTS roscpp rosbag std_msgs cemsac_msgs cemsac_common mujoco_env_server nodelet
              pluginlib)
 find_package(Eigen3 REQUIRED NO_MODULE)

@@ -1,16 +1,7 @@
 cmake_minimum_required(VERSION 3.10)
 project(mujoco_env_server)
 
-## Compile options: C++17, Release by default, warnings on, never -ffast-math
-## (the divergence checks depend on NaN semantics).
-set(CMAKE_CXX_STANDARD 17)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
-if(NOT CMAKE_BUILD_TYPE)
-  set(CMAKE_BUILD_TYPE Release)
-endif()
-add_compile_options(-Wall -Wextra)
-
-## Dependencies
+## Dependencies (the compile options come with cemsac_common: its cmake/cemsac_compile_options.cmake)
 find_package(catkin REQUIRED COMPONENTS roscpp std_msgs cemsac_msgs cemsac_common rosbag geometry_msgs tf2_msgs
              visualization_msgs nodelet pluginlib)
 find_package(Threads REQUIRED)

@@ -7,9 +7,9 @@
 
 #include <algorithm>
 #include <atomic>
-#include <functional>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -44,8 +44,7 @@ class EigenKernels : public MlpKernels {
 
   int entry(int r0, int r1, int ldx) const override { return ldx == shape_.sizes[0] ? r1 - r0 : -1; }
 
-  void forwardLayer(int e, int l, const float* x, const float* w, const float* b, float* y,
-                    const uint16_t*) override {
+  void forwardLayer(int e, int l, const float* x, const float* w, const float* b, float* y, const uint16_t*) override {
     ++g_calls;
     const int in = shape_.sizes[l], out = shape_.sizes[l + 1];
     auto Y = mat(y, e, out);
@@ -73,8 +72,7 @@ class EigenKernels : public MlpKernels {
     if (next) mat(next, e, in).noalias() = mat(delta, e, out) * mat(w, out, in);
   }
 
-  void backwardInputColumns(int e, const float* delta, const float* x, const float* w, float* gw,
-                            float* dxc) override {
+  void backwardInputColumns(int e, const float* delta, const float* x, const float* w, float* gw, float* dxc) override {
     ++g_calls;
     const int in = shape_.sizes[0], out = shape_.sizes[1];
     if (gw) mat(gw, out, in).noalias() = mat(delta, e, out).transpose() * mat(x, e, in);

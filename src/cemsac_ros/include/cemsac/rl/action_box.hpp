@@ -23,6 +23,26 @@ struct ActionBox {
 
   // Throws std::invalid_argument naming the bad dimension and value.
   void validate() const;
+  // validate(), then dim(): the output size of an actor built on this box.
+  int validatedDim() const {
+    validate();
+    return dim();
+  }
+
+  // Every dimension's centre and half width in the actors' scalar type (the squashing's two
+  // vectors, rounded once when an actor is built).
+  template <class S>
+  std::vector<S> centres() const {
+    std::vector<S> v;
+    for (int j = 0; j < dim(); ++j) v.push_back(static_cast<S>(centre(j)));
+    return v;
+  }
+  template <class S>
+  std::vector<S> halfWidths() const {
+    std::vector<S> v;
+    for (int j = 0; j < dim(); ++j) v.push_back(static_cast<S>(halfWidth(j)));
+    return v;
+  }
 };
 
 }  // namespace cemsac::rl

@@ -7,22 +7,13 @@
 
 namespace cemsac::rl {
 
-namespace {
-int validatedDim(const ActionBox& box) {
-  box.validate();
-  return box.dim();
-}
-}  // namespace
-
 template <class S>
 DeterministicActorT<S>::DeterministicActorT(int obs_dim, const ActionBox& box, const std::vector<int>& hidden,
                                             nn::Activation activation)
-    : net_(obs_dim, hidden, validatedDim(box), activation), box_(box) {
-  for (int j = 0; j < box.dim(); ++j) {
-    centre_.push_back(static_cast<S>(box.centre(j)));
-    half_.push_back(static_cast<S>(box.halfWidth(j)));
-  }
-}
+    : net_(obs_dim, hidden, box.validatedDim(), activation),
+      box_(box),
+      centre_(box.centres<S>()),
+      half_(box.halfWidths<S>()) {}
 
 template <class S>
 void DeterministicActorT<S>::initialize(S* params, nn::Init init, Rng& rng) const {

@@ -10,22 +10,17 @@ namespace cemsac::rl {
 
 namespace {
 constexpr double kHalfLog2Pi = 0.91893853320467274178;  // log(2 pi) / 2
-int validatedDim(const ActionBox& box) {
-  box.validate();
-  return box.dim();
-}
 // float rounding of centre + h * tanh can land a hair outside a box such as +-0.4
 double clampToBox(double a, double lo, double hi) { return a < lo ? lo : (a > hi ? hi : a); }
 }  // namespace
 
 template <class S>
 GaussianActorT<S>::GaussianActorT(int obs_dim, const ActionBox& box, const std::vector<int>& hidden)
-    : net_(obs_dim, hidden, 2 * validatedDim(box)), box_(box), act_dim_(box.dim()) {
-  for (int j = 0; j < act_dim_; ++j) {
-    centre_.push_back(static_cast<S>(box.centre(j)));
-    half_.push_back(static_cast<S>(box.halfWidth(j)));
-  }
-}
+    : net_(obs_dim, hidden, 2 * box.validatedDim()),
+      box_(box),
+      act_dim_(box.dim()),
+      centre_(box.centres<S>()),
+      half_(box.halfWidths<S>()) {}
 
 template <class S>
 void GaussianActorT<S>::initialize(S* params, nn::Init init, Rng& rng) const {
