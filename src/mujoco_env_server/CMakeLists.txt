@@ -43,9 +43,18 @@ set(MODEL_DIR_SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/models)
 add_library(mujoco_env_core
   src/core/mujoco_runtime.cpp
   src/core/task.cpp
-  src/core/tasks.cpp
+  src/core/task_registry.cpp
+  # the built-in tasks, one file each (adding one: docs/extending.md, "A task")
+  src/core/tasks/hopper.cpp
+  src/core/tasks/walker2d.cpp
+  src/core/tasks/half_cheetah.cpp
+  src/core/tasks/ant.cpp
+  src/core/tasks/humanoid.cpp
+  src/core/tasks/humanoid_standup.cpp
+  src/core/tasks/inverted_pendulum.cpp
+  src/core/tasks/inverted_double_pendulum.cpp
   src/core/task_file.cpp
-  src/core/env.cpp
+  src/core/env_slot.cpp
   src/core/env_pool.cpp
   src/core/scene.cpp
 )
@@ -125,7 +134,7 @@ if(CATKIN_ENABLE_TESTING)
     target_link_libraries(${name} mujoco_env_core gtest_main)
   endfunction()
   core_gtest(test_tasks)
-  core_gtest(test_env)
+  core_gtest(test_env_slot)
   core_gtest(test_env_pool)
   core_gtest(test_model_conformance)
   core_gtest(test_scene)

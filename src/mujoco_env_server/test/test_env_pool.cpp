@@ -42,12 +42,12 @@ TEST(EnvPool, BatchStepEqualsSteppingEachSlotAloneBitForBit) {
   const int n = 6;
   EnvPool pool(t, n, {}, 21, 3);
   EXPECT_EQ(pool.threads(), 3);
-  std::vector<Env> alone;
+  std::vector<EnvSlot> alone;
   for (int i = 0; i < n; ++i) alone.emplace_back(t, EnvOptions{}, deriveSeed(21, "env_slot", i));
-  const int no = pool.env(0).observationDim(), na = pool.env(0).actionDim();
+  const int no = pool.slot(0).observationDim(), na = pool.slot(0).actionDim();
   std::vector<double> obs(no), expected(no);
   for (int i = 0; i < n; ++i) {
-    pool.env(i).reset(obs.data());
+    pool.slot(i).reset(obs.data());
     alone[i].reset(expected.data());
     ASSERT_EQ(0, std::memcmp(obs.data(), expected.data(), no * sizeof(double)));
   }
@@ -65,7 +65,7 @@ TEST(EnvPool, BatchStepEqualsSteppingEachSlotAloneBitForBit) {
       ASSERT_EQ(out.terminated[i], r.terminated);
       ASSERT_EQ(out.truncated[i], r.truncated);
       if (r.end != EpisodeEnd::kNone) {
-        pool.env(i).reset(obs.data());
+        pool.slot(i).reset(obs.data());
         alone[i].reset(expected.data());
       }
     }
@@ -76,22 +76,22 @@ TEST(EnvPool, RejectedBatchStepsNoSlot) {
   const LoadedTask t = loadTask("Hopper-v3");
   EnvPool pool(t, 3, {}, 1, 2);
   std::vector<double> obs(11);
-  for (int i = 0; i < 3; ++i) pool.env(i).reset(obs.data());
+  for (int i = 0; i < 3; ++i) pool.slot(i).reset(obs.data());
   std::vector<double> actions(9, 0.1);
   EXPECT_NE(pool.checkBatch(actions.data(), 8).find("num_envs x action_dim = 3 x 3 = 9"), std::string::npos);
   actions[7] = std::numeric_limits<double>::quiet_NaN();
   const std::string why = pool.checkBatch(actions.data(), 9);
   EXPECT_NE(why.find("env slot 2"), std::string::npos) << why;
   EXPECT_NE(why.find("NaN"), std::string::npos) << why;
-  for (int i = 0; i < 3; ++i) EXPECT_EQ(pool.env(i).episodeStep(), 0);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(pool.slot(i).episodeStep(), 0);
 }
 
 TEST(EnvPool, InactiveSlotsAreNeitherCheckedNorStepped) {
   const LoadedTask t = loadTask("Hopper-v3");
   EnvPool pool(t, 3, {}, 1, 2);
   std::vector<double> obs(11);
-  pool.env(0).reset(obs.data());
-  pool.env(2).reset(obs.data());  // slot 1 never reset
+  pool.slot(0).reset(obs.data());
+  pool.slot(2).reset(obs.data());  // slot 1 never reset
   std::vector<double> actions(9, 0.1);
   actions[3] = std::numeric_limits<double>::quiet_NaN();  // slot 1's action: ignored
   const uint8_t active[3] = {1, 0, 1};
@@ -99,9 +99,9 @@ TEST(EnvPool, InactiveSlotsAreNeitherCheckedNorStepped) {
   ASSERT_EQ(pool.checkBatch(actions.data(), 9, active), "");
   BatchResult out;
   pool.stepBatch(actions.data(), out, active);
-  EXPECT_EQ(pool.env(0).episodeStep(), 1);
-  EXPECT_EQ(pool.env(1).episodeStep(), 0);
-  EXPECT_EQ(pool.env(2).episodeStep(), 1);
+  EXPECT_EQ(pool.slot(0).episodeStep(), 1);
+  EXPECT_EQ(pool.slot(1).episodeStep(), 0);
+  EXPECT_EQ(pool.slot(2).episodeStep(), 1);
   EXPECT_EQ(out.rewards[1], 0.0);
   EXPECT_EQ(out.episode_steps[1], 0);
 }
@@ -110,7 +110,7 @@ TEST(EnvPool, DifferentSlotsStartDifferently) {
   const LoadedTask t = loadTask("Ant-v3");
   EnvPool pool(t, 2, {}, 5);
   std::vector<double> a(111), b(111);
-  pool.env(0).reset(a.data());
-  pool.env(1).reset(b.data());
+  pool.slot(0).reset(a.data());
+  pool.slot(1).reset(b.data());
   EXPECT_NE(a, b);
 }

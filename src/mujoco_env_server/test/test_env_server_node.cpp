@@ -206,7 +206,7 @@ TEST(EnvServer, StepAfterTheEpisodeEndedNeedsAReset) {
   expectStillServing("/env");
 }
 
-// A state MuJoCo cannot integrate (finite, but beyond its limits: see test_env's
+// A state MuJoCo cannot integrate (finite, but beyond its limits: see test_env_slot's
 // DivergingSimulationEndsTheEpisodeAsTruncatedWithAReason) set into a slot of `server`.
 void setDivergingState(const std::string& server, int slot) {
   cemsac_msgs::GetState g;

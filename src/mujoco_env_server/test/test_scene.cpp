@@ -7,7 +7,7 @@
 #include <fstream>
 #include <vector>
 
-#include "mujoco_env_server/env.hpp"
+#include "mujoco_env_server/env_slot.hpp"
 #include "mujoco_env_server/scene.hpp"
 #include "mujoco_env_server/task.hpp"
 
@@ -90,7 +90,7 @@ TEST_P(SceneTask, GeomsAreTheModelsVisibleGeoms) {
 }
 
 TEST_P(SceneTask, ViewingLeavesTheEnvsDataAlone) {
-  Env env(loadTask(GetParam()), EnvOptions{}, 7);
+  EnvSlot env(loadTask(GetParam()), EnvOptions{}, 7);
   std::vector<double> obs(env.observationDim()), a(env.actionDim(), 0.1);
   env.reset(obs.data());
   env.step(a.data(), obs.data());

@@ -11,7 +11,7 @@
 
 #include <unistd.h>
 
-#include "mujoco_env_server/env.hpp"
+#include "mujoco_env_server/env_slot.hpp"
 #include "mujoco_env_server/task_file.hpp"
 
 using namespace cemsac::env;
@@ -35,7 +35,7 @@ struct Record {
 
 // Episodes of random actions (uniform in the box) from one seed, 300 steps in all.
 std::vector<Record> trajectory(const LoadedTask& task, ContactForces contacts, uint64_t seed, int steps = 300) {
-  Env e(task, {contacts}, seed);
+  EnvSlot e(task, {contacts}, seed);
   Rng rng(seed + 1000);
   std::vector<Record> out;
   std::vector<double> obs(e.observationDim()), info(e.infoDim()), a(e.actionDim());
@@ -208,7 +208,7 @@ TEST(TaskFile, TheExampleRobotDrivesForward) {
   const std::vector<std::string> keys = {"reward_forward", "reward_ctrl", "reward_survive", "x_position", "x_velocity"};
   EXPECT_EQ(t.task->infoKeys(), keys);
   auto episode = [&](bool random, uint64_t seed, StepResult* last) {
-    Env e(t, {}, seed);
+    EnvSlot e(t, {}, seed);
     Rng rng(seed);
     std::vector<double> obs(e.observationDim()), info(e.infoDim()), a(e.actionDim(), 1.0);
     e.reset(obs.data());

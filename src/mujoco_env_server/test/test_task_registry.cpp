@@ -1,13 +1,14 @@
 // The task registry (task.hpp): a task added with registerTask() is served like a built-in one.
-// This is the worked example of docs/task_files.md, "Adding a built-in task": one Task subclass
-// and one registration.
+// This is the worked example of docs/extending.md, "A task" (and of docs/task_files.md, "Adding
+// a built-in task", where the same class is a file of src/core/tasks/): one Task subclass and one
+// registration, registered from the test and stepped in an EnvSlot.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <string>
 #include <vector>
 
-#include "mujoco_env_server/env.hpp"
+#include "mujoco_env_server/env_slot.hpp"
 #include "mujoco_env_server/task.hpp"
 
 using namespace cemsac::env;
@@ -24,7 +25,7 @@ class CartToPointTask : public Task {
     obs[0] = d->qpos[0];
     obs[1] = d->qvel[0];
   }
-  StepOutcome evaluate(const mjModel*, const mjData* d, double, const double*, double* info) const override {
+  RewardAndTermination evaluate(const mjModel*, const mjData* d, double, const double*, double* info) const override {
     info[0] = -std::abs(d->qpos[0] - 0.5);
     return {info[0], false};
   }
@@ -62,7 +63,7 @@ TEST(TaskRegistry, ARegisteredTaskIsLoadedAndSteppedLikeABuiltinOne) {
   EXPECT_EQ(taskIds().back(), "CartToPoint-v0");
   EXPECT_EQ(findTaskSpec("CartToPoint-v0").max_episode_steps, 50);
 
-  Env e(loadTask("CartToPoint-v0"), {}, 0);
+  EnvSlot e(loadTask("CartToPoint-v0"), {}, 0);
   EXPECT_EQ(e.observationDim(), 2);
   EXPECT_EQ(e.infoDim(), 1);
   std::vector<double> obs(2), info(1), a{0.0};

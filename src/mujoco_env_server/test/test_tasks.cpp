@@ -43,7 +43,8 @@ struct Bench {
     mj_forward(m, d);
   }
   const Task& task() const { return *loaded.task; }
-  StepOutcome evaluate(double x_before, const std::vector<double>& action, std::vector<double>* info = nullptr) {
+  RewardAndTermination evaluate(double x_before, const std::vector<double>& action,
+                                std::vector<double>* info = nullptr) {
     std::vector<double> scratch(task().infoKeys().size());
     auto& out = info ? *info : scratch;
     out.resize(task().infoKeys().size());
@@ -152,7 +153,7 @@ TEST(TaskHopper, RewardIsForwardPlusAlivePlusRawControlCost) {
   mj_forward(b.m, b.d);
   std::vector<double> info;
   // (0.1 - 0.092) / 0.008 = 1; the action lies outside the box on purpose: the cost is raw
-  const StepOutcome o = b.evaluate(0.092, {2.0, -1.0, 0.5}, &info);
+  const RewardAndTermination o = b.evaluate(0.092, {2.0, -1.0, 0.5}, &info);
   const double ctrl = 1e-3 * (4.0 + 1.0 + 0.25);
   EXPECT_NEAR(b.info(info, "reward_forward"), 1.0, 1e-12);
   EXPECT_DOUBLE_EQ(b.info(info, "reward_ctrl"), -ctrl);
@@ -185,7 +186,7 @@ TEST(TaskHopper, HealthRangesAreStrict) {
   mj_resetData(b.m, b.d);
   b.d->qpos[1] = 0.5;
   std::vector<double> info;
-  const StepOutcome o = b.evaluate(b.d->qpos[0], {0, 0, 0}, &info);
+  const RewardAndTermination o = b.evaluate(b.d->qpos[0], {0, 0, 0}, &info);
   EXPECT_TRUE(o.terminated);
   EXPECT_DOUBLE_EQ(b.info(info, "reward_survive"), 1.0);
   EXPECT_DOUBLE_EQ(o.reward, 1.0);
@@ -234,7 +235,7 @@ TEST(TaskHalfCheetah, NoClippingNoTerminationControlCost01) {
   const auto obs = b.observe();
   EXPECT_EQ(obs[8 + 2], 25.0);
   std::vector<double> info;
-  const StepOutcome o = b.evaluate(0.5, std::vector<double>(6, 1.0), &info);
+  const RewardAndTermination o = b.evaluate(0.5, std::vector<double>(6, 1.0), &info);
   EXPECT_FALSE(o.terminated);
   EXPECT_NEAR(b.info(info, "reward_run"), 0.5 / 0.05, 1e-12);
   EXPECT_DOUBLE_EQ(b.info(info, "reward_ctrl"), -0.6);
@@ -251,7 +252,7 @@ TEST(TaskAnt, ForwardUsesTorsoXposAndContactCostIsClipped) {
   b.d->cfrc_ext[6 * 2 + 1] = 3.0;
   b.d->cfrc_ext[6 * 5 + 4] = -0.5;
   std::vector<double> info;
-  const StepOutcome o = b.evaluate(0.2, std::vector<double>(8, 0.5), &info);
+  const RewardAndTermination o = b.evaluate(0.2, std::vector<double>(8, 0.5), &info);
   EXPECT_NEAR(b.info(info, "reward_forward"), 0.1 / 0.05, 1e-12);
   EXPECT_DOUBLE_EQ(b.info(info, "reward_ctrl"), -0.5 * 8 * 0.25);
   EXPECT_DOUBLE_EQ(b.info(info, "reward_contact"), -5e-4 * (1.0 + 0.25));
@@ -289,7 +290,7 @@ TEST(TaskHumanoid, MassCentreForwardCtrlOnDataCtrlAndCappedContactCost) {
   std::vector<double> info;
   const double x = mx / mass;
   // the action argument is ignored: Humanoid penalises data.ctrl
-  StepOutcome o = b.evaluate(x - 0.015, std::vector<double>(17, 0.0), &info);
+  RewardAndTermination o = b.evaluate(x - 0.015, std::vector<double>(17, 0.0), &info);
   EXPECT_NEAR(b.info(info, "reward_linvel"), 1.25, 1e-9);
   EXPECT_NEAR(b.info(info, "reward_quadctrl"), -0.1 * 17 * 0.16, 1e-12);
   EXPECT_DOUBLE_EQ(b.info(info, "reward_alive"), 5.0);
@@ -331,7 +332,7 @@ TEST(TaskHumanoidStandup, HeightOverTimestepNeverTerminates) {
   b.d->qpos[2] = 0.105;
   for (int i = 0; i < b.m->nu; ++i) b.d->ctrl[i] = 0.1;
   std::vector<double> info;
-  const StepOutcome o = b.evaluate(0.0, std::vector<double>(17, 0.0), &info);
+  const RewardAndTermination o = b.evaluate(0.0, std::vector<double>(17, 0.0), &info);
   EXPECT_NEAR(b.info(info, "reward_linup"), 35.0, 1e-9);  // divided by 0.003, not dt
   EXPECT_NEAR(o.reward, 35.0 - 0.1 * 17 * 0.01 + 1.0, 1e-9);
   EXPECT_FALSE(o.terminated);
@@ -344,7 +345,7 @@ TEST(TaskHumanoidStandup, HeightOverTimestepNeverTerminates) {
 TEST(TaskInvertedPendulum, OnePerStepEndsBeyondPoint2) {
   Bench b("InvertedPendulum-v2");
   b.d->qpos[1] = 0.2;
-  StepOutcome o = b.evaluate(0.0, {0.0});
+  RewardAndTermination o = b.evaluate(0.0, {0.0});
   EXPECT_EQ(o.reward, 1.0);
   EXPECT_FALSE(o.terminated);
   b.d->qpos[1] = -0.2000001;
@@ -365,7 +366,7 @@ TEST(TaskInvertedDoublePendulum, RewardFromTipSiteAndVelocities) {
   const int tip = mj_name2id(b.m, mjOBJ_SITE, "tip");
   ASSERT_GE(tip, 0);
   const double x = b.d->site_xpos[3 * tip], y = b.d->site_xpos[3 * tip + 2];
-  const StepOutcome o = b.evaluate(0.0, {0.0});
+  const RewardAndTermination o = b.evaluate(0.0, {0.0});
   const double expected = 10.0 - (0.01 * x * x + (y - 2) * (y - 2)) - (1e-3 * 4.0 + 5e-3 * 9.0);
   EXPECT_NEAR(o.reward, expected, 1e-12);
   EXPECT_EQ(o.terminated, y <= 1.0);

@@ -1,8 +1,8 @@
 """The tasks the env server serves, from their one source, and task files.
 
 The built-in task ids live in the env server's task registry (mujoco_env_server's
-src/core/tasks.cpp, one registration per task); `env_server --list-tasks` prints them, and this
-module reads that list instead of keeping a copy. A task file (*.yaml, docs/task_files.md)
+src/core/task_registry.cpp; one file per task in src/core/tasks/); `env_server --list-tasks`
+prints them, and this module reads that list instead of keeping a copy. A task file (*.yaml, docs/task_files.md)
 names a task of its own; its id is its `id:` key, or its file name without the extension.
 """
 import functools

@@ -46,7 +46,7 @@ class RenderingEnv : public algo::Env {
       : inner_(inner),
         renderer_(renderer),
         video_(video),
-        scene_(inner.pool().env(0).model()),
+        scene_(inner.pool().slot(0).model()),
         title_(title),
         label_(label),
         overlay_(o.overlay),
@@ -81,7 +81,7 @@ class RenderingEnv : public algo::Env {
 
  private:
   void draw(int slot) {
-    scene_.applyQpos(inner_.pool().env(slot).data()->qpos, /*for_rendering=*/true);
+    scene_.applyQpos(inner_.pool().slot(slot).data()->qpos, /*for_rendering=*/true);
     std::string left, right;
     if (overlay_) {
       left = title_ + "\nepisode\nstep\nreturn";
@@ -135,7 +135,7 @@ int run(int argc, char** argv) {
   if (which.empty()) which = algo::findAlgorithm(config.algo).default_policy;
 
   algo::MujocoEnv env(env_id, 1, env::ContactForces::kBenchmark, 1);  // throws with the valid ids
-  const mjModel* m = env.pool().env(0).model();
+  const mjModel* m = env.pool().slot(0).model();
   render::OffscreenRenderer renderer(m, o.width, o.height, o.camera);
   const double fps = render::frameRate(o, env.spec().dt);
   render::VideoWriter video(o.output, o.width, o.height, fps, o.strip);

@@ -15,7 +15,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "mujoco_env_server/env.hpp"
+#include "mujoco_env_server/env_slot.hpp"
 
 namespace cemsac::env {
 
@@ -71,9 +71,9 @@ class EnvPool {
   // threads: 0 picks min(num_envs, hardware threads).
   EnvPool(const LoadedTask& task, int num_envs, EnvOptions options, uint64_t root_seed, int threads = 0);
 
-  int size() const { return static_cast<int>(envs_.size()); }
-  Env& env(int i) { return envs_.at(i); }
-  const Env& env(int i) const { return envs_.at(i); }
+  int size() const { return static_cast<int>(slots_.size()); }
+  EnvSlot& slot(int i) { return slots_.at(i); }
+  const EnvSlot& slot(int i) const { return slots_.at(i); }
   int threads() const { return pool_.threads(); }
 
   // Why a batch of actions (num_envs x action_dim, row-major) would be refused; "" if none.
@@ -87,7 +87,7 @@ class EnvPool {
   void stepBatch(const double* actions, BatchResult& out, const uint8_t* active = nullptr);
 
  private:
-  std::vector<Env> envs_;
+  std::vector<EnvSlot> slots_;
   WorkerPool pool_;
 };
 

@@ -26,7 +26,7 @@ class MujocoError : public std::runtime_error {
 
 // Checks that the MuJoCo library matches the headers the project was compiled against and
 // installs the error/warning handlers. Idempotent and thread-safe; every entry point of the
-// core (loadModel, Env) calls it. Throws MujocoError on a version mismatch.
+// core (loadModel, EnvSlot) calls it. Throws MujocoError on a version mismatch.
 void ensureMujocoRuntime();
 
 // Where MuJoCo warnings (mju_warning) go: a sink that must not block (called from any

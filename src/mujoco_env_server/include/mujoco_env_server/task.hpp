@@ -2,9 +2,9 @@
 // task, exactly as shared/spec/tasks.md defines them (gym 0.19, mujoco-py 2.0).
 //
 // A Task is stateless logic over a (model, data) pair: it never steps the simulation. The env
-// (env.hpp) sets ctrl, calls mj_step frame_skip times and then asks the task for the reward and
-// the observation, reading derived quantities (xpos, xipos, cinert, cvel, cfrc_ext, ...) as
-// mj_step left them, without an extra mj_forward, as the benchmark does.
+// slot (env_slot.hpp) sets ctrl, calls mj_step frame_skip times and then asks the task for the
+// reward and the observation, reading derived quantities (xpos, xipos, cinert, cvel, cfrc_ext,
+// ...) as mj_step left them, without an extra mj_forward, as the benchmark does.
 #pragma once
 
 #include <mujoco/mujoco.h>
@@ -46,8 +46,9 @@ struct TaskSpec {
   int observation_dim = 0;  // checked against the compiled model when the task binds
 };
 
-// Reward and termination of one env step.
-struct StepOutcome {
+// What Task::evaluate() decides of one env step: its reward and whether the task ends the
+// episode (the env slot adds the time limit and divergence: StepResult, env_slot.hpp).
+struct RewardAndTermination {
   double reward = 0.0;
   bool terminated = false;
 };
@@ -69,8 +70,8 @@ class Task {
   // Reward and termination after a step that started at tracked position x_before with
   // the raw action `action` (actionDim values). Writes infoKeys().size() values to info:
   // the reward components, then x_position and x_velocity.
-  virtual StepOutcome evaluate(const mjModel* m, const mjData* d, double x_before, const double* action,
-                               double* info) const = 0;
+  virtual RewardAndTermination evaluate(const mjModel* m, const mjData* d, double x_before, const double* action,
+                                        double* info) const = 0;
 
   // Names of the info values of evaluate(), constant per task.
   const std::vector<std::string>& infoKeys() const { return info_keys_; }
@@ -90,10 +91,12 @@ class Task {
 
 // One task of the registry: everything the registry knows of it, in one place.
 //
-// Adding a built-in task is one new file (a Task subclass and a function returning its
-// TaskRegistration) plus one registration line in builtinTasks() (src/core/tasks.cpp); a
-// program or a test may also add one at run time with registerTask(). docs/task_files.md has
-// the worked example; a task that the fixed vocabulary of a task file covers needs no C++ at all.
+// Adding a built-in task is one new file in src/core/tasks/ (a Task subclass and a function
+// returning its TaskRegistration, as tasks/hopper.cpp), that function's declaration in
+// tasks/task_helpers.hpp, and one line in builtinTasks() (src/core/task_registry.cpp); a
+// program or a test may also add one at run time with registerTask(), as
+// test/test_task_registry.cpp does. docs/extending.md, "A task", has the worked example; a task
+// that the fixed vocabulary of a task file (docs/task_files.md) covers needs no C++ at all.
 struct TaskRegistration {
   TaskSpec spec;  // id, model file (inside modelDirectory()), frame skip, limit, reset noise, obs size
   // The observation size the task's definition gives for a compiled model; loadTask() refuses

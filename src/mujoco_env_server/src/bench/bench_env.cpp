@@ -7,7 +7,7 @@
 // Modes (one line each, `env_bench task=... mode=... steps_per_s=... ratio_to_bare=...`):
 //   bare       mj_step x frame_skip on the same model, replaying the in-process run's episodes
 //              (same actions, same resets), so the difference is exactly the env's own work
-//   inprocess  Env::step (ctrl, physics, divergence checks, reward, observation) + resets
+//   inprocess  EnvSlot::step (ctrl, physics, divergence checks, reward, observation) + resets
 //   service    ~step with a persistent roscpp client against an env_server child process
 //   batch10    ~step_batch with 10 slots (env steps counted over all slots)
 // With --view, also the cost of the rviz view (the `service` server has no ~view_slot, the default):
@@ -39,7 +39,7 @@
 #include <cemsac_msgs/StepBatch.h>
 
 #include "cemsac_common/bench_support.hpp"
-#include "mujoco_env_server/env.hpp"
+#include "mujoco_env_server/env_slot.hpp"
 
 namespace {
 
@@ -102,7 +102,7 @@ Options parse(int argc, char** argv) {
 }
 
 // Uniform random actions in the box, cycled through by every mode.
-std::vector<double> randomActions(const env::Env& e, int count, uint64_t seed) {
+std::vector<double> randomActions(const env::EnvSlot& e, int count, uint64_t seed) {
   Rng rng(seed);
   std::vector<double> a(static_cast<size_t>(count) * e.actionDim());
   for (int k = 0; k < count; ++k)
@@ -113,7 +113,7 @@ std::vector<double> randomActions(const env::Env& e, int count, uint64_t seed) {
 constexpr int kActionTable = 4096;
 
 // In-process env: steps with resets at episode ends; records episode lengths for the bare loop.
-double runInProcess(env::Env& e, const std::vector<double>& actions, double budget, std::vector<int>& episodes,
+double runInProcess(env::EnvSlot& e, const std::vector<double>& actions, double budget, std::vector<int>& episodes,
                     long& steps_out) {
   std::vector<double> obs(e.observationDim()), info(e.infoDim());
   const int na = e.actionDim();
@@ -142,7 +142,7 @@ double runInProcess(env::Env& e, const std::vector<double>& actions, double budg
 
 // The same physics as runInProcess: same actions, resets at the same steps (mj_resetData,
 // qpos0 + noise, mj_forward), and nothing else.
-double runBare(const env::Env& e, const std::vector<double>& actions, const std::vector<int>& episodes) {
+double runBare(const env::EnvSlot& e, const std::vector<double>& actions, const std::vector<int>& episodes) {
   const mjModel* m = e.model();
   env::DataPtr data = env::makeData(m);
   mjData* d = data.get();
@@ -278,7 +278,7 @@ int main(int argc, char** argv) {
   int status = 0;
   for (const std::string& id : opt.tasks) {
     try {
-      env::Env e(env::loadTask(id), env::EnvOptions{}, 1);
+      env::EnvSlot e(env::loadTask(id), env::EnvOptions{}, 1);
       const std::vector<double> actions = randomActions(e, kActionTable, 7);
       const int na = e.actionDim();
       const std::string single = "/bench_env_single_" + std::to_string(getpid());

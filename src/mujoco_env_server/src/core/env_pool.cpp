@@ -80,22 +80,22 @@ EnvPool::EnvPool(const LoadedTask& task, int num_envs, EnvOptions options, uint6
         const int hw = std::max(1u, std::thread::hardware_concurrency());
         return threads > 0 ? std::min(threads, num_envs) : std::min(num_envs, hw);
       }()) {
-  envs_.reserve(num_envs);
-  for (int i = 0; i < num_envs; ++i) envs_.emplace_back(task, options, deriveSeed(root_seed, "env_slot", i));
+  slots_.reserve(num_envs);
+  for (int i = 0; i < num_envs; ++i) slots_.emplace_back(task, options, deriveSeed(root_seed, "env_slot", i));
 }
 
 std::string EnvPool::checkBatch(const double* actions, size_t size, const uint8_t* active, int* refused_slot) const {
   if (refused_slot) *refused_slot = -1;
-  const size_t na = static_cast<size_t>(envs_.front().actionDim());
-  if (size != envs_.size() * na) {
+  const size_t na = static_cast<size_t>(slots_.front().actionDim());
+  if (size != slots_.size() * na) {
     return "actions has " + std::to_string(size) +
-           " values but the batch needs num_envs x action_dim = " + std::to_string(envs_.size()) + " x " +
-           std::to_string(na) + " = " + std::to_string(envs_.size() * na) + " (row-major, slot 0 first)";
+           " values but the batch needs num_envs x action_dim = " + std::to_string(slots_.size()) + " x " +
+           std::to_string(na) + " = " + std::to_string(slots_.size() * na) + " (row-major, slot 0 first)";
   }
-  for (size_t i = 0; i < envs_.size(); ++i) {
+  for (size_t i = 0; i < slots_.size(); ++i) {
     if (active && !active[i]) continue;
-    std::string why = envs_[i].checkCanStep();
-    if (why.empty()) why = envs_[i].checkAction(actions + i * na, na);
+    std::string why = slots_[i].checkCanStep();
+    if (why.empty()) why = slots_[i].checkAction(actions + i * na, na);
     if (!why.empty()) {
       if (refused_slot) *refused_slot = static_cast<int>(i);
       return "env slot " + std::to_string(i) + ": " + why;
@@ -106,8 +106,8 @@ std::string EnvPool::checkBatch(const double* actions, size_t size, const uint8_
 
 void EnvPool::stepBatch(const double* actions, BatchResult& out, const uint8_t* active) {
   const int n = size();
-  const int na = envs_.front().actionDim();
-  const int no = envs_.front().observationDim();
+  const int na = slots_.front().actionDim();
+  const int no = slots_.front().observationDim();
   out.observations.resize(static_cast<size_t>(n) * no);
   out.rewards.resize(n);
   out.terminated.resize(n);
@@ -122,7 +122,7 @@ void EnvPool::stepBatch(const double* actions, BatchResult& out, const uint8_t* 
       return;
     }
     const StepResult r =
-        envs_[i].step(actions + static_cast<size_t>(i) * na, out.observations.data() + static_cast<size_t>(i) * no);
+        slots_[i].step(actions + static_cast<size_t>(i) * na, out.observations.data() + static_cast<size_t>(i) * no);
     out.rewards[i] = r.reward;
     out.terminated[i] = r.terminated;
     out.truncated[i] = r.truncated;

@@ -240,8 +240,8 @@ class FileTask : public Task {
     }
   }
 
-  StepOutcome evaluate(const mjModel* m, const mjData* d, double x_before, const double* action,
-                       double* info) const override {
+  RewardAndTermination evaluate(const mjModel* m, const mjData* d, double x_before, const double* action,
+                                double* info) const override {
     double* out = info;
     double x_after = 0.0, x_velocity = 0.0;
     if (forward_) {

@@ -99,7 +99,7 @@ EnvServerNode::EnvServerNode(const ros::NodeHandle& pnh, const EnvServerConfig& 
   config_.task_file = isTaskFilePath(source) ? source : "";
   pool_ = std::make_unique<EnvPool>(task, config_.num_envs, EnvOptions{config_.contact_forces},
                                     static_cast<uint64_t>(config_.seed), config_.threads);
-  info_.resize(pool_->env(0).infoDim());
+  info_.resize(pool_->slot(0).infoDim());
 }
 
 void EnvServerNode::advertise() {
@@ -114,9 +114,9 @@ void EnvServerNode::advertise() {
   step_batch_srv_ = pnh_.advertiseService("step_batch", &EnvServerNode::onStepBatch, this);
   get_state_srv_ = pnh_.advertiseService("get_state", &EnvServerNode::onGetState, this);
   set_state_srv_ = pnh_.advertiseService("set_state", &EnvServerNode::onSetState, this);
-  view_ = SlotView::create(pnh_, config_.view, pool_->env(0));
+  view_ = SlotView::create(pnh_, config_.view, pool_->slot(0));
 
-  const Env& e = pool_->env(0);
+  const EnvSlot& e = pool_->slot(0);
   const std::string from = config_.task_file.empty() ? "" : " from task file " + config_.task_file;
   ROS_INFO(
       "env_server: serving %s%s (MuJoCo %s) with %d slot(s) on %d thread(s), seed %ld, contact_forces=%s, "
@@ -146,14 +146,14 @@ CEMSAC_SAME_STATUS(NEVER_RESET);
 CEMSAC_SAME_STATUS(EPISODE_OVER);
 #undef CEMSAC_SAME_STATUS
 
-uint8_t EnvServerNode::refusalStatus(const Env& e) {
+uint8_t EnvServerNode::refusalStatus(const EnvSlot& e) {
   return e.episodeEnd() == EpisodeEnd::kNone ? cemsac_msgs::Step::Response::NEVER_RESET
                                              : cemsac_msgs::Step::Response::EPISODE_OVER;
 }
 
 bool EnvServerNode::getSpec(const cemsac_msgs::GetSpec::Request&, cemsac_msgs::GetSpec::Response& res) {
   std::lock_guard<std::mutex> lock(mutex_);
-  const Env& e = pool_->env(0);
+  const EnvSlot& e = pool_->slot(0);
   res.env_id = config_.env_id;
   res.observation_dim = e.observationDim();
   res.action_dim = e.actionDim();
@@ -177,7 +177,7 @@ bool EnvServerNode::reset(const std::string& caller, const cemsac_msgs::Reset::R
   if (!res.message.empty()) return true;
   res.message = checkIndex(req.env_index);
   if (!res.message.empty()) return true;
-  Env& e = pool_->env(req.env_index);
+  EnvSlot& e = pool_->slot(req.env_index);
   if (req.seed >= 0) e.reseed(static_cast<uint64_t>(req.seed));
   res.observation.resize(e.observationDim());
   e.reset(res.observation.data());
@@ -195,7 +195,7 @@ bool EnvServerNode::step(const std::string& caller, const cemsac_msgs::Step::Req
   if (!res.message.empty()) return true;
   res.message = checkIndex(req.env_index);
   if (!res.message.empty()) return true;
-  Env& e = pool_->env(req.env_index);
+  EnvSlot& e = pool_->slot(req.env_index);
   res.message = e.checkCanStep();
   if (!res.message.empty()) {
     res.status = refusalStatus(e);
@@ -239,12 +239,12 @@ bool EnvServerNode::stepBatch(const std::string& caller, const cemsac_msgs::Step
   res.message = pool_->checkBatch(req.actions.data(), req.actions.size(), active, &refused);
   if (!res.message.empty()) {
     // a slot that cannot step at all, or one whose action is bad (BAD_REQUEST)
-    if (refused >= 0 && !pool_->env(refused).running()) res.status = refusalStatus(pool_->env(refused));
+    if (refused >= 0 && !pool_->slot(refused).running()) res.status = refusalStatus(pool_->slot(refused));
     return true;
   }
   pool_->stepBatch(req.actions.data(), batch_, active);
-  const int na = pool_->env(0).actionDim();
-  const int no = pool_->env(0).observationDim();
+  const int na = pool_->slot(0).actionDim();
+  const int no = pool_->slot(0).observationDim();
   res.success = true;
   res.status = Res::OK;
   res.diverged.assign(n, 0);
@@ -258,7 +258,7 @@ bool EnvServerNode::stepBatch(const std::string& caller, const cemsac_msgs::Step
     publishStep(i, req.actions.data() + static_cast<size_t>(i) * na,
                 batch_.observations.data() + static_cast<size_t>(i) * no, batch_.rewards[i], batch_.terminated[i],
                 batch_.truncated[i], batch_.episode_steps[i]);
-    const Env& e = pool_->env(i);
+    const EnvSlot& e = pool_->slot(i);
     if (e.episodeEnd() != EpisodeEnd::kNone) {
       publishEpisodeEnd(i);
       if (e.episodeEnd() == EpisodeEnd::kDiverged) {
@@ -275,7 +275,7 @@ bool EnvServerNode::onGetState(cemsac_msgs::GetState::Request& req, cemsac_msgs:
   std::lock_guard<std::mutex> lock(mutex_);
   res.message = checkIndex(req.env_index);
   if (!res.message.empty()) return true;
-  const PhysicsState s = pool_->env(req.env_index).getState();
+  const PhysicsState s = pool_->slot(req.env_index).getState();
   res.success = true;
   res.qpos = s.qpos;
   res.qvel = s.qvel;
@@ -291,7 +291,7 @@ bool EnvServerNode::onSetState(Event<cemsac_msgs::SetState>& event) {
   if (!res.message.empty()) return true;
   res.message = checkIndex(req.env_index);
   if (!res.message.empty()) return true;
-  Env& e = pool_->env(req.env_index);
+  EnvSlot& e = pool_->slot(req.env_index);
   if (req.qpos.size() != static_cast<size_t>(e.nq()) || req.qvel.size() != static_cast<size_t>(e.nv())) {
     res.message = "state has qpos of " + std::to_string(req.qpos.size()) + " and qvel of " +
                   std::to_string(req.qvel.size()) + " values but " + config_.env_id +
@@ -347,7 +347,7 @@ std::string EnvServerNode::claim(const std::string& caller) {
 
 void EnvServerNode::publishStep(int slot, const double* action, const double* observation, double reward,
                                 bool terminated, bool truncated, int episode_step) {
-  const Env& e = pool_->env(slot);
+  const EnvSlot& e = pool_->slot(slot);
   // one stamp for the state and its view: a bag's state replays to exactly this TF
   const ros::Time stamp = ros::Time::now();
   if (view_) view_->onStep(slot, e, stamp);
@@ -368,7 +368,7 @@ void EnvServerNode::publishStep(int slot, const double* action, const double* ob
 }
 
 void EnvServerNode::publishEpisodeEnd(int slot) {
-  const Env& e = pool_->env(slot);
+  const EnvSlot& e = pool_->slot(slot);
   cemsac_msgs::EpisodeSummary msg;
   msg.header.stamp = ros::Time::now();
   msg.env_index = slot;

@@ -95,7 +95,7 @@ class EnvServerNode : public cemsac_msgs::EnvServerHandle {
   std::string checkIndex(int env_index) const;
   // The status of a step refused because the slot cannot step (checkCanStep() is not ""):
   // NEVER_RESET or EPISODE_OVER.
-  static uint8_t refusalStatus(const Env& e);
+  static uint8_t refusalStatus(const EnvSlot& e);
   void publishStep(int slot, const double* action, const double* observation, double reward, bool terminated,
                    bool truncated, int episode_step);
   void publishEpisodeEnd(int slot);

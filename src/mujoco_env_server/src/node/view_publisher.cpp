@@ -148,12 +148,12 @@ bool ViewPublisher::publishNow(const double* qpos, const ros::Time& stamp) {
   return true;
 }
 
-std::unique_ptr<SlotView> SlotView::create(ros::NodeHandle& pnh, const ViewConfig& config, const Env& env) {
+std::unique_ptr<SlotView> SlotView::create(ros::NodeHandle& pnh, const ViewConfig& config, const EnvSlot& env) {
   if (!config.enabled()) return nullptr;
   return std::unique_ptr<SlotView>(new SlotView(pnh, config, env));
 }
 
-SlotView::SlotView(ros::NodeHandle& pnh, const ViewConfig& config, const Env& env)
+SlotView::SlotView(ros::NodeHandle& pnh, const ViewConfig& config, const EnvSlot& env)
     : slot_(config.slot),
       view_(pnh, env.model(), "view_markers", config.rate > 0 ? config.rate : 1.0 / env.dt(), config.world_frame) {
   ROS_INFO("env_server: publishing slot %d to rviz: TF of %zu bodies on /tf at most %g Hz, %zu geoms on %s", slot_,

@@ -19,7 +19,7 @@
 
 #include <cemsac_common/param_reader.hpp>
 
-#include "mujoco_env_server/env.hpp"
+#include "mujoco_env_server/env_slot.hpp"
 #include "mujoco_env_server/scene.hpp"
 
 namespace cemsac::env {
@@ -76,17 +76,17 @@ class ViewPublisher {
 class SlotView {
  public:
   // nullptr when config.enabled() is false.
-  static std::unique_ptr<SlotView> create(ros::NodeHandle& pnh, const ViewConfig& config, const Env& env);
+  static std::unique_ptr<SlotView> create(ros::NodeHandle& pnh, const ViewConfig& config, const EnvSlot& env);
   // After a step of `slot` (throttled) / a reset or set_state of it (always).
-  void onStep(int slot, const Env& env, const ros::Time& stamp) {
+  void onStep(int slot, const EnvSlot& env, const ros::Time& stamp) {
     if (slot == slot_) view_.publish(env.data()->qpos, stamp);
   }
-  void onNewState(int slot, const Env& env) {
+  void onNewState(int slot, const EnvSlot& env) {
     if (slot == slot_) view_.publishNow(env.data()->qpos, ros::Time::now());
   }
 
  private:
-  SlotView(ros::NodeHandle& pnh, const ViewConfig& config, const Env& env);
+  SlotView(ros::NodeHandle& pnh, const ViewConfig& config, const EnvSlot& env);
   int slot_;
   ViewPublisher view_;
 };

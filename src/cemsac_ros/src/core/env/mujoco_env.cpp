@@ -8,7 +8,7 @@ namespace cemsac::algo {
 MujocoEnv::MujocoEnv(const std::string& env_id, int num_slots, env::ContactForces contact_forces, int threads) {
   const env::LoadedTask task = env::loadTask(env_id);
   pool_ = std::make_unique<env::EnvPool>(task, num_slots, env::EnvOptions{contact_forces}, 0, threads);
-  const env::Env& e = pool_->env(0);
+  const env::EnvSlot& e = pool_->slot(0);
   spec_.env_id = e.spec().id;  // a task file names its own id
   spec_.obs_dim = e.observationDim();
   spec_.act_dim = e.actionDim();
@@ -21,13 +21,13 @@ MujocoEnv::MujocoEnv(const std::string& env_id, int num_slots, env::ContactForce
 }
 
 void MujocoEnv::reset(int slot, uint64_t seed, double* obs) {
-  env::Env& e = pool_->env(slot);
+  env::EnvSlot& e = pool_->slot(slot);
   e.reseed(seed);
   e.reset(obs);
 }
 
 StepOutcome MujocoEnv::step(int slot, const double* action, double* obs) {
-  env::Env& e = pool_->env(slot);
+  env::EnvSlot& e = pool_->slot(slot);
   std::string why = e.checkCanStep();
   if (why.empty()) why = e.checkAction(action, spec_.act_dim);
   if (!why.empty()) throw std::runtime_error("MujocoEnv slot " + std::to_string(slot) + ": " + why);
@@ -54,7 +54,7 @@ void MujocoEnv::stepBatch(const double* actions, const std::vector<uint8_t>& act
     out[i].reward = batch_.rewards[i];
     out[i].terminated = batch_.terminated[i];
     out[i].truncated = batch_.truncated[i];
-    out[i].message = pool_->env(i).episodeEnd() == env::EpisodeEnd::kDiverged ? pool_->env(i).endReason() : "";
+    out[i].message = pool_->slot(i).episodeEnd() == env::EpisodeEnd::kDiverged ? pool_->slot(i).endReason() : "";
   }
 }
 

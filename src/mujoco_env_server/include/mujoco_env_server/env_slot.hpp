@@ -1,5 +1,6 @@
 // One environment slot: a task over the shared const model with its own mjData, episode
-// bookkeeping and reset-noise stream.
+// bookkeeping and reset-noise stream. (EnvPool holds several over one model; the trainer's view
+// of a whole environment, all slots together, is cemsac_ros's algo::Env.)
 //
 // step() follows the benchmark exactly: data.ctrl = action (raw, MuJoCo clamps a copy for
 // ctrllimited actuators), mj_step frame_skip times, then (computed contact mode only)
@@ -27,7 +28,7 @@ enum class EpisodeEnd {
   kNone,        // still running
   kTerminated,  // the task's health check failed (do not bootstrap)
   kTimeLimit,   // max_episode_steps reached (truncated; bootstrap)
-  kDiverged,    // MuJoCo reported a bad state (truncated; see Env::endReason())
+  kDiverged,    // MuJoCo reported a bad state (truncated; see EnvSlot::endReason())
 };
 // "running", "terminated", "time_limit", "diverged".
 const char* toString(EpisodeEnd end);
@@ -50,15 +51,15 @@ struct PhysicsState {
   double tracked_position = 0.0;
 };
 
-class Env {
+class EnvSlot {
  public:
   // slot_seed: the seed of this slot's reset-noise stream (derive it with deriveSeed()).
-  Env(LoadedTask task, EnvOptions options, uint64_t slot_seed);
-  Env(Env&&) noexcept;
-  Env& operator=(Env&&) noexcept;
-  Env(const Env&) = delete;
-  Env& operator=(const Env&) = delete;
-  ~Env();
+  EnvSlot(LoadedTask task, EnvOptions options, uint64_t slot_seed);
+  EnvSlot(EnvSlot&&) noexcept;
+  EnvSlot& operator=(EnvSlot&&) noexcept;
+  EnvSlot(const EnvSlot&) = delete;
+  EnvSlot& operator=(const EnvSlot&) = delete;
+  ~EnvSlot();
 
   // --- sizes and bounds (from the model; never hard-coded)
   const TaskSpec& spec() const { return task_.task->spec(); }

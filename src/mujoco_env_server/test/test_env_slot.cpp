@@ -13,7 +13,7 @@
 #include <new>
 #include <vector>
 
-#include "mujoco_env_server/env.hpp"
+#include "mujoco_env_server/env_slot.hpp"
 
 using namespace cemsac::env;
 using cemsac::Rng;
@@ -35,14 +35,14 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
-std::vector<double> randomAction(const Env& e, Rng& rng, double scale = 1.0) {
+std::vector<double> randomAction(const EnvSlot& e, Rng& rng, double scale = 1.0) {
   std::vector<double> a(e.actionDim());
   for (int i = 0; i < e.actionDim(); ++i) a[i] = scale * rng.uniform(e.actionLow()[i], e.actionHigh()[i]);
   return a;
 }
 
 // Runs n steps (resetting at episode ends), returning every observation and reward in order.
-std::vector<double> rollout(Env& e, uint64_t action_seed, int n) {
+std::vector<double> rollout(EnvSlot& e, uint64_t action_seed, int n) {
   Rng rng(action_seed);
   std::vector<double> obs(e.observationDim()), trace;
   e.reset(obs.data());
@@ -71,7 +71,7 @@ class EnvAllTasks : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(EnvAllTasks, SameSeedSameEpisodesBitForBit) {
   const LoadedTask t = loadTask(GetParam());
-  Env a(t, {}, 11), b(t, {}, 11), c(t, {}, 12);
+  EnvSlot a(t, {}, 11), b(t, {}, 11), c(t, {}, 12);
   const auto ta = rollout(a, 5, 300), tb = rollout(b, 5, 300), tc = rollout(c, 5, 300);
   EXPECT_TRUE(bitEqual(ta, tb));
   EXPECT_FALSE(bitEqual(ta, tc)) << "different slot seeds must give different initial states";
@@ -79,7 +79,7 @@ TEST_P(EnvAllTasks, SameSeedSameEpisodesBitForBit) {
 
 TEST_P(EnvAllTasks, StateRoundTripReproducesTheNextStepsExactly) {
   const LoadedTask t = loadTask(GetParam());
-  Env e(t, {}, 3);
+  EnvSlot e(t, {}, 3);
   Rng rng(8);
   std::vector<double> obs(e.observationDim()), info(e.infoDim());
   e.reset(obs.data());
@@ -91,7 +91,7 @@ TEST_P(EnvAllTasks, StateRoundTripReproducesTheNextStepsExactly) {
   const PhysicsState s = e.getState();
   std::vector<std::vector<double>> actions;
   for (int i = 0; i < 5; ++i) actions.push_back(randomAction(e, rng, 0.3));
-  auto run = [&](Env& env) {
+  auto run = [&](EnvSlot& env) {
     std::vector<double> trace;
     for (const auto& a : actions) {
       const StepResult r = env.step(a.data(), obs.data(), info.data());
@@ -107,7 +107,7 @@ TEST_P(EnvAllTasks, StateRoundTripReproducesTheNextStepsExactly) {
   e.setState(s, obs.data());
   EXPECT_TRUE(bitEqual(run(e), first));
   // a fresh slot with a different history
-  Env other(t, {}, 99);
+  EnvSlot other(t, {}, 99);
   other.reset(obs.data());
   other.setState(s, obs.data());
   EXPECT_TRUE(bitEqual(run(other), first));
@@ -122,7 +122,7 @@ TEST_P(EnvAllTasks, StateRoundTripReproducesTheNextStepsExactly) {
 TEST_P(EnvAllTasks, QposQvelRoundTripMatchesTheGetStateContract) {
   const std::string id = GetParam();
   const LoadedTask t = loadTask(id);
-  Env e(t, {}, 5);
+  EnvSlot e(t, {}, 5);
   Rng rng(11);
   std::vector<double> obs(e.observationDim()), o1(obs.size()), o2(obs.size());
   double worst = 0;
@@ -169,7 +169,7 @@ TEST_P(EnvAllTasks, QposQvelRoundTripMatchesTheGetStateContract) {
 
 TEST_P(EnvAllTasks, StepsAllocateNothing) {
   const LoadedTask t = loadTask(GetParam());
-  Env e(t, {ContactForces::kComputed}, 1);
+  EnvSlot e(t, {ContactForces::kComputed}, 1);
   std::vector<double> obs(e.observationDim()), info(e.infoDim()), a(e.actionDim(), 0.0);
   e.reset(obs.data());
   g_allocations = 0;
@@ -186,9 +186,9 @@ INSTANTIATE_TEST_SUITE_P(AllTasks, EnvAllTasks, ::testing::ValuesIn(taskIds()), 
   return s;
 });
 
-TEST(Env, ExplicitSeedGivesTheSameEpisodeOnAnySlot) {
+TEST(EnvSlot, ExplicitSeedGivesTheSameEpisodeOnAnySlot) {
   const LoadedTask t = loadTask("Hopper-v3");
-  Env a(t, {}, 1), b(t, {}, 2);
+  EnvSlot a(t, {}, 1), b(t, {}, 2);
   std::vector<double> oa(11), ob(11);
   a.reseed(77);
   b.reseed(77);
@@ -200,9 +200,9 @@ TEST(Env, ExplicitSeedGivesTheSameEpisodeOnAnySlot) {
   EXPECT_FALSE(bitEqual(oa, ob));
 }
 
-TEST(Env, ResetNoiseUniformWithinBoundsAndRightSpread) {
+TEST(EnvSlot, ResetNoiseUniformWithinBoundsAndRightSpread) {
   const LoadedTask t = loadTask("Hopper-v3");
-  Env e(t, {}, 5);
+  EnvSlot e(t, {}, 5);
   const mjModel* m = e.model();
   std::vector<double> obs(e.observationDim());
   const int n = 4000;
@@ -225,9 +225,9 @@ TEST(Env, ResetNoiseUniformWithinBoundsAndRightSpread) {
   EXPECT_NEAR(std::sqrt(s2 / count), 5e-3 / std::sqrt(3.0), 5e-5);  // std of U(-a, a) = a / sqrt(3)
 }
 
-TEST(Env, ResetNoiseNormalVelocitiesForHalfCheetah) {
+TEST(EnvSlot, ResetNoiseNormalVelocitiesForHalfCheetah) {
   const LoadedTask t = loadTask("HalfCheetah-v3");
-  Env e(t, {}, 6);
+  EnvSlot e(t, {}, 6);
   const mjModel* m = e.model();
   std::vector<double> obs(e.observationDim());
   const int n = 4000;
@@ -248,9 +248,9 @@ TEST(Env, ResetNoiseNormalVelocitiesForHalfCheetah) {
   EXPECT_LE(max_abs_q, 0.1);
 }
 
-TEST(Env, TimeLimitTruncatesAtStep1000AndRefusesTheNext) {
+TEST(EnvSlot, TimeLimitTruncatesAtStep1000AndRefusesTheNext) {
   const LoadedTask t = loadTask("HalfCheetah-v3");
-  Env e(t, {}, 1);
+  EnvSlot e(t, {}, 1);
   std::vector<double> obs(e.observationDim()), a(e.actionDim(), 0.0);
   EXPECT_NE(e.checkCanStep().find("never reset"), std::string::npos);
   e.reset(obs.data());
@@ -269,9 +269,9 @@ TEST(Env, TimeLimitTruncatesAtStep1000AndRefusesTheNext) {
   EXPECT_NE(e.checkCanStep().find("call reset"), std::string::npos);
 }
 
-TEST(Env, TerminalStepKeepsTheAliveBonusAndReturnsSumRewards) {
+TEST(EnvSlot, TerminalStepKeepsTheAliveBonusAndReturnsSumRewards) {
   const LoadedTask t = loadTask("Hopper-v3");
-  Env e(t, {}, 1);
+  EnvSlot e(t, {}, 1);
   std::vector<double> obs(e.observationDim()), info(e.infoDim());
   e.reset(obs.data());
   Rng rng(2);
@@ -290,9 +290,9 @@ TEST(Env, TerminalStepKeepsTheAliveBonusAndReturnsSumRewards) {
   EXPECT_EQ(e.endReason(), "terminated");
 }
 
-TEST(Env, DerivedQuantitiesAreReadWithoutAnExtraForward) {
+TEST(EnvSlot, DerivedQuantitiesAreReadWithoutAnExtraForward) {
   const LoadedTask t = loadTask("Ant-v3");
-  Env e(t, {}, 1);
+  EnvSlot e(t, {}, 1);
   std::vector<double> obs(e.observationDim()), info(e.infoDim());
   e.reset(obs.data());
   Rng rng(3);
@@ -309,9 +309,9 @@ TEST(Env, DerivedQuantitiesAreReadWithoutAnExtraForward) {
   EXPECT_NE(copy->xpos[3 * torso], e.data()->xpos[3 * torso]);
 }
 
-TEST(Env, ControlCostUsesTheRawActionWhilePhysicsSeesItClamped) {
+TEST(EnvSlot, ControlCostUsesTheRawActionWhilePhysicsSeesItClamped) {
   const LoadedTask t = loadTask("Hopper-v3");
-  Env a(t, {}, 1), b(t, {}, 1);
+  EnvSlot a(t, {}, 1), b(t, {}, 1);
   std::vector<double> oa(11), ob(11), ia(a.infoDim()), ib(b.infoDim());
   a.reset(oa.data());
   b.reset(ob.data());
@@ -323,10 +323,10 @@ TEST(Env, ControlCostUsesTheRawActionWhilePhysicsSeesItClamped) {
   EXPECT_DOUBLE_EQ(ib[1], -1e-3 * 3);
 }
 
-TEST(Env, ContactForcesStayZeroInBenchmarkModeAndAppearWhenComputed) {
+TEST(EnvSlot, ContactForcesStayZeroInBenchmarkModeAndAppearWhenComputed) {
   for (const char* id : {"Ant-v3", "Humanoid-v3"}) {
     const LoadedTask t = loadTask(id);
-    Env bench(t, {ContactForces::kBenchmark}, 1), comp(t, {ContactForces::kComputed}, 1);
+    EnvSlot bench(t, {ContactForces::kBenchmark}, 1), comp(t, {ContactForces::kComputed}, 1);
     std::vector<double> ob(bench.observationDim()), oc(comp.observationDim());
     const int nb = bench.model()->nbody;
     const int start = bench.observationDim() - 6 * nb;  // cfrc_ext is the last block of both
@@ -348,9 +348,9 @@ TEST(Env, ContactForcesStayZeroInBenchmarkModeAndAppearWhenComputed) {
   }
 }
 
-TEST(Env, DivergingSimulationEndsTheEpisodeAsTruncatedWithAReason) {
+TEST(EnvSlot, DivergingSimulationEndsTheEpisodeAsTruncatedWithAReason) {
   const LoadedTask t = loadTask("Hopper-v3");
-  Env e(t, {}, 1);
+  EnvSlot e(t, {}, 1);
   std::vector<double> obs(e.observationDim()), a(3, 0.0);
   e.reset(obs.data());
   std::vector<double> qpos(e.data()->qpos, e.data()->qpos + e.nq()), qvel(e.nv(), 0.0);
@@ -368,9 +368,9 @@ TEST(Env, DivergingSimulationEndsTheEpisodeAsTruncatedWithAReason) {
   EXPECT_EQ(e.checkCanStep(), "");
 }
 
-TEST(Env, ActionChecksNameTheProblem) {
+TEST(EnvSlot, ActionChecksNameTheProblem) {
   const LoadedTask t = loadTask("Hopper-v3");
-  Env e(t, {}, 1);
+  EnvSlot e(t, {}, 1);
   const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
   const std::vector<double> ok = {0.1, 0.2, 0.3}, two = {0.1, 0.2}, with_nan = {0.0, nan, 0.0},
                             with_inf = {inf, 0.0, 0.0}, huge = {0.0, 0.0, 1e11};
@@ -388,9 +388,9 @@ TEST(Env, ActionChecksNameTheProblem) {
       << e.checkAction(with_inf.data(), 3);
 }
 
-TEST(Env, SetQposQvelFollowsGymSetState) {
+TEST(EnvSlot, SetQposQvelFollowsGymSetState) {
   const LoadedTask t = loadTask("Walker2d-v3");
-  Env e(t, {}, 1);
+  EnvSlot e(t, {}, 1);
   std::vector<double> obs(e.observationDim());
   std::vector<double> qpos(e.nq(), 0.0), qvel(e.nv(), 0.0);
   qpos[1] = 1.1;

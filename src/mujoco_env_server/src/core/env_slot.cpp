@@ -1,4 +1,4 @@
-#include "mujoco_env_server/env.hpp"
+#include "mujoco_env_server/env_slot.hpp"
 
 #include <cassert>
 #include <cmath>
@@ -54,9 +54,9 @@ const char* toString(EpisodeEnd end) {
   return "unknown";
 }
 
-Env::Env(LoadedTask task, EnvOptions options, uint64_t slot_seed)
+EnvSlot::EnvSlot(LoadedTask task, EnvOptions options, uint64_t slot_seed)
     : task_(std::move(task)), model_(task_.model.get()), options_(options), stream_seed_(slot_seed) {
-  if (!task_.model || !task_.task) throw std::invalid_argument("Env needs a loaded task (see loadTask())");
+  if (!task_.model || !task_.task) throw std::invalid_argument("EnvSlot needs a loaded task (see loadTask())");
   data_ = makeData(model_);
   action_low_.resize(model_->nu);
   action_high_.resize(model_->nu);
@@ -67,16 +67,16 @@ Env::Env(LoadedTask task, EnvOptions options, uint64_t slot_seed)
   }
 }
 
-Env::Env(Env&&) noexcept = default;
-Env& Env::operator=(Env&&) noexcept = default;
-Env::~Env() = default;
+EnvSlot::EnvSlot(EnvSlot&&) noexcept = default;
+EnvSlot& EnvSlot::operator=(EnvSlot&&) noexcept = default;
+EnvSlot::~EnvSlot() = default;
 
-void Env::reseed(uint64_t seed) {
+void EnvSlot::reseed(uint64_t seed) {
   stream_seed_ = deriveSeed(seed, "explicit_reset_seed");
   resets_in_stream_ = 0;
 }
 
-void Env::reset(double* observation) {
+void EnvSlot::reset(double* observation) {
   const mjModel* m = model_;
   mjData* d = data_.get();
   // each episode gets its own stream, so episode k's initial state does not depend on how many
@@ -90,7 +90,7 @@ void Env::reset(double* observation) {
   observe(observation);
 }
 
-void Env::startEpisode() {
+void EnvSlot::startEpisode() {
   ++episodes_started_;
   started_ = true;
   episode_step_ = 0;
@@ -100,7 +100,7 @@ void Env::startEpisode() {
   tracked_position_ = task_.task->trackedPosition(model_, data_.get());
 }
 
-std::string Env::checkCanStep() const {
+std::string EnvSlot::checkCanStep() const {
   if (!started_) return "env slot was never reset: call reset before the first step";
   if (end_ != EpisodeEnd::kNone) {
     return "the episode already ended (" + end_reason_ + ") after " + std::to_string(episode_step_) +
@@ -109,7 +109,7 @@ std::string Env::checkCanStep() const {
   return "";
 }
 
-std::string Env::checkAction(const double* action, size_t size) const {
+std::string EnvSlot::checkAction(const double* action, size_t size) const {
   const int nu = model_->nu;
   if (size != static_cast<size_t>(nu)) {
     return "action has " + std::to_string(size) + " values but " + spec().id + " takes " + std::to_string(nu) +
@@ -129,7 +129,7 @@ std::string Env::checkAction(const double* action, size_t size) const {
   return "";
 }
 
-StepResult Env::step(const double* action, double* observation, double* info) {
+StepResult EnvSlot::step(const double* action, double* observation, double* info) {
   assert(checkCanStep().empty());
   assert(checkAction(action, model_->nu).empty());
   const mjModel* m = model_;
@@ -159,7 +159,7 @@ StepResult Env::step(const double* action, double* observation, double* info) {
   assert(info || infoDim() <= 16);
 
   if (bad_warning < 0) {
-    const StepOutcome outcome = task_.task->evaluate(m, d, x_before, action, info_out);
+    const RewardAndTermination outcome = task_.task->evaluate(m, d, x_before, action, info_out);
     observe(observation);
     result.reward = outcome.reward;
     result.terminated = outcome.terminated;
@@ -200,7 +200,7 @@ StepResult Env::step(const double* action, double* observation, double* info) {
   return result;
 }
 
-PhysicsState Env::getState() const {
+PhysicsState EnvSlot::getState() const {
   const mjModel* m = model_;
   const mjData* d = data_.get();
   PhysicsState s;
@@ -213,7 +213,7 @@ PhysicsState Env::getState() const {
   return s;
 }
 
-void Env::setState(const PhysicsState& s, double* observation) {
+void EnvSlot::setState(const PhysicsState& s, double* observation) {
   const mjModel* m = model_;
   mjData* d = data_.get();
   if (static_cast<int>(s.qpos.size()) != m->nq || static_cast<int>(s.qvel.size()) != m->nv ||
@@ -238,7 +238,7 @@ void Env::setState(const PhysicsState& s, double* observation) {
   observe(observation);
 }
 
-void Env::setQposQvel(const double* qpos, const double* qvel, double* observation) {
+void EnvSlot::setQposQvel(const double* qpos, const double* qvel, double* observation) {
   const mjModel* m = model_;
   mjData* d = data_.get();
   mju_copy(d->qpos, qpos, m->nq);
