@@ -55,6 +55,14 @@ struct Bench {
     task().observe(m, d, obs.data());
     return obs;
   }
+  // Whether the task ends the episode after a zero action from the reset state with `set`
+  // applied to it (set(d) writes the entries under test).
+  template <class Set>
+  bool terminatedAfter(Set set) {
+    mj_resetData(m, d);
+    set(d);
+    return evaluate(0.0, std::vector<double>(m->nu, 0.0)).terminated;
+  }
   double info(const std::vector<double>& values, const std::string& key) const {
     const auto& keys = task().infoKeys();
     for (size_t i = 0; i < keys.size(); ++i)
@@ -211,18 +219,19 @@ TEST(TaskHopper, ObservationClipsVelocitiesOnly) {
 
 TEST(TaskWalker2d, HealthRanges) {
   Bench b("Walker2d-v3");
-  auto terminatedWith = [&](double z, double angle) {
-    mj_resetData(b.m, b.d);
-    b.d->qpos[1] = z;
-    b.d->qpos[2] = angle;
-    return b.evaluate(0.0, std::vector<double>(6, 0.0)).terminated;
+  struct Case {
+    double z, angle;
+    bool terminated;
   };
-  EXPECT_FALSE(terminatedWith(1.25, 0.0));
-  EXPECT_TRUE(terminatedWith(0.8, 0.0));
-  EXPECT_TRUE(terminatedWith(2.0, 0.0));
-  EXPECT_FALSE(terminatedWith(1.99, 0.99));
-  EXPECT_TRUE(terminatedWith(1.25, 1.0));
-  EXPECT_TRUE(terminatedWith(1.25, -1.0));
+  // open intervals: 0.8 < z < 2.0, -1 < angle < 1
+  for (const Case& c : {Case{1.25, 0.0, false}, Case{0.8, 0.0, true}, Case{2.0, 0.0, true}, Case{1.99, 0.99, false},
+                        Case{1.25, 1.0, true}, Case{1.25, -1.0, true}}) {
+    const bool terminated = b.terminatedAfter([&](mjData* d) {
+      d->qpos[1] = c.z;
+      d->qpos[2] = c.angle;
+    });
+    EXPECT_EQ(terminated, c.terminated) << "z " << c.z << ", angle " << c.angle;
+  }
 }
 
 // --- HalfCheetah-v3 --------------------------------------------------------------------------
@@ -266,11 +275,12 @@ TEST(TaskAnt, ForwardUsesTorsoXposAndContactCostIsClipped) {
 TEST(TaskAnt, HealthIsInclusiveAndNeedsFiniteState) {
   Bench b("Ant-v3");
   auto terminatedWith = [&](double z, double qv0) {
-    mj_resetData(b.m, b.d);
-    b.d->qpos[2] = z;
-    b.d->qvel[0] = qv0;
-    return b.evaluate(0.0, std::vector<double>(8, 0.0)).terminated;
+    return b.terminatedAfter([&](mjData* d) {
+      d->qpos[2] = z;
+      d->qvel[0] = qv0;
+    });
   };
+  // closed interval 0.2 <= z <= 1.0, and a finite state
   EXPECT_FALSE(terminatedWith(0.2, 0.0));
   EXPECT_FALSE(terminatedWith(1.0, 0.0));
   EXPECT_TRUE(terminatedWith(0.19999, 0.0));

@@ -173,6 +173,54 @@ class Reader {
   TaskFile& f_;
 };
 
+// One mapping of the file (checked by Reader::mapping() when made) with its key path, so that
+// reading a key names it once: the node, the full key of messages and the field come from it.
+class Section {
+ public:
+  Section(Reader& r, const YAML::Node& node, std::string key, const std::vector<std::string>& allowed)
+      : r_(r), node_(node), key_(std::move(key)) {
+    r_.mapping(node_, key_, allowed);
+  }
+
+  YAML::Node operator[](const char* name) const { return node_[name]; }
+  std::string key(const char* name) const { return key_.empty() ? name : key_ + "." + name; }
+  [[noreturn]] void fail(const char* name, const std::string& what) const { r_.fail(key(name), what); }
+
+  // field = read(value of `name`) when the key is there; left as it is otherwise.
+  template <class T, class Read>
+  void optional(const char* name, T& field, Read read) const {
+    if (const YAML::Node n = node_[name]) field = (r_.*read)(n, key(name));
+  }
+  // read(value of `name`); fails with `missing` (what the key is for) when it is not there.
+  template <class Read>
+  auto required(const char* name, Read read, const std::string& missing) const {
+    if (!node_[name]) r_.fail(key(name), missing);
+    return (r_.*read)(node_[name], key(name));
+  }
+
+  // The sub-mapping `name`, when it is there: its keys checked against `allowed`, then
+  // fill(its section, field) reads them into `field` over the defaults it holds.
+  template <class T, class Fill>
+  void mapping(const char* name, const std::vector<std::string>& allowed, T& field, Fill fill) const {
+    if (const YAML::Node n = node_[name]) fill(Section(r_, n, key(name), allowed), field);
+  }
+  // The same for a part that is there only when the file has it: field becomes a T (from T's
+  // defaults) when the file has the mapping.
+  template <class T, class Fill>
+  void mapping(const char* name, const std::vector<std::string>& allowed, std::optional<T>& field, Fill fill) const {
+    if (const YAML::Node n = node_[name]) {
+      T value;
+      fill(Section(r_, n, key(name), allowed), value);
+      field = value;
+    }
+  }
+
+ private:
+  Reader& r_;
+  const YAML::Node node_;
+  const std::string key_;
+};
+
 // ---------------------------------------------------------------------------------------------
 // the bound task
 
@@ -502,87 +550,66 @@ TaskFile parseBody(const std::string& path) {
   } catch (const YAML::Exception& e) {
     throw TaskFileError("task file " + path + ": cannot read it: " + e.what());
   }
-  r.mapping(root, "", kTopKeys);
+  const Section top(r, root, "", kTopKeys);
 
-  f.id = root["id"] ? r.text(root["id"], "id") : stem(path);
-  if (!root["model"]) r.fail("model", "is required: the MJCF file of the robot, relative to the task file");
-  const std::string model = r.text(root["model"], "model");
+  top.optional("id", f.id, &Reader::text);
+  if (f.id.empty()) f.id = stem(path);
+  const std::string model =
+      top.required("model", &Reader::text, "is required: the MJCF file of the robot, relative to the task file");
   f.model = model[0] == '/' ? model : directoryOf(path) + "/" + model;
-  if (root["frame_skip"]) f.frame_skip = r.integer(root["frame_skip"], "frame_skip");
-  if (root["max_episode_steps"]) f.max_episode_steps = r.integer(root["max_episode_steps"], "max_episode_steps");
+  top.optional("frame_skip", f.frame_skip, &Reader::integer);
+  top.optional("max_episode_steps", f.max_episode_steps, &Reader::integer);
 
-  if (const YAML::Node n = root["reset_noise"]) {
-    r.mapping(n, "reset_noise", kNoiseKeys);
-    if (n["distribution"]) {
-      const std::string dist = r.text(n["distribution"], "reset_noise.distribution");
-      if (dist == "uniform") {
-        f.reset_noise = ResetNoise::kUniform;
-      } else if (dist == "uniform_normal") {
-        f.reset_noise = ResetNoise::kUniformNormal;
-      } else {
-        r.fail("reset_noise.distribution",
-               "must be uniform (qpos and qvel += U(-scale, scale)) or uniform_normal "
-               "(qpos += U(-scale, scale), qvel += scale * N(0, 1)); got '" +
-                   dist + "'");
-      }
+  top.mapping("reset_noise", kNoiseKeys, f, [](const Section& s, TaskFile& file) {
+    std::string dist;  // text() refuses an empty string: empty means not given
+    s.optional("distribution", dist, &Reader::text);
+    if (dist == "uniform") {
+      file.reset_noise = ResetNoise::kUniform;
+    } else if (dist == "uniform_normal") {
+      file.reset_noise = ResetNoise::kUniformNormal;
+    } else if (!dist.empty()) {
+      s.fail("distribution",
+             "must be uniform (qpos and qvel += U(-scale, scale)) or uniform_normal "
+             "(qpos += U(-scale, scale), qvel += scale * N(0, 1)); got '" +
+                 dist + "'");
     }
-    if (n["scale"]) f.reset_noise_scale = r.number(n["scale"], "reset_noise.scale");
-  }
+    s.optional("scale", file.reset_noise_scale, &Reader::number);
+  });
 
   if (!root["reward"]) r.fail("reward", "is required: a mapping of forward, healthy, ctrl_cost, contact_cost");
-  const YAML::Node reward = root["reward"];
-  r.mapping(reward, "reward", kRewardKeys);
-  if (const YAML::Node n = reward["forward"]) {
-    const std::string k = "reward.forward";
-    r.mapping(n, k, kForwardKeys);
-    ForwardReward fw;
-    if (!n["body"]) r.fail(k + ".body", "is required: the body whose progress is rewarded");
-    fw.body = r.text(n["body"], k + ".body");
-    if (n["axis"]) fw.axis = r.axis(n["axis"], k + ".axis");
-    if (n["weight"]) fw.weight = r.number(n["weight"], k + ".weight");
-    if (n["position"]) fw.position = r.position(n["position"], k + ".position");
-    f.forward = fw;
-  }
-  if (const YAML::Node n = reward["healthy"]) {
-    const std::string k = "reward.healthy";
-    r.mapping(n, k, kHealthyKeys);
-    HealthyReward h;
-    if (!n["body"]) r.fail(k + ".body", "is required: the body whose height and angle are checked");
-    h.body = r.text(n["body"], k + ".body");
-    if (n["reward"]) h.reward = r.number(n["reward"], k + ".reward");
-    if (n["terminate"]) h.terminate = r.flag(n["terminate"], k + ".terminate");
-    if (n["z_range"]) h.z_range = r.range(n["z_range"], k + ".z_range");
-    if (n["z_position"]) h.z_position = r.position(n["z_position"], k + ".z_position");
-    if (n["angle_range"]) h.angle_range = r.range(n["angle_range"], k + ".angle_range");
-    if (n["angle_joint"]) h.angle_joint = r.text(n["angle_joint"], k + ".angle_joint");
-    if (n["state_range"]) h.state_range = r.range(n["state_range"], k + ".state_range");
-    if (n["state_skip"]) h.state_skip = r.integer(n["state_skip"], k + ".state_skip");
-    f.healthy = h;
-  }
-  if (const YAML::Node n = reward["ctrl_cost"]) {
-    r.mapping(n, "reward.ctrl_cost", kCtrlKeys);
-    if (!n["weight"]) r.fail("reward.ctrl_cost.weight", "is required");
-    f.ctrl_cost = CtrlCost{r.number(n["weight"], "reward.ctrl_cost.weight")};
-  }
-  if (const YAML::Node n = reward["contact_cost"]) {
-    const std::string k = "reward.contact_cost";
-    r.mapping(n, k, kContactKeys);
-    ContactCost c;
-    if (!n["weight"]) r.fail(k + ".weight", "is required");
-    c.weight = r.number(n["weight"], k + ".weight");
-    if (n["clip"]) c.clip = r.range(n["clip"], k + ".clip");
-    if (n["max"]) c.max = r.number(n["max"], k + ".max");
-    f.contact_cost = c;
-  }
+  const Section reward(r, root["reward"], "reward", kRewardKeys);
+  reward.mapping("forward", kForwardKeys, f.forward, [](const Section& s, ForwardReward& fw) {
+    fw.body = s.required("body", &Reader::text, "is required: the body whose progress is rewarded");
+    s.optional("axis", fw.axis, &Reader::axis);
+    s.optional("weight", fw.weight, &Reader::number);
+    s.optional("position", fw.position, &Reader::position);
+  });
+  reward.mapping("healthy", kHealthyKeys, f.healthy, [](const Section& s, HealthyReward& h) {
+    h.body = s.required("body", &Reader::text, "is required: the body whose height and angle are checked");
+    s.optional("reward", h.reward, &Reader::number);
+    s.optional("terminate", h.terminate, &Reader::flag);
+    s.optional("z_range", h.z_range, &Reader::range);
+    s.optional("z_position", h.z_position, &Reader::position);
+    s.optional("angle_range", h.angle_range, &Reader::range);
+    s.optional("angle_joint", h.angle_joint, &Reader::text);
+    s.optional("state_range", h.state_range, &Reader::range);
+    s.optional("state_skip", h.state_skip, &Reader::integer);
+  });
+  reward.mapping("ctrl_cost", kCtrlKeys, f.ctrl_cost, [](const Section& s, CtrlCost& c) {
+    c.weight = s.required("weight", &Reader::number, "is required");
+  });
+  reward.mapping("contact_cost", kContactKeys, f.contact_cost, [](const Section& s, ContactCost& c) {
+    c.weight = s.required("weight", &Reader::number, "is required");
+    s.optional("clip", c.clip, &Reader::range);
+    s.optional("max", c.max, &Reader::number);
+  });
 
-  if (const YAML::Node n = root["observation"]) {
-    const std::string k = "observation";
-    r.mapping(n, k, kObservationKeys);
-    if (n["qpos_skip"]) f.observation.qpos_skip = r.integer(n["qpos_skip"], k + ".qpos_skip");
-    if (n["qvel_clip"]) f.observation.qvel_clip = r.number(n["qvel_clip"], k + ".qvel_clip");
-    if (n["cfrc_ext"]) f.observation.cfrc_ext = r.flag(n["cfrc_ext"], k + ".cfrc_ext");
-    if (n["cfrc_ext_clip"]) f.observation.cfrc_ext_clip = r.range(n["cfrc_ext_clip"], k + ".cfrc_ext_clip");
-  }
+  top.mapping("observation", kObservationKeys, f.observation, [](const Section& s, ObservationLayout& o) {
+    s.optional("qpos_skip", o.qpos_skip, &Reader::integer);
+    s.optional("qvel_clip", o.qvel_clip, &Reader::number);
+    s.optional("cfrc_ext", o.cfrc_ext, &Reader::flag);
+    s.optional("cfrc_ext_clip", o.cfrc_ext_clip, &Reader::range);
+  });
   f.validate();
   return f;
 }
@@ -632,14 +659,9 @@ LoadedTask loadTaskFile(const std::string& path) {
                         " but the model has only nq = " + std::to_string(m->nq) + " position coordinates");
   }
 
-  TaskSpec spec;
-  spec.id = f.id;
-  spec.model_file = f.model;
-  spec.frame_skip = f.frame_skip;
-  spec.max_episode_steps = f.max_episode_steps;
-  spec.reset_noise = f.reset_noise;
-  spec.reset_noise_scale = f.reset_noise_scale;
-  spec.observation_dim = (m->nq - f.observation.qpos_skip) + m->nv + (f.observation.cfrc_ext ? 6 * m->nbody : 0);
+  const int observation_dim = (m->nq - f.observation.qpos_skip) + m->nv + (f.observation.cfrc_ext ? 6 * m->nbody : 0);
+  const TaskSpec spec{f.id,           f.model, f.frame_skip, f.max_episode_steps, f.reset_noise, f.reset_noise_scale,
+                      observation_dim};
   if (spec.observation_dim < 1) {
     throw TaskFileError(f.where("observation.qpos_skip") + "leaves an empty observation");
   }

@@ -8,16 +8,12 @@ namespace cemsac::algo {
 MujocoEnv::MujocoEnv(const std::string& env_id, int num_slots, env::ContactForces contact_forces, int threads) {
   const env::LoadedTask task = env::loadTask(env_id);
   pool_ = std::make_unique<env::EnvPool>(task, num_slots, env::EnvOptions{contact_forces}, 0, threads);
+  // every slot runs the same task on the same model: slot 0 speaks for all; a task file names
+  // its own id (EnvSpec's fields in their order: id, sizes, box, limit, dt, slots, contacts)
   const env::EnvSlot& e = pool_->slot(0);
-  spec_.env_id = e.spec().id;  // a task file names its own id
-  spec_.obs_dim = e.observationDim();
-  spec_.act_dim = e.actionDim();
-  spec_.action_low = e.actionLow();
-  spec_.action_high = e.actionHigh();
-  spec_.max_episode_steps = e.spec().max_episode_steps;
-  spec_.dt = e.dt();
-  spec_.num_slots = num_slots;
-  spec_.contact_forces = env::toString(contact_forces);
+  spec_ = {e.spec().id,   e.observationDim(), e.actionDim(),
+           e.actionLow(), e.actionHigh(),     e.spec().max_episode_steps,
+           e.dt(),        num_slots,          env::toString(contact_forces)};
 }
 
 void MujocoEnv::reset(int slot, uint64_t seed, double* obs) {
