@@ -43,7 +43,8 @@ struct Bench {
     mj_forward(m, d);
   }
   const Task& task() const { return *loaded.task; }
-  StepOutcome evaluate(double x_before, const std::vector<double>& action, std::vector<double>* info = nullptr) {
+  RewardAndTermination evaluate(double x_before, const std::vector<double>& action,
+                                std::vector<double>* info = nullptr) {
     std::vector<double> scratch(task().infoKeys().size());
     auto& out = info ? *info : scratch;
     out.resize(task().infoKeys().size());
@@ -53,6 +54,14 @@ struct Bench {
     std::vector<double> obs(task().observationDim());
     task().observe(m, d, obs.data());
     return obs;
+  }
+  // Whether the task ends the episode after a zero action from the reset state with `set`
+  // applied to it (set(d) writes the entries under test).
+  template <class Set>
+  bool terminatedAfter(Set set) {
+    mj_resetData(m, d);
+    set(d);
+    return evaluate(0.0, std::vector<double>(m->nu, 0.0)).terminated;
   }
   double info(const std::vector<double>& values, const std::string& key) const {
     const auto& keys = task().infoKeys();
@@ -152,7 +161,7 @@ TEST(TaskHopper, RewardIsForwardPlusAlivePlusRawControlCost) {
   mj_forward(b.m, b.d);
   std::vector<double> info;
   // (0.1 - 0.092) / 0.008 = 1; the action lies outside the box on purpose: the cost is raw
-  const StepOutcome o = b.evaluate(0.092, {2.0, -1.0, 0.5}, &info);
+  const RewardAndTermination o = b.evaluate(0.092, {2.0, -1.0, 0.5}, &info);
   const double ctrl = 1e-3 * (4.0 + 1.0 + 0.25);
   EXPECT_NEAR(b.info(info, "reward_forward"), 1.0, 1e-12);
   EXPECT_DOUBLE_EQ(b.info(info, "reward_ctrl"), -ctrl);
@@ -185,7 +194,7 @@ TEST(TaskHopper, HealthRangesAreStrict) {
   mj_resetData(b.m, b.d);
   b.d->qpos[1] = 0.5;
   std::vector<double> info;
-  const StepOutcome o = b.evaluate(b.d->qpos[0], {0, 0, 0}, &info);
+  const RewardAndTermination o = b.evaluate(b.d->qpos[0], {0, 0, 0}, &info);
   EXPECT_TRUE(o.terminated);
   EXPECT_DOUBLE_EQ(b.info(info, "reward_survive"), 1.0);
   EXPECT_DOUBLE_EQ(o.reward, 1.0);
@@ -210,18 +219,19 @@ TEST(TaskHopper, ObservationClipsVelocitiesOnly) {
 
 TEST(TaskWalker2d, HealthRanges) {
   Bench b("Walker2d-v3");
-  auto terminatedWith = [&](double z, double angle) {
-    mj_resetData(b.m, b.d);
-    b.d->qpos[1] = z;
-    b.d->qpos[2] = angle;
-    return b.evaluate(0.0, std::vector<double>(6, 0.0)).terminated;
+  struct Case {
+    double z, angle;
+    bool terminated;
   };
-  EXPECT_FALSE(terminatedWith(1.25, 0.0));
-  EXPECT_TRUE(terminatedWith(0.8, 0.0));
-  EXPECT_TRUE(terminatedWith(2.0, 0.0));
-  EXPECT_FALSE(terminatedWith(1.99, 0.99));
-  EXPECT_TRUE(terminatedWith(1.25, 1.0));
-  EXPECT_TRUE(terminatedWith(1.25, -1.0));
+  // open intervals: 0.8 < z < 2.0, -1 < angle < 1
+  for (const Case& c : {Case{1.25, 0.0, false}, Case{0.8, 0.0, true}, Case{2.0, 0.0, true}, Case{1.99, 0.99, false},
+                        Case{1.25, 1.0, true}, Case{1.25, -1.0, true}}) {
+    const bool terminated = b.terminatedAfter([&](mjData* d) {
+      d->qpos[1] = c.z;
+      d->qpos[2] = c.angle;
+    });
+    EXPECT_EQ(terminated, c.terminated) << "z " << c.z << ", angle " << c.angle;
+  }
 }
 
 // --- HalfCheetah-v3 --------------------------------------------------------------------------
@@ -234,7 +244,7 @@ TEST(TaskHalfCheetah, NoClippingNoTerminationControlCost01) {
   const auto obs = b.observe();
   EXPECT_EQ(obs[8 + 2], 25.0);
   std::vector<double> info;
-  const StepOutcome o = b.evaluate(0.5, std::vector<double>(6, 1.0), &info);
+  const RewardAndTermination o = b.evaluate(0.5, std::vector<double>(6, 1.0), &info);
   EXPECT_FALSE(o.terminated);
   EXPECT_NEAR(b.info(info, "reward_run"), 0.5 / 0.05, 1e-12);
   EXPECT_DOUBLE_EQ(b.info(info, "reward_ctrl"), -0.6);
@@ -251,7 +261,7 @@ TEST(TaskAnt, ForwardUsesTorsoXposAndContactCostIsClipped) {
   b.d->cfrc_ext[6 * 2 + 1] = 3.0;
   b.d->cfrc_ext[6 * 5 + 4] = -0.5;
   std::vector<double> info;
-  const StepOutcome o = b.evaluate(0.2, std::vector<double>(8, 0.5), &info);
+  const RewardAndTermination o = b.evaluate(0.2, std::vector<double>(8, 0.5), &info);
   EXPECT_NEAR(b.info(info, "reward_forward"), 0.1 / 0.05, 1e-12);
   EXPECT_DOUBLE_EQ(b.info(info, "reward_ctrl"), -0.5 * 8 * 0.25);
   EXPECT_DOUBLE_EQ(b.info(info, "reward_contact"), -5e-4 * (1.0 + 0.25));
@@ -265,11 +275,12 @@ TEST(TaskAnt, ForwardUsesTorsoXposAndContactCostIsClipped) {
 TEST(TaskAnt, HealthIsInclusiveAndNeedsFiniteState) {
   Bench b("Ant-v3");
   auto terminatedWith = [&](double z, double qv0) {
-    mj_resetData(b.m, b.d);
-    b.d->qpos[2] = z;
-    b.d->qvel[0] = qv0;
-    return b.evaluate(0.0, std::vector<double>(8, 0.0)).terminated;
+    return b.terminatedAfter([&](mjData* d) {
+      d->qpos[2] = z;
+      d->qvel[0] = qv0;
+    });
   };
+  // closed interval 0.2 <= z <= 1.0, and a finite state
   EXPECT_FALSE(terminatedWith(0.2, 0.0));
   EXPECT_FALSE(terminatedWith(1.0, 0.0));
   EXPECT_TRUE(terminatedWith(0.19999, 0.0));
@@ -289,7 +300,7 @@ TEST(TaskHumanoid, MassCentreForwardCtrlOnDataCtrlAndCappedContactCost) {
   std::vector<double> info;
   const double x = mx / mass;
   // the action argument is ignored: Humanoid penalises data.ctrl
-  StepOutcome o = b.evaluate(x - 0.015, std::vector<double>(17, 0.0), &info);
+  RewardAndTermination o = b.evaluate(x - 0.015, std::vector<double>(17, 0.0), &info);
   EXPECT_NEAR(b.info(info, "reward_linvel"), 1.25, 1e-9);
   EXPECT_NEAR(b.info(info, "reward_quadctrl"), -0.1 * 17 * 0.16, 1e-12);
   EXPECT_DOUBLE_EQ(b.info(info, "reward_alive"), 5.0);
@@ -331,7 +342,7 @@ TEST(TaskHumanoidStandup, HeightOverTimestepNeverTerminates) {
   b.d->qpos[2] = 0.105;
   for (int i = 0; i < b.m->nu; ++i) b.d->ctrl[i] = 0.1;
   std::vector<double> info;
-  const StepOutcome o = b.evaluate(0.0, std::vector<double>(17, 0.0), &info);
+  const RewardAndTermination o = b.evaluate(0.0, std::vector<double>(17, 0.0), &info);
   EXPECT_NEAR(b.info(info, "reward_linup"), 35.0, 1e-9);  // divided by 0.003, not dt
   EXPECT_NEAR(o.reward, 35.0 - 0.1 * 17 * 0.01 + 1.0, 1e-9);
   EXPECT_FALSE(o.terminated);
@@ -344,7 +355,7 @@ TEST(TaskHumanoidStandup, HeightOverTimestepNeverTerminates) {
 TEST(TaskInvertedPendulum, OnePerStepEndsBeyondPoint2) {
   Bench b("InvertedPendulum-v2");
   b.d->qpos[1] = 0.2;
-  StepOutcome o = b.evaluate(0.0, {0.0});
+  RewardAndTermination o = b.evaluate(0.0, {0.0});
   EXPECT_EQ(o.reward, 1.0);
   EXPECT_FALSE(o.terminated);
   b.d->qpos[1] = -0.2000001;
@@ -365,7 +376,7 @@ TEST(TaskInvertedDoublePendulum, RewardFromTipSiteAndVelocities) {
   const int tip = mj_name2id(b.m, mjOBJ_SITE, "tip");
   ASSERT_GE(tip, 0);
   const double x = b.d->site_xpos[3 * tip], y = b.d->site_xpos[3 * tip + 2];
-  const StepOutcome o = b.evaluate(0.0, {0.0});
+  const RewardAndTermination o = b.evaluate(0.0, {0.0});
   const double expected = 10.0 - (0.01 * x * x + (y - 2) * (y - 2)) - (1e-3 * 4.0 + 5e-3 * 9.0);
   EXPECT_NEAR(o.reward, expected, 1e-12);
   EXPECT_EQ(o.terminated, y <= 1.0);

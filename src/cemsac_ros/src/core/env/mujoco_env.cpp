@@ -8,26 +8,22 @@ namespace cemsac::algo {
 MujocoEnv::MujocoEnv(const std::string& env_id, int num_slots, env::ContactForces contact_forces, int threads) {
   const env::LoadedTask task = env::loadTask(env_id);
   pool_ = std::make_unique<env::EnvPool>(task, num_slots, env::EnvOptions{contact_forces}, 0, threads);
-  const env::Env& e = pool_->env(0);
-  spec_.env_id = e.spec().id;  // a task file names its own id
-  spec_.obs_dim = e.observationDim();
-  spec_.act_dim = e.actionDim();
-  spec_.action_low = e.actionLow();
-  spec_.action_high = e.actionHigh();
-  spec_.max_episode_steps = e.spec().max_episode_steps;
-  spec_.dt = e.dt();
-  spec_.num_slots = num_slots;
-  spec_.contact_forces = env::toString(contact_forces);
+  // every slot runs the same task on the same model: slot 0 speaks for all; a task file names
+  // its own id (EnvSpec's fields in their order: id, sizes, box, limit, dt, slots, contacts)
+  const env::EnvSlot& e = pool_->slot(0);
+  spec_ = {e.spec().id,   e.observationDim(), e.actionDim(),
+           e.actionLow(), e.actionHigh(),     e.spec().max_episode_steps,
+           e.dt(),        num_slots,          env::toString(contact_forces)};
 }
 
 void MujocoEnv::reset(int slot, uint64_t seed, double* obs) {
-  env::Env& e = pool_->env(slot);
+  env::EnvSlot& e = pool_->slot(slot);
   e.reseed(seed);
   e.reset(obs);
 }
 
 StepOutcome MujocoEnv::step(int slot, const double* action, double* obs) {
-  env::Env& e = pool_->env(slot);
+  env::EnvSlot& e = pool_->slot(slot);
   std::string why = e.checkCanStep();
   if (why.empty()) why = e.checkAction(action, spec_.act_dim);
   if (!why.empty()) throw std::runtime_error("MujocoEnv slot " + std::to_string(slot) + ": " + why);
@@ -54,7 +50,7 @@ void MujocoEnv::stepBatch(const double* actions, const std::vector<uint8_t>& act
     out[i].reward = batch_.rewards[i];
     out[i].terminated = batch_.terminated[i];
     out[i].truncated = batch_.truncated[i];
-    out[i].message = pool_->env(i).episodeEnd() == env::EpisodeEnd::kDiverged ? pool_->env(i).endReason() : "";
+    out[i].message = pool_->slot(i).episodeEnd() == env::EpisodeEnd::kDiverged ? pool_->slot(i).endReason() : "";
   }
 }
 
