@@ -31,11 +31,11 @@ BUDGET = 6000
 _runs = [0]
 
 
-def trainer(*params):
+def trainer(*params, budget=BUDGET):
     """The trainer as a child process (stdout piped, read line by line by the caller)."""
     _runs[0] += 1
     cmd = ['rosrun', 'cemsac_ros', 'cemsac_trainer', '__name:=disk_trainer_%d' % _runs[0], '_env_server:=/env',
-           '_env_timeout:=30', '_env:=InvertedPendulum-v2', '_seed:=3', '_budget:=%d' % BUDGET,
+           '_env_timeout:=30', '_env:=InvertedPendulum-v2', '_seed:=3', '_budget:=%d' % budget,
            # as short as before reference_code finished its last generation (short_runs.yaml; CI time)
            '_budget_rule:=cut_generation', '_late_trigger:=never'] + list(params)
     return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
@@ -139,17 +139,22 @@ class DiskFull(unittest.TestCase):
         subprocess.check_call(['mount', '-t', 'tmpfs', '-o', 'size=64m', 'tmpfs', mnt])
         try:
             bag = os.path.join(mnt, 'run.bag')
-            p = trainer('_bag:=' + bag)
+            # twice the budget of the other cases: the disk fills after generation 2, and the run
+            # must still have generations to write then (at 6,000 steps it once finished its last
+            # one in the space that a 64 KiB filler leaves, and exited 0)
+            p = trainer('_bag:=' + bag, budget=2 * BUDGET)
             out = Lines(p)
             # line-buffered: the generation lines arrive while the run goes on
             self.assertTrue(out.wait_for('InvertedPendulum-v2 gen ', 2, 300), out.text()[-3000:])
             self.assertIsNone(p.poll(), 'the run ended before the disk could fill up')
             fd = os.open(os.path.join(mnt, 'filler'), os.O_WRONLY | os.O_CREAT, 0o644)
             try:
-                while True:
-                    os.write(fd, b'\0' * (1 << 16))
-            except OSError:
-                pass  # ENOSPC: the disk is full
+                chunk = 1 << 16
+                while chunk:  # down to single bytes: no room is left for the run's next write
+                    try:
+                        os.write(fd, b'\0' * chunk)
+                    except OSError:
+                        chunk //= 2  # ENOSPC at this size
             finally:
                 os.close(fd)
             rc = p.wait(300)
@@ -165,7 +170,7 @@ class DiskFull(unittest.TestCase):
             self.assertEqual(gens, list(range(len(gens))), 'the bag must hold each committed generation once')
             # free the space: the run resumes from its last good checkpoint and finishes
             os.remove(os.path.join(mnt, 'filler'))
-            p = trainer('_bag:=' + bag, '_resume:=true')
+            p = trainer('_bag:=' + bag, '_resume:=true', budget=2 * BUDGET)
             text = p.communicate(timeout=600)[0]
             self.assertEqual(p.returncode, 0, text[-3000:])
             self.assertIn('resuming', text)
@@ -173,7 +178,7 @@ class DiskFull(unittest.TestCase):
                 curve = [m for _, m, _ in b.read_messages(topics=['/cemsac/learning_curve'])]
                 ends = [m for _, m, _ in b.read_messages(topics=['/cemsac/run_end'])]
             self.assertEqual([m.generation for m in curve], list(range(len(curve))))
-            self.assertGreaterEqual(curve[-1].total_steps, BUDGET)
+            self.assertGreaterEqual(curve[-1].total_steps, 2 * BUDGET)
             self.assertTrue(ends[-1].finished)
         finally:
             subprocess.call(['umount', '-l', mnt])
