@@ -31,8 +31,7 @@ class MiddleActionTrainer : public Trainer {
     reportFitness(0, "rl", r.ret, r.length);
     ++episodes_run_;
     const CurvePoint c = evaluate(evaluationPolicy("middle"));
-    ++generation_;
-    finishStats(stats, &c);
+    finishGeneration(stats, &c);
     return stats;
   }
 

@@ -153,14 +153,23 @@ class Trainer {
   void reportFitness(int index, const std::string& origin, double fitness, int length);
   void progress(const std::string& phase);
   void checkStop() const;
+  // A generation's statistics: begun at its start, finished at its end, which counts the
+  // generation (curve: its learning-curve point, nullptr when none was due).
   GenerationStats beginStats() const;
-  void finishStats(GenerationStats& s, const CurvePoint* curve);
+  void finishGeneration(GenerationStats& s, const CurvePoint* curve);
+  // The gradient updates a subclass ran, and the statistics of its last one (reported with the
+  // next curve point).
+  void addUpdates(int64_t n) { updates_ += n; }
+  UpdateStats& lastUpdate() { return last_update_; }
+
+  // What the subclasses read and use: the run's configuration and task, and the named streams
+  // and the replay buffer that their updates draw from. Everything else a run keeps (counters,
+  // the curve, the replay log, the clock, the episodes' state) is the base class's own, changed
+  // only through the functions above.
 
   const TrainerConfig config_;
   Env& env_;
   const EnvSpec spec_;
-  TrainerObserver* observer_ = nullptr;
-  const std::atomic<bool>* stop_ = nullptr;
 
   // named streams of the run's seed (the episodes' own are in the EpisodeState below)
   Rng sample_rng_;  // minibatch indices
@@ -168,6 +177,13 @@ class Trainer {
   Rng cem_rng_;     // CEM sampling
 
   std::unique_ptr<rl::ReplayBuffer> replay_;
+
+ private:
+  void finishStats(GenerationStats& s, const CurvePoint* curve);
+
+  TrainerObserver* observer_ = nullptr;
+  const std::atomic<bool>* stop_ = nullptr;
+
   std::unique_ptr<rl::ReplayLog> replay_log_;
   rl::ReplayLogState log_state_;
   int64_t generation_ = 0;
@@ -180,7 +196,6 @@ class Trainer {
   double wall_offset_ = 0;  // wall time of earlier sessions (resume)
   std::chrono::steady_clock::time_point wall_start_;
 
- private:
   // What the episodes advance (counters, the reset and noise streams, timing): the trainer's and
   // its checkpoint's; the collector advances it through a reference.
   EpisodeState collected_;

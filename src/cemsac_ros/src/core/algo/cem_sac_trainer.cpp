@@ -31,7 +31,7 @@ CemSacTrainer::CemSacTrainer(const TrainerConfig& config, Env& env)
 int CemSacTrainer::updatesPerStep() const { return updater_.updatesPerStep(totalSteps(), *replay_); }
 
 void CemSacTrainer::sacUpdates() {
-  updates_ += updater_.afterStep(*sac_, *replay_, totalSteps(), sample_rng_, update_rng_, last_update_, updateTime());
+  addUpdates(updater_.afterStep(*sac_, *replay_, totalSteps(), sample_rng_, update_rng_, lastUpdate(), updateTime()));
 }
 
 Trainer::PolicyFn CemSacTrainer::actingPolicy(const float* params, bool stochastic) {

@@ -37,13 +37,13 @@ GenerationStats CemTd3Trainer::runGeneration() {
       td3_->resetActorOptimizer();
       for (int64_t k = 0; k < critic_steps; ++k) {
         replay_->sample(sample_rng_, static_cast<int>(config_.batch_size), batch_);
-        last_update_.critic_loss = td3_->updateCritic(batch_.view(), update_rng_).critic_loss;
-        ++updates_;
+        lastUpdate().critic_loss = td3_->updateCritic(batch_.view(), update_rng_).critic_loss;
+        addUpdates(1);
       }
       for (int64_t k = 0; k < actor_steps_; ++k) {
         replay_->sample(sample_rng_, static_cast<int>(config_.batch_size), batch_);
-        last_update_.actor_loss = td3_->updateActor(batch_.view()).actor_loss;
-        ++updates_;
+        lastUpdate().actor_loss = td3_->updateActor(batch_.view()).actor_loss;
+        addUpdates(1);
       }
       genomes[i].assign(td3_->actorParameters(), td3_->actorParameters() + td3_->actorParamCount());
     }

@@ -16,7 +16,7 @@ SacTrainer::SacTrainer(const TrainerConfig& config, Env& env)
       updater_(config_, spec_.obs_dim, spec_.act_dim) {}
 
 void SacTrainer::runUpdates() {
-  updates_ += updater_.afterStep(*sac_, *replay_, totalSteps(), sample_rng_, update_rng_, last_update_, updateTime());
+  addUpdates(updater_.afterStep(*sac_, *replay_, totalSteps(), sample_rng_, update_rng_, lastUpdate(), updateTime()));
 }
 
 GenerationStats SacTrainer::runGeneration() {
@@ -43,8 +43,7 @@ GenerationStats SacTrainer::runGeneration() {
   }
   const PolicyFn det = [p, live](int, const double* obs, double* a, Rng&) { p->actDeterministic(live, obs, a); };
   const CurvePoint c = evaluate(det);
-  ++generation_;
-  finishStats(stats, &c);
+  finishGeneration(stats, &c);
   return stats;
 }
 

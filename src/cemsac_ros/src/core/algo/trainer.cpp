@@ -185,8 +185,7 @@ void Trainer::endCemGeneration(GenerationStats& stats, const es::SepCem& cem,
     c = evaluate(act_with(mean.data()), std_sum / static_cast<double>(cem.dim()));
     point = &c;
   }
-  ++generation_;
-  finishStats(stats, point);
+  finishGeneration(stats, point);
 }
 
 GenerationStats Trainer::beginStats() const {
@@ -198,6 +197,11 @@ GenerationStats Trainer::beginStats() const {
   s.dropped_transitions = collected_.dropped_transitions;
   s.seconds = wallTime();
   return s;
+}
+
+void Trainer::finishGeneration(GenerationStats& s, const CurvePoint* curve) {
+  ++generation_;
+  finishStats(s, curve);
 }
 
 void Trainer::finishStats(GenerationStats& s, const CurvePoint* curve) {
