@@ -1,15 +1,19 @@
 // HumanoidStandup-v2 (shared/spec/tasks.md): reward for height qpos[2] divided by the physics
 // timestep (not dt), never terminates; x_position/x_velocity report qpos[0] for diagnostics only.
+#include <iterator>
+
 #include "task_helpers.hpp"
 
 namespace cemsac::env::builtin {
 namespace {
 
+// gym's info keys of this task, in its order (reward_impact before reward_alive, unlike Humanoid-v3)
+const char* const kInfoKeys[] = {"reward_linup", "reward_quadctrl", "reward_impact",
+                                 "reward_alive", "x_position",      "x_velocity"};
+
 class HumanoidStandupTask : public Task {
  public:
-  explicit HumanoidStandupTask(TaskSpec spec)
-      : Task(std::move(spec),
-             {"reward_linup", "reward_quadctrl", "reward_impact", "reward_alive", "x_position", "x_velocity"}) {}
+  explicit HumanoidStandupTask(TaskSpec spec) : Task(std::move(spec), {std::begin(kInfoKeys), std::end(kInfoKeys)}) {}
 
   double trackedPosition(const mjModel*, const mjData* d) const override { return d->qpos[0]; }
 
