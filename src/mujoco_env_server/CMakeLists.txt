@@ -101,8 +101,16 @@ if(NOT TARGET cemsac_bench_support)
 endif()
 target_link_libraries(bench_env mujoco_env_core cemsac_bench_support ${catkin_LIBRARIES})
 
+## The returns of the zero action and of random actions on every task (issue 19's table; a
+## command, not a test): rosrun mujoco_env_server task_baselines
+add_executable(task_baselines src/bench/task_baselines.cpp)
+add_dependencies(task_baselines ${catkin_EXPORTED_TARGETS})
+target_include_directories(task_baselines PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(task_baselines mujoco_env_core)
+
 ## Install
 install(TARGETS mujoco_env_core env_server_node mujoco_env_server_nodelet env_server state_view bench_env
+                task_baselines
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
