@@ -15,7 +15,8 @@ find_package(catkin REQUIRED)
 # export (LIBRARIES would make dependents link one that does not exist); the one real library is
 # the in-process registry.
 #catkin_lint: ignore missing_export_lib
-catkin_package(INCLUDE_DIRS include LIBRARIES cemsac_in_process CFG_EXTRAS cemsac_compile_options.cmake)
+catkin_package(INCLUDE_DIRS include LIBRARIES cemsac_in_process
+               CFG_EXTRAS cemsac_compile_options.cmake cemsac_require_target.cmake)
 
 # Targets for the packages of this workspace (linked by target, so they bring this include
 # directory and nothing else). cemsac_rng is the public RNG and the parameter reader (one include

@@ -58,10 +58,7 @@ target_include_directories(mujoco_env_core PUBLIC include)
 #catkin_lint: ignore_once external_interface_path
 target_include_directories(mujoco_env_core PUBLIC ${MUJOCO_INCLUDE_DIR})
 # the RNG streams (task reset noise): cemsac_common's target, its own include directory only
-if(NOT TARGET cemsac_rng)
-  message(FATAL_ERROR "mujoco_env_core needs cemsac_common's cemsac_rng target: build the packages in one "
-                      "catkin_make workspace (src/cemsac_common beside src/mujoco_env_server)")
-endif()
+cemsac_require_target(cemsac_rng "mujoco_env_core" cemsac_common)
 target_include_directories(mujoco_env_core PRIVATE ${YAML_CPP_INCLUDE_DIR})
 target_link_libraries(mujoco_env_core cemsac_rng ${MUJOCO_LIBRARY} ${YAML_CPP_LIBRARIES} Threads::Threads)
 
@@ -76,10 +73,7 @@ add_executable(env_server src/node/env_server_main.cpp)
 target_include_directories(env_server PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(env_server env_server_node ${catkin_LIBRARIES})
 
-if(NOT TARGET cemsac_in_process)
-  message(FATAL_ERROR "the env server nodelet needs cemsac_common's cemsac_in_process target: build the packages "
-                      "in one catkin_make workspace (src/cemsac_common beside src/mujoco_env_server)")
-endif()
+cemsac_require_target(cemsac_in_process "the env server nodelet" cemsac_common)
 add_library(mujoco_env_server_nodelet src/node/env_server_nodelet.cpp)
 target_include_directories(mujoco_env_server_nodelet PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(mujoco_env_server_nodelet env_server_node cemsac_in_process ${catkin_LIBRARIES})
@@ -95,10 +89,7 @@ add_executable(bench_env src/bench/bench_env.cpp)
 add_dependencies(bench_env ${catkin_EXPORTED_TARGETS})
 target_include_directories(bench_env PRIVATE ${catkin_INCLUDE_DIRS})
 # process helpers shared with cemsac_ros's bench_train (cemsac_common; not installed)
-if(NOT TARGET cemsac_bench_support)
-  message(FATAL_ERROR "bench_env needs cemsac_common's cemsac_bench_support target: build the packages in one "
-                      "catkin_make workspace (src/cemsac_common beside src/mujoco_env_server)")
-endif()
+cemsac_require_target(cemsac_bench_support "bench_env" cemsac_common)
 target_link_libraries(bench_env mujoco_env_core cemsac_bench_support ${catkin_LIBRARIES})
 
 ## The returns of the zero action and of random actions on every task (issue 19's table; a

@@ -59,10 +59,7 @@ add_library(cemsac_core
 )
 set_target_properties(cemsac_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # the RNG streams: cemsac_common's target, which carries its own include directory only
-if(NOT TARGET cemsac_rng)
-  message(FATAL_ERROR "cemsac_core needs cemsac_common's cemsac_rng target: build the packages in one catkin_make "
-                      "workspace (src/cemsac_common beside src/cemsac_ros)")
-endif()
+cemsac_require_target(cemsac_rng "cemsac_core" cemsac_common)
 # -fno-math-errno (the core never reads errno) and -fno-trapping-math (it never enables FP
 # traps) let sqrt inline and masked loops such as the ReLU backward vectorise. Neither is
 # -ffast-math: results stay IEEE, NaNs and infinities propagate as before.

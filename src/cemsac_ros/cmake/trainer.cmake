@@ -20,10 +20,7 @@ target_sources(cemsac_core PRIVATE
 # the in-process env (env/mujoco_env.hpp): the env server's core library (no ROS), as its
 # target, which carries its own include directory and nothing else (catkin's
 # ${mujoco_env_server_INCLUDE_DIRS} would bring every ROS include directory along)
-if(NOT TARGET mujoco_env_core)
-  message(FATAL_ERROR "cemsac_ros needs mujoco_env_server's mujoco_env_core target: build both packages in one "
-                      "catkin_make workspace (src/mujoco_env_server beside src/cemsac_ros)")
-endif()
+cemsac_require_target(mujoco_env_core "cemsac_ros" mujoco_env_server)
 target_link_libraries(cemsac_core PUBLIC mujoco_env_core)
 
 ## Node: the ROS side (env client, parameters, bag, checkpoints) in one library, the executables
@@ -43,10 +40,7 @@ target_include_directories(cemsac_node PRIVATE ${catkin_INCLUDE_DIRS})
 # position-independent: the trainer nodelet is a shared library around it
 set_target_properties(cemsac_node PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # the in-process registry of env server nodelets (ros_env.hpp's in-process transport)
-if(NOT TARGET cemsac_in_process)
-  message(FATAL_ERROR "cemsac_ros needs cemsac_common's cemsac_in_process target: build the packages in one "
-                      "catkin_make workspace (src/cemsac_common beside src/cemsac_ros)")
-endif()
+cemsac_require_target(cemsac_in_process "cemsac_ros" cemsac_common)
 target_link_libraries(cemsac_node cemsac_core cemsac_in_process ${catkin_LIBRARIES})
 
 add_executable(cemsac_trainer src/node/trainer_main.cpp)

@@ -96,9 +96,10 @@ int main(int argc, char** argv) {
     }
   }
   if (ids.empty()) ids = env::taskIds();
-  std::printf("# task_baselines --episodes %d --seed %llu: returns of the zero action and of uniform random actions "
-              "(mean +- SD over the episodes, min, max, mean length)\n",
-              episodes, static_cast<unsigned long long>(seed));
+  std::printf(
+      "# task_baselines --episodes %d --seed %llu: returns of the zero action and of uniform random actions "
+      "(mean +- SD over the episodes, min, max, mean length)\n",
+      episodes, static_cast<unsigned long long>(seed));
   for (const std::string& id : ids) {
     try {
       env::EnvSlot e(env::loadTask(id), env::EnvOptions{}, 1);
