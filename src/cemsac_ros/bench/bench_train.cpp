@@ -1,7 +1,7 @@
 // bench_train: training throughput of each algorithm through the real env server, and where the
 // wall time goes; projects the wall time of 1e6-step runs and the cost of the paper's Table III.
 //
-//   rosrun cemsac_ros bench_train [--env Hopper-v3] [--budget 20000] [--algos cem_sac,sac,cem,cem_td3]
+//   rosrun cemsac_ros bench_train [--env Hopper-v3[,Walker2d-v3...]] [--budget 20000] [--algos cem_sac,sac,cem,cem_td3]
 //                                 [--humanoid-budget 3000] [--num-envs 5] [--threads 1]
 //                                 [--profile reference_code|paper] [--transport service,nodelet]
 //
@@ -33,7 +33,11 @@
 // measured evaluation steps per counted step and added once:
 //   train_projection task=... transport=... algo=... steps=1000000 hours=... updates=... ms_per_update=...
 //
-// With every algorithm measured on the first task and CEM-SAC on Humanoid-v3, the cost of the
+// With several tasks (--env A,B,...), every algorithm runs on each and one line sums the
+// projections, the wall time of the experiment run one run at a time (config/sweeps/six_tasks.yaml):
+//   experiment_projection transport=... tasks=... algos=... runs=... hours_one_at_a_time=...
+//
+// With one task, every algorithm measured on it and CEM-SAC on Humanoid-v3, the cost of the
 // paper's Table III (config/sweeps/table3.yaml: 6 tasks x 4 algorithms x 30 seeds x 1e6 steps)
 // is projected by a stated rule: Hopper-v3, Walker2d-v3 and HalfCheetah-v3 (11-17 observations,
 // 3-6 actions: the 256 x 256 hidden layer dominates every update) cost what the first task
@@ -68,7 +72,8 @@ using Clock = std::chrono::steady_clock;
 using namespace cemsac;
 
 struct Options {
-  std::string env = "Hopper-v3";
+  // one task, or several (--env A,B,...: every algorithm on each, and the experiment's total)
+  std::vector<std::string> envs = {"Hopper-v3"};
   int64_t budget = 20000;
   std::vector<std::string> algos = {"cem_sac", "sac", "cem", "cem_td3"};
   int64_t humanoid_budget = 3000;
@@ -102,7 +107,7 @@ Options parse(int argc, char** argv) {
       return argv[++i];
     };
     if (a == "--env")
-      o.env = next();
+      o.envs = split(next());
     else if (a == "--budget")
       o.budget = std::atoll(next().c_str());
     else if (a == "--algos")
@@ -126,7 +131,7 @@ Options parse(int argc, char** argv) {
       }
     } else if (a == "--help" || a == "-h") {
       std::printf(
-          "usage: bench_train [--env ID] [--budget N] [--algos a,b] [--humanoid-budget N] [--num-envs N] "
+          "usage: bench_train [--env ID[,ID...]] [--budget N] [--algos a,b] [--humanoid-budget N] [--num-envs N] "
           "[--threads N] [--profile reference_code|paper] [--transport service,nodelet]\n");
       std::exit(0);
     } else if (a.rfind("__", 0) != 0) {
@@ -321,14 +326,32 @@ int main(int argc, char** argv) {
     return hours;
   };
   try {
-    const Hours small = runTask(opt.env, opt.budget, opt.algos);
-    if (opt.humanoid_budget > 0 && opt.env != "Humanoid-v3") {
-      const Hours large = runTask("Humanoid-v3", opt.humanoid_budget, {"cem_sac"});
-      for (const auto& t : opt.transports) {
-        const auto& s = small.at(t);
-        const auto cem_sac = std::find_if(s.begin(), s.end(), [](const auto& p) { return p.first == "cem_sac"; });
-        if (s.size() == 4 && cem_sac != s.end() && cem_sac->second > 0) {
-          projectTable3(t, s, large.at(t).front().second / cem_sac->second);
+    if (opt.envs.size() > 1) {
+      // an experiment of every algorithm on every task (config/sweeps/six_tasks.yaml's shape), one
+      // run at a time: its wall time is the sum of its runs' projections
+      std::map<std::string, double> total;
+      for (const auto& env_id : opt.envs) {
+        for (const auto& [t, runs] : runTask(env_id, opt.budget, opt.algos)) {
+          for (const auto& run : runs) total[t] += run.second;
+        }
+      }
+      for (const auto& [t, hours] : total) {
+        std::printf("experiment_projection transport=%s tasks=%zu algos=%zu runs=%zu hours_one_at_a_time=%.1f %s\n",
+                    t.c_str(), opt.envs.size(), opt.algos.size(), opt.envs.size() * opt.algos.size(), hours,
+                    util::cpuLabel().c_str());
+      }
+      std::fflush(stdout);
+    } else {
+      const std::string& env_id = opt.envs.front();
+      const Hours small = runTask(env_id, opt.budget, opt.algos);
+      if (opt.humanoid_budget > 0 && env_id != "Humanoid-v3") {
+        const Hours large = runTask("Humanoid-v3", opt.humanoid_budget, {"cem_sac"});
+        for (const auto& t : opt.transports) {
+          const auto& s = small.at(t);
+          const auto cem_sac = std::find_if(s.begin(), s.end(), [](const auto& p) { return p.first == "cem_sac"; });
+          if (s.size() == 4 && cem_sac != s.end() && cem_sac->second > 0) {
+            projectTable3(t, s, large.at(t).front().second / cem_sac->second);
+          }
         }
       }
     }
