@@ -193,7 +193,22 @@ def summarize_parser():
                    help="a published final score to test the cell of that task and algorithm "
                         "against (Welch's t-test from the figures), e.g. "
                         "Hopper-v3:sac=2614,991,10,Tianshou; repeatable")
+    p.add_argument('--reach', metavar='F[,F...]',
+                   help='also print, per task, the counted steps at which each column\'s mean '
+                        'curve first reaches these fractions of the task\'s best final score, '
+                        'e.g. 0.5,0.8')
     return p
+
+
+def _parse_fractions(text):
+    try:
+        out = [float(x) for x in text.split(',')]
+    except ValueError:
+        out = []
+    if not out or not all(0.0 < f <= 1.0 for f in out):
+        raise UsageError('--reach %r: expected fractions in (0, 1] separated by commas, e.g. '
+                         '0.5,0.8' % text)
+    return out
 
 
 def _parse_published(texts):
@@ -227,10 +242,12 @@ def _write_text(path, text):
 
 
 def _summarize(args):
-    from .stats import format_csv, format_markdown, format_runs_csv, published_lines, summarize
+    from .stats import (format_csv, format_markdown, format_reach, format_runs_csv,
+                        published_lines, reach_rows, summarize)
     if not 0.0 < args.alpha < 1.0:
         raise UsageError('--alpha must lie in (0, 1)')
     published = _parse_published(args.published)
+    fractions = _parse_fractions(args.reach) if args.reach else None
     runs = _load(args)
     summary = summarize(runs, alpha=args.alpha)
     for note in summary.notes:
@@ -248,6 +265,8 @@ def _summarize(args):
     if published:
         lines = published_lines(summary, published)
         sys.stdout.write(('\n' if args.format != 'csv' else '') + '\n'.join(lines) + '\n')
+    if fractions:
+        sys.stdout.write('\n' + format_reach(reach_rows(summary, fractions), fractions))
     if args.csv:
         _write_text(args.csv, csv_text)
     if args.runs_csv:

@@ -127,6 +127,44 @@ def published_lines(summary, published):
     return lines
 
 
+def reach_rows(summary, fractions):
+    """How early each algorithm gets there (the paper's "discovers competitive policies much
+    earlier"): per task, the task's best final score (the largest cell mean among its finished
+    cells) and, per cell, the first counted step at which the cell's mean curve
+    (curves.group_curve over its finished runs, 'step' interpolation) reaches each fraction of
+    it; None where it never does. A task whose best final score is not positive has no such
+    target (a fraction of a negative score lies above it) and is left out.
+    Returns [(env_id, best, label, [step or None per fraction])] in the table's order."""
+    from .curves import group_curve
+    rows = []
+    for env_id in summary.tasks:
+        cells = [summary.cells[(env_id,) + col] for col in summary.columns
+                 if (env_id,) + col in summary.cells and summary.cells[(env_id,) + col].n]
+        if not cells:
+            continue
+        best = max(c.mean for c in cells)
+        if not best > 0:
+            continue
+        for c in cells:
+            curve = group_curve(c.runs)
+            firsts = []
+            for f in fractions:
+                hit = np.nonzero(curve.mean >= f * best)[0]
+                firsts.append(int(curve.steps[hit[0]]) if len(hit) else None)
+            rows.append((env_id, best, c.label, firsts))
+    return rows
+
+
+def format_reach(rows, fractions):
+    """reach_rows as a Markdown table."""
+    head = ['task', 'best final score', 'column'] + ['%g %%' % (100 * f) for f in fractions]
+    out = ['| ' + ' | '.join(head) + ' |', '|' + '---|' * len(head)]
+    for env_id, best, label, firsts in rows:
+        cells = ['{:,}'.format(s) if s is not None else 'not reached' for s in firsts]
+        out.append('| %s | %.1f | %s | %s |' % (env_id, best, _md_escape(label), ' | '.join(cells)))
+    return '\n'.join(out) + '\n'
+
+
 def _reference(cells, env_id, algo, profile):
     """The CEM-SAC cell a (env, algo, profile) cell is tested against, or None."""
     ref_algo = naming.REFERENCE_ALGO

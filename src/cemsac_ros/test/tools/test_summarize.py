@@ -306,6 +306,51 @@ class ResumedRunTest(unittest.TestCase):
         self.assertEqual(list(csv.DictReader(io.StringIO(res.stdout)))[0]['n'], '1')
 
 
+class ReachTest(unittest.TestCase):
+    """summarize_runs --reach: how early each column gets near the task's best."""
+
+    def setUp(self):
+        lib.require_msgs(self)
+
+    def test_reach_steps(self):
+        # --reach: the first step of each column's curve at or above a fraction of the task's
+        # best final score, read here from the points written into the bags; a task whose best
+        # final score is negative has no target and is left out
+        from cemsac_analysis.testing import write_run_bag
+        d = tempfile.mkdtemp(prefix='cemsac_summarize_reach_')
+        self.addCleanup(shutil.rmtree, d, True)
+        curves = {('Hopper-v3', 'cem_sac'): [100.0, 1000.0, 2500.0, 3000.0],
+                  ('Hopper-v3', 'sac'): [500.0, 1600.0, 1400.0, 2000.0],
+                  ('HalfCheetah-v3', 'cem'): [-300.0, -200.0]}
+        info = {key: write_run_bag(os.path.join(d, '%s_%s.bag' % key), env_id=key[0],
+                                   algo=key[1], profile='reference_code', seed=0,
+                                   budget=BUDGET, returns=returns)
+                for key, returns in curves.items()}
+        best = 3000.0
+
+        def first(key, f):
+            hits = [s for s, r in zip(info[key]['steps'], info[key]['returns']) if r >= f * best]
+            return '{:,}'.format(int(hits[0])) if hits else 'not reached'
+
+        res = lib.run_tool('summarize_runs', '--format', 'markdown', '--reach', '0.5,0.8', d)
+        self.assertEqual(res.returncode, 0, res.stderr)
+        table = res.stdout[res.stdout.index('| task | best final score'):]
+        # task, best, column (the algorithm's name, then its profile) -> the line
+        rows = {tuple(c.strip().split(' ')[0] for c in l.strip('|').split('|'))[:3]: l
+                for l in table.splitlines()[2:]}
+        self.assertEqual(len(rows), 2, table)
+        for algo, label in (('cem_sac', 'CEM-SAC'), ('sac', 'SAC')):
+            line = rows[('Hopper-v3', '3000.0', label)]
+            cells = [c.strip() for c in line.strip('|').split('|')][3:]
+            self.assertEqual(cells, [first(('Hopper-v3', algo), 0.5),
+                                     first(('Hopper-v3', algo), 0.8)], line)
+        self.assertIn('not reached', rows[('Hopper-v3', '3000.0', 'SAC')])
+        self.assertNotIn('HalfCheetah-v3', table)
+        bad = lib.run_tool('summarize_runs', d, '--reach', '1.5')
+        self.assertEqual(bad.returncode, 2, bad.stdout + bad.stderr)
+        self.assertIn('fractions in (0, 1]', bad.stderr)
+
+
 class LibraryTest(unittest.TestCase):
     """The library behind the tool: load_runs + summarize."""
 
