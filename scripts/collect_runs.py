@@ -1,8 +1,9 @@
 #!/usr/bin/python3
 """Copy the finished runs of sweep folders into a results folder (DIR/ENV/ARM/sSEED.bag) and
-add their manifest entries to its manifest.json, so that the analysis tools label them by arm.
+add their manifest entries to its manifest.json, so that the analysis tools label them by arm;
+each run's trainer log (ENV/ARM/sSEED.run/run.log) comes along as DIR/ENV/ARM/sSEED.log.
 usage: scripts/collect_runs.py DEST SRC[:FILTER[,FILTER...]] ...   (FILTER: ENV/ARM or ENV/ARM/sSEED)"""
-import json, os, shutil, subprocess, sys
+import json, os, re, shutil, subprocess, sys
 
 dest = sys.argv[1]
 mpath = os.path.join(dest, 'manifest.json')
@@ -34,6 +35,14 @@ for src in sys.argv[2:]:
             continue
         os.makedirs(os.path.dirname(out), exist_ok=True)
         shutil.copy2(bag, out)
+        # the trainer's log beside it (scripts/run_costs.py reads its updates and hours from it),
+        # without the terminal's colour codes
+        log = bag[:-4] + '.run/run.log'
+        if os.path.exists(log):
+            with open(log, errors='replace') as f:
+                text = re.sub(r'\x1b\[[0-9;]*m|\x1b\]2;[^\x07\n]*\x07?', '', f.read())
+            with open(out[:-4] + '.log', 'w') as f:
+                f.write(text)
         if tail not in have:
             r = dict(r)
             r['bag'] = tail
