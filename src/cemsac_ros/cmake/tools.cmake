@@ -44,7 +44,8 @@ if(CATKIN_ENABLE_TESTING)
   ## check), so they are plain unittest files, not rostests
   ##   pyunit-sweep_spec: spec validation, the shipped specs, arm labels in the analysis tools
   ##   pyunit-sweep_run_outcome: run_outcome / run_one report the trainer's real outcome
-  ##   pyunit-sweep_local: the local engine, SIGKILLed mid-way and rerun, a changed spec refused
+  ##   pyunit-sweep_local: the local engine, SIGKILLed mid-way and rerun, a changed spec refused,
+  ##     --only and --finished-from
   ##   pyunit-sweep_slurm: the slurm engine on a throwaway single-node Slurm cluster (root)
   set(_sweep_test_dir ${PROJECT_SOURCE_DIR}/test/sweep)
   foreach(_sweep_test spec run_outcome sweep_local sweep_slurm)

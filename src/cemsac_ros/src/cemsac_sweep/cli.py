@@ -177,6 +177,16 @@ def sweep_parser():
                    help='local: runs at a time (default: cores / threads per run)')
     r.add_argument('--check', action='store_true',
                    help='validate the spec and the existing runs, print the plan, start nothing')
+    r.add_argument('--only', metavar='SEL[,SEL...]',
+                   help='start or resume only the runs named: a task (Hopper-v3), an algorithm '
+                        '(cem), an arm (cem_reference_code), ENV/ARM or ENV/ARM/sSEED; the '
+                        'others wait for a later `sweep run`')
+    r.add_argument('--finished-from', action='append', default=[], metavar='DIR',
+                   help='first copy into DIR the finished runs of another folder with the same '
+                        'layout (a results folder that scripts/collect_runs.py filled, another '
+                        "machine's sweep folder) that the spec asks for, so that they are not "
+                        'run again; a bag made with another configuration is not copied; '
+                        'repeatable')
     r.add_argument('--sbatch', default='sbatch', help=argparse.SUPPRESS)
     s = sub.add_parser('status', help='the state of every run in DIR')
     s.add_argument('dir', metavar='DIR')

@@ -38,6 +38,61 @@ def plan(spec, out_dir, log=print):
     return runs, states, refused
 
 
+NOT_SELECTED = 'not selected (--only)'   # a run's plan when --only leaves it for later
+
+
+def select(runs, only):
+    """(selected runs, error text or None): the runs that --only names (see sweep_parser)."""
+    if not only:
+        return runs, None
+    wanted = [w.strip().strip('/') for w in only.split(',') if w.strip()]
+
+    def names(r):
+        return {r['env'], r['algo'], r['arm'], '%s/%s' % (r['env'], r['arm']), r['id']}
+
+    unknown = [w for w in wanted if not any(w in names(r) for r in runs)]
+    if not wanted or unknown:
+        return [], ('--only %s: %s names no run of the spec; name a task (%s), an algorithm '
+                    '(%s), an arm (%s), ENV/ARM or ENV/ARM/sSEED'
+                    % (only, ', '.join(unknown) or 'it', ', '.join(sorted({r['env'] for r in runs})),
+                       ', '.join(sorted({r['algo'] for r in runs})),
+                       ', '.join(sorted({r['arm'] for r in runs}))))
+    return [r for r in runs if names(r) & set(wanted)], None
+
+
+def copy_finished(runs, source, log=print, dry_run=False):
+    """Copy into their places the finished runs of the folder `source` (same ENV/ARM/sSEED.bag
+    layout) that are missing here and were made with the configuration the spec asks for;
+    the trainer's log beside a bag (sSEED.log, as collect_runs.py keeps it) comes along.
+    Returns the number copied (with dry_run: the number it would copy; nothing is written)."""
+    copied = 0
+    for run in runs:
+        if os.path.exists(run['bag']):
+            continue
+        src = os.path.join(source, run['id'] + '.bag')
+        if not os.path.exists(src):
+            continue
+        st = bagstate.read_state(src)
+        if not st.done:
+            log('--finished-from: %s: not copied, it is %s' % (src, st.describe()))
+            continue
+        diffs = config_differences(run, st)
+        if diffs:
+            log('--finished-from: %s: not copied, made with another configuration (%s)'
+                % (src, '; '.join(diffs)))
+            continue
+        copied += 1
+        if dry_run:
+            continue
+        os.makedirs(os.path.dirname(run['bag']), exist_ok=True)
+        tmp = run['bag'] + '.copying'
+        shutil.copyfile(src, tmp)
+        os.replace(tmp, run['bag'])    # never a half-copied bag under the run's name
+        if os.path.exists(src[:-4] + '.log'):
+            shutil.copyfile(src[:-4] + '.log', run['bag'][:-4] + '.log')
+    return copied
+
+
 def spec_conflict(spec, out_dir, spec_arg):
     """An error text when out_dir is the sweep folder of another spec, else None.
 
@@ -89,6 +144,18 @@ def run_main(args):
     if conflict:
         sys.stderr.write('error: %s Nothing was started.\n' % conflict)
         return bagstate.EXIT_REFUSED
+    for source in args.finished_from:
+        if not os.path.isdir(source):
+            sys.stderr.write('error: --finished-from %s: no such folder\n' % source)
+            return bagstate.EXIT_USAGE
+    selected, problem = select(spec.runs(out_dir), args.only)
+    if problem:
+        sys.stderr.write('error: %s\n' % problem)
+        return bagstate.EXIT_USAGE
+    for source in args.finished_from:
+        n = copy_finished(spec.runs(out_dir), os.path.abspath(source), dry_run=args.check)
+        print('sweep: %d finished run(s) %s from %s'
+              % (n, 'would be copied (--check)' if args.check else 'copied', source))
     runs, states, refused = plan(spec, out_dir)
     if refused:
         sys.stderr.write('error: %d run(s) in %s were made with another configuration than %s '
@@ -99,11 +166,14 @@ def run_main(args):
                          '.ckpt, .run); runs are never mixed.\n')
         return bagstate.EXIT_REFUSED
     counts = {}
+    selected_ids = {r['id'] for r in selected}
     for run in runs:
         st = states[run['id']]
         key = 'finished' if st.done else 'running elsewhere' if is_running(run['bag']) else \
             'to resume' if os.path.exists(run['bag'][:-4] + '.ckpt') and st.state not in (
                 bagstate.MISSING, bagstate.EMPTY) else 'to start'
+        if key in ('to resume', 'to start') and run['id'] not in selected_ids:
+            key = NOT_SELECTED
         counts[key] = counts.get(key, 0) + 1
         run['plan'] = key
     print('sweep %s: %d runs (%d tasks x %d arms x %d seeds) in %s: %s'
@@ -148,8 +218,10 @@ class LocalEngine:
         self.active = {}     # run id -> (Popen, run, log file)
         self.results = {}    # run id -> exit status
         self.stopping = 0
-        self.steps = {r['id']: 0 for r in runs}
-        self.budget_total = sum(r['budget'] for r in runs)
+        # the progress line counts the runs this sweep run may do (not those --only left out)
+        counted = [r for r in runs if r.get('plan') != NOT_SELECTED]
+        self.steps = {r['id']: 0 for r in counted}
+        self.budget_total = sum(r['budget'] for r in counted)
         self.tty = sys.stdout.isatty()
 
     def _on_signal(self, signum, _frame):
@@ -245,7 +317,7 @@ class LocalEngine:
     def _run(self):
         todo_ids = {r['id'] for r in self.todo}
         for r in self.runs:
-            if r['id'] not in todo_ids:
+            if r['id'] not in todo_ids and r['id'] in self.steps:
                 st = bagstate.read_state(r['bag'])
                 self.steps[r['id']] = min(st.total_steps, r['budget'])
         self.already = sum(1 for r in self.runs if r['plan'] == 'finished')
@@ -315,7 +387,12 @@ class LocalEngine:
             self._print('sweep: %d run(s) are being run by another process (%s); `sweep status` '
                         'shows them' % (len(busy), ', '.join(sorted(busy))))
             return bagstate.EXIT_BUSY
-        self._print('sweep: all %d runs finished' % len(self.runs))
+        left = sum(1 for r in self.runs if r['plan'] == NOT_SELECTED)
+        if left:
+            self._print('sweep: every selected run is finished; %d run(s) of the spec were not '
+                        'selected (--only)' % left)
+        else:
+            self._print('sweep: all %d runs finished' % len(self.runs))
         return 0
 
     def _print(self, msg):

@@ -1,7 +1,8 @@
 """The local engine on the tiny sweep (InvertedPendulum-v2, CEM and SAC x 2 seeds, K=2):
 SIGKILL the sweep mid-way, run it again, and check that finished bags kept their bytes, partial
 runs resumed, every bag holds each generation once, no run used the environment's ROS master,
-and that a changed spec is refused without touching anything."""
+that a changed spec is refused without touching anything, and that --only and --finished-from
+run some runs now and take finished ones from another folder."""
 import os
 import shutil
 import signal
@@ -208,6 +209,48 @@ class LocalSweepTest(unittest.TestCase):
             for b in bags:
                 self.assertNotEqual(bagstate.read_state(b).state, bagstate.FINISHED,
                                     '%s ran on after the stop:\n%s' % (b, output))
+
+    def test_only_then_finished_from(self):
+        # --only cem runs the CEM arm and leaves SAC for later; a second folder started with
+        # --finished-from the first gets those bags copied byte for byte (not run again), while
+        # a bag that another configuration made is refused by name
+        first = os.path.join(self.tmp, 'only_first')
+        res = lib.run_tool('sweep', 'run', lib.TINY_SPEC, '--out', first, '--workers', 2,
+                           '--only', 'cem', env=self.env)
+        self.assertEqual(res.returncode, 0, res.stdout + res.stderr)
+        self.assertIn('2 run(s) of the spec were not selected (--only)', res.stdout)
+        cem = [b for b in self._bags_in(first) if '/cem_paper/' in b]
+        sac = [b for b in self._bags_in(first) if '/sac_paper/' in b]
+        for b in cem:
+            self.assertEqual(bagstate.read_state(b).state, bagstate.FINISHED, b)
+        for b in sac:
+            self.assertFalse(os.path.exists(b), b)
+        bad = lib.run_tool('sweep', 'run', lib.TINY_SPEC, '--out', first, '--only', 'td3',
+                           env=self.env)
+        self.assertEqual(bad.returncode, bagstate.EXIT_USAGE, bad.stdout + bad.stderr)
+        self.assertIn('--only td3: td3 names no run of the spec', bad.stderr)
+        # a CEM bag where the SAC s0 run belongs: another configuration, never copied
+        os.makedirs(os.path.dirname(sac[0]))
+        shutil.copyfile(cem[0], sac[0])
+        second = os.path.join(self.tmp, 'only_second')
+        check = lib.run_tool('sweep', 'run', lib.TINY_SPEC, '--out', second, '--check',
+                             '--finished-from', first, env=self.env)
+        self.assertEqual(check.returncode, 0, check.stdout + check.stderr)
+        self.assertIn('2 finished run(s) would be copied (--check)', check.stdout)
+        self.assertFalse(os.path.exists(second), '--check wrote into %s' % second)
+        res = lib.run_tool('sweep', 'run', lib.TINY_SPEC, '--out', second, '--only', 'cem_paper',
+                           '--finished-from', first, env=self.env)
+        self.assertEqual(res.returncode, 0, res.stdout + res.stderr)
+        self.assertIn('sweep: 2 finished run(s) copied from', res.stdout)
+        self.assertIn('0 run(s) to do', res.stdout)
+        self.assertIn('sac_paper/s0.bag: not copied, made with another configuration (algo: the '
+                      'bag has cem, the spec asks for sac', res.stdout)
+        for src, dst in zip(cem, [b for b in self._bags_in(second) if '/cem_paper/' in b]):
+            with open(src, 'rb') as a, open(dst, 'rb') as b:
+                self.assertEqual(a.read(), b.read(), dst)
+        for b in self._bags_in(second):
+            if '/sac_paper/' in b:
+                self.assertFalse(os.path.exists(b), b)
 
     def _bags_in(self, out):
         with open(lib.TINY_SPEC) as f:
