@@ -52,8 +52,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -237,6 +239,17 @@ void project(const std::string& env_id, const std::string& transport, const std:
   const double seconds =
       (steps * (1 + r.eval_per_counted) + r.warmup_steps) * r.nonupdate_per_step + updates * r.ms_per_update * 1e-3;
   r.hours_1e6 = seconds / 3600.0;
+  // an algorithm that updates but made no update in the measured run (CEM-TD3's first
+  // generations act before its td3_start_steps) has no cost per update to project from
+  if (algo_name != "cem" && r.updates_per_counted == 0) {
+    r.hours_1e6 = std::numeric_limits<double>::quiet_NaN();
+    std::printf(
+        "train_projection task=%s transport=%s algo=%s profile=%s steps=1000000 hours=nan (no update in the "
+        "measured run: raise --budget) %s\n",
+        env_id.c_str(), transport.c_str(), algo_name.c_str(), profile.c_str(), util::cpuLabel().c_str());
+    std::fflush(stdout);
+    return;
+  }
   std::printf(
       "train_projection task=%s transport=%s algo=%s profile=%s steps=1000000 hours=%.2f updates=%.0f "
       "ms_per_update=%.3f "
@@ -330,15 +343,23 @@ int main(int argc, char** argv) {
       // an experiment of every algorithm on every task (config/sweeps/six_tasks.yaml's shape), one
       // run at a time: its wall time is the sum of its runs' projections
       std::map<std::string, double> total;
+      std::map<std::string, int> unprojected;
       for (const auto& env_id : opt.envs) {
         for (const auto& [t, runs] : runTask(env_id, opt.budget, opt.algos)) {
-          for (const auto& run : runs) total[t] += run.second;
+          for (const auto& run : runs) {
+            if (std::isnan(run.second))
+              ++unprojected[t];
+            else
+              total[t] += run.second;
+          }
         }
       }
       for (const auto& [t, hours] : total) {
-        std::printf("experiment_projection transport=%s tasks=%zu algos=%zu runs=%zu hours_one_at_a_time=%.1f %s\n",
-                    t.c_str(), opt.envs.size(), opt.algos.size(), opt.envs.size() * opt.algos.size(), hours,
-                    util::cpuLabel().c_str());
+        std::printf(
+            "experiment_projection transport=%s tasks=%zu algos=%zu runs=%zu hours_one_at_a_time=%.1f "
+            "runs_not_projected=%d %s\n",
+            t.c_str(), opt.envs.size(), opt.algos.size(), opt.envs.size() * opt.algos.size(), hours, unprojected[t],
+            util::cpuLabel().c_str());
       }
       std::fflush(stdout);
     } else {
