@@ -261,13 +261,17 @@ class LocalEngine:
             st = bagstate.read_state(run['bag'])
             self.steps[rid] = min(st.total_steps, run['budget'])
 
-    def _line(self, t0, steps0):
+    def _line(self):
         n_done = sum(1 for c in self.results.values() if c == 0) + self.already
         n_failed = sum(1 for c in self.results.values() if c not in (0, 3, bagstate.EXIT_BUSY))
         n_int = sum(1 for c in self.results.values() if c == 3)
         pending = len(self.todo)
         steps = sum(self.steps.values())
-        rate = (steps - steps0) / max(1e-9, time.time() - t0)
+        if steps < self.steps0:
+            # a resumed run rebuilt its bag back to its checkpoint: the steps it had logged past
+            # that are done again, so the rate counts from here (not negative)
+            self.t0, self.steps0 = time.time(), steps
+        rate = (steps - self.steps0) / max(1e-9, time.time() - self.t0)
         left = self.budget_total - steps
         eta = left / rate if rate > 0 else None
         text = ('runs: %d done, %d running, %d failed, %d pending%s | steps %d/%d (%.1f%%) | '
@@ -326,7 +330,7 @@ class LocalEngine:
         for r in self.todo:
             os.makedirs(run_dir(r['bag']), exist_ok=True)
             self.steps[r['id']] = min(bagstate.read_state(r['bag']).total_steps, r['budget'])
-        t0, steps0 = time.time(), sum(self.steps.values())
+        self.t0, self.steps0 = time.time(), sum(self.steps.values())
         last_progress, last_print = 0.0, 0.0
         while self.todo or self.active:
             while self.todo and len(self.active) < self.workers and not self.stopping:
@@ -363,13 +367,13 @@ class LocalEngine:
                 last_progress = now
             if self.tty or now - last_print >= 30:
                 if self.tty:
-                    sys.stdout.write('\r\x1b[K' + self._line(t0, steps0))
+                    sys.stdout.write('\r\x1b[K' + self._line())
                 else:
-                    sys.stdout.write(self._line(t0, steps0) + '\n')
+                    sys.stdout.write(self._line() + '\n')
                 sys.stdout.flush()
                 last_print = now
             time.sleep(self.POLL)
-        self._print(self._line(t0, steps0))
+        self._print(self._line())
         busy = [r['id'] for r in self.runs if r['plan'] == 'running elsewhere'] + \
             [rid for rid, c in self.results.items() if c == bagstate.EXIT_BUSY]
         failed = [rid for rid, c in self.results.items() if c not in (0, 3, bagstate.EXIT_BUSY)]

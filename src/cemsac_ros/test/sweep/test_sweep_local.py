@@ -259,5 +259,28 @@ class LocalSweepTest(unittest.TestCase):
                 for arm in ('cem_paper', 'sac_paper') for seed in range(spec['seeds'])]
 
 
+class ProgressLineTest(unittest.TestCase):
+    """The engine's progress line while a resumed run rebuilds its bag to its checkpoint."""
+
+    def test_rate_never_negative_after_a_resume(self):
+        import re
+        import types
+        from cemsac_sweep.engine import LocalEngine
+        spec = types.SimpleNamespace(threads=1, path='tiny.yaml', name='tiny')
+        runs = [{'id': 'T/a/s0', 'budget': 1000, 'plan': 'to resume'}]
+        eng = LocalEngine(spec, tempfile.gettempdir(), runs, runs, 1)
+        eng.already = 0
+        eng.steps['T/a/s0'] = 800          # the bag before the resume: past the checkpoint
+        eng.t0, eng.steps0 = time.time() - 10, 800
+        eng.steps['T/a/s0'] = 600          # rebuilt to the checkpoint
+        line = eng._line()
+        rate = float(re.search(r'\| (-?[0-9.]+) steps/s', line).group(1))
+        self.assertGreaterEqual(rate, 0, line)
+        eng.t0 -= 10                       # 10 s later, 100 steps on
+        eng.steps['T/a/s0'] = 700
+        rate = float(re.search(r'\| (-?[0-9.]+) steps/s', eng._line()).group(1))
+        self.assertAlmostEqual(rate, 10.0, delta=1.0)
+
+
 if __name__ == '__main__':
     unittest.main()
