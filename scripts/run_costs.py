@@ -53,7 +53,11 @@ def cost(path):
     steps = gens[max(gens)][0]
     updates = sum(g[2] for g in gens.values())
     seconds = sum(g[3] for g in gens.values())
-    return dict(path=path, algo=algo, env=env, budget=budget, generations=max(gens), steps=steps,
+    # the run's name: ENV/ARM/sSEED from .../ENV/ARM/sSEED.run/run.log or .../ENV/ARM/sSEED.log
+    parts = os.path.normpath(os.path.abspath(path)).split(os.sep)
+    last = parts[-2][:-4] if parts[-1] == 'run.log' and parts[-2].endswith('.run') else parts[-1][:-4]
+    name = '/'.join(parts[-4:-2] + [last]) if parts[-1] == 'run.log' else '/'.join(parts[-3:-1] + [last])
+    return dict(path=path, name=name, algo=algo, env=env, budget=budget, generations=max(gens), steps=steps,
                 updates=updates, per_step=updates / steps if steps else float('nan'),
                 hours=seconds / 3600.0, sessions=max(sessions, 1))
 
@@ -66,12 +70,12 @@ def main(argv):
     if not rows:
         print('run_costs: no generation lines in %s' % ' '.join(argv), file=sys.stderr)
         return 1
-    print('| task | algorithm | counted steps / budget | generations | updates | updates per counted '
+    print('| run | algorithm | counted steps / budget | generations | updates | updates per counted '
           'step | hours | sessions |')
     print('|---|---|---|---|---|---|---|---|')
     for r in rows:
         print('| %s | %s | %s / %s | %d | %s | %.3f | %.2f | %d |'
-              % (r['env'], r['algo'], '{:,}'.format(r['steps']), '{:,}'.format(r['budget']),
+              % (r['name'], r['algo'], '{:,}'.format(r['steps']), '{:,}'.format(r['budget']),
                  r['generations'], '{:,}'.format(r['updates']), r['per_step'], r['hours'],
                  r['sessions']))
     print('\ntotal: %.2f hours in %d run(s)' % (sum(r['hours'] for r in rows), len(rows)))
