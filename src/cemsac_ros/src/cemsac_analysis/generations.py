@@ -10,7 +10,8 @@ round) this reads from the run bag:
     samples, "rl_train" training episodes, "rl_score" fitness of a trained clone, "train" for
     SAC, "warmup"),
   - the gradient updates, recomputed from the stored schedule (updates_per_step,
-    updates_per_step_late, late_trigger, learning_starts, replay_capacity in /cemsac/config)
+    updates_per_step_late, late_trigger, learning_starts, replay_capacity in /cemsac/config;
+    budget_fraction fires at the first generation start at or past that share of the budget)
     applied to the training episodes' steps in the order they ran. The trainer makes its
     updates in a hook after each stored step of a "rl_train" (CEM-SAC) or "train" (SAC) episode
     (sac_trainer.cpp, cem_sac_trainer.cpp); the same rule is applied here. CEM-TD3 trains between
@@ -82,7 +83,7 @@ class Anatomy:
 class Schedule:
     """The trainers' update rule (sac_trainer.cpp runUpdates, cem_sac_trainer.cpp sacUpdates)."""
 
-    def __init__(self, params, path):
+    def __init__(self, params, path, budget=0):
         def num(key, default=None):
             v = params.get(key, default)
             if v is None:
@@ -96,6 +97,14 @@ class Schedule:
         self.trigger_value = num('late_trigger_value', 0)
         self.learning_starts = num('learning_starts', 0)
         self.capacity = num('replay_capacity')
+        # budget_fraction (reference_code): late from the first generation start at or past
+        # late_trigger_value x budget, as sac_updater.cpp's atGenerationStart
+        self.budget = float(budget)
+        self.late_fired = False
+
+    def at_generation_start(self, counted):
+        if self.trigger == 'budget_fraction' and counted >= self.trigger_value * self.budget:
+            self.late_fired = True
 
     def updates_at(self, stored, counted):
         """Updates made after a step that left `stored` transitions and `counted` steps."""
@@ -105,6 +114,8 @@ class Schedule:
             late = stored >= self.trigger_value * self.capacity
         elif self.trigger == 'counted_steps':
             late = counted >= self.trigger_value
+        elif self.trigger == 'budget_fraction':
+            late = self.late_fired
         else:
             late = False
         return self.per_step_late if late else self.per_step
@@ -125,7 +136,7 @@ def anatomy(path):
     params = run.params
     warmup_counted = str(params.get('warmup_counted', 'false')).lower() == 'true'
     train_kind = TRAIN_KINDS.get(run.algo)
-    schedule = Schedule(params, path) if train_kind else None
+    schedule = Schedule(params, path, run.budget) if train_kind else None
 
     with rosbag.Bag(path) as bag:
         info = bag.get_type_and_topic_info()
@@ -144,6 +155,8 @@ def anatomy(path):
         pending = Generation(0, 0, math.nan, math.nan)
         stored = counted = 0
         total_updates = 0 if schedule else None
+        if schedule:
+            schedule.at_generation_start(counted)
         wall = math.nan
         by_kind = collections.Counter()
         for topic, msg, _ in bag.read_messages(topics=list(topics)):
@@ -177,6 +190,8 @@ def anatomy(path):
                     pending.updates = 0
                 gens.append(pending)
                 pending = Generation(len(gens), 0, math.nan, math.nan)
+                if schedule:
+                    schedule.at_generation_start(counted)
     return Anatomy(path=path, env_id=run.env_id, algo=run.algo, profile=run.profile,
                    seed=run.seed, generations=gens, updates=total_updates,
                    counted_steps=counted, steps_by_kind=dict(by_kind), wall_time=wall)

@@ -106,6 +106,21 @@ class GenerationsTest(unittest.TestCase):
         self.assertEqual(a['best'], {'return': 65.0, 'steps': 4500})
         self.assertEqual(a['wall_time'], 7.5)
 
+    def test_budget_fraction_switches_at_a_generation_start(self):
+        # reference_code's rule: late from the first generation start at or past 15 % of the
+        # bag's budget (10000): 1500 counted steps. Generation 0 starts at 0 and its training
+        # episode crosses 1500 (counted 1001..2000) without switching: 1000 x 2 (a counted_steps
+        # trigger at 1500 would make 500 x 2 + 500 x 3 = 2500). Generation 1 starts at 3000
+        # counted: late, 500 x 3.
+        path = os.path.join(self.tmp, 'cem_sac_bf.bag')
+        params = dict(SCHEDULE, late_trigger='budget_fraction', late_trigger_value=0.15)
+        _write_bag(path, 'cem_sac', params, CEM_SAC_EVENTS)
+        (a,) = self._json(path)
+        g0, g1 = a['generations']
+        self.assertEqual(g0['updates'], 2000)
+        self.assertEqual(g1['updates'], 1500)
+        self.assertEqual(a['updates'], 3500)
+
     def test_learning_starts_and_buffer_fraction(self):
         path = os.path.join(self.tmp, 'cem_sac_lf.bag')
         params = dict(SCHEDULE, learning_starts=1500, late_trigger='buffer_fraction',
