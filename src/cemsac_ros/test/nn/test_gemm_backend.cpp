@@ -4,6 +4,7 @@
 #include "cemsac/nn/gemm/backend.hpp"
 #include "cemsac/nn/gemm/bf16.hpp"
 #include "cemsac/nn/gemm/onednn.hpp"
+#include "random_batch.hpp"
 
 #include <dirent.h>
 #include <gtest/gtest.h>
@@ -330,17 +331,7 @@ TEST(GemmBackend, Bf16RoundingIsNearestEvenAndTheVectorisedLoopAgrees) {
 
 // --- SAC updates ------------------------------------------------------------------------------
 
-rl::Batch randomBatch(int n, int obs, int act, uint64_t seed) {
-  rl::Batch b(n, obs, act);
-  b.size = n;
-  Rng rng(seed);
-  for (auto& v : b.obs) v = static_cast<float>(rng.uniform(-1, 1));
-  for (auto& v : b.next_obs) v = static_cast<float>(rng.uniform(-1, 1));
-  for (auto& v : b.act) v = static_cast<float>(rng.uniform(-0.9, 0.9));
-  for (auto& v : b.reward) v = static_cast<float>(rng.normal());
-  for (int i = 0; i < n; ++i) b.terminated[i] = i % 7 == 0 ? 1.0f : 0.0f;
-  return b;
-}
+using test::randomBatch;
 
 // An agent's parameters (actor, both critics) and alpha, for bitwise comparisons.
 std::vector<float> sacState(const rl::Sac& sac) {

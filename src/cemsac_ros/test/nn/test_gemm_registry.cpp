@@ -24,6 +24,7 @@
 #include "cemsac/nn/gemm/backend.hpp"
 #include "cemsac/nn/mlp.hpp"
 #include "cemsac/rl/sac.hpp"
+#include "random_batch.hpp"
 
 namespace cemsac::nn {
 namespace {
@@ -138,17 +139,7 @@ TEST(GemmRegistry, ATestBackendIsOneRecordAndOneRegistration) {
   EXPECT_NE(thrown([&] { registerGemmBackend(bad); }).find("invalid"), std::string::npos);
 }
 
-rl::Batch randomBatch(int n, int obs, int act, uint64_t seed) {
-  rl::Batch b(n, obs, act);
-  b.size = n;
-  Rng rng(seed);
-  for (auto& v : b.obs) v = static_cast<float>(rng.uniform(-1, 1));
-  for (auto& v : b.next_obs) v = static_cast<float>(rng.uniform(-1, 1));
-  for (auto& v : b.act) v = static_cast<float>(rng.uniform(-0.9, 0.9));
-  for (auto& v : b.reward) v = static_cast<float>(rng.normal());
-  for (int i = 0; i < n; ++i) b.terminated[i] = i % 7 == 0 ? 1.0f : 0.0f;
-  return b;
-}
+using test::randomBatch;
 
 // SAC's actor, critics and alpha after `updates` updates on one batch, on backend g.
 std::vector<float> trainedSac(const GemmConfig& g, int updates) {
