@@ -2,7 +2,10 @@
 """What each run cost, from the trainer's log: counted steps, gradient updates, updates per
 counted step, and hours (issue 19's "wall time and updates per counted step of each run").
 
-usage: scripts/run_costs.py LOG_OR_SWEEP_FOLDER ...
+usage: scripts/run_costs.py [--generations] LOG_OR_SWEEP_FOLDER ...
+
+--generations: also one line per generation of each run (counted steps at its end, steps,
+updates, seconds, and milliseconds of the generation per update: how the cost moves in a run).
 
 A LOG is a run's run.log (a sweep keeps it at ENV/ARM/sSEED.run/run.log; the results folders
 keep a copy beside the bag as sSEED.log); a folder is searched for both. The trainer logs one
@@ -57,7 +60,7 @@ def cost(path):
     parts = os.path.normpath(os.path.abspath(path)).split(os.sep)
     last = parts[-2][:-4] if parts[-1] == 'run.log' and parts[-2].endswith('.run') else parts[-1][:-4]
     name = '/'.join(parts[-4:-2] + [last]) if parts[-1] == 'run.log' else '/'.join(parts[-3:-1] + [last])
-    return dict(path=path, name=name, algo=algo, env=env, budget=budget, generations=max(gens), steps=steps,
+    return dict(path=path, name=name, gens=gens, algo=algo, env=env, budget=budget, generations=max(gens), steps=steps,
                 updates=updates, per_step=updates / steps if steps else float('nan'),
                 hours=seconds / 3600.0, sessions=max(sessions, 1))
 
@@ -66,6 +69,8 @@ def main(argv):
     if not argv or argv[0] in ('-h', '--help'):
         print(__doc__.strip())
         return 0 if argv else 2
+    per_gen = '--generations' in argv
+    argv = [a for a in argv if a != '--generations']
     rows = [c for c in (cost(p) for p in logs_of(argv)) if c]
     if not rows:
         print('run_costs: no generation lines in %s' % ' '.join(argv), file=sys.stderr)
@@ -79,6 +84,13 @@ def main(argv):
                  r['generations'], '{:,}'.format(r['updates']), r['per_step'], r['hours'],
                  r['sessions']))
     print('\ntotal: %.2f hours in %d run(s)' % (sum(r['hours'] for r in rows), len(rows)))
+    if per_gen:
+        for r in rows:
+            print('\n%s: gen, steps at its end, +steps, updates, seconds, ms per update' % r['name'])
+            for g in sorted(r['gens']):
+                total, steps, updates, seconds = r['gens'][g]
+                print('%4d %9d %7d %7d %8.1f %s' % (g, total, steps, updates, seconds,
+                                                    '%.2f' % (1000 * seconds / updates) if updates else '-'))
     return 0
 
 
