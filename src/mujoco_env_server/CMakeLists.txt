@@ -135,6 +135,12 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(test_model_conformance PRIVATE
     MUJOCO_ENV_MODEL_DIR="${MODEL_DIR_SOURCE}" CEMSAC_SHARED_DIR="${CEMSAC_SHARED_DIR}")
 
+  # the nodelet's in-process handle gate: threads and message types only, no master
+  catkin_add_gtest(test_handle_gate test/test_handle_gate.cpp)
+  add_dependencies(test_handle_gate ${catkin_EXPORTED_TARGETS})
+  target_include_directories(test_handle_gate PRIVATE ${catkin_INCLUDE_DIRS})
+  target_link_libraries(test_handle_gate gtest_main ${catkin_LIBRARIES} Threads::Threads)
+
   add_rostest_gtest(test_env_server_node test/env_server.test test/test_env_server_node.cpp)
   add_dependencies(test_env_server_node env_server ${catkin_EXPORTED_TARGETS})
   target_include_directories(test_env_server_node PRIVATE include ${catkin_INCLUDE_DIRS})

@@ -233,7 +233,8 @@ InProcessEnv::InProcessEnv(const std::string& server, const std::string& client)
 }
 
 namespace {
-// The handle held for the call: a server unloaded meanwhile is destroyed after it answered.
+// The handle held for the call: a server nodelet unloaded meanwhile waits for this call to answer
+// and then answers false (mujoco_env_server's handle_gate.hpp).
 // Its response objects are reused, so what the server may leave alone starts empty.
 template <class S, class F>
 bool callHandle(const std::weak_ptr<cemsac_msgs::EnvServerHandle>& weak, S& srv, F&& f) {

@@ -10,14 +10,15 @@
 #include <cemsac_common/in_process.hpp>
 
 #include "env_server_node.hpp"
+#include "handle_gate.hpp"
 
 namespace cemsac::env {
 
 class EnvServerNodelet : public nodelet::Nodelet {
  public:
-  ~EnvServerNodelet() override {
-    if (node_) common::in_process::withdrawServer(name_, static_cast<cemsac_msgs::EnvServerHandle*>(node_.get()));
-  }
+  // Unloading: no new in-process calls, wait for those in flight, then the node goes while the
+  // nodelet's callback queues that its services and publishers use still exist (handle_gate.hpp).
+  ~EnvServerNodelet() override { close(); }
 
  private:
   void onInit() override {
@@ -26,23 +27,32 @@ class EnvServerNodelet : public nodelet::Nodelet {
     try {
       setWarningSink([](const std::string& msg) { ROS_WARN_THROTTLE(1.0, "%s", msg.c_str()); });
       const EnvServerConfig config = EnvServerConfig::fromParameters(pnh);
-      auto node = std::make_shared<EnvServerNode>(pnh, config);
+      node_ = std::make_unique<EnvServerNode>(pnh, config);
+      gate_ = std::make_shared<HandleGate>(node_.get());
       // registered before the services appear: a client that sees them finds the handle too
       common::in_process::publishServer(name_, cemsac_msgs::EnvServerHandle::kKind,
-                                        std::static_pointer_cast<cemsac_msgs::EnvServerHandle>(node));
-      node_ = node;
+                                        std::static_pointer_cast<cemsac_msgs::EnvServerHandle>(gate_));
       node_->advertise();
     } catch (const std::exception& e) {
       // a nodelet cannot end its manager by returning: say why, and ask the cemsac manager to end
       ROS_FATAL("env_server %s: %s", name_.c_str(), e.what());
-      if (node_) common::in_process::withdrawServer(name_, static_cast<cemsac_msgs::EnvServerHandle*>(node_.get()));
-      node_.reset();
+      close();
       common::in_process::requestExit(1);
     }
   }
 
+  void close() {
+    if (gate_) {
+      common::in_process::withdrawServer(name_, static_cast<cemsac_msgs::EnvServerHandle*>(gate_.get()));
+      gate_->close();
+      gate_.reset();  // a client may still hold it: it answers false from now on
+    }
+    node_.reset();
+  }
+
   std::string name_;
-  std::shared_ptr<EnvServerNode> node_;
+  std::unique_ptr<EnvServerNode> node_;  // owned here only: it must end before this nodelet
+  std::shared_ptr<HandleGate> gate_;
 };
 
 }  // namespace cemsac::env
