@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Where a live training run's time goes: perf record attached to its process (the trainer, or the
+# nodelet manager that holds it) for SECONDS, then the shares by library and the top symbols
+# (oneDNN's JIT kernels show as [JIT]). It reads the run without changing it: a sweep's run goes
+# on, a little slower while perf samples.
+#   bash scripts/profile_run.sh [PID] [SECONDS]      (default: the newest cemsac_nodelet_manager
+#                                                     or cemsac_trainer process, 20 s)
+# Needs perf (Debian: apt-get install linux-perf).
+set -euo pipefail
+pid=${1:-$(pgrep -n -f '^[^ ]*/(cemsac_nodelet_manager|cemsac_trainer)( |$)' || true)}
+seconds=${2:-20}
+if ! command -v perf > /dev/null; then
+  echo "profile_run: perf is not installed; run: apt-get install linux-perf" >&2
+  exit 2
+fi
+if [ -z "$pid" ] || ! kill -0 "$pid" 2> /dev/null; then
+  echo "profile_run: no training process${pid:+ $pid} to attach to; give its PID (pgrep -af cemsac)" >&2
+  exit 2
+fi
+data=$(mktemp /tmp/profile_run.XXXXXX)
+trap 'rm -f "$data"' EXIT
+flag() { grep -m1 '^flags' /proc/cpuinfo | grep -qw "$1" && echo 1 || echo 0; }
+echo "# cpu_family=$(awk '/^cpu family/{print $4; exit}' /proc/cpuinfo) avx512f=$(flag avx512f) avx512_bf16=$(flag avx512_bf16) pid=$pid seconds=$seconds load=$(cut -d' ' -f1-3 /proc/loadavg)"
+echo "# $(tr '\0' ' ' < /proc/$pid/cmdline | cut -c1-200)"
+perf record -q -o "$data" -F 999 -p "$pid" -- sleep "$seconds"
+echo "# shares by library"
+perf report -i "$data" --no-children --sort dso 2> /dev/null | grep -E '^ +[0-9.]+%' | head -8
+echo "# top symbols"
+perf report -i "$data" --no-children --sort dso,symbol 2> /dev/null | grep -E '^ +[0-9.]+%' | grep -v '\[JIT\]' | head -14 |
+  cut -c1-150
