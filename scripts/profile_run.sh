@@ -19,12 +19,8 @@ if [ -z "$pid" ] || ! kill -0 "$pid" 2> /dev/null; then
 fi
 data=$(mktemp /tmp/profile_run.XXXXXX)
 trap 'rm -f "$data"' EXIT
-flag() { grep -m1 '^flags' /proc/cpuinfo | grep -qw "$1" && echo 1 || echo 0; }
-echo "# cpu_family=$(awk '/^cpu family/{print $4; exit}' /proc/cpuinfo) avx512f=$(flag avx512f) avx512_bf16=$(flag avx512_bf16) pid=$pid seconds=$seconds load=$(cut -d' ' -f1-3 /proc/loadavg)"
+source "$(dirname "$0")/perf_common.sh"
+echo "# $(cpu_line) pid=$pid seconds=$seconds load=$(cut -d' ' -f1-3 /proc/loadavg)"
 echo "# $(tr '\0' ' ' < /proc/$pid/cmdline | cut -c1-200)"
 perf record -q -o "$data" -F 999 -p "$pid" -- sleep "$seconds"
-echo "# shares by library"
-perf report -i "$data" --no-children --sort dso 2> /dev/null | grep -E '^ +[0-9.]+%' | head -8
-echo "# top symbols"
-perf report -i "$data" --no-children --sort dso,symbol 2> /dev/null | grep -E '^ +[0-9.]+%' | grep -v '\[JIT\]' | head -14 |
-  cut -c1-150
+perf_shares "$data" 8 14

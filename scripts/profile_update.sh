@@ -21,12 +21,8 @@ if [ ! -x "$bench" ]; then
 fi
 data=$(mktemp /tmp/profile_update.XXXXXX)
 trap 'rm -f "$data"' EXIT
-flag() { grep -m1 '^flags' /proc/cpuinfo | grep -qw "$1" && echo 1 || echo 0; }
-echo "# cpu_family=$(awk '/^cpu family/{print $4; exit}' /proc/cpuinfo) avx512f=$(flag avx512f) avx512_bf16=$(flag avx512_bf16)${ONEDNN_MAX_CPU_ISA:+ isa_limit=ONEDNN_MAX_CPU_ISA=$ONEDNN_MAX_CPU_ISA} task=$task threads=$threads backend=$backend seconds=$seconds"
+source scripts/perf_common.sh
+echo "# $(cpu_line)${ONEDNN_MAX_CPU_ISA:+ isa_limit=ONEDNN_MAX_CPU_ISA=$ONEDNN_MAX_CPU_ISA} task=$task threads=$threads backend=$backend seconds=$seconds"
 perf record -q -o "$data" -F 2000 -- "$bench" --tasks "$task" --threads "$threads" --backends "$backend" --no-peaks \
   --no-td3 --no-replay --reps 1 --seconds "$seconds" | grep '^sac_update'
-echo "# shares by library"
-perf report -i "$data" --no-children --sort dso 2> /dev/null | grep -E '^ +[0-9.]+%' | head -6
-echo "# top symbols"
-perf report -i "$data" --no-children --sort dso,symbol 2> /dev/null | grep -E '^ +[0-9.]+%' | grep -v '\[JIT\]' | head -12 |
-  cut -c1-150
+perf_shares "$data"
