@@ -28,9 +28,11 @@
 // then 3; `reference_code`: 1 until the first generation start past 10 % of the budget, then 2), so
 // updates(1e6) = u * (T + (1e6 - T) * late / early) with u the measured updates per counted step
 // (still in the early phase at these budgets) and T the counted step where the trigger fires
-// (the buffer fraction read as counted steps). CEM-TD3's updates follow the generation's steps
-// (u * 1e6); CEM makes none. The uncounted warm-up happens once, so it is taken out of the
-// measured evaluation steps per counted step and added once:
+// (the buffer fraction read as counted steps). CEM-TD3 makes none before td3_start_steps and
+// then 1 + population/2 per counted step (its critic, then each learning actor, for the previous
+// generation's steps): updates(1e6) = (1 + N/2) * (1e6 - td3_start_steps); CEM makes none.
+// The uncounted warm-up happens once, so it is taken out of the measured evaluation steps per
+// counted step and added once:
 //   train_projection task=... transport=... algo=... steps=1000000 hours=... updates=... ms_per_update=...
 //
 // With several tasks (--env A,B,...), every algorithm runs on each and one line sums the
@@ -216,11 +218,19 @@ Result runOne(const std::string& env_id, node::ContractEnv& env, const std::stri
   return r;
 }
 
-// Updates of a 1e6-step run from the measured updates per counted step (see the header).
+// Updates of a 1e6-step run: CEM-SAC and SAC from the measured updates per counted step, CEM-TD3
+// from its configuration (see the header).
 double projectedUpdates(const std::string& algo_name, const std::string& profile, double u) {
   const double steps = 1e6;
-  if (algo_name != "cem_sac" && algo_name != "sac") return u * steps;
+  if (algo_name == "cem") return 0;
   const algo::TrainerConfig c = algo::TrainerConfig::defaults(algo_name, profile);
+  // CEM-TD3 (cem_td3_trainer.cpp, CEM-RL's rule): none before td3_start_steps, then each
+  // generation trains the critic for the previous generation's steps and each of the
+  // population/2 learning actors for as many again. A short run's u averages the idle start
+  // in (a 12,000-step run: one sixth of the rate), so the schedule comes from the configuration.
+  if (algo_name == "cem_td3")
+    return (1.0 + static_cast<double>(c.population / 2)) *
+           std::max(0.0, steps - static_cast<double>(c.td3_start_steps));
   double trigger = steps;  // "never"
   if (c.late_trigger == algo::LateTrigger::kCountedSteps) trigger = std::min(steps, c.late_trigger_value);
   // at the first generation start past the fraction: read as the fraction itself (a generation
