@@ -191,7 +191,8 @@ def summarize_parser():
                    help='significance level of the marker; default %(default)s')
     p.add_argument('--published', action='append', default=[], metavar='ENV:ALGO=MEAN,SD,N[,SOURCE]',
                    help="a published final score to test the cell of that task and algorithm "
-                        "against (Welch's t-test from the figures), e.g. "
+                        "against (Welch's t-test from the figures; a one-run cell: its "
+                        "distance from the mean in published SDs), e.g. "
                         "Hopper-v3:sac=2614,991,10,Tianshou; repeatable")
     p.add_argument('--reach', metavar='F[,F...]',
                    help='also print, per task, the counted steps at which each column\'s mean '

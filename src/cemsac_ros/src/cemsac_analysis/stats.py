@@ -110,7 +110,8 @@ def welch_from_stats(scores, mean, sd, n):
 
 def published_lines(summary, published):
     """One line per published figure (env_id, algo, mean, sd, n, source) and each cell of that
-    task and algorithm: ours against it, with Welch's t-test."""
+    task and algorithm: ours against it, with Welch's t-test (n >= 2), and for a one-run cell
+    its distance from the published mean in published SDs."""
     lines = []
     for env_id, algo, mean, sd, n, source in published:
         cells = [c for (e, a, _), c in sorted(summary.cells.items()) if e == env_id and a == algo]
@@ -121,9 +122,14 @@ def published_lines(summary, published):
             t, pv = welch_from_stats(c.scores, mean, sd, n)
             ours = ('%.1f +- %.1f' % (c.mean, c.sd)) if c.n >= 2 else (
                 '%.1f' % c.mean if c.n == 1 else 'n/a')
-            lines.append('%s %s: %s (n=%d) against %s %.1f +- %.1f (n=%d): Welch t=%s, p=%s%s'
-                         % (env_id, c.label, ours, c.n, source, mean, sd, n, _num(t), _num(pv),
-                            ' *' if pv is not None and pv < summary.alpha else ''))
+            line = ('%s %s: %s (n=%d) against %s %.1f +- %.1f (n=%d): Welch t=%s, p=%s%s'
+                    % (env_id, c.label, ours, c.n, source, mean, sd, n, _num(t), _num(pv),
+                       ' *' if pv is not None and pv < summary.alpha else ''))
+            if c.n == 1 and sd > 0:
+                # One run has no spread of its own, so no test; where it falls in the published
+                # spread, in its SDs, is all one seed can say (e.g. -2.5: below 99 % of a normal).
+                line += '; one run: %+.2f published SDs from its mean' % ((c.mean - mean) / sd)
+            lines.append(line)
     return lines
 
 

@@ -225,9 +225,30 @@ class SummarizeTest(unittest.TestCase):
         self.assertIn('(n=5) against Tianshou 2614.0 +- 991.0 (n=10)', line)
         self.assertIn('t=%.3f, p=%.3f' % (want.statistic, want.pvalue), line)
         self.assertIn('Ant-v3 sac: no runs to compare with published', res.stdout)
+        self.assertNotIn('one run:', line)
         bad = lib.run_tool('summarize_runs', d, '--published', 'Hopper-v3=2614')
         self.assertEqual(bad.returncode, 2, bad.stdout + bad.stderr)
         self.assertIn('ENV:ALGO=MEAN,SD,N', bad.stderr)
+
+    def test_one_run_is_placed_in_the_published_spread(self):
+        # n=1 has no SD, so no Welch test: the line says where the run falls instead, in the
+        # published figure's SDs, signed; a zero published SD gives no such figure
+        from cemsac_analysis.testing import write_run_bag
+        d = tempfile.mkdtemp(prefix='cemsac_summarize_one_run_')
+        self.addCleanup(shutil.rmtree, d, True)
+        write_run_bag(os.path.join(d, 's0.bag'), env_id='Humanoid-v3', algo='cem_sac', seed=0,
+                      budget=BUDGET, returns=[300.0, 5369.6])
+        res = lib.run_tool('summarize_runs', '--format', 'markdown', d,
+                           '--published', 'Humanoid-v3:cem_sac=5779.8,163.1,30,TableIII',
+                           '--published', 'Humanoid-v3:cem_sac=5000,0,30,flat')
+        self.assertEqual(res.returncode, 0, res.stderr)
+        lines = [l for l in res.stdout.splitlines() if l.startswith('Humanoid-v3')]
+        self.assertEqual(len(lines), 2, res.stdout)
+        self.assertIn('5369.6 (n=1) against TableIII 5779.8 +- 163.1 (n=30): Welch t=n/a, p=n/a',
+                      lines[0])
+        self.assertIn('one run: %+.2f published SDs from its mean' % ((5369.6 - 5779.8) / 163.1),
+                      lines[0])
+        self.assertNotIn('one run:', lines[1])
 
     def test_default_prints_markdown_then_csv(self):
         both = lib.run_tool('summarize_runs', *self.bags)
